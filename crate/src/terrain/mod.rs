@@ -1,0 +1,1 @@
+//! Terrain: the runway format, built-in terrains, sampler, occlusion sensor.
