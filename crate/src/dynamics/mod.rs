@@ -3,8 +3,10 @@
 
 pub mod bike_params;
 pub mod error;
+pub mod linearize;
 pub mod whipple;
 
 pub use bike_params::{BikeParams, BikeParamsError, MooreParams, RobotDerivation};
 pub use error::DynamicsError;
-pub use whipple::{idx, Loads, Whipple};
+pub use linearize::{BenchmarkMatrices, Eigenvalue};
+pub use whipple::{idx, Drive, Loads, Whipple};

@@ -55,9 +55,8 @@ pub struct Loads {
     /// Steering torque between rear and front frame about the steer axis;
     /// positive steers right (the benchmark's δ).
     pub steer_torque_nm: f64,
-    /// Rear wheel drive torque (motor between rear frame and rear wheel);
-    /// positive drives forward.
-    pub drive_torque_nm: f64,
+    /// Rear wheel drive (motor between rear frame and rear wheel).
+    pub drive: Drive,
     /// Lean torque on the rear frame about the heading axis (used by the
     /// linearisation to read off the benchmark's roll row); positive leans
     /// right.
@@ -76,10 +75,38 @@ impl Loads {
     pub fn gravity_only(g_mps2: f64) -> Self {
         Self {
             steer_torque_nm: 0.0,
-            drive_torque_nm: 0.0,
+            drive: Drive::Torque(0.0),
             roll_torque_nm: 0.0,
             lateral_force_n: 0.0,
             gravity_mps2: DVec3::new(0.0, 0.0, g_mps2),
+        }
+    }
+}
+
+/// How the rear wheel is driven.
+///
+/// The paper's task is fixed-speed (§3.2, 25 km/h). We hold the speed with a
+/// drive torque from a proportional speed controller evaluated inside the
+/// equations of motion (so it acts continuously, not once per control step)
+/// rather than prescribing the wheel rate: then grades slow the bike down or
+/// speed it up a little, as a real motor with limited torque would, and the
+/// torque it takes is an output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// A given torque, N m, positive forward.
+    Torque(f64),
+    /// Torque = clamp(gain · (target − forward speed of the rear contact)).
+    SpeedHold { target_mps: f64, gain_nm_per_mps: f64, max_torque_nm: f64 },
+}
+
+impl Drive {
+    /// Drive torque, N m, at forward speed `v_mps`.
+    pub fn torque_nm(&self, v_mps: f64) -> f64 {
+        match *self {
+            Drive::Torque(t) => t,
+            Drive::SpeedHold { target_mps, gain_nm_per_mps, max_torque_nm } => {
+                (gain_nm_per_mps * (target_mps - v_mps)).clamp(-max_torque_nm, max_torque_nm)
+            }
         }
     }
 }
@@ -446,11 +473,13 @@ impl Whipple {
         }
         // Actuators and disturbances.
         let lateral = cfg.frames.a[1];
+        let forward_speed = qd[idx::X] * ax.x + qd[idx::Y] * ax.y;
+        let drive_torque_nm = loads.drive.torque_nm(forward_speed);
         for j in 0..3 {
             forcing[j] += loads.steer_torque_nm * b[idx::STEER][j];
             // The wheel turns negatively about the rear frame's y (to the
             // right) when rolling forward, so forward drive is −y.
-            forcing[j] -= loads.drive_torque_nm * b[idx::REAR_WHEEL][j];
+            forcing[j] -= drive_torque_nm * b[idx::REAR_WHEEL][j];
             forcing[j] += loads.lateral_force_n * partial_v_rear_frame[j].dot(lateral);
             forcing[j] += loads.roll_torque_nm * apply(&cfg.jw_c, &std::array::from_fn(|k| b[k][j])).dot(ax);
         }
