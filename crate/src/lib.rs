@@ -9,3 +9,5 @@ pub mod dynamics;
 pub mod terrain;
 #[cfg(feature = "cli")]
 pub mod plot;
+#[cfg(feature = "cli")]
+pub mod cli;

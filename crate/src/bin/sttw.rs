@@ -1,1 +1,31 @@
-fn main(){}
+//! `sttw`: the command line of the single-track two-wheeled robot project.
+
+use clap::{Parser, Subcommand};
+use sttw::cli;
+
+#[derive(Parser)]
+#[command(name = "sttw", version, about = "Single-track two-wheeled robot on narrow terrain: simulate, train, evaluate")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Eigenvalues of the bike linearised about upright straight running.
+    Eigen(cli::eigen::EigenArgs),
+    /// Measure the hot paths (dynamics step, ...).
+    Bench(cli::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Eigen(a) => cli::eigen::run(a),
+        Command::Bench(a) => cli::bench::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -14,6 +14,8 @@ pub enum DynamicsError {
     SingularMass,
     #[error("the {what} became non-finite")]
     NonFinite { what: &'static str },
+    #[error("roll {roll_rad} rad is past what the model covers (the frame would be on the ground)")]
+    RollBeyondModel { roll_rad: f64 },
     #[error("input `{field}` is {value}, not a finite number")]
     BadInput { field: &'static str, value: f64 },
 }

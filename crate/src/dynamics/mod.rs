@@ -3,10 +3,14 @@
 
 pub mod bike_params;
 pub mod error;
+pub mod integrator;
 pub mod linearize;
+pub mod state;
 pub mod whipple;
 
 pub use bike_params::{BikeParams, BikeParamsError, MooreParams, RobotDerivation};
 pub use error::DynamicsError;
+pub use integrator::{advance, IntegratorParams};
 pub use linearize::{BenchmarkMatrices, Eigenvalue};
 pub use whipple::{idx, Drive, Loads, Whipple};
+pub use state::{BikeOutputs, BikeState};

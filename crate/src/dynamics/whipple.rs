@@ -10,8 +10,8 @@
 //!   λ at upright);
 //! - `q̇` is used as the speeds; the five no-slip constraints (rear contact
 //!   x, y; front contact x, y, z) are linear in `q̇`, so with roll rate, rear
-//!   wheel rate and steer rate independent, `q̇ = B(q)·u` with `B` from one
-//!   5×5 solve;
+//!   wheel rate and steer rate independent, `q̇ = B(q)·u` with `B` from the
+//!   two rear rows in closed form and one 3×3 solve for the front;
 //! - pitch is never integrated: it is solved from roll and steer through
 //!   the front-contact holonomic constraint (Newton, warm-started), so the
 //!   configuration constraint holds to round-off at every evaluation and the
@@ -29,8 +29,8 @@
 
 use super::bike_params::{BikeParams, MooreParams};
 use super::error::DynamicsError;
-use glam::DVec3;
-use nalgebra::{Matrix3, Matrix5, Matrix5x3, Vector3, Vector5};
+use glam::{DMat3, DVec3};
+use nalgebra::{Matrix3, Vector3};
 
 /// Index of each coordinate in `q` (and of its rate in `q̇`).
 pub mod idx {
@@ -44,8 +44,9 @@ pub mod idx {
     pub const FRONT_WHEEL: usize = 7;
 }
 
-/// Coordinate rates that the constraints determine.
-const DEPENDENT: [usize; 5] = [idx::X, idx::Y, idx::YAW, idx::PITCH, idx::FRONT_WHEEL];
+/// Newton iterations before the pitch solve gives up.
+const PITCH_NEWTON_MAX_ITER: usize = 30;
+
 /// Independent speeds: roll rate, rear wheel rate, steer rate.
 pub const INDEPENDENT: [usize; 3] = [idx::ROLL, idx::REAR_WHEEL, idx::STEER];
 
@@ -143,21 +144,8 @@ impl Frames {
     }
 }
 
-type Jac = [DVec3; 8];
-
-fn cross_cols(j: &Jac, r: DVec3) -> Jac {
-    j.map(|c| c.cross(r))
-}
-
-fn add(a: &Jac, b: &Jac) -> Jac {
-    std::array::from_fn(|k| a[k] + b[k])
-}
-
-fn apply(j: &Jac, qd: &[f64; 8]) -> DVec3 {
-    j.iter().zip(qd).fold(DVec3::ZERO, |s, (c, v)| s + *c * *v)
-}
-
 /// Inertia `[i11, i22, i33, i31]` given in `frame`, applied to a ground-frame vector.
+#[inline]
 fn inertia_times(frame: &[DVec3; 3], i: [f64; 4], v: DVec3) -> DVec3 {
     let l = DVec3::new(frame[0].dot(v), frame[1].dot(v), frame[2].dot(v));
     let il = DVec3::new(i[0] * l.x + i[3] * l.z, i[1] * l.y, i[3] * l.x + i[2] * l.z);
@@ -165,31 +153,22 @@ fn inertia_times(frame: &[DVec3; 3], i: [f64; 4], v: DVec3) -> DVec3 {
 }
 
 /// A wheel's inertia (`[diametral, polar]`, symmetric about `axle`) applied to `v`.
+#[inline]
 fn wheel_inertia_times(axle: DVec3, i: [f64; 2], v: DVec3) -> DVec3 {
     i[0] * v + (i[1] - i[0]) * axle.dot(v) * axle
 }
 
-/// One rigid body's velocity Jacobians and what its inertia is.
-struct Body {
-    mass_kg: f64,
-    jv: Jac,
-    jw: Jac,
-    inertia: BodyInertia,
-}
-
-#[derive(Clone, Copy)]
-enum BodyInertia {
-    Frame([DVec3; 3], [f64; 4]),
-    Wheel(DVec3, [f64; 2]),
-}
-
-impl BodyInertia {
-    fn times(&self, v: DVec3) -> DVec3 {
-        match *self {
-            BodyInertia::Frame(f, i) => inertia_times(&f, i, v),
-            BodyInertia::Wheel(a, i) => wheel_inertia_times(a, i, v),
-        }
-    }
+/// Angular and mass-centre velocities of the four bodies (order: rear
+/// frame C, rear wheel D, front frame E, front wheel F) for given
+/// coordinate rates: the two-point theorem along the chain. Linear in the
+/// rates, so the same function gives partial velocities (rates = a column
+/// of `B`) and the `q̈`-proportional part of accelerations.
+#[derive(Debug, Clone, Copy)]
+struct BodyVelocities {
+    w: [DVec3; 4],
+    v: [DVec3; 4],
+    /// Roll frame B's angular velocity (the rear wheel centre rides on it).
+    w_roll_frame: DVec3,
 }
 
 /// Everything that depends on the configuration only.
@@ -199,21 +178,47 @@ struct Configuration {
     g: DVec3,
     /// |N.z − (N.z·E.y)E.y|, the length normalised into `g`.
     g_norm: f64,
-    /// Offsets along the chain (see module docs).
+    /// Offsets along the chain: rear contact → rear wheel centre (`r_do`)
+    /// → rear frame CoM (`r_co`) or steer axis point (`r_ce`) → front wheel
+    /// centre (`r_fo`) → front frame CoM (`r_eo`).
     r_do: DVec3,
     r_co: DVec3,
     r_ce: DVec3,
     r_fo: DVec3,
     r_eo: DVec3,
-    /// Bodies: rear frame C (first: the lateral force acts on it), rear
-    /// wheel D, front frame E, front wheel F.
-    bodies: [Body; 4],
-    jw_c: Jac,
-    /// Material points at the contacts.
-    jv_rear_contact: Jac,
-    jv_front_contact: Jac,
-    /// Position of the rear frame CoM etc. relative to the rear contact.
+    /// Positions relative to the rear contact.
     pos_rel: BodyPositions,
+}
+
+impl Configuration {
+    #[inline]
+    fn velocities(&self, rates: &[f64; 8]) -> BodyVelocities {
+        let [ax, _, az] = self.frames.a;
+        let by = self.frames.b[1];
+        let [_, cy, cz] = self.frames.c;
+        let ey = self.frames.e[1];
+        let w_b = rates[idx::YAW] * az + rates[idx::ROLL] * ax;
+        let w_c = w_b + rates[idx::PITCH] * by;
+        let w_d = w_c + rates[idx::REAR_WHEEL] * cy;
+        let w_e = w_c + rates[idx::STEER] * cz;
+        let w_f = w_e + rates[idx::FRONT_WHEEL] * ey;
+        let v_do = DVec3::new(rates[idx::X], rates[idx::Y], 0.0) + w_b.cross(self.r_do);
+        let v_co = v_do + w_c.cross(self.r_co);
+        let v_fo = v_do + w_c.cross(self.r_ce) + w_e.cross(self.r_fo);
+        let v_eo = v_fo + w_e.cross(self.r_eo);
+        BodyVelocities { w: [w_c, w_d, w_e, w_f], v: [v_co, v_do, v_eo, v_fo], w_roll_frame: w_b }
+    }
+
+    /// Each body's inertia (about its CoM, ground axes) applied to `w`.
+    #[inline]
+    fn inertia_times(&self, p: &MooreParams, w: &[DVec3; 4]) -> [DVec3; 4] {
+        [
+            inertia_times(&self.frames.c, p.ic, w[0]),
+            wheel_inertia_times(self.frames.c[1], p.id, w[1]),
+            inertia_times(&self.frames.e, p.ie, w[2]),
+            wheel_inertia_times(self.frames.e[1], p.if_, w[3]),
+        ]
+    }
 }
 
 /// Positions relative to the rear contact point, ground frame, m.
@@ -261,12 +266,12 @@ impl Whipple {
     }
 
     /// Residual of the front-contact holonomic constraint (front contact
-    /// height above the ground, z down) and its derivative by pitch.
-    fn contact_height(&self, roll: f64, pitch: f64, steer: f64) -> (f64, f64) {
+    /// height above the ground, z down) and its derivative by pitch, for
+    /// precomputed sines and cosines of roll (`s4`, `c4`) and steer (`s7`, `c7`).
+    #[inline]
+    fn contact_height(&self, (s4, c4): (f64, f64), pitch: f64, (s7, c7): (f64, f64)) -> (f64, f64) {
         let p = &self.moore;
-        let (s4, c4) = roll.sin_cos();
         let (s5, c5) = pitch.sin_cos();
-        let (s7, c7) = steer.sin_cos();
         let ez = s7 * s5 * c4 + c7 * s4; // E.y · N.z
         let root = (1.0 - ez * ez).max(1e-300).sqrt();
         let f = -p.rr * c4 - p.d1 * s5 * c4 + p.d2 * c5 * c4 + p.d3 * (s4 * s7 - c7 * s5 * c4) + p.rf * root;
@@ -276,19 +281,22 @@ impl Whipple {
     }
 
     /// Pitch that puts the front wheel on the ground, by Newton from `guess`.
+    ///
+    /// Newton converges quadratically here (the constraint is smooth and
+    /// its pitch derivative is ≈ −wheelbase), so once a step is below 1e-9
+    /// rad the remaining error is below 1e-17: stop there.
     pub fn solve_pitch(&self, roll: f64, steer: f64, guess: f64) -> Result<f64, DynamicsError> {
+        let (roll_sc, steer_sc) = (roll.sin_cos(), steer.sin_cos());
         let mut pitch = guess;
-        for _ in 0..30 {
-            let (f, df) = self.contact_height(roll, pitch, steer);
+        for _ in 0..PITCH_NEWTON_MAX_ITER {
+            let (f, df) = self.contact_height(roll_sc, pitch, steer_sc);
             if !(f.is_finite() && df.is_finite()) || df.abs() < 1e-12 {
                 break;
             }
             let step = f / df;
             pitch -= step;
-            if step.abs() < 1e-15 * (1.0 + pitch.abs()) {
-                // One more step polishes to round-off.
-                let (f, df) = self.contact_height(roll, pitch, steer);
-                return Ok(pitch - f / df);
+            if step.abs() < 1e-9 {
+                return Ok(pitch);
             }
         }
         Err(DynamicsError::PitchSolveFailed { roll_rad: roll, steer_rad: steer })
@@ -302,44 +310,18 @@ impl Whipple {
     fn configuration(&self, q: &[f64; 8]) -> Configuration {
         let p = &self.moore;
         let frames = Frames::new(q[idx::YAW], q[idx::ROLL], q[idx::PITCH], q[idx::STEER]);
-        let [ax, _, az] = frames.a;
-        let [_, by, bz] = frames.b;
-        let [cx, cy, cz] = frames.c;
+        let az = frames.a[2];
+        let bz = frames.b[2];
+        let [cx, _, cz] = frames.c;
         let [ex, ey, ez] = frames.e;
         let pv = az - az.dot(ey) * ey;
         let g_norm = pv.length();
         let g = pv / g_norm;
-
-        let z = DVec3::ZERO;
-        let mut jw_b = [z; 8];
-        jw_b[idx::YAW] = az;
-        jw_b[idx::ROLL] = ax;
-        let mut jw_c = jw_b;
-        jw_c[idx::PITCH] = by;
-        let mut jw_d = jw_c;
-        jw_d[idx::REAR_WHEEL] = cy;
-        let mut jw_e = jw_c;
-        jw_e[idx::STEER] = cz;
-        let mut jw_f = jw_e;
-        jw_f[idx::FRONT_WHEEL] = ey;
-
-        let mut jv_dn = [z; 8];
-        jv_dn[idx::X] = DVec3::X;
-        jv_dn[idx::Y] = DVec3::Y;
-
         let r_do = -p.rr * bz;
         let r_co = p.l1 * cx + p.l2 * cz;
         let r_ce = p.d1 * cx + p.d2 * cz;
         let r_fo = p.d3 * ex;
         let r_eo = p.l3 * ex + p.l4 * ez;
-        let jv_do = add(&jv_dn, &cross_cols(&jw_b, r_do));
-        let jv_co = add(&jv_do, &cross_cols(&jw_c, r_co));
-        let jv_ce = add(&jv_do, &cross_cols(&jw_c, r_ce));
-        let jv_fo = add(&jv_ce, &cross_cols(&jw_e, r_fo));
-        let jv_eo = add(&jv_fo, &cross_cols(&jw_e, r_eo));
-        let jv_rear_contact = add(&jv_do, &cross_cols(&jw_d, p.rr * bz));
-        let jv_front_contact = add(&jv_fo, &cross_cols(&jw_f, p.rf * g));
-
         let pos_rel = BodyPositions {
             rear_wheel_centre: r_do,
             rear_frame_com: r_do + r_co,
@@ -348,76 +330,68 @@ impl Whipple {
             front_frame_com: r_do + r_ce + r_fo + r_eo,
             front_contact: r_do + r_ce + r_fo + p.rf * g,
         };
-        let bodies = [
-            Body { mass_kg: p.mc, jv: jv_co, jw: jw_c, inertia: BodyInertia::Frame(frames.c, p.ic) },
-            Body { mass_kg: p.md, jv: jv_do, jw: jw_d, inertia: BodyInertia::Wheel(cy, p.id) },
-            Body { mass_kg: p.me, jv: jv_eo, jw: jw_e, inertia: BodyInertia::Frame(frames.e, p.ie) },
-            Body { mass_kg: p.mf, jv: jv_fo, jw: jw_f, inertia: BodyInertia::Wheel(ey, p.if_) },
-        ];
-        Configuration {
-            frames,
-            g,
-            g_norm,
-            r_do,
-            r_co,
-            r_ce,
-            r_fo,
-            r_eo,
-            bodies,
-            jw_c,
-            jv_rear_contact,
-            jv_front_contact,
-            pos_rel,
-        }
+        Configuration { frames, g, g_norm, r_do, r_co, r_ce, r_fo, r_eo, pos_rel }
     }
 
-    /// Constraint rows (rear x, y; front x, y, z), split into dependent and
-    /// independent columns.
-    fn constraint_blocks(cfg: &Configuration) -> (Matrix5<f64>, Matrix5x3<f64>) {
-        let row = |r: usize, k: usize| -> f64 {
-            match r {
-                0 => cfg.jv_rear_contact[k].x,
-                1 => cfg.jv_rear_contact[k].y,
-                2 => cfg.jv_front_contact[k].x,
-                3 => cfg.jv_front_contact[k].y,
-                _ => cfg.jv_front_contact[k].z,
-            }
-        };
-        let ad = Matrix5::from_fn(|r, c| row(r, DEPENDENT[c]));
-        let ai = Matrix5x3::from_fn(|r, c| row(r, INDEPENDENT[c]));
-        (ad, ai)
+    /// The front-contact no-slip rows (x, y, z) after the rear rows are
+    /// eliminated: the rear contact's velocity is
+    /// `(ẋ, ẏ) + rR (q̇pitch + q̇rear) A.x = 0` (Moore 2012), so ẋ, ẏ fold into
+    /// the pitch and rear-wheel columns. Returns the columns of the three
+    /// dependent rates [yaw, pitch, front wheel] and of the three
+    /// independent ones [roll, rear wheel, steer].
+    fn front_constraint(&self, cfg: &Configuration) -> (DMat3, [DVec3; 3]) {
+        // Velocity of the front wheel's material point at the contact, per
+        // unit rate of each coordinate: the rotation axis crossed with the
+        // lever from a point on that axis.
+        let rr_ax = self.moore.rr * cfg.frames.a[0];
+        let pos = &cfg.pos_rel;
+        let fc = pos.front_contact;
+        let [ax, _, az] = cfg.frames.a;
+        let by = cfg.frames.b[1];
+        let cz = cfg.frames.c[2];
+        let ey = cfg.frames.e[1];
+        let yaw = az.cross(fc);
+        let roll = ax.cross(fc);
+        let pitch = by.cross(fc - pos.rear_wheel_centre);
+        let steer = cz.cross(fc - pos.steer_axis_point);
+        let front_wheel = ey.cross(fc - pos.front_wheel_centre);
+        (DMat3::from_cols(yaw, pitch - rr_ax, front_wheel), [roll, -rr_ax, steer])
     }
 
     /// Kane's equations at `q` (pitch consistent) and independent speeds `u`.
     pub fn reduced(&self, q: &[f64; 8], u: &[f64; 3], loads: &Loads) -> Result<Reduced, DynamicsError> {
         let p = &self.moore;
         let cfg = self.configuration(q);
-        let (ad, ai) = Self::constraint_blocks(&cfg);
-        let lu = ad.lu();
-        let x = lu.solve(&(-ai)).ok_or(DynamicsError::SingularConstraints)?;
+        let (dep, ind) = self.front_constraint(&cfg);
+        let det = dep.determinant();
+        if !(det.abs() > 1e-12) {
+            return Err(DynamicsError::SingularConstraints);
+        }
+        let dep_inv = dep.inverse();
+        let (ax, ay) = (cfg.frames.a[0], cfg.frames.a[1]);
         let mut b = [[0.0; 3]; 8];
         for (j, &k) in INDEPENDENT.iter().enumerate() {
             b[k][j] = 1.0;
-        }
-        for (i, &k) in DEPENDENT.iter().enumerate() {
-            for j in 0..3 {
-                b[k][j] = x[(i, j)];
-            }
+            let x = -(dep_inv * ind[j]);
+            b[idx::YAW][j] = x.x;
+            b[idx::PITCH][j] = x.y;
+            b[idx::FRONT_WHEEL][j] = x.z;
+            let rolling = -p.rr * (b[idx::PITCH][j] + b[idx::REAR_WHEEL][j]);
+            b[idx::X][j] = rolling * ax.x;
+            b[idx::Y][j] = rolling * ax.y;
         }
         let qd: [f64; 8] = std::array::from_fn(|k| b[k][0] * u[0] + b[k][1] * u[1] + b[k][2] * u[2]);
 
         // Angular velocities and the velocity-product parts of the angular
         // accelerations (q̈ = 0).
-        let [ax, _, az] = cfg.frames.a;
-        let [_, by, bz] = cfg.frames.b;
+        let az = cfg.frames.a[2];
+        let [_, by, _] = cfg.frames.b;
         let [_, cy, cz] = cfg.frames.c;
         let [_, ey, _] = cfg.frames.e;
+        let vel = cfg.velocities(&qd);
+        let [w_c, w_d, w_e, w_f] = vel.w;
+        let w_b = vel.w_roll_frame;
         let w_a = qd[idx::YAW] * az;
-        let w_b = w_a + qd[idx::ROLL] * ax;
-        let w_c = w_b + qd[idx::PITCH] * by;
-        let w_d = w_c + qd[idx::REAR_WHEEL] * cy;
-        let w_e = w_c + qd[idx::STEER] * cz;
-        let w_f = w_e + qd[idx::FRONT_WHEEL] * ey;
         let al_b = qd[idx::ROLL] * w_a.cross(ax);
         let al_c = al_b + qd[idx::PITCH] * w_b.cross(by);
         let al_d = al_c + qd[idx::REAR_WHEEL] * w_c.cross(cy);
@@ -429,47 +403,47 @@ impl Whipple {
         let a_ce = a_do + rel(al_c, w_c, cfg.r_ce);
         let a_fo = a_ce + rel(al_e, w_e, cfg.r_fo);
         let a_eo = a_fo + rel(al_e, w_e, cfg.r_eo);
-        // Constraint accelerations with q̈ = 0 (the Ȧ·q̇ term).
-        let rear_c = a_do + al_d.cross(p.rr * bz) + w_d.cross(p.rr * w_b.cross(bz));
+        // Constraint accelerations with the independent q̈ = 0 (the Ȧ·q̇
+        // term). Rear: ẍ, ÿ follow from differentiating the rear rows.
+        let rear_turn = -p.rr * (qd[idx::PITCH] + qd[idx::REAR_WHEEL]) * qd[idx::YAW] * ay;
         let ey_dot = w_e.cross(ey);
         let nz_e = az.dot(ey);
         let pv_dot = -az.dot(ey_dot) * ey - nz_e * ey_dot;
         let g_dot = (pv_dot - cfg.g * cfg.g.dot(pv_dot)) / cfg.g_norm;
         let front_c = a_fo + al_f.cross(p.rf * cfg.g) + w_f.cross(p.rf * g_dot);
-        let rhs = -Vector5::new(rear_c.x, rear_c.y, front_c.x, front_c.y, front_c.z);
-        let qdd_d = lu.solve(&rhs).ok_or(DynamicsError::SingularConstraints)?;
+        let qdd_d = -(dep_inv * (front_c + rear_turn));
         let mut qdd_rem = [0.0; 8];
-        for (i, &k) in DEPENDENT.iter().enumerate() {
-            qdd_rem[k] = qdd_d[i];
-        }
+        qdd_rem[idx::YAW] = qdd_d.x;
+        qdd_rem[idx::PITCH] = qdd_d.y;
+        qdd_rem[idx::FRONT_WHEEL] = qdd_d.z;
+        qdd_rem[idx::X] = -p.rr * qdd_d.y * ax.x + rear_turn.x;
+        qdd_rem[idx::Y] = -p.rr * qdd_d.y * ax.y + rear_turn.y;
 
-        let body_state = [(w_c, al_c, a_co), (w_d, al_d, a_do), (w_e, al_e, a_eo), (w_f, al_f, a_fo)];
+        // Accelerations: velocity-product part plus the part from the
+        // dependent q̈ (linear, so the velocity chain applied to q̈_rem).
+        let from_qdd = cfg.velocities(&qdd_rem);
+        let w = [w_c, w_d, w_e, w_f];
+        let al: [DVec3; 4] = std::array::from_fn(|i| [al_c, al_d, al_e, al_f][i] + from_qdd.w[i]);
+        let acc: [DVec3; 4] = std::array::from_fn(|i| [a_co, a_do, a_eo, a_fo][i] + from_qdd.v[i]);
+        let masses = [p.mc, p.md, p.me, p.mf];
+        let partial: [BodyVelocities; 3] =
+            std::array::from_fn(|j| cfg.velocities(&std::array::from_fn(|k| b[k][j])));
+        let i_partial_w: [[DVec3; 4]; 3] = std::array::from_fn(|j| cfg.inertia_times(p, &partial[j].w));
+        let iw = cfg.inertia_times(p, &w);
+        let ial = cfg.inertia_times(p, &al);
+        let torque_star: [DVec3; 4] = std::array::from_fn(|i| ial[i] + w[i].cross(iw[i]));
+        let force: [DVec3; 4] = std::array::from_fn(|i| masses[i] * (loads.gravity_mps2 - acc[i]));
         let mut mass = Matrix3::zeros();
         let mut forcing = Vector3::zeros();
-        let mut partial_v_rear_frame = [DVec3::ZERO; 3];
-        for (i_body, (body, &(w, al0, a0))) in cfg.bodies.iter().zip(&body_state).enumerate() {
-            let a = a0 + apply(&body.jv, &qdd_rem);
-            let al = al0 + apply(&body.jw, &qdd_rem);
-            let cols: [[f64; 8]; 3] = std::array::from_fn(|j| std::array::from_fn(|k| b[k][j]));
-            let pv: [DVec3; 3] = std::array::from_fn(|j| apply(&body.jv, &cols[j]));
-            let pw: [DVec3; 3] = std::array::from_fn(|j| apply(&body.jw, &cols[j]));
-            let ipw: [DVec3; 3] = std::array::from_fn(|j| body.inertia.times(pw[j]));
-            let iw = body.inertia.times(w);
-            let torque_star = body.inertia.times(al) + w.cross(iw);
-            let force = body.mass_kg * (loads.gravity_mps2 - a);
-            for j in 0..3 {
-                for k in j..3 {
-                    let v = body.mass_kg * pv[j].dot(pv[k]) + pw[j].dot(ipw[k]);
-                    mass[(j, k)] += v;
-                    if k != j {
-                        mass[(k, j)] += v;
-                    }
-                }
-                forcing[j] += pv[j].dot(force) - pw[j].dot(torque_star);
+        for j in 0..3 {
+            for k in j..3 {
+                let v: f64 = (0..4)
+                    .map(|i| masses[i] * partial[j].v[i].dot(partial[k].v[i]) + partial[j].w[i].dot(i_partial_w[k][i]))
+                    .sum();
+                mass[(j, k)] = v;
+                mass[(k, j)] = v;
             }
-            if i_body == 0 {
-                partial_v_rear_frame = pv;
-            }
+            forcing[j] = (0..4).map(|i| partial[j].v[i].dot(force[i]) - partial[j].w[i].dot(torque_star[i])).sum();
         }
         // Actuators and disturbances.
         let lateral = cfg.frames.a[1];
@@ -480,8 +454,9 @@ impl Whipple {
             // The wheel turns negatively about the rear frame's y (to the
             // right) when rolling forward, so forward drive is −y.
             forcing[j] -= drive_torque_nm * b[idx::REAR_WHEEL][j];
-            forcing[j] += loads.lateral_force_n * partial_v_rear_frame[j].dot(lateral);
-            forcing[j] += loads.roll_torque_nm * apply(&cfg.jw_c, &std::array::from_fn(|k| b[k][j])).dot(ax);
+            // Lateral force on the rear frame CoM (body 0).
+            forcing[j] += loads.lateral_force_n * partial[j].v[0].dot(lateral);
+            forcing[j] += loads.roll_torque_nm * partial[j].w[0].dot(ax);
         }
         Ok(Reduced { mass, forcing, qd, b, qdd_rem })
     }
@@ -513,6 +488,7 @@ impl Whipple {
     /// Kinetic + potential energy, J (potential zero at ground level, for
     /// gravity `g` in the ground frame).
     pub fn energy_j(&self, q: &[f64; 8], qd: &[f64; 8], gravity_mps2: DVec3) -> f64 {
+        let p = &self.moore;
         let cfg = self.configuration(q);
         let origin = DVec3::new(q[idx::X], q[idx::Y], 0.0);
         let pos = [
@@ -521,14 +497,13 @@ impl Whipple {
             cfg.pos_rel.front_frame_com,
             cfg.pos_rel.front_wheel_centre,
         ];
-        cfg.bodies
-            .iter()
-            .zip(pos)
-            .map(|(body, r)| {
-                let v = apply(&body.jv, qd);
-                let w = apply(&body.jw, qd);
-                0.5 * body.mass_kg * v.length_squared() + 0.5 * w.dot(body.inertia.times(w))
-                    - body.mass_kg * gravity_mps2.dot(origin + r)
+        let masses = [p.mc, p.md, p.me, p.mf];
+        let vel = cfg.velocities(qd);
+        let iw = cfg.inertia_times(p, &vel.w);
+        (0..4)
+            .map(|i| {
+                0.5 * masses[i] * vel.v[i].length_squared() + 0.5 * vel.w[i].dot(iw[i])
+                    - masses[i] * gravity_mps2.dot(origin + pos[i])
             })
             .sum()
     }

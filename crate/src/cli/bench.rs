@@ -1,0 +1,99 @@
+//! `sttw bench`: the cost of the hot paths, measured on this machine.
+//!
+//! Each figure is the median over batches of the per-call time, so a noisy
+//! neighbour inflates a batch rather than the result. Criterion benches
+//! (`cargo bench`) measure the same functions with statistics.
+
+use crate::dynamics::{advance, BikeOutputs, BikeParams, BikeState, Drive, IntegratorParams, Loads, Whipple};
+use anyhow::Result;
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Batches per figure (the median is reported).
+    #[arg(long, default_value_t = 15)]
+    pub batches: usize,
+}
+
+/// Median per-call microseconds of `f` over `batches` batches of `per_batch` calls.
+pub fn median_us(batches: usize, per_batch: usize, mut f: impl FnMut()) -> f64 {
+    for _ in 0..per_batch.min(50) {
+        f();
+    }
+    let mut times: Vec<f64> = (0..batches.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..per_batch {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e6 / per_batch as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+/// A control step of the robot at 25 km/h, with a steering torque and the
+/// speed hold, from a mildly perturbed state; restarts before it drifts far.
+pub struct DynamicsWorkload {
+    pub bike: Whipple,
+    pub loads: Loads,
+    pub start: BikeState,
+    pub params: IntegratorParams,
+}
+
+impl DynamicsWorkload {
+    pub fn robot() -> Self {
+        let bike = Whipple::new(BikeParams::robot());
+        let v = 25.0 / 3.6;
+        let start = BikeState::upright(&bike, v, 0.0, 0.0, 0.0)
+            .with_lean_steer(&bike, 0.02, 0.01, 0.0, 0.0)
+            .expect("upright robot state");
+        let mut loads = Loads::gravity_only(9.81);
+        loads.steer_torque_nm = 0.5;
+        loads.drive = Drive::SpeedHold { target_mps: v, gain_nm_per_mps: 200.0, max_torque_nm: 400.0 };
+        Self { bike, loads, start, params: IntegratorParams::default() }
+    }
+
+    pub fn control_step(&self, s: &BikeState) -> BikeState {
+        advance(&self.bike, s, &self.loads, 0.04, &self.params).unwrap_or(self.start)
+    }
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let w = DynamicsWorkload::robot();
+    let mut s = w.start;
+    let mut n = 0;
+    let dynamics_step_us = median_us(args.batches, 500, || {
+        s = w.control_step(&s);
+        n += 1;
+        if n % 25 == 0 {
+            s = w.start;
+        }
+    });
+    let rhs_eval_us = median_us(args.batches, 5000, || {
+        std::hint::black_box(w.bike.evaluate(&w.start.q, &w.start.u, &w.loads).ok());
+    });
+    let outputs_us = median_us(args.batches, 5000, || {
+        std::hint::black_box(BikeOutputs::read(&w.bike, &w.start, &w.loads).ok());
+    });
+    let substeps = (0.04 / w.params.substep_s).round() as usize;
+    let report = serde_json::json!({
+        "dynamics_step_us": dynamics_step_us,
+        "dynamics_rhs_eval_us": rhs_eval_us,
+        "dynamics_outputs_us": outputs_us,
+        "dynamics_substeps_per_control_step": substeps,
+        "dynamics_realtime_factor": 0.04e6 / dynamics_step_us,
+    });
+    if args.json {
+        println!("{report}");
+    } else {
+        println!("dynamics: {dynamics_step_us:.2} µs per 40 ms control step ({substeps} RK4 substeps, {:.0}× real time)", 0.04e6 / dynamics_step_us);
+        println!("  one evaluation of the equations of motion: {rhs_eval_us:.3} µs ({} per step)", 4 * substeps);
+        println!("  reading the outputs (s_B): {outputs_us:.3} µs");
+    }
+    Ok(())
+}

@@ -1,0 +1,4 @@
+//! The `sttw` command line: each subcommand in its own file. Native only.
+
+pub mod bench;
+pub mod eigen;
