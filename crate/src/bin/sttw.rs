@@ -14,6 +14,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues of the bike linearised about upright straight running.
     Eigen(cli::eigen::EigenArgs),
+    /// Check the bike model against the published benchmark.
+    Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
     Bench(cli::bench::BenchArgs),
 }
@@ -23,6 +25,7 @@ fn main() {
     let result = match &cli.command {
         Command::Eigen(a) => cli::eigen::run(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::Validate(a) => cli::validate::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

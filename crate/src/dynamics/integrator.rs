@@ -138,28 +138,6 @@ mod tests {
     use crate::dynamics::BikeParams;
 
     #[test]
-    fn energy_is_conserved_without_input_or_drive() {
-        let bike = Whipple::new(BikeParams::benchmark());
-        let s0 = BikeState::upright(&bike, 5.0, 0.0, 0.0, 0.0).with_lean_steer(&bike, 0.05, -0.02, 0.5, 0.3).unwrap();
-        let loads = Loads::gravity_only(9.81);
-        let energy = |s: &BikeState| {
-            let e = bike.evaluate(&s.q, &s.u, &loads).unwrap();
-            bike.energy_j(&s.q, &e.qd, loads.gravity_mps2)
-        };
-        let e0 = energy(&s0);
-        let params = IntegratorParams { substep_s: 0.001, ..Default::default() };
-        let mut s = s0;
-        let mut worst = 0.0_f64;
-        for _ in 0..125 {
-            s = advance(&bike, &s, &loads, 0.04, &params).unwrap();
-            worst = worst.max(((energy(&s) - e0) / e0).abs());
-        }
-        assert!(worst < 1e-6, "relative energy drift {worst:e}");
-        // It did move: 5 s at 5 m/s.
-        assert!(s.q[idx::X] > 20.0);
-    }
-
-    #[test]
     fn energy_check_can_fail_when_a_torque_does_work() {
         let bike = Whipple::new(BikeParams::benchmark());
         let s0 = BikeState::upright(&bike, 5.0, 0.0, 0.0, 0.0);

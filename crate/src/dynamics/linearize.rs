@@ -175,6 +175,7 @@ fn find_crossing(f: impl Fn(f64) -> Option<f64>, lo: f64, hi: f64) -> Option<f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::reference::*;
 
     fn assert_close(name: &str, got: &Matrix2<f64>, want: [[f64; 2]; 2], tol: f64) {
         for r in 0..2 {
@@ -188,10 +189,10 @@ mod tests {
     #[test]
     fn linearisation_reproduces_the_benchmark_matrices() {
         let mats = BenchmarkMatrices::from_nonlinear(&BikeParams::benchmark()).unwrap();
-        assert_close("M", &mats.m, [[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]], 1e-8);
-        assert_close("C1", &mats.c1, [[0.0, 33.86641391492494], [-0.85035641456978, 1.68540397397560]], 1e-8);
-        assert_close("K0", &mats.k0, [[-80.95, -2.59951685249872], [-2.59951685249872, -0.80329488458618]], 1e-8);
-        assert_close("K2", &mats.k2, [[0.0, 76.59734589573222], [0.0, 2.65431523794604]], 1e-8);
+        assert_close("M", &mats.m, BENCHMARK_M, 1e-8);
+        assert_close("C1", &mats.c1, BENCHMARK_C1, 1e-8);
+        assert_close("K0", &mats.k0, BENCHMARK_K0, 1e-8);
+        assert_close("K2", &mats.k2, BENCHMARK_K2, 1e-8);
     }
 
     #[test]
@@ -199,8 +200,8 @@ mod tests {
         let mats = BenchmarkMatrices::from_nonlinear(&BikeParams::benchmark()).unwrap();
         let weave = mats.weave_speed(10.0).unwrap();
         let capsize = mats.capsize_speed(10.0).unwrap();
-        assert!((weave - 4.29238253634111).abs() < 1e-6, "weave {weave}");
-        assert!((capsize - 6.02426201538837).abs() < 1e-6, "capsize {capsize}");
+        assert!((weave - BENCHMARK_WEAVE_SPEED_MPS).abs() < 1e-6, "weave {weave}");
+        assert!((capsize - BENCHMARK_CAPSIZE_SPEED_MPS).abs() < 1e-6, "capsize {capsize}");
     }
 
     #[test]

@@ -5,7 +5,9 @@ pub mod bike_params;
 pub mod error;
 pub mod integrator;
 pub mod linearize;
+pub mod reference;
 pub mod state;
+pub mod validation;
 pub mod whipple;
 
 pub use bike_params::{BikeParams, BikeParamsError, MooreParams, RobotDerivation};
@@ -14,3 +16,4 @@ pub use integrator::{advance, IntegratorParams};
 pub use linearize::{BenchmarkMatrices, Eigenvalue};
 pub use whipple::{idx, Drive, Loads, Whipple};
 pub use state::{BikeOutputs, BikeState};
+pub use validation::{validate_benchmark, ValidationReport};

@@ -512,33 +512,14 @@ impl Whipple {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::reference::*;
 
     /// Basu-Mandal, Chatterjee & Papadopoulos (2007), Table 1, in Moore's
     /// coordinates (the values of the notes).
     #[test]
     fn reproduces_basu_mandal_table_one() {
         let bike = Whipple::new(BikeParams::benchmark());
-        let q = [0.0, -0.17447337661787718, 0.0, 0.6206670416476966, 0.3300446174593725, 0.0, -0.2311385135743, 0.0];
-        let u_all = [
-            2.6703213326046784,
-            -2.453592884421596e-14,
-            -0.7830033527065,
-            -0.6068425835418,
-            0.0119185528069,
-            -8.912989661489,
-            -0.4859824687093,
-            -8.0133620584155,
-        ];
-        let expected = [
-            0.5903429412631302,
-            -2.090870556233152,
-            -0.8353281706376822,
-            7.855528112824374,
-            -0.12055438978863461,
-            -1.8472554144218631,
-            4.6198904039391895,
-            -2.4548072904552343,
-        ];
+        let (q, u_all, expected) = (BASU_MANDAL_Q, BASU_MANDAL_U, BASU_MANDAL_UDOT);
         // The published pitch satisfies the holonomic constraint.
         let pitch = bike.solve_pitch(q[3], q[6], 0.3).unwrap();
         assert!((pitch - q[4]).abs() < 1e-12, "pitch {pitch} vs {}", q[4]);
