@@ -7,6 +7,8 @@
 
 pub mod dynamics;
 pub mod terrain;
+pub mod env;
+pub mod control;
 #[cfg(feature = "cli")]
 pub mod plot;
 #[cfg(feature = "cli")]

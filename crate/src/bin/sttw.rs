@@ -14,6 +14,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues of the bike linearised about upright straight running.
     Eigen(cli::eigen::EigenArgs),
+    /// Run one episode of a controller on a terrain.
+    Run(cli::run::RunArgs),
     /// Check the bike model against the published benchmark.
     Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
@@ -26,6 +28,7 @@ fn main() {
         Command::Eigen(a) => cli::eigen::run(a),
         Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
+        Command::Run(a) => cli::run::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -3,3 +3,5 @@
 pub mod bench;
 pub mod eigen;
 pub mod validate;
+pub mod run;
+pub mod terrain_arg;

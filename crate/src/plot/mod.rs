@@ -1,6 +1,8 @@
 //! PNG plots for the CLI (native only, behind the `cli` feature).
 
+pub mod episode;
 pub mod font;
+pub mod map_panel;
 pub mod root_locus;
 
 pub use font::ensure_font;

@@ -1,0 +1,93 @@
+//! The lean controller of §5.3: lean reference from the tracking error
+//! (eq. 11), then a PID on the lean angle producing steering torque.
+
+use crate::env::Observation;
+
+/// Gains and limits of §5.3; `k_rid` per terrain is Table 2's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeanPidParams {
+    /// Path-follower gain K_rid (eq. 11), rad of lean per m of lateral
+    /// error. Table 2: 9 on the training terrain.
+    pub k_rid: f64,
+    /// Kp = kp0 + kp1·v (§5.3: −140 − 0.6875 v), N m/rad.
+    pub kp: [f64; 2],
+    /// Ki = ki0 + ki1·v (§5.3: −250 + 1.875 v), N m/(rad s).
+    pub ki: [f64; 2],
+    /// Kd = kd0 + kd1·v (§5.3: −40 + 0.6 v), N m s/rad.
+    pub kd: [f64; 2],
+    /// Lean reference limit (§5.3: 40°), rad.
+    pub max_lean_rad: f64,
+    /// Lean reference rate limit (§5.3: 300°/s), rad/s.
+    pub max_lean_rate_radps: f64,
+    /// Control step, s (25 Hz).
+    pub dt_s: f64,
+    /// Torque bound, N m: the same ±10 N m as the learned controller.
+    pub max_torque_nm: f64,
+}
+
+impl Default for LeanPidParams {
+    fn default() -> Self {
+        Self {
+            k_rid: 9.0,
+            kp: [-140.0, -0.6875],
+            ki: [-250.0, 1.875],
+            kd: [-40.0, 0.6],
+            max_lean_rad: 40_f64.to_radians(),
+            max_lean_rate_radps: 300_f64.to_radians(),
+            dt_s: 0.04,
+            max_torque_nm: 10.0,
+        }
+    }
+}
+
+/// The lean PID with its integrator and rate-limited reference.
+///
+/// Sign convention (the bike's, see `S_B_NAMES`): positive lean is to the
+/// right and positive torque steers right. The lateral error `L_tar` is
+/// positive when the target lies to the left, so eq. 11, φ_ref = −L_tar·K_rid,
+/// leans left toward it; the error e = φ_ref − φ with the paper's negative
+/// gains then steers into an excess lean, which is what rights a bike.
+#[derive(Debug, Clone)]
+pub struct LeanPid {
+    pub params: LeanPidParams,
+    integral: f64,
+    lean_ref: f64,
+}
+
+impl LeanPid {
+    pub fn new(params: LeanPidParams) -> Self {
+        Self { params, integral: 0.0, lean_ref: 0.0 }
+    }
+
+    pub fn reset(&mut self) {
+        self.integral = 0.0;
+        self.lean_ref = 0.0;
+    }
+
+    /// Steering torque for lateral error `lateral_m` (target to the left
+    /// positive), from the observation's lean and lean rate.
+    pub fn torque_nm(&mut self, lateral_m: f64, obs: &Observation, speed_mps: f64) -> f64 {
+        let p = &self.params;
+        let wanted = (-lateral_m * p.k_rid).clamp(-p.max_lean_rad, p.max_lean_rad);
+        let max_change = p.max_lean_rate_radps * p.dt_s;
+        self.lean_ref += (wanted - self.lean_ref).clamp(-max_change, max_change);
+        self.lean_torque_nm(self.lean_ref, obs, speed_mps)
+    }
+
+    /// Steering torque to hold lean `lean_ref_rad`.
+    pub fn lean_torque_nm(&mut self, lean_ref_rad: f64, obs: &Observation, speed_mps: f64) -> f64 {
+        let p = &self.params;
+        let roll = obs.s_b[5] as f64;
+        let roll_rate = obs.s_b[7] as f64;
+        let v = speed_mps;
+        let (kp, ki, kd) = (p.kp[0] + p.kp[1] * v, p.ki[0] + p.ki[1] * v, p.kd[0] + p.kd[1] * v);
+        let e = lean_ref_rad - roll;
+        let raw = kp * e + ki * (self.integral + e * p.dt_s) - kd * roll_rate;
+        let torque = raw.clamp(-p.max_torque_nm, p.max_torque_nm);
+        // Anti-windup: integrate only while the torque is not saturated.
+        if raw == torque {
+            self.integral += e * p.dt_s;
+        }
+        torque
+    }
+}
