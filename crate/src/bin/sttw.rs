@@ -12,6 +12,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// A bike's parameters (benchmark format), checked, with its critical speeds.
+    Bike(cli::bike::BikeArgs),
     /// Eigenvalues of the bike linearised about upright straight running.
     Eigen(cli::eigen::EigenArgs),
     /// Run one episode of a controller on a terrain.
@@ -26,6 +28,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eigen(a) => cli::eigen::run(a),
+        Command::Bike(a) => cli::bike::run(a),
         Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Run(a) => cli::run::run(a),

@@ -5,3 +5,4 @@ pub mod eigen;
 pub mod validate;
 pub mod run;
 pub mod terrain_arg;
+pub mod bike;

@@ -376,7 +376,7 @@ impl Env {
             .unwrap_or(self.info.surface_z_m)
             + self.params.sensor.mount_height_m;
         let pose = SensorPose { x_m: front.x, y_m: front.y, yaw_rad: self.info.heading_rad, eye_z_m: eye_z };
-        if self.terrain.sense(&self.params.sensor, &pose, &mut obs.grid[..]).is_err() {
+        if self.terrain.sense(&self.params.sensor, pose, &mut obs.grid[..]).is_err() {
             // Only a non-finite pose can fail here (parameters are checked in
             // `new`), and the state is checked finite by the integrator: a
             // blind grid is the safe answer all the same.
