@@ -593,3 +593,37 @@ mod tests {
         assert_eq!(lines[40], format!("{}{}{}", ".".repeat(16), "#".repeat(9), ".".repeat(16)));
     }
 }
+
+#[cfg(test)]
+mod timing {
+    use super::super::builtins::builtin;
+    use super::*;
+
+    /// `cargo test --release -- --ignored sense_time --nocapture`: mean
+    /// time of one call along each built-in's centre, every 0.1 m.
+    #[test]
+    #[ignore = "timing; run in release"]
+    fn sense_time_per_call() {
+        let params = SensorParams::default();
+        let mut grid = vec![0.0f32; params.cells()];
+        for name in super::super::builtins::BUILTIN_NAMES {
+            let t = builtin(name).unwrap();
+            let poses: Vec<SensorPose> = (0..1000)
+                .map(|k| {
+                    let x = t.start().x_m + k as f64 * 0.1;
+                    let y = (0..=40).map(|j| 2.0 - 0.1 * j as f64).find(|&y| t.is_passable(x, y)).unwrap_or(0.0);
+                    SensorPose::above_surface(&t, x, y, 0.05 * (k as f64 * 0.1).sin(), &params)
+                })
+                .collect();
+            let reps = 20;
+            let start = std::time::Instant::now();
+            for _ in 0..reps {
+                for &pose in &poses {
+                    t.sense(&params, pose, &mut grid).unwrap();
+                }
+            }
+            let us = start.elapsed().as_secs_f64() * 1e6 / (reps * poses.len()) as f64;
+            println!("{name}: {us:.2} µs per 41×41 grid");
+        }
+    }
+}
