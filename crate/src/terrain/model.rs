@@ -256,7 +256,7 @@ impl Terrain {
     /// canyon floor to its top; touching counts. `None` for an empty or
     /// non-finite footprint.
     pub fn obstacle_overlaps(&self, footprint: &[DVec2], z_bottom_m: f64, z_top_m: f64) -> Option<usize> {
-        if footprint.is_empty() || !footprint.iter().all(|p| p.is_finite()) || !(z_bottom_m <= z_top_m) {
+        if footprint.is_empty() || !footprint.iter().all(|p| p.is_finite()) || z_bottom_m.is_nan() || z_top_m.is_nan() || z_bottom_m > z_top_m {
             return None;
         }
         let bbox = Aabb::from_points(footprint);

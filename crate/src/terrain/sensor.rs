@@ -199,7 +199,7 @@ impl Frame {
     fn columns(&self, lo: f64, hi: f64) -> u64 {
         let first = ((self.half_width_m - hi) / self.col_m).ceil().max(0.0);
         let last = ((self.half_width_m - lo) / self.col_m).floor().min((self.cols - 1) as f64);
-        if !(first <= last) {
+        if first.is_nan() || last.is_nan() || first > last {
             return 0;
         }
         (u64::MAX >> (63 - last as u32)) & (u64::MAX << first as u32)
