@@ -4,6 +4,7 @@ pub mod episode;
 pub mod font;
 pub mod map_panel;
 pub mod root_locus;
+pub mod terrain_map;
 
 pub use font::ensure_font;
 
