@@ -284,6 +284,14 @@ impl Terrain {
     }
 }
 
+impl TerrainSpec {
+    /// Every check [`Terrain::from_spec`] runs (values, shapes, start,
+    /// reachability), without keeping the result.
+    pub fn validate(&self) -> Result<(), TerrainError> {
+        Terrain::from_spec(self.clone()).map(|_| ())
+    }
+}
+
 fn parse_error(e: serde_json::Error) -> TerrainError {
     TerrainError::Parse { message: e.to_string() }
 }
@@ -378,6 +386,15 @@ mod tests {
         assert_eq!(t.obstacle_overlaps(&[DVec2::new(f64::NAN, 0.0)], 3.2, 4.2), None);
         assert!(!t.is_passable(5.5, 1.0));
         assert!(t.is_passable(5.5, 0.0));
+    }
+
+    #[test]
+    fn spec_validate_reports_what_from_spec_would() {
+        let t = build(&spec_json(straight_road(), json!([])));
+        assert_eq!(t.spec().validate(), Ok(()));
+        let mut bad = t.spec().clone();
+        bad.finish_x_m = 50.0;
+        assert!(matches!(bad.validate(), Err(TerrainError::FinishUnreachable { .. })));
     }
 
     #[test]
