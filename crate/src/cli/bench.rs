@@ -5,6 +5,9 @@
 //! (`cargo bench`) measure the same functions with statistics.
 
 use crate::dynamics::{advance, BikeOutputs, BikeParams, BikeState, Drive, IntegratorParams, Loads, Whipple};
+use crate::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
+use crate::env::{Env, EnvParams, Scenario};
+use crate::terrain::{builtin, SensorPose};
 use anyhow::Result;
 use std::time::Instant;
 
@@ -63,6 +66,42 @@ impl DynamicsWorkload {
     }
 }
 
+/// The environment workload: the lane keeper on the training terrain,
+/// restarted whenever an episode ends.
+fn env_step_us(batches: usize) -> Result<(f64, f64)> {
+    let terrain = builtin("training")?;
+    let params = EnvParams::default();
+    let mut env = Env::new(terrain.clone(), params, Scenario::None)?;
+    let info = *env.info();
+    let mut controller = LaneKeeper::straight_ahead(
+        glam::DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y),
+        info.heading_rad,
+        LeanPid::new(LeanPidParams::default()),
+    );
+    let (mut obs, mut info) = env.reset(0);
+    let step_us = median_us(batches, 400, || {
+        let a = controller.act(&obs, &info);
+        match env.step(a) {
+            Ok(s) if !(s.terminated || s.truncated) => {
+                obs = s.obs;
+                info = s.info;
+            }
+            _ => {
+                (obs, info) = env.reset(0);
+                controller.reset();
+            }
+        }
+    });
+    // One grid, with occlusion, from the start of the training runway
+    // looking at platform 1 and the road leaving it.
+    let pose = SensorPose::above_surface(&terrain, 10.0, 0.0, 0.0, &params.sensor);
+    let mut grid = vec![0.0f32; params.sensor.cells()];
+    let sensor_us = median_us(batches, 2000, || {
+        std::hint::black_box(terrain.sense(&params.sensor, pose, &mut grid).ok());
+    });
+    Ok((step_us, sensor_us))
+}
+
 pub fn run(args: &BenchArgs) -> Result<()> {
     let w = DynamicsWorkload::robot();
     let mut s = w.start;
@@ -81,7 +120,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         std::hint::black_box(BikeOutputs::read(&w.bike, &w.start, &w.loads).ok());
     });
     let substeps = (0.04 / w.params.substep_s).round() as usize;
+    let (env_step_us, sensor_us) = env_step_us(args.batches)?;
     let report = serde_json::json!({
+        "env_step_us": env_step_us,
+        "env_realtime_factor": 0.04e6 / env_step_us,
+        "sensor_us": sensor_us,
         "dynamics_step_us": dynamics_step_us,
         "dynamics_rhs_eval_us": rhs_eval_us,
         "dynamics_outputs_us": outputs_us,
@@ -94,6 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         println!("dynamics: {dynamics_step_us:.2} µs per 40 ms control step ({substeps} RK4 substeps, {:.0}× real time)", 0.04e6 / dynamics_step_us);
         println!("  one evaluation of the equations of motion: {rhs_eval_us:.3} µs ({} per step)", 4 * substeps);
         println!("  reading the outputs (s_B): {outputs_us:.3} µs");
+        println!("environment: {env_step_us:.2} µs per step ({:.0}× real time); sensor grid with occlusion {sensor_us:.2} µs", 0.04e6 / env_step_us);
     }
     Ok(())
 }

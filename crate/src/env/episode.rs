@@ -369,13 +369,7 @@ impl Env {
         let mut obs = Observation::empty();
         let b = &self.info.bike;
         let front = self.info.front_contact_m;
-        let eye_z = self
-            .terrain
-            .surface_at(front.x, front.y)
-            .map(|s| s.z_m)
-            .unwrap_or(self.info.surface_z_m)
-            + self.params.sensor.mount_height_m;
-        let pose = SensorPose { x_m: front.x, y_m: front.y, yaw_rad: self.info.heading_rad, eye_z_m: eye_z };
+        let pose = SensorPose::above_surface(&self.terrain, front.x, front.y, self.info.heading_rad, &self.params.sensor);
         if self.terrain.sense(&self.params.sensor, pose, &mut obs.grid[..]).is_err() {
             // Only a non-finite pose can fail here (parameters are checked in
             // `new`), and the state is checked finite by the integrator: a
