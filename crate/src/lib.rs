@@ -13,3 +13,5 @@ pub mod control;
 pub mod plot;
 #[cfg(feature = "cli")]
 pub mod cli;
+#[cfg(feature = "train")]
+pub mod train;

@@ -22,6 +22,16 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
     Bench(cli::bench::BenchArgs),
+    /// Train the TD3 controller (needs the `train` feature).
+    #[cfg(feature = "train")]
+    Train(cli::train::TrainArgs),
+    /// Export a run's actor as ONNX (needs the `train` feature).
+    #[cfg(feature = "train")]
+    Export(cli::export::ExportArgs),
+    /// Evaluate an exported actor on terrains and scenarios.
+    Eval(cli::eval::EvalArgs),
+    /// Draw a run's learning curves (Fig. 16 style).
+    PlotTraining(cli::plot_training::PlotTrainingArgs),
 }
 
 fn main() {
@@ -32,6 +42,12 @@ fn main() {
         Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Run(a) => cli::run::run(a),
+        #[cfg(feature = "train")]
+        Command::Train(a) => cli::train::run(a),
+        #[cfg(feature = "train")]
+        Command::Export(a) => cli::export::run(a),
+        Command::Eval(a) => cli::eval::run(a),
+        Command::PlotTraining(a) => cli::plot_training::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

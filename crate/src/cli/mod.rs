@@ -6,3 +6,9 @@ pub mod validate;
 pub mod run;
 pub mod terrain_arg;
 pub mod bike;
+pub mod eval;
+pub mod plot_training;
+#[cfg(feature = "train")]
+pub mod export;
+#[cfg(feature = "train")]
+pub mod train;

@@ -2,8 +2,10 @@
 
 pub mod controller;
 pub mod lean_pid;
+pub mod onnx_actor;
 pub mod pure_pursuit;
 
 pub use controller::{Controller, LaneKeeper};
 pub use lean_pid::{LeanPid, LeanPidParams};
+pub use onnx_actor::{ActorError, OnnxActor};
 pub use pure_pursuit::{PurePursuit, PurePursuitParams};

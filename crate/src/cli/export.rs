@@ -1,0 +1,114 @@
+//! `sttw export`: a run's actor as ONNX (plus a JSON of how it was made),
+//! checked by loading it in tract and comparing with libtorch.
+
+use crate::control::OnnxActor;
+use crate::env::observation::GRID_LEN;
+use crate::env::S_B_LEN;
+use crate::train::checkpoint;
+use crate::train::net_spec::STATE_SCALE;
+use crate::train::onnx_export::actor_to_onnx;
+use crate::train::td3::{actor_torque_nm, load_actor};
+use anyhow::{bail, Context, Result};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// A run directory (runs/NAME) or a checkpoint directory in it.
+    #[arg(long)]
+    pub checkpoint: PathBuf,
+    #[arg(long, default_value = "models/td3_actor.onnx")]
+    pub out: PathBuf,
+    /// Metadata JSON (default: --out with .json).
+    #[arg(long)]
+    pub meta: Option<PathBuf>,
+    /// An `sttw eval --json` output to include as the evaluation table.
+    #[arg(long)]
+    pub eval_json: Option<PathBuf>,
+}
+
+/// Largest |tract − libtorch| allowed on random inputs, N m.
+pub const EXPORT_TOLERANCE_NM: f32 = 1e-5;
+
+/// Random raw observations: ±1 grids, `s_B` at up to 1.5× the scales.
+pub fn random_inputs(n: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let grid = (0..n * GRID_LEN).map(|_| if rng.random_bool(0.5) { 1.0 } else { -1.0 }).collect();
+    let s_b = (0..n * S_B_LEN).map(|i| rng.random_range(-1.5f32..1.5) * STATE_SCALE[i % S_B_LEN]).collect();
+    (grid, s_b)
+}
+
+/// Max |tract − libtorch| over `n` random inputs for the actor in `ck`.
+pub fn max_export_error_nm(ck: &Path, onnx: &[u8], n: usize) -> Result<f32> {
+    let state = checkpoint::read_state(ck)?;
+    let (grid, s_b) = random_inputs(n, 7);
+    let reference = actor_torque_nm(ck, state.net, &grid, &s_b)?;
+    let mut actor = OnnxActor::from_bytes(onnx)?;
+    let mut worst = 0.0f32;
+    for i in 0..n {
+        let g: &[f32; GRID_LEN] = grid[i * GRID_LEN..(i + 1) * GRID_LEN].try_into()?;
+        let s: &[f32; S_B_LEN] = s_b[i * S_B_LEN..(i + 1) * S_B_LEN].try_into()?;
+        worst = worst.max((actor.torque_nm(g, s)? - reference[i]).abs());
+    }
+    Ok(worst)
+}
+
+pub fn run(args: &ExportArgs) -> Result<()> {
+    let ck = if args.checkpoint.join(checkpoint::STATE_JSON).is_file() {
+        args.checkpoint.clone()
+    } else {
+        checkpoint::find(&args.checkpoint).with_context(|| format!("no checkpoint in {}", args.checkpoint.display()))?
+    };
+    let state = checkpoint::read_state(&ck)?;
+    let weights = load_actor(&ck, state.net)?;
+    let bytes = actor_to_onnx(&weights);
+    let err = max_export_error_nm(&ck, &bytes, 32)?;
+    if err > EXPORT_TOLERANCE_NM {
+        bail!("the exported graph differs from libtorch by {err} N m (> {EXPORT_TOLERANCE_NM})");
+    }
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
+    let evaluation = match &args.eval_json {
+        Some(p) => Some(serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(p)?).with_context(|| format!("reading {}", p.display()))?),
+        None => None,
+    };
+    let s = state.net;
+    let meta = serde_json::json!({
+        "model": args.out.file_name().map(|n| n.to_string_lossy().to_string()),
+        "inputs": {"grid": [1, 1, 41, 41], "state": [1, 10]},
+        "output": {"torque_nm": [1, 1]},
+        "state_scale": STATE_SCALE,
+        "layers": format!(
+            "actor: s_A 1x41x41 -> conv {}x{}x{} stride {} -> ReLU -> LRN(size {}, alpha {}, beta {}, k {}) -> {} -> FC1 {}; s_B/scale -> FC2 {}; concat {} -> ReLU -> FC3 {} -> ReLU -> FC4 1 -> tanh x {} N m (critics: FC2 takes s_B and the action)",
+            s.conv_channels, s.conv_kernel, s.conv_kernel, s.conv_stride, s.lrn_size, s.lrn_alpha, s.lrn_beta, s.lrn_k,
+            s.conv_out_len(), s.fc1, s.fc2, s.fc1 + s.fc2, s.fc3, s.max_torque_nm
+        ),
+        "net": s,
+        "config": state.config,
+        "seed": state.seed,
+        "terrain": state.terrain,
+        "episodes": state.episodes,
+        "total_steps": state.total_steps,
+        "updates": state.updates,
+        "wall_time_s": state.wall_time_s,
+        "first_full_pass_episode": state.first_pass_episode,
+        "first_full_pass_wall_time_s": state.first_pass_wall_time_s,
+        "first_eval_pass_episode": state.first_eval_pass_episode,
+        "avg30_return": state.avg_return(),
+        "avg30_max_distance_m": state.avg_max_distance_m(),
+        "export_max_error_nm": err,
+        "evaluation": evaluation,
+    });
+    let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
+    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n")?;
+    println!(
+        "wrote {} ({} bytes; tract matches libtorch to {err:.1e} N m) and {}",
+        args.out.display(),
+        bytes.len(),
+        meta_path.display()
+    );
+    Ok(())
+}

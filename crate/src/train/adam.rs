@@ -1,0 +1,73 @@
+//! Adam written out on tch tensors, because tch's optimiser (a C++ object)
+//! cannot save its moment estimates: with them in a `VarStore` a resumed
+//! run continues exactly, with nothing reset.
+
+use super::config::AdamConfig;
+use super::TrainError;
+use std::path::Path;
+use tch::nn::VarStore;
+use tch::Tensor;
+
+/// Adam over a fixed list of parameters.
+#[derive(Debug)]
+pub struct Adam {
+    params: Vec<Tensor>,
+    m: Vec<Tensor>,
+    v: Vec<Tensor>,
+    /// Holds `m` and `v` so they save and load with the checkpoint.
+    state: VarStore,
+    lr: f64,
+    cfg: AdamConfig,
+    /// Steps taken (bias correction).
+    pub steps: u64,
+}
+
+impl Adam {
+    /// Adam for every trainable variable of `vs`.
+    pub fn new(vs: &VarStore, lr: f64, cfg: AdamConfig) -> Self {
+        let params = vs.trainable_variables();
+        let state = VarStore::new(vs.device());
+        let root = state.root();
+        let mut m = Vec::with_capacity(params.len());
+        let mut v = Vec::with_capacity(params.len());
+        for (i, p) in params.iter().enumerate() {
+            m.push(root.zeros_no_train(&format!("m{i}"), &p.size()));
+            v.push(root.zeros_no_train(&format!("v{i}"), &p.size()));
+        }
+        Self { params, m, v, state, lr, cfg, steps: 0 }
+    }
+
+    /// Zeroes the gradients, back-propagates `loss`, takes one Adam step.
+    pub fn minimize(&mut self, loss: &Tensor) {
+        for p in self.params.iter_mut() {
+            p.zero_grad();
+        }
+        loss.backward();
+        self.steps += 1;
+        let t = self.steps as i32;
+        let bc1 = 1.0 - self.cfg.beta1.powi(t);
+        let bc2 = 1.0 - self.cfg.beta2.powi(t);
+        tch::no_grad(|| {
+            for ((p, m), v) in self.params.iter_mut().zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
+                let g = p.grad();
+                if !g.defined() {
+                    continue;
+                }
+                // m ← β1 m + (1 − β1) g;  v ← β2 v + (1 − β2) g²
+                let _ = m.lerp_(&g, 1.0 - self.cfg.beta1);
+                let _ = v.lerp_(&g.square(), 1.0 - self.cfg.beta2);
+                // p ← p − lr · m̂ / (√v̂ + ε)
+                let denom = (&*v / bc2).sqrt() + self.cfg.eps;
+                let _ = p.addcdiv_(&(&*m * (-self.lr / bc1)), &denom);
+            }
+        });
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), TrainError> {
+        self.state.save(path).map_err(|e| TrainError::Backend(format!("saving optimiser state {}: {e}", path.display())))
+    }
+
+    pub fn load(&mut self, path: &Path) -> Result<(), TrainError> {
+        self.state.load(path).map_err(|e| TrainError::Backend(format!("loading optimiser state {}: {e}", path.display())))
+    }
+}

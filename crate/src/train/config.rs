@@ -1,0 +1,199 @@
+//! Every hyperparameter of training, once, with the paper's value (§4.3) as
+//! the default where the paper gives one and our choice, argued, where it
+//! does not.
+
+use serde::{Deserialize, Serialize};
+
+/// TD3 (§3.5) with the settings of §4.3.
+///
+/// Actions inside the learner are normalised to [−1, 1]; the environment
+/// receives `action × max_steer_torque_nm` (the paper's "information
+/// processing module converts the action into the steering torque", §3.5).
+/// Noise levels are in these normalised units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Td3Config {
+    /// Discount factor γ of eq. (5) (§4.3: 0.998).
+    pub gamma: f64,
+    /// Mini-batch size K of eqs. (4) and (6) (§4.3: 250).
+    pub batch_size: usize,
+    /// Soft target update factor τ of eqs. (7)–(8) (§4.3: 1e-3).
+    pub tau: f64,
+    /// Actor learning rate (§4.3: 1e-4).
+    pub actor_lr: f64,
+    /// Learning rate of critic 1 (§4.3: 1e-3).
+    pub critic1_lr: f64,
+    /// Learning rate of critic 2 (§4.3: 1.5e-3).
+    pub critic2_lr: f64,
+    /// Actor and target updates happen every `policy_delay` critic updates
+    /// (§3.5 steps 6–7: every 2 steps).
+    pub policy_delay: u64,
+    /// Exploration noise at the start, standard deviation in normalised
+    /// action units (§4.3 "noise variance 0.35"). MATLAB's `Variance` of
+    /// its Gaussian/OU action noise is applied as a standard deviation (the
+    /// toolbox later renamed it `StandardDeviation`), so we read 0.35 as a
+    /// standard deviation: 3.5 N m at the ±10 N m bound.
+    pub noise_std: f64,
+    /// Per-step multiplicative decay of the exploration std (§4.3: 1e-6;
+    /// MATLAB: std ← std·(1 − rate) every agent step).
+    pub noise_decay_per_step: f64,
+    /// Floor of the exploration std (MATLAB's default minimum, 0.01).
+    pub noise_std_min: f64,
+    /// Target policy smoothing noise ε of eq. (5), std in normalised units
+    /// (not in the paper; Fujimoto et al. and MATLAB's default: 0.2).
+    pub target_noise_std: f64,
+    /// ε is clipped to ±this before it is added (Fujimoto et al. / MATLAB:
+    /// 0.5); the sum is then clipped to the action bounds as eq. (5) says.
+    pub target_noise_clip: f64,
+    /// Replay buffer capacity, transitions (not in the paper). Grids are
+    /// stored bit-packed (≈ 0.45 kB per transition with both grids), so
+    /// 10⁶ transitions take ≈ 450 MB.
+    pub replay_capacity: usize,
+    /// Env steps with uniformly random actions before learning starts (not
+    /// in the paper): enough to fill several mini-batches with crashes and
+    /// short runs of every kind.
+    pub warmup_steps: u64,
+    /// Gradient updates per env step (the paper: 1). Fractions mean one
+    /// update every 1/x steps: our compute budget may need that.
+    pub updates_per_step: f64,
+    /// Control frequency, Hz (§4.3: 25 Hz). Informational: the environment
+    /// owns it ([`crate::env::EnvParams::control_hz`]).
+    pub control_hz: f64,
+    /// Episode length, s (§4.3: 11 s; the training terrain's time limit).
+    /// Informational: the terrain owns it.
+    pub episode_s: f64,
+}
+
+impl Default for Td3Config {
+    fn default() -> Self {
+        Self {
+            gamma: 0.998,
+            batch_size: 250,
+            tau: 1e-3,
+            actor_lr: 1e-4,
+            critic1_lr: 1e-3,
+            critic2_lr: 1.5e-3,
+            policy_delay: 2,
+            noise_std: 0.35,
+            noise_decay_per_step: 1e-6,
+            noise_std_min: 0.01,
+            target_noise_std: 0.2,
+            target_noise_clip: 0.5,
+            replay_capacity: 1_000_000,
+            warmup_steps: 5_000,
+            updates_per_step: 1.0,
+            control_hz: 25.0,
+            episode_s: 11.0,
+        }
+    }
+}
+
+/// Adam's constants (PyTorch's and MATLAB's defaults; the paper names only
+/// the learning rates).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AdamConfig {
+    pub beta1: f64,
+    pub beta2: f64,
+    pub eps: f64,
+}
+
+impl Default for AdamConfig {
+    fn default() -> Self {
+        Self { beta1: 0.9, beta2: 0.999, eps: 1e-8 }
+    }
+}
+
+/// How the training command schedules its side work.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ScheduleConfig {
+    /// A deterministic evaluation episode every this many episodes.
+    pub eval_every_episodes: u64,
+    /// A checkpoint every this many episodes (and at the end).
+    pub checkpoint_every_episodes: u64,
+    /// Window of the moving averages shown and plotted (Fig. 16: 30).
+    pub average_window: usize,
+}
+
+impl Default for ScheduleConfig {
+    fn default() -> Self {
+        Self { eval_every_episodes: 25, checkpoint_every_episodes: 50, average_window: 30 }
+    }
+}
+
+impl Td3Config {
+    /// Checks every field's range; names the first that is wrong.
+    pub fn validate(&self) -> Result<(), super::TrainError> {
+        let bad = |field: &'static str, value: f64, rule: &'static str| Err(super::TrainError::BadConfig { field, value, rule });
+        let unit = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
+        if !unit(self.gamma) {
+            return bad("gamma", self.gamma, "must be in (0, 1]");
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", 0.0, "must be at least 1");
+        }
+        if !unit(self.tau) {
+            return bad("tau", self.tau, "must be in (0, 1]");
+        }
+        for (field, lr) in [("actor_lr", self.actor_lr), ("critic1_lr", self.critic1_lr), ("critic2_lr", self.critic2_lr)] {
+            if !(lr.is_finite() && lr > 0.0) {
+                return bad(field, lr, "must be a positive learning rate");
+            }
+        }
+        if self.policy_delay == 0 {
+            return bad("policy_delay", 0.0, "must be at least 1");
+        }
+        for (field, v) in [
+            ("noise_std", self.noise_std),
+            ("noise_std_min", self.noise_std_min),
+            ("target_noise_std", self.target_noise_std),
+            ("target_noise_clip", self.target_noise_clip),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, v, "must be a finite non-negative std");
+            }
+        }
+        if !(self.noise_decay_per_step.is_finite() && (0.0..1.0).contains(&self.noise_decay_per_step)) {
+            return bad("noise_decay_per_step", self.noise_decay_per_step, "must be in [0, 1)");
+        }
+        if self.replay_capacity < self.batch_size {
+            return bad("replay_capacity", self.replay_capacity as f64, "must hold at least one mini-batch");
+        }
+        if !(self.updates_per_step.is_finite() && self.updates_per_step > 0.0 && self.updates_per_step <= 64.0) {
+            return bad("updates_per_step", self.updates_per_step, "must be in (0, 64]");
+        }
+        Ok(())
+    }
+
+    /// Exploration std after `steps` env steps.
+    pub fn noise_std_after(&self, steps: u64) -> f64 {
+        (self.noise_std * (1.0 - self.noise_decay_per_step).powf(steps as f64)).max(self.noise_std_min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_section_4_3_values() {
+        let c = Td3Config::default();
+        assert_eq!((c.batch_size, c.policy_delay), (250, 2));
+        assert_eq!((c.gamma, c.tau, c.actor_lr, c.critic1_lr, c.critic2_lr), (0.998, 1e-3, 1e-4, 1e-3, 1.5e-3));
+        assert_eq!((c.noise_std, c.noise_decay_per_step, c.updates_per_step), (0.35, 1e-6, 1.0));
+        assert!(c.validate().is_ok());
+    }
+
+    #[test]
+    fn exploration_noise_decays_multiplicatively_to_its_floor() {
+        let c = Td3Config::default();
+        assert_eq!(c.noise_std_after(0), 0.35);
+        let after = c.noise_std_after(1_000_000);
+        assert!((after - 0.35 * (-1.0f64).exp()).abs() < 1e-6, "{after}");
+        assert_eq!(c.noise_std_after(100_000_000), c.noise_std_min);
+    }
+
+    #[test]
+    fn a_bad_field_is_named() {
+        let c = Td3Config { gamma: 1.5, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("gamma"));
+    }
+}

@@ -1,0 +1,28 @@
+//! TD3 training (§3.5, §4.3), native only, behind the `train` feature.
+//!
+//! Backend-neutral: [`config`], [`net_spec`], [`replay_buffer`],
+//! [`trainer`] (the loop, logs, evaluation), [`checkpoint`],
+//! [`onnx_export`]. The DL library (tch / libtorch) is confined to
+//! [`tch_nets`], [`adam`] and [`td3`], behind the [`backend::Td3Learner`]
+//! trait.
+
+pub mod adam;
+pub mod backend;
+pub mod checkpoint;
+pub mod config;
+pub mod error;
+pub mod net_spec;
+pub mod onnx_export;
+pub mod replay_buffer;
+pub mod run_log;
+pub mod tch_nets;
+pub mod td3;
+pub mod trainer;
+
+pub use backend::{Td3Learner, UpdateStats};
+pub use config::{AdamConfig, ScheduleConfig, Td3Config};
+pub use error::TrainError;
+pub use net_spec::{ActorWeights, NetSpec};
+pub use replay_buffer::{Batch, ReplayBuffer, Transition};
+pub use td3::TchTd3;
+pub use trainer::{EpisodeRecord, EvalRecord, TrainState, Trainer};

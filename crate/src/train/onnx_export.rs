@@ -1,0 +1,131 @@
+//! The actor as an ONNX graph, written from its weights with the ONNX
+//! protobuf types that tract ships (`tract_onnx::pb`) and `prost`: neither
+//! tch nor any pure-Rust DL library exports ONNX.
+//!
+//! Inputs `grid` `[1, 1, 41, 41]` (±1) and `state` `[1, 10]` (raw SI,
+//! [`crate::env::S_B_NAMES`]); output `torque_nm` `[1, 1]`. The `s_B`
+//! scaling and the ×10 N m are inside the graph. Ops: Conv, Relu, the
+//! native `LRN` (eq. 3), Flatten, Gemm, Div, Concat, Tanh, Mul (opset 13).
+
+use super::net_spec::{ActorWeights, Dense, GRID_SIDE, STATE_LEN, STATE_SCALE};
+use prost::Message;
+use tract_onnx::pb;
+
+/// ONNX opset the graph is written for.
+pub const OPSET: i64 = 13;
+/// Input and output names of the exported graph.
+pub const INPUT_GRID: &str = "grid";
+pub const INPUT_STATE: &str = "state";
+pub const OUTPUT_TORQUE: &str = "torque_nm";
+
+const FLOAT: i32 = pb::tensor_proto::DataType::Float as i32;
+
+fn tensor(name: &str, d: &Dense) -> pb::TensorProto {
+    pb::TensorProto {
+        name: name.into(),
+        dims: d.shape.iter().map(|x| *x as i64).collect(),
+        data_type: FLOAT,
+        float_data: d.values.clone(),
+        ..Default::default()
+    }
+}
+
+fn value_info(name: &str, dims: &[i64]) -> pb::ValueInfoProto {
+    use pb::tensor_shape_proto::{dimension::Value, Dimension};
+    let shape = pb::TensorShapeProto {
+        dim: dims.iter().map(|d| Dimension { value: Some(Value::DimValue(*d)), ..Default::default() }).collect(),
+    };
+    pb::ValueInfoProto {
+        name: name.into(),
+        r#type: Some(pb::TypeProto {
+            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor { elem_type: FLOAT, shape: Some(shape) })),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }
+}
+
+fn ints(name: &str, v: &[i64]) -> pb::AttributeProto {
+    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Ints as i32, ints: v.to_vec(), ..Default::default() }
+}
+
+fn int(name: &str, v: i64) -> pb::AttributeProto {
+    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Int as i32, i: v, ..Default::default() }
+}
+
+fn float(name: &str, v: f32) -> pb::AttributeProto {
+    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Float as i32, f: v, ..Default::default() }
+}
+
+fn node(op: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributeProto>) -> pb::NodeProto {
+    pb::NodeProto {
+        op_type: op.into(),
+        name: output.into(),
+        input: inputs.iter().map(|s| s.to_string()).collect(),
+        output: vec![output.into()],
+        attribute,
+        ..Default::default()
+    }
+}
+
+/// The ONNX model bytes of the actor `w`.
+pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
+    let s = &w.spec;
+    let k = s.conv_kernel as i64;
+    let st = s.conv_stride as i64;
+    let gemm = |x: &str, name: &str, out: &str| node("Gemm", &[x, &format!("{name}.weight"), &format!("{name}.bias")], out, vec![int("transB", 1)]);
+    let nodes = vec![
+        node("Conv", &[INPUT_GRID, "conv.weight", "conv.bias"], "conv", vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])]),
+        node("Relu", &["conv"], "conv_relu", vec![]),
+        node(
+            "LRN",
+            &["conv_relu"],
+            "lrn",
+            vec![float("alpha", s.lrn_alpha as f32), float("beta", s.lrn_beta as f32), float("bias", s.lrn_k as f32), int("size", s.lrn_size as i64)],
+        ),
+        node("Flatten", &["lrn"], "flat", vec![int("axis", 1)]),
+        gemm("flat", "fc1", "fc1"),
+        node("Div", &[INPUT_STATE, "state_scale"], "state_scaled", vec![]),
+        gemm("state_scaled", "fc2", "fc2"),
+        node("Concat", &["fc1", "fc2"], "concat", vec![int("axis", 1)]),
+        node("Relu", &["concat"], "concat_relu", vec![]),
+        gemm("concat_relu", "fc3", "fc3"),
+        node("Relu", &["fc3"], "fc3_relu", vec![]),
+        gemm("fc3_relu", "fc4", "fc4"),
+        node("Tanh", &["fc4"], "tanh", vec![]),
+        node("Mul", &["tanh", "max_torque_nm"], OUTPUT_TORQUE, vec![]),
+    ];
+    let initializer = vec![
+        tensor("conv.weight", &w.conv_w),
+        tensor("conv.bias", &w.conv_b),
+        tensor("fc1.weight", &w.fc1_w),
+        tensor("fc1.bias", &w.fc1_b),
+        tensor("state_scale", &Dense { shape: vec![1, STATE_LEN], values: STATE_SCALE.to_vec() }),
+        tensor("fc2.weight", &w.fc2_w),
+        tensor("fc2.bias", &w.fc2_b),
+        tensor("fc3.weight", &w.fc3_w),
+        tensor("fc3.bias", &w.fc3_b),
+        tensor("fc4.weight", &w.fc4_w),
+        tensor("fc4.bias", &w.fc4_b),
+        tensor("max_torque_nm", &Dense { shape: vec![1], values: vec![s.max_torque_nm as f32] }),
+    ];
+    let side = GRID_SIDE as i64;
+    let graph = pb::GraphProto {
+        name: "td3_actor".into(),
+        node: nodes,
+        initializer,
+        input: vec![value_info(INPUT_GRID, &[1, 1, side, side]), value_info(INPUT_STATE, &[1, STATE_LEN as i64])],
+        output: vec![value_info(OUTPUT_TORQUE, &[1, 1])],
+        doc_string: "TD3 actor (sttw): raw s_A and s_B in, steering torque in N m out".into(),
+        ..Default::default()
+    };
+    let model = pb::ModelProto {
+        ir_version: 7,
+        opset_import: vec![pb::OperatorSetIdProto { domain: String::new(), version: OPSET }],
+        producer_name: "sttw".into(),
+        producer_version: env!("CARGO_PKG_VERSION").into(),
+        graph: Some(graph),
+        ..Default::default()
+    };
+    model.encode_to_vec()
+}

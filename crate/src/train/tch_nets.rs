@@ -1,0 +1,182 @@
+//! The actor and critic networks of §3.4 in libtorch (tch), built from a
+//! [`NetSpec`]. Only this file, [`super::adam`] and [`super::td3`] know the
+//! DL library.
+
+use super::net_spec::{ActorWeights, Dense, NetSpec, GRID_SIDE, STATE_LEN, STATE_SCALE};
+use tch::nn;
+use tch::{Device, Kind, Tensor};
+
+/// Uniform bound of the last layer's initial weights: the actor starts
+/// near zero torque and the critics near zero Q (the DDPG convention).
+const LAST_LAYER_INIT: f64 = 3e-3;
+
+/// Cross-channel (local response) normalisation, eq. (3), with ONNX `LRN`
+/// semantics: `e' = e / (K + α/W · Σ_window e²)^η`, the window centred on
+/// the channel and zero-padded at the ends.
+///
+/// One `avg_pool3d` over the channel axis gives `Σ/W` for every channel at
+/// once (the zero padding counted, so the divisor is always W); this is
+/// one kernel forward and one backward instead of W slices, pads and adds.
+pub fn local_response_norm(x: &Tensor, spec: &NetSpec) -> Tensor {
+    let w = spec.lrn_size as i64;
+    let mean_sq = x
+        .square()
+        .unsqueeze(1)
+        .avg_pool3d([w, 1, 1], [1, 1, 1], [w / 2, 0, 0], false, true, None::<i64>)
+        .squeeze_dim(1);
+    x / (mean_sq * spec.lrn_alpha + spec.lrn_k).pow_tensor_scalar(spec.lrn_beta)
+}
+
+/// The same normalisation by explicit channel slices: the reference the
+/// pooled form is tested (and profiled) against.
+pub fn local_response_norm_sliced(x: &Tensor, spec: &NetSpec) -> Tensor {
+    let c = x.size()[1];
+    let half = (spec.lrn_size / 2) as i64;
+    let sq = x.square();
+    let sums: Vec<Tensor> = (0..c)
+        .map(|ch| {
+            let lo = (ch - half).max(0);
+            let hi = (ch + half).min(c - 1);
+            sq.narrow(1, lo, hi - lo + 1).sum_dim_intlist([1i64].as_slice(), true, Kind::Float)
+        })
+        .collect();
+    let sum = Tensor::cat(&sums, 1);
+    x / (sum * (spec.lrn_alpha / spec.lrn_size as f64) + spec.lrn_k).pow_tensor_scalar(spec.lrn_beta)
+}
+
+/// The part shared by actor and critics: `s_A` through the CNN, LRN and
+/// FC1; `s_B` (plus the action, for critics) through FC2; concat; ReLU;
+/// FC3; ReLU; FC4.
+#[derive(Debug)]
+pub struct TwoBranchNet {
+    spec: NetSpec,
+    conv: nn::Conv2D,
+    fc1: nn::Linear,
+    fc2: nn::Linear,
+    fc3: nn::Linear,
+    fc4: nn::Linear,
+    scale: Tensor,
+}
+
+impl TwoBranchNet {
+    /// `extra_inputs` are appended to the normalised `s_B` (1 for critics:
+    /// the action).
+    pub fn new(vs: &nn::Path, spec: NetSpec, extra_inputs: usize) -> Self {
+        let conv = nn::conv2d(
+            vs / "conv",
+            1,
+            spec.conv_channels as i64,
+            spec.conv_kernel as i64,
+            nn::ConvConfig { stride: spec.conv_stride as i64, ..Default::default() },
+        );
+        let fc1 = nn::linear(vs / "fc1", spec.conv_out_len() as i64, spec.fc1 as i64, Default::default());
+        let fc2 = nn::linear(vs / "fc2", (STATE_LEN + extra_inputs) as i64, spec.fc2 as i64, Default::default());
+        let fc3 = nn::linear(vs / "fc3", (spec.fc1 + spec.fc2) as i64, spec.fc3 as i64, Default::default());
+        let last = nn::Init::Uniform { lo: -LAST_LAYER_INIT, up: LAST_LAYER_INIT };
+        let fc4 = nn::linear(vs / "fc4", spec.fc3 as i64, 1, nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true });
+        let scale = Tensor::from_slice(&STATE_SCALE).to_device(vs.device()).view([1, STATE_LEN as i64]);
+        Self { spec, conv, fc1, fc2, fc3, fc4, scale }
+    }
+
+    /// `grid` `[B, 1, 41, 41]`, `s_b` `[B, 10]` raw, `extra` `[B, n]` or
+    /// none → `[B, 1]` before any output squashing.
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor, extra: Option<&Tensor>) -> Tensor {
+        let a = local_response_norm(&grid.apply(&self.conv).relu(), &self.spec).flatten(1, -1).apply(&self.fc1);
+        let b = s_b / &self.scale;
+        let b = match extra {
+            Some(e) => Tensor::cat(&[b, e.shallow_clone()], 1),
+            None => b,
+        };
+        let b = b.apply(&self.fc2);
+        Tensor::cat(&[a, b], 1).relu().apply(&self.fc3).relu().apply(&self.fc4)
+    }
+
+    pub fn spec(&self) -> &NetSpec {
+        &self.spec
+    }
+}
+
+/// μ(s): normalised steering action in [−1, 1].
+#[derive(Debug)]
+pub struct ActorNet(pub TwoBranchNet);
+
+impl ActorNet {
+    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 0))
+    }
+
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor) -> Tensor {
+        self.0.forward(grid, s_b, None).tanh()
+    }
+
+    /// The weights in plain arrays, for the ONNX exporter.
+    pub fn weights(&self) -> ActorWeights {
+        let n = &self.0;
+        let lin = |l: &nn::Linear| (dense(&l.ws), dense(l.bs.as_ref().expect("linear layers have a bias")));
+        let (fc1_w, fc1_b) = lin(&n.fc1);
+        let (fc2_w, fc2_b) = lin(&n.fc2);
+        let (fc3_w, fc3_b) = lin(&n.fc3);
+        let (fc4_w, fc4_b) = lin(&n.fc4);
+        ActorWeights {
+            spec: n.spec,
+            conv_w: dense(&n.conv.ws),
+            conv_b: dense(n.conv.bs.as_ref().expect("the convolution has a bias")),
+            fc1_w,
+            fc1_b,
+            fc2_w,
+            fc2_b,
+            fc3_w,
+            fc3_b,
+            fc4_w,
+            fc4_b,
+        }
+    }
+}
+
+/// Q(s, a).
+#[derive(Debug)]
+pub struct CriticNet(pub TwoBranchNet);
+
+impl CriticNet {
+    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 1))
+    }
+
+    /// `action` `[B, 1]`, normalised.
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor, action: &Tensor) -> Tensor {
+        self.0.forward(grid, s_b, Some(action))
+    }
+}
+
+fn dense(t: &Tensor) -> Dense {
+    let t = t.detach().to_device(Device::Cpu).to_kind(Kind::Float).contiguous();
+    let shape = t.size().iter().map(|d| *d as usize).collect();
+    let values = Vec::<f32>::try_from(&t.flatten(0, -1)).unwrap_or_default();
+    Dense { shape, values }
+}
+
+/// A batch of grids `[B, 1, 41, 41]` from a flat slice.
+pub fn grid_tensor(values: &[f32], device: Device) -> Tensor {
+    let b = (values.len() / (GRID_SIDE * GRID_SIDE)) as i64;
+    Tensor::from_slice(values).view([b, 1, GRID_SIDE as i64, GRID_SIDE as i64]).to_device(device)
+}
+
+/// A batch of `[B, n]` rows from a flat slice.
+pub fn rows_tensor(values: &[f32], n: usize, device: Device) -> Tensor {
+    Tensor::from_slice(values).view([(values.len() / n) as i64, n as i64]).to_device(device)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pooled_lrn_equals_the_sliced_definition() {
+        tch::set_num_threads(1);
+        tch::manual_seed(0);
+        let spec = NetSpec { lrn_alpha: 0.5, ..Default::default() };
+        let x = Tensor::randn([3, 4, 5, 5], (Kind::Float, Device::Cpu));
+        let d = (local_response_norm(&x, &spec) - local_response_norm_sliced(&x, &spec)).abs().max().double_value(&[]);
+        assert!(d < 1e-6, "{d}");
+    }
+}

@@ -1,0 +1,388 @@
+//! The training loop of §3.5, steps 1–7, around any [`Td3Learner`]:
+//! act with decaying Gaussian noise, step the environment, store the
+//! transition, update from random mini-batches; log every episode,
+//! evaluate deterministically every few episodes, checkpoint atomically.
+//!
+//! All randomness after the networks' initialisation (warm-up actions,
+//! exploration noise, mini-batch indices, target smoothing noise, episode
+//! seeds) comes from one ChaCha8 stream whose position is checkpointed, so
+//! a resumed run continues with exactly the numbers it would have drawn.
+
+use super::backend::{Td3Learner, UpdateStats};
+use super::checkpoint::{self, REPLAY_BIN};
+use super::config::{ScheduleConfig, Td3Config};
+use super::net_spec::NetSpec;
+use super::replay_buffer::{Batch, ReplayBuffer, Transition};
+use super::run_log::RunLog;
+use super::TrainError;
+use crate::env::{Env, Termination};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::io::{BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Seed of every deterministic evaluation episode (no scenario noise is
+/// used in training, so it only fixes the episode's identity).
+const EVAL_SEED: u64 = 0;
+
+/// A ChaCha8 stream's exact position.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RngState {
+    pub seed: Vec<u8>,
+    pub stream: u64,
+    /// u128 as a decimal string (JSON numbers are not that wide).
+    pub word_pos: String,
+}
+
+impl RngState {
+    pub fn of(rng: &ChaCha8Rng) -> Self {
+        Self { seed: rng.get_seed().to_vec(), stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+    }
+
+    pub fn restore(&self) -> Result<ChaCha8Rng, TrainError> {
+        let seed: [u8; 32] = self.seed.as_slice().try_into().map_err(|_| TrainError::Checkpoint("rng seed is not 32 bytes".into()))?;
+        let pos: u128 = self.word_pos.parse().map_err(|_| TrainError::Checkpoint("rng word position is not a number".into()))?;
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(pos);
+        Ok(rng)
+    }
+}
+
+/// Everything about a run that is not a tensor or the replay buffer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainState {
+    pub config: Td3Config,
+    pub net: NetSpec,
+    pub schedule: ScheduleConfig,
+    pub seed: u64,
+    pub terrain: String,
+    /// Training episodes finished.
+    pub episodes: u64,
+    pub total_steps: u64,
+    /// Critic updates done.
+    pub updates: u64,
+    /// Fractional updates owed (for `updates_per_step` < 1).
+    pub update_credit: f64,
+    /// Wall time spent in training so far, over all resumed sessions, s.
+    pub wall_time_s: f64,
+    /// First training episode that reached the finish line.
+    pub first_pass_episode: Option<u64>,
+    pub first_pass_wall_time_s: Option<f64>,
+    /// First deterministic evaluation that reached the finish line (the
+    /// training episode count when it ran).
+    pub first_eval_pass_episode: Option<u64>,
+    pub recent_returns: VecDeque<f64>,
+    pub recent_max_distance_m: VecDeque<f64>,
+    pub rng: RngState,
+}
+
+impl TrainState {
+    /// A fresh run.
+    pub fn new(config: Td3Config, net: NetSpec, schedule: ScheduleConfig, seed: u64, terrain: &str) -> Self {
+        Self {
+            config,
+            net,
+            schedule,
+            seed,
+            terrain: terrain.into(),
+            episodes: 0,
+            total_steps: 0,
+            updates: 0,
+            update_credit: 0.0,
+            wall_time_s: 0.0,
+            first_pass_episode: None,
+            first_pass_wall_time_s: None,
+            first_eval_pass_episode: None,
+            recent_returns: VecDeque::new(),
+            recent_max_distance_m: VecDeque::new(),
+            rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
+        }
+    }
+
+    /// Mean return of the last `average_window` episodes.
+    pub fn avg_return(&self) -> f64 {
+        mean(&self.recent_returns)
+    }
+
+    /// Mean max distance of the last `average_window` episodes, m.
+    pub fn avg_max_distance_m(&self) -> f64 {
+        mean(&self.recent_max_distance_m)
+    }
+}
+
+fn mean(v: &VecDeque<f64>) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// One training episode, as logged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRecord {
+    pub episode: u64,
+    pub episode_return: f64,
+    pub length: u64,
+    pub max_distance_m: f64,
+    pub termination: Termination,
+    /// Means over the episode's updates (none before learning starts).
+    pub critic_loss: Option<f32>,
+    pub actor_loss: Option<f32>,
+    pub mean_q: Option<f32>,
+    pub wall_time_s: f64,
+    pub total_steps: u64,
+    pub noise_std: f64,
+}
+
+/// One deterministic evaluation episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalRecord {
+    pub episode: u64,
+    pub total_steps: u64,
+    pub episode_return: f64,
+    pub length: u64,
+    pub max_distance_m: f64,
+    pub termination: Termination,
+    pub completed: bool,
+    pub wall_time_s: f64,
+}
+
+/// Running means of the update statistics within an episode.
+#[derive(Default)]
+struct StatSums {
+    critic: (f64, u32),
+    actor: (f64, u32),
+    q: (f64, u32),
+}
+
+impl StatSums {
+    fn add(&mut self, s: &UpdateStats) {
+        self.critic = (self.critic.0 + s.critic_loss as f64, self.critic.1 + 1);
+        self.q = (self.q.0 + s.mean_q as f64, self.q.1 + 1);
+        if let Some(a) = s.actor_loss {
+            self.actor = (self.actor.0 + a as f64, self.actor.1 + 1);
+        }
+    }
+
+    fn mean(v: (f64, u32)) -> Option<f32> {
+        (v.1 > 0).then(|| (v.0 / v.1 as f64) as f32)
+    }
+}
+
+/// The loop.
+pub struct Trainer<L: Td3Learner> {
+    pub learner: L,
+    pub state: TrainState,
+    env: Env,
+    buffer: ReplayBuffer,
+    rng: ChaCha8Rng,
+    batch: Batch,
+    noise: Vec<f32>,
+    dir: PathBuf,
+    log: RunLog,
+    started: Instant,
+    wall_at_start_s: f64,
+}
+
+impl<L: Td3Learner> Trainer<L> {
+    /// A fresh run in `dir` (its logs are started anew).
+    pub fn new(learner: L, env: Env, state: TrainState, dir: &Path) -> Result<Self, TrainError> {
+        state.config.validate()?;
+        std::fs::create_dir_all(dir)?;
+        let rng = state.rng.restore()?;
+        let buffer = ReplayBuffer::new(state.config.replay_capacity);
+        let log = RunLog::open(dir, 0)?;
+        let wall = state.wall_time_s;
+        Ok(Self { learner, state, env, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+    }
+
+    /// Continues the run in `dir` from its newest checkpoint; `learner` must
+    /// have been built with the checkpoint's config and net (see
+    /// [`checkpoint::read_state`]).
+    pub fn resume(mut learner: L, env: Env, dir: &Path) -> Result<Self, TrainError> {
+        let ck = checkpoint::find(dir).ok_or_else(|| TrainError::Checkpoint(format!("no checkpoint in {}", dir.display())))?;
+        let state = checkpoint::read_state(&ck)?;
+        learner.load(&ck)?;
+        let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
+        let rng = state.rng.restore()?;
+        let log = RunLog::open(dir, state.episodes)?;
+        let wall = state.wall_time_s;
+        Ok(Self { learner, state, env, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+    }
+
+    pub fn replay_len(&self) -> usize {
+        self.buffer.len()
+    }
+
+    fn wall_time_s(&self) -> f64 {
+        self.wall_at_start_s + self.started.elapsed().as_secs_f64()
+    }
+
+    /// One gradient update from a fresh mini-batch.
+    fn update(&mut self) -> UpdateStats {
+        let cfg = self.state.config;
+        self.buffer.sample(cfg.batch_size, &mut self.rng, &mut self.batch);
+        self.noise.clear();
+        for _ in 0..cfg.batch_size {
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            self.noise.push((z * cfg.target_noise_std) as f32);
+        }
+        let update_actor = self.state.updates % cfg.policy_delay == cfg.policy_delay - 1;
+        self.state.updates += 1;
+        self.learner.update(&self.batch, &self.noise, update_actor)
+    }
+
+    /// Runs one training episode (§3.5 steps 1–7 at every control step).
+    pub fn train_episode(&mut self) -> Result<EpisodeRecord, TrainError> {
+        let cfg = self.state.config;
+        let max_torque = self.env.params().max_steer_torque_nm;
+        let seed: u64 = self.rng.random();
+        let (mut obs, _) = self.env.reset(seed);
+        let mut ret = 0.0;
+        let mut sums = StatSums::default();
+        let noise_std = cfg.noise_std_after(self.state.total_steps);
+        loop {
+            // Step 1: a = μ(s) + N (uniform random during the warm-up).
+            let action = if self.state.total_steps < cfg.warmup_steps {
+                self.rng.random_range(-1.0f32..=1.0)
+            } else {
+                let std = cfg.noise_std_after(self.state.total_steps);
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                (self.learner.act(&obs.grid, &obs.s_b) + (z * std) as f32).clamp(-1.0, 1.0)
+            };
+            // Step 2: the environment.
+            let step = self.env.step(action as f64 * max_torque)?;
+            // Step 3: store; a time-limit end is not a real end.
+            self.buffer.push(&Transition {
+                grid: &obs.grid,
+                s_b: &obs.s_b,
+                action,
+                reward: step.reward as f32,
+                next_grid: &step.obs.grid,
+                next_s_b: &step.obs.s_b,
+                done: step.terminated,
+            });
+            self.state.total_steps += 1;
+            ret += step.reward;
+            // Steps 4–7.
+            if self.state.total_steps > cfg.warmup_steps && self.buffer.len() >= cfg.batch_size {
+                self.state.update_credit += cfg.updates_per_step;
+                while self.state.update_credit >= 1.0 {
+                    self.state.update_credit -= 1.0;
+                    let s = self.update();
+                    sums.add(&s);
+                }
+            }
+            obs = step.obs;
+            if let Some(end) = step.info.termination {
+                self.state.episodes += 1;
+                let ep = self.state.episodes;
+                let wall = self.wall_time_s();
+                self.state.wall_time_s = wall;
+                if end == Termination::Finished && self.state.first_pass_episode.is_none() {
+                    self.state.first_pass_episode = Some(ep);
+                    self.state.first_pass_wall_time_s = Some(wall);
+                }
+                let window = self.state.schedule.average_window.max(1);
+                push_window(&mut self.state.recent_returns, ret, window);
+                push_window(&mut self.state.recent_max_distance_m, step.info.max_distance_m, window);
+                self.state.rng = RngState::of(&self.rng);
+                let rec = EpisodeRecord {
+                    episode: ep,
+                    episode_return: ret,
+                    length: step.info.steps,
+                    max_distance_m: step.info.max_distance_m,
+                    termination: end,
+                    critic_loss: StatSums::mean(sums.critic),
+                    actor_loss: StatSums::mean(sums.actor),
+                    mean_q: StatSums::mean(sums.q),
+                    wall_time_s: wall,
+                    total_steps: self.state.total_steps,
+                    noise_std,
+                };
+                self.log.episode(&rec)?;
+                return Ok(rec);
+            }
+        }
+    }
+
+    /// One deterministic (noise-free) episode on the training terrain.
+    pub fn evaluate(&mut self) -> Result<EvalRecord, TrainError> {
+        let max_torque = self.env.params().max_steer_torque_nm;
+        let (mut obs, _) = self.env.reset(EVAL_SEED);
+        let mut ret = 0.0;
+        loop {
+            let a = self.learner.act(&obs.grid, &obs.s_b);
+            let step = self.env.step(a as f64 * max_torque)?;
+            ret += step.reward;
+            obs = step.obs;
+            if let Some(end) = step.info.termination {
+                let completed = end == Termination::Finished;
+                if completed && self.state.first_eval_pass_episode.is_none() {
+                    self.state.first_eval_pass_episode = Some(self.state.episodes);
+                }
+                let rec = EvalRecord {
+                    episode: self.state.episodes,
+                    total_steps: self.state.total_steps,
+                    episode_return: ret,
+                    length: step.info.steps,
+                    max_distance_m: step.info.max_distance_m,
+                    termination: end,
+                    completed,
+                    wall_time_s: self.wall_time_s(),
+                };
+                self.log.eval(&rec)?;
+                return Ok(rec);
+            }
+        }
+    }
+
+    /// Writes a checkpoint (networks, optimisers, replay buffer, RNG,
+    /// counters) atomically.
+    pub fn checkpoint(&mut self) -> Result<(), TrainError> {
+        self.state.wall_time_s = self.wall_time_s();
+        self.state.rng = RngState::of(&self.rng);
+        let (learner, buffer) = (&self.learner, &self.buffer);
+        checkpoint::write_atomically(&self.dir, &self.state, |d| {
+            learner.save(d)?;
+            let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
+            buffer.write_to(&mut w)?;
+            w.flush()?;
+            Ok(())
+        })
+    }
+
+    /// Trains until `until_episode` episodes are done, evaluating and
+    /// checkpointing on the schedule (and checkpointing at the end);
+    /// `on_episode` sees every episode and every evaluation.
+    pub fn run(
+        &mut self,
+        until_episode: u64,
+        on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState),
+    ) -> Result<(), TrainError> {
+        let sched = self.state.schedule;
+        while self.state.episodes < until_episode {
+            let rec = self.train_episode()?;
+            let ep = self.state.episodes;
+            let eval = if sched.eval_every_episodes > 0 && ep % sched.eval_every_episodes == 0 { Some(self.evaluate()?) } else { None };
+            if sched.checkpoint_every_episodes > 0 && ep % sched.checkpoint_every_episodes == 0 {
+                self.checkpoint()?;
+            }
+            on_episode(&rec, eval.as_ref(), &self.state);
+        }
+        self.checkpoint()
+    }
+}
+
+fn push_window(v: &mut VecDeque<f64>, x: f64, window: usize) {
+    v.push_back(x);
+    while v.len() > window {
+        v.pop_front();
+    }
+}
