@@ -171,3 +171,14 @@ fn reward_follows_the_papers_c1_steps_on_training() {
         info = s.info;
     }
 }
+
+#[test]
+fn the_body_clears_a_low_kerb_but_not_a_tall_one() {
+    // A block over y ∈ [0.1, 0.5] at x = 30: it overlaps the 0.3 m body's
+    // footprint but not the tyre strip on y = 0.
+    let kerb = |h: f64| format!(r#"{{"polygon_m": [[30, 0.1], [31, 0.1], [31, 0.5], [30, 0.5]], "height_m": {h}}}"#);
+    let (low, _) = run(road_with(&kerb(0.2), ""), Scenario::None, 0);
+    assert_eq!(low.termination, Termination::Finished, "{low:?}");
+    let (tall, _) = run(road_with(&kerb(0.5), ""), Scenario::None, 0);
+    assert_eq!(tall.termination, Termination::Collided, "{tall:?}");
+}

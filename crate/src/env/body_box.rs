@@ -11,8 +11,10 @@ use glam::DVec2;
 /// 0.33/0.333 m, tyres 0.1 m wide). Width 0.3 m is our assumption for an
 /// unmanned motorcycle with no rider and a steering motor in place of
 /// handlebars (frame, engine and fork are about that wide); the top at 1.1 m
-/// covers the frame, tank and sensor mast; below 0.15 m only the tyres
-/// (0.1 m wide) are there, and they are checked by the contacts.
+/// covers the frame, tank and sensor mast. Below the 0.25 m ground clearance
+/// only the wheels are there: each is its own slab, a tyre-wide (0.1 m)
+/// strip one wheel diameter long, so low kerbs (test 3's 0.2 m slit blocks)
+/// are hit only by a wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyBox {
     /// Rear end, m ahead of the rear contact (negative: behind it).
@@ -25,6 +27,10 @@ pub struct BodyBox {
     /// Height slabs the leaning box is cut into; each slab's footprint
     /// covers the lateral shift of its part of the box.
     pub slabs: usize,
+    /// Wheel centres (m ahead of the rear contact) and radii, for the wheel slabs.
+    pub wheels: [(f64, f64); 2],
+    /// Tyre width, m (§4.3: 0.1 m).
+    pub tyre_width_m: f64,
 }
 
 impl BodyBox {
@@ -33,9 +39,11 @@ impl BodyBox {
             rear_m: -rear_radius_m,
             front_m: wheelbase_m + front_radius_m,
             width_m: 0.3,
-            bottom_m: 0.15,
+            bottom_m: 0.25,
             top_m: 1.1,
             slabs: 3,
+            wheels: [(0.0, rear_radius_m), (wheelbase_m, front_radius_m)],
+            tyre_width_m: 0.1,
         }
     }
 
@@ -49,10 +57,14 @@ impl BodyBox {
         let (sl, cl) = lean_right_rad.sin_cos();
         let n = self.slabs.max(1);
         let dh = (self.top_m - self.bottom_m) / n as f64;
-        (0..n).map(move |i| {
+        // Wheels first (below the clearance), then the body slabs.
+        let wheel_slabs = self.wheels.into_iter().map(|(x, r)| (x - r, x + r, self.tyre_width_m, 0.0, self.bottom_m));
+        let body_slabs = (0..n).map(move |i| {
             let h0 = self.bottom_m + i as f64 * dh;
-            let h1 = h0 + dh;
-            let half = 0.5 * self.width_m;
+            (self.rear_m, self.front_m, self.width_m, h0, h0 + dh)
+        });
+        wheel_slabs.chain(body_slabs).map(move |(x_rear, x_front, width, h0, h1)| {
+            let half = 0.5 * width;
             // Lateral offset (to the left) of a body point at height h and
             // body-lateral offset l when leaning right by φ: l cos φ − h sin φ.
             let lat = [-half * cl - h0 * sl, half * cl - h0 * sl, -half * cl - h1 * sl, half * cl - h1 * sl];
@@ -61,7 +73,7 @@ impl BodyBox {
             let z_lo = h0 * cl - half * sl.abs();
             let z_hi = h1 * cl + half * sl.abs();
             let p = |a: f64, b: f64| origin + fwd * a + left * b;
-            ([p(self.rear_m, lo), p(self.front_m, lo), p(self.front_m, hi), p(self.rear_m, hi)], z_lo, z_hi)
+            ([p(x_rear, lo), p(x_front, lo), p(x_front, hi), p(x_rear, hi)], z_lo.max(0.0), z_hi)
         })
     }
 }
@@ -75,11 +87,16 @@ mod tests {
         let b = BodyBox::for_robot(1.468, 0.33, 0.333);
         let upright: Vec<_> = b.slabs(DVec2::ZERO, 0.0, 0.0).collect();
         let leaning: Vec<_> = b.slabs(DVec2::ZERO, 0.0, 0.3).collect();
+        assert_eq!(upright.len(), 2 + 3);
         let top_up = upright.last().unwrap().0;
         let top_lean = leaning.last().unwrap().0;
         // Map y is to the left: leaning right moves the box to negative y.
         assert!(top_lean[0].y < top_up[0].y - 0.2);
         assert!((top_up[2].y - top_up[0].y - 0.3).abs() < 1e-12);
         assert!((top_up[1].x - (1.468 + 0.333)).abs() < 1e-12);
+        // The wheel slabs are tyre-wide and sit below the clearance.
+        let (front_wheel, lo, hi) = upright[1];
+        assert!((front_wheel[2].y - front_wheel[0].y - 0.1).abs() < 1e-12);
+        assert!(lo == 0.0 && (hi - 0.25).abs() < 1e-12);
     }
 }

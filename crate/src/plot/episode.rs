@@ -1,7 +1,7 @@
 //! The Fig. 8 panels of one episode: the trajectory over the terrain, then
 //! steer angle, roll, yaw and steering torque against time.
 
-use super::map_panel::{draw_map_panel, Trajectory};
+use super::terrain_map::{draw_map_on, Trajectory};
 use super::{ensure_font, PlotError};
 use crate::env::TraceRow;
 use crate::terrain::Terrain;
@@ -19,7 +19,7 @@ pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &P
         label: "front wheel".into(),
         points: trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
     };
-    draw_map_panel(&top, terrain, &[overlay], &format!("{title} — (a) front wheel trajectory")).map_err(|e| err(&e))?;
+    draw_map_on(&top, terrain, &[overlay], Some(&format!("{title} — (a) front wheel trajectory"))).map_err(|e| err(&e))?;
     let panels = bottom.split_evenly((2, 2));
     let series: [(&str, &str, fn(&TraceRow) -> f64); 4] = [
         ("(b) steering angle", "steer [deg]", |r| r.steer_rad.to_degrees()),

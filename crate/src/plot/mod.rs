@@ -2,7 +2,6 @@
 
 pub mod episode;
 pub mod font;
-pub mod map_panel;
 pub mod root_locus;
 pub mod terrain_map;
 

@@ -9,9 +9,9 @@
 //! Fig. 10) and dark grey when not, each labelled with its height; the start
 //! is a green arrow along the start heading, the finish a blue line.
 
-use super::map_panel::{Trajectory, PALETTE};
 use super::{ensure_font, PlotError};
 use crate::terrain::{PieceSpec, Terrain};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -36,6 +36,23 @@ const FINISH: RGBColor = RGBColor(30, 60, 200);
 /// Start arrow length (m, before the y stretch).
 const ARROW_M: f64 = 2.5;
 
+/// A labelled line over the map (map frame, m).
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Line colours for successive trajectories.
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+];
+
 /// Writes a PNG top view of `terrain` with `overlay` lines (map frame, m).
 pub fn draw_terrain_map(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), PlotError> {
     ensure_font();
@@ -52,30 +69,59 @@ fn y_stretch(x_span_m: f64, y_span_m: f64, plot_width_px: f64) -> f64 {
     }
 }
 
-fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), String> {
-    let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
+/// Map extent (x0, x1, y0, y1) with the margin.
+fn extent(terrain: &Terrain) -> (f64, f64, f64, f64) {
     let spec = terrain.spec();
     let b = terrain.bounds();
     let x0 = b.min.x.min(spec.start.x_m) - PAD_M;
     let x1 = b.max.x.max(spec.finish_x_m) + PAD_M;
-    let (y0, y1) = (b.min.y - PAD_M, b.max.y + PAD_M);
+    (x0, x1, b.min.y - PAD_M, b.max.y + PAD_M)
+}
+
+fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
+    let (x0, x1, y0, y1) = extent(terrain);
     let plot_width_px = f64::from(WIDTH_PX - FRAME_PX.0);
     let stretch = y_stretch(x1 - x0, y1 - y0, plot_width_px);
     let plot_height_px = ((y1 - y0) * stretch * plot_width_px / (x1 - x0)).clamp(MIN_PLOT_HEIGHT_PX, MAX_PLOT_HEIGHT_PX);
     let height_px = plot_height_px as u32 + FRAME_PX.1;
-
     let root = BitMapBackend::new(path, (WIDTH_PX, height_px)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
+    draw_map_on(&root, terrain, overlay, None)?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+/// Draws the map into `root` (a whole picture or a panel of a figure),
+/// `title` replacing the default caption; the y stretch follows the area's
+/// shape.
+pub fn draw_map_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    terrain: &Terrain,
+    overlay: &[Trajectory],
+    title: Option<&str>,
+) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
+    let spec = terrain.spec();
+    let (x0, x1, y0, y1) = extent(terrain);
+    let (w_px, h_px) = root.dim_in_pixel();
+    let plot_width_px = f64::from(w_px.saturating_sub(FRAME_PX.0).max(1));
+    let plot_height_px = f64::from(h_px.saturating_sub(FRAME_PX.1).max(1));
+    let true_height_px = (y1 - y0) * plot_width_px / (x1 - x0);
+    let stretch = (plot_height_px / true_height_px).floor().max(1.0);
     let z_lo = terrain
         .runway_parts()
         .flat_map(|(_, poly)| poly.iter().filter_map(|p| terrain.surface_at(p.x, p.y)).map(|s| s.z_m))
         .fold(f64::INFINITY, f64::min);
     let z_hi = terrain.max_surface_z_m();
-    let caption = format!(
-        "{}: finish x = {} m, time limit {} s; runway z {:.2}-{:.2} m (darker = higher)",
-        spec.name, spec.finish_x_m, spec.time_limit_s, z_lo, z_hi
-    );
-    let mut chart = ChartBuilder::on(&root)
+    let caption = match title {
+        Some(t) => t.to_string(),
+        None => format!(
+            "{}: finish x = {} m, time limit {} s; runway z {:.2}-{:.2} m (darker = higher)",
+            spec.name, spec.finish_x_m, spec.time_limit_s, z_lo, z_hi
+        ),
+    };
+    let mut chart = ChartBuilder::on(root)
         .caption(caption, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(40)
@@ -173,7 +219,6 @@ fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), St
         .label_font(("sans-serif", 14))
         .draw()
         .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))?;
     Ok(())
 }
 
