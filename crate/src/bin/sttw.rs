@@ -18,6 +18,9 @@ enum Command {
     Eigen(cli::eigen::EigenArgs),
     /// Run one episode of a controller on a terrain.
     Run(cli::run::RunArgs),
+    /// Terrains: show a map, generate one, list the built-ins.
+    #[command(subcommand)]
+    Terrain(cli::terrain_cmd::TerrainCommand),
     /// Check the bike model against the published benchmark.
     Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
@@ -42,6 +45,7 @@ fn main() {
         Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Terrain(c) => cli::terrain_cmd::run(c),
         #[cfg(feature = "train")]
         Command::Train(a) => cli::train::run(a),
         #[cfg(feature = "train")]

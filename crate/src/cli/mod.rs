@@ -12,3 +12,4 @@ pub mod plot_training;
 pub mod export;
 #[cfg(feature = "train")]
 pub mod train;
+pub mod terrain_cmd;
