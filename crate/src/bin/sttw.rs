@@ -37,7 +37,19 @@ enum Command {
     PlotTraining(cli::plot_training::PlotTrainingArgs),
 }
 
+/// Dies quietly on a closed pipe (`sttw ... | head`) like any Unix tool,
+/// instead of panicking in `println!`.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default at start-up,
+    // before any thread exists, has no memory-safety preconditions.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    restore_sigpipe();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eigen(a) => cli::eigen::run(a),

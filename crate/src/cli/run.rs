@@ -32,7 +32,7 @@ pub struct RunArgs {
     /// Seed of the episode's random draws (scenario noise).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// K_rid of the lean PID (eq. 11), rad/m.
+    /// K_rid of the lean PID (eq. 11), degrees of lean per metre of error.
     #[arg(long, default_value_t = 9.0)]
     pub k_rid: f64,
     /// Print one JSON object instead of text.
@@ -120,7 +120,7 @@ fn make_controller(args: &RunArgs, env: &Env) -> Box<dyn Controller> {
     match args.controller {
         ControllerChoice::Pid => {
             let info = env.info();
-            let pid = LeanPid::new(LeanPidParams { k_rid: args.k_rid, ..Default::default() });
+            let pid = LeanPid::new(LeanPidParams { k_rid_deg_per_m: args.k_rid, ..Default::default() });
             Box::new(LaneKeeper::straight_ahead(DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y), info.heading_rad, pid))
         }
     }

@@ -6,9 +6,13 @@ use crate::env::Observation;
 /// Gains and limits of §5.3; `k_rid` per terrain is Table 2's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeanPidParams {
-    /// Path-follower gain K_rid (eq. 11), rad of lean per m of lateral
-    /// error. Table 2: 9 on the training terrain.
-    pub k_rid: f64,
+    /// Path-follower gain K_rid (eq. 11) in degrees of lean per metre of
+    /// lateral error. Table 2: 9 on the training terrain. The paper gives no
+    /// unit; degrees per metre is the reading under which Table 2's values
+    /// (2.5–9) ask for sensible leans (1 m of error → 9°, a 1.6 m/s²
+    /// turn at 25 km/h). In rad/m, 9 would demand the 40° limit for any error
+    /// above 8 cm, and the bike falls over (we tried).
+    pub k_rid_deg_per_m: f64,
     /// Kp = kp0 + kp1·v (§5.3: −140 − 0.6875 v), N m/rad.
     pub kp: [f64; 2],
     /// Ki = ki0 + ki1·v (§5.3: −250 + 1.875 v), N m/(rad s).
@@ -28,7 +32,7 @@ pub struct LeanPidParams {
 impl Default for LeanPidParams {
     fn default() -> Self {
         Self {
-            k_rid: 9.0,
+            k_rid_deg_per_m: 9.0,
             kp: [-140.0, -0.6875],
             ki: [-250.0, 1.875],
             kd: [-40.0, 0.6],
@@ -68,7 +72,7 @@ impl LeanPid {
     /// positive), from the observation's lean and lean rate.
     pub fn torque_nm(&mut self, lateral_m: f64, obs: &Observation, speed_mps: f64) -> f64 {
         let p = &self.params;
-        let wanted = (-lateral_m * p.k_rid).clamp(-p.max_lean_rad, p.max_lean_rad);
+        let wanted = (-lateral_m * p.k_rid_deg_per_m).to_radians().clamp(-p.max_lean_rad, p.max_lean_rad);
         let max_change = p.max_lean_rate_radps * p.dt_s;
         self.lean_ref += (wanted - self.lean_ref).clamp(-max_change, max_change);
         self.lean_torque_nm(self.lean_ref, obs, speed_mps)
