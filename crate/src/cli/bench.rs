@@ -121,7 +121,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     });
     let substeps = (0.04 / w.params.substep_s).round() as usize;
     let (env_step_us, sensor_us) = env_step_us(args.batches)?;
-    let report = serde_json::json!({
+    let mut report = serde_json::json!({
         "env_step_us": env_step_us,
         "env_realtime_factor": 0.04e6 / env_step_us,
         "sensor_us": sensor_us,
@@ -131,6 +131,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "dynamics_substeps_per_control_step": substeps,
         "dynamics_realtime_factor": 0.04e6 / dynamics_step_us,
     });
+    let actor_us = actor_infer_us(args.batches)?;
+    if let Some(us) = actor_us {
+        report["actor_infer_us"] = serde_json::json!(us);
+    }
+    #[cfg(feature = "train")]
+    let update_ms = {
+        tch::set_num_threads(1);
+        let ms = crate::train::update_timing::median_update_ms(Default::default(), Default::default(), args.batches);
+        report["td3_update_ms"] = serde_json::json!(ms);
+        ms
+    };
     if args.json {
         println!("{report}");
     } else {
@@ -138,6 +149,38 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         println!("  one evaluation of the equations of motion: {rhs_eval_us:.3} µs ({} per step)", 4 * substeps);
         println!("  reading the outputs (s_B): {outputs_us:.3} µs");
         println!("environment: {env_step_us:.2} µs per step ({:.0}× real time); sensor grid with occlusion {sensor_us:.2} µs", 0.04e6 / env_step_us);
+        if let Some(us) = actor_us {
+            println!("trained actor (tract, batch 1): {us:.1} µs per control step");
+        }
+        #[cfg(feature = "train")]
+        println!("TD3 update (2 critics + half an actor update, batch 250, 1 thread): {update_ms:.1} ms");
     }
     Ok(())
+}
+
+/// Median µs of one actor inference (tract, batch 1) on the committed
+/// model `models/td3_actor.onnx`, or, with the `train` feature and no
+/// model, on a freshly initialised actor of the same graph; `None` when
+/// neither is available.
+fn actor_infer_us(batches: usize) -> Result<Option<f64>> {
+    let path = std::path::Path::new("models/td3_actor.onnx");
+    let bytes = if path.is_file() {
+        std::fs::read(path)?
+    } else {
+        #[cfg(feature = "train")]
+        {
+            use crate::train::Td3Learner;
+            tch::manual_seed(0);
+            let l = crate::train::TchTd3::new(Default::default(), Default::default(), tch::Device::Cpu);
+            crate::train::onnx_export::actor_to_onnx(&l.actor_weights())
+        }
+        #[cfg(not(feature = "train"))]
+        return Ok(None);
+    };
+    let mut actor = crate::control::OnnxActor::from_bytes(&bytes)?;
+    let grid = [1.0f32; crate::env::observation::GRID_LEN];
+    let s_b = [0.1f32; crate::env::S_B_LEN];
+    Ok(Some(median_us(batches, 200, || {
+        std::hint::black_box(actor.torque_nm(&grid, &s_b).ok());
+    })))
 }

@@ -14,8 +14,10 @@ pub struct Adam {
     params: Vec<Tensor>,
     m: Vec<Tensor>,
     v: Vec<Tensor>,
-    /// Holds `m` and `v` so they save and load with the checkpoint.
+    /// Holds `m`, `v` and the step count so they save and load with the
+    /// checkpoint.
     state: VarStore,
+    steps_tensor: Tensor,
     lr: f64,
     cfg: AdamConfig,
     /// Steps taken (bias correction).
@@ -34,7 +36,8 @@ impl Adam {
             m.push(root.zeros_no_train(&format!("m{i}"), &p.size()));
             v.push(root.zeros_no_train(&format!("v{i}"), &p.size()));
         }
-        Self { params, m, v, state, lr, cfg, steps: 0 }
+        let steps_tensor = root.add("steps", Tensor::zeros([1], (tch::Kind::Int64, vs.device())), false);
+        Self { params, m, v, state, steps_tensor, lr, cfg, steps: 0 }
     }
 
     /// Zeroes the gradients, back-propagates `loss`, takes one Adam step.
@@ -64,10 +67,16 @@ impl Adam {
     }
 
     pub fn save(&self, path: &Path) -> Result<(), TrainError> {
+        let mut t = self.steps_tensor.shallow_clone();
+        tch::no_grad(|| {
+            let _ = t.fill_(self.steps as i64);
+        });
         self.state.save(path).map_err(|e| TrainError::Backend(format!("saving optimiser state {}: {e}", path.display())))
     }
 
     pub fn load(&mut self, path: &Path) -> Result<(), TrainError> {
-        self.state.load(path).map_err(|e| TrainError::Backend(format!("loading optimiser state {}: {e}", path.display())))
+        self.state.load(path).map_err(|e| TrainError::Backend(format!("loading optimiser state {}: {e}", path.display())))?;
+        self.steps = self.steps_tensor.int64_value(&[0]).max(0) as u64;
+        Ok(())
     }
 }

@@ -18,6 +18,7 @@ pub mod run_log;
 pub mod tch_nets;
 pub mod td3;
 pub mod trainer;
+pub mod update_timing;
 
 pub use backend::{Td3Learner, UpdateStats};
 pub use config::{AdamConfig, ScheduleConfig, Td3Config};
@@ -26,3 +27,6 @@ pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
 pub use td3::TchTd3;
 pub use trainer::{EpisodeRecord, EvalRecord, TrainState, Trainer};
+
+#[cfg(test)]
+mod tests;

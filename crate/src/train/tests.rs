@@ -1,0 +1,123 @@
+//! End-to-end checks of training, checkpoints and export, sized to run in
+//! seconds on two shared cores (one libtorch thread).
+
+use super::*;
+use crate::control::OnnxActor;
+use crate::env::observation::GRID_LEN;
+use crate::env::{Env, EnvParams, Scenario};
+use crate::terrain::builtin;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sttw-train-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn small_config() -> Td3Config {
+    Td3Config { batch_size: 32, warmup_steps: 100, replay_capacity: 5_000, ..Default::default() }
+}
+
+fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
+    tch::set_num_threads(1);
+    tch::manual_seed(seed as i64);
+    let cfg = small_config();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let learner = TchTd3::new(cfg, NetSpec::default(), tch::Device::Cpu);
+    let state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
+    Trainer::new(learner, env, state, dir).unwrap()
+}
+
+fn resumed(dir: &std::path::Path) -> Trainer<TchTd3> {
+    let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    Trainer::resume(TchTd3::new(state.config, state.net, tch::Device::Cpu), env, dir).unwrap()
+}
+
+#[test]
+fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
+    let dir = scratch("resume");
+    let mut t = trainer(&dir, 5);
+    let mut last = None;
+    while t.state.total_steps < 250 {
+        last = Some(t.train_episode().unwrap());
+    }
+    let rec = last.unwrap();
+    assert!(t.state.updates > 0, "no update ran");
+    for v in [rec.critic_loss, rec.actor_loss, rec.mean_q].into_iter().flatten() {
+        assert!(v.is_finite(), "{rec:?}");
+    }
+    assert!(rec.critic_loss.is_some());
+    t.checkpoint().unwrap();
+    assert!(dir.join("checkpoint/state.json").is_file() && dir.join("checkpoint/replay.bin").is_file());
+    let before = t.state.clone();
+    let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+
+    let mut r = resumed(&dir);
+    assert_eq!((r.state.episodes, r.state.total_steps, r.state.updates), (before.episodes, before.total_steps, before.updates));
+    let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.episode, x.length, x.total_steps), (y.episode, y.length, y.total_steps));
+        assert_eq!(x.episode_return, y.episode_return);
+        assert_eq!(x.critic_loss, y.critic_loss, "the resumed run drew different numbers");
+    }
+    assert_eq!(r.state.updates, t.state.updates);
+    // The log keeps only the checkpoint's rows plus what the resumed run added.
+    let log = std::fs::read_to_string(dir.join(run_log::EPISODES_CSV)).unwrap();
+    assert_eq!(log.lines().count() as u64, 1 + r.state.episodes);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn random_obs(rng: &mut ChaCha8Rng) -> (Box<[f32; GRID_LEN]>, [f32; 10]) {
+    let mut g = Box::new([0.0f32; GRID_LEN]);
+    for v in g.iter_mut() {
+        *v = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    }
+    let mut s = [0.0f32; 10];
+    for (v, scale) in s.iter_mut().zip(net_spec::STATE_SCALE) {
+        *v = rng.random_range(-1.5f32..1.5) * scale;
+    }
+    (g, s)
+}
+
+fn export_matches(spec: NetSpec) {
+    tch::set_num_threads(1);
+    tch::manual_seed(11);
+    let learner = TchTd3::new(Td3Config::default(), spec, tch::Device::Cpu);
+    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights())).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut worst = 0.0f32;
+    for _ in 0..20 {
+        let (g, s) = random_obs(&mut rng);
+        let reference = learner.act(&g, &s) * spec.max_torque_nm as f32;
+        worst = worst.max((actor.torque_nm(&g, &s).unwrap() - reference).abs());
+    }
+    assert!(worst <= 1e-5, "tract differs from libtorch by {worst} N m");
+}
+
+#[test]
+fn exported_actor_runs_in_tract_and_matches_libtorch() {
+    export_matches(NetSpec::default());
+}
+
+#[test]
+fn exported_lrn_matches_libtorch_when_it_normalises_strongly() {
+    // With MATLAB's α = 1e-4 the LRN is nearly a constant factor; a large α
+    // makes a wrong window or exponent visible.
+    export_matches(NetSpec { lrn_alpha: 2.0, lrn_size: 3, ..Default::default() });
+}
+
+#[test]
+fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
+    // A valid ONNX file whose grid input is 1×1×20×20: FC1 no longer fits.
+    tch::manual_seed(1);
+    let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
+    let mut w = learner.actor_weights();
+    w.fc1_w.shape = vec![128, 10];
+    w.fc1_w.values.truncate(1280);
+    let bytes = onnx_export::actor_to_onnx(&w);
+    assert!(OnnxActor::from_bytes(&bytes).is_err());
+    assert!(OnnxActor::from_bytes(&bytes[..bytes.len() / 2]).is_err());
+}
