@@ -31,8 +31,10 @@ pub struct EnvParams {
     /// friction coefficient near 1 cannot hold a steady lean beyond
     /// atan(μ) ≈ 45°, and the baselines' lean limit (§5.3, 40°) stays inside.
     pub capsize_roll_rad: f64,
-    /// Speed-hold gain of the rear-wheel drive, N m per m/s: a 0.1 s time
-    /// constant for the robot (≈ 24 kg m² of rear-wheel-equivalent inertia).
+    /// Speed-hold gain of the rear-wheel drive, N m per m/s. With ≈ 24 kg m²
+    /// of rear-wheel-equivalent inertia this is a 0.07 s time constant
+    /// (|λ·h| ≈ 0.14 per 10 ms substep), and on test 1's 11.3° grade (134 N m
+    /// to climb at the 0.33 m wheel) the proportional hold sags by ≈ 0.13 m/s.
     pub speed_gain_nm_per_mps: f64,
     /// Largest drive torque, N m (a 211 kg robot up an 11.3° slope at
     /// 25 km/h needs ≈ 135 N m at the 0.33 m wheel).
@@ -56,8 +58,8 @@ impl Default for EnvParams {
             speed_mps: 25.0 / 3.6,
             max_steer_torque_nm: 10.0,
             capsize_roll_rad: 45_f64.to_radians(),
-            speed_gain_nm_per_mps: 240.0,
-            max_drive_torque_nm: 300.0,
+            speed_gain_nm_per_mps: 1000.0,
+            max_drive_torque_nm: 400.0,
             reward: RewardKind::R0,
             bike: BikeParams::robot(),
             integrator: IntegratorParams::default(),
