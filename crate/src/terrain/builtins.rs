@@ -138,12 +138,7 @@ mod tests {
                 x += step_m;
             }
             let time_s = length_m / SPEED_MPS;
-            if name == "training" {
-                // §4.3: the 11 s episode ends near 76 m, short of the 100 m end.
-                assert!(length_m > 0.97 * SPEED_MPS * t.time_limit_s(), "training: {length_m} m");
-            } else {
-                assert!(time_s <= 0.97 * t.time_limit_s(), "{name}: {time_s} s to the finish, limit {}", t.time_limit_s());
-            }
+            assert!(time_s <= 0.97 * t.time_limit_s(), "{name}: {time_s} s to the finish, limit {}", t.time_limit_s());
         }
     }
 
