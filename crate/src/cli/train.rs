@@ -150,10 +150,10 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             last_eval = format!("{:.1} m {}", e.max_distance_m, e.termination.as_str());
         }
         let msg = format!(
-            "{sps:.0} steps/s | avg30 return {:.1} | avg30 max dist {:.1} m | eval {last_eval} | noise {:.3}",
+            "{sps:.0} steps/s | avg30 return {:.1} | avg30 max dist {:.1} m | eval {last_eval} | noise {:.3} N m",
             st.avg_return(),
             st.avg_max_distance_m(),
-            rec.noise_std
+            rec.noise_std_nm
         );
         bar.set_position(st.episodes);
         bar.set_message(msg.clone());

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// Actions inside the learner are normalised to [−1, 1]; the environment
 /// receives `action × max_steer_torque_nm` (the paper's "information
 /// processing module converts the action into the steering torque", §3.5).
-/// Noise levels are in these normalised units.
+/// Noise levels are given in N m and scaled by the same bound.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Td3Config {
     /// Discount factor γ of eq. (5) (§4.3: 0.998).
@@ -27,23 +27,26 @@ pub struct Td3Config {
     /// Actor and target updates happen every `policy_delay` critic updates
     /// (§3.5 steps 6–7: every 2 steps).
     pub policy_delay: u64,
-    /// Exploration noise at the start, standard deviation in normalised
-    /// action units (§4.3 "noise variance 0.35"). MATLAB's `Variance` of
-    /// its Gaussian/OU action noise is applied as a standard deviation (the
-    /// toolbox later renamed it `StandardDeviation`), so we read 0.35 as a
-    /// standard deviation: 3.5 N m at the ±10 N m bound.
-    pub noise_std: f64,
+    /// Exploration noise at the start, standard deviation, N m (§4.3
+    /// "noise variance 0.35"). MATLAB adds its Gaussian action noise to
+    /// the actor's output in the action's own units (our actor ends in
+    /// tanh × 10 N m) and applies its `Variance` as a standard deviation
+    /// (the toolbox later renamed it `StandardDeviation`): 0.35 N m.
+    /// (Read as 0.35 of the normalised range, i.e. 3.5 N m of white noise
+    /// at 25 Hz, it knocked the bike off within a second whatever the
+    /// policy did, and a first run saturated its actor at −10 N m.)
+    pub noise_std_nm: f64,
     /// Per-step multiplicative decay of the exploration std (§4.3: 1e-6;
     /// MATLAB: std ← std·(1 − rate) every agent step).
     pub noise_decay_per_step: f64,
-    /// Floor of the exploration std (MATLAB's default minimum, 0.01).
-    pub noise_std_min: f64,
-    /// Target policy smoothing noise ε of eq. (5), std in normalised units
-    /// (not in the paper; Fujimoto et al. and MATLAB's default: 0.2).
-    pub target_noise_std: f64,
-    /// ε is clipped to ±this before it is added (Fujimoto et al. / MATLAB:
-    /// 0.5); the sum is then clipped to the action bounds as eq. (5) says.
-    pub target_noise_clip: f64,
+    /// Floor of the exploration std, N m (MATLAB's default minimum, 0.01).
+    pub noise_std_min_nm: f64,
+    /// Target policy smoothing noise ε of eq. (5), std, N m (not in the
+    /// paper; MATLAB's TD3 default, 0.2 in action units).
+    pub target_noise_std_nm: f64,
+    /// ε is clipped to ±this, N m, before it is added (MATLAB's default
+    /// ±0.5); the sum is then clipped to the action bounds as eq. (5) says.
+    pub target_noise_clip_nm: f64,
     /// Replay buffer capacity, transitions (not in the paper). Grids are
     /// stored bit-packed (≈ 0.45 kB per transition with both grids), so
     /// 10⁶ transitions take ≈ 450 MB.
@@ -73,11 +76,11 @@ impl Default for Td3Config {
             critic1_lr: 1e-3,
             critic2_lr: 1.5e-3,
             policy_delay: 2,
-            noise_std: 0.35,
+            noise_std_nm: 0.35,
             noise_decay_per_step: 1e-6,
-            noise_std_min: 0.01,
-            target_noise_std: 0.2,
-            target_noise_clip: 0.5,
+            noise_std_min_nm: 0.01,
+            target_noise_std_nm: 0.2,
+            target_noise_clip_nm: 0.5,
             replay_capacity: 1_000_000,
             warmup_steps: 5_000,
             updates_per_step: 1.0,
@@ -142,10 +145,10 @@ impl Td3Config {
             return bad("policy_delay", 0.0, "must be at least 1");
         }
         for (field, v) in [
-            ("noise_std", self.noise_std),
-            ("noise_std_min", self.noise_std_min),
-            ("target_noise_std", self.target_noise_std),
-            ("target_noise_clip", self.target_noise_clip),
+            ("noise_std_nm", self.noise_std_nm),
+            ("noise_std_min_nm", self.noise_std_min_nm),
+            ("target_noise_std_nm", self.target_noise_std_nm),
+            ("target_noise_clip_nm", self.target_noise_clip_nm),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, v, "must be a finite non-negative std");
@@ -163,9 +166,9 @@ impl Td3Config {
         Ok(())
     }
 
-    /// Exploration std after `steps` env steps.
+    /// Exploration std after `steps` env steps, N m.
     pub fn noise_std_after(&self, steps: u64) -> f64 {
-        (self.noise_std * (1.0 - self.noise_decay_per_step).powf(steps as f64)).max(self.noise_std_min)
+        (self.noise_std_nm * (1.0 - self.noise_decay_per_step).powf(steps as f64)).max(self.noise_std_min_nm)
     }
 }
 
@@ -178,7 +181,7 @@ mod tests {
         let c = Td3Config::default();
         assert_eq!((c.batch_size, c.policy_delay), (250, 2));
         assert_eq!((c.gamma, c.tau, c.actor_lr, c.critic1_lr, c.critic2_lr), (0.998, 1e-3, 1e-4, 1e-3, 1.5e-3));
-        assert_eq!((c.noise_std, c.noise_decay_per_step, c.updates_per_step), (0.35, 1e-6, 1.0));
+        assert_eq!((c.noise_std_nm, c.noise_decay_per_step, c.updates_per_step), (0.35, 1e-6, 1.0));
         assert!(c.validate().is_ok());
     }
 
@@ -188,7 +191,7 @@ mod tests {
         assert_eq!(c.noise_std_after(0), 0.35);
         let after = c.noise_std_after(1_000_000);
         assert!((after - 0.35 * (-1.0f64).exp()).abs() < 1e-6, "{after}");
-        assert_eq!(c.noise_std_after(100_000_000), c.noise_std_min);
+        assert_eq!(c.noise_std_after(100_000_000), c.noise_std_min_nm);
     }
 
     #[test]

@@ -5,9 +5,11 @@
 //! Inputs `grid` `[1, 1, 41, 41]` (±1) and `state` `[1, 10]` (raw SI,
 //! [`crate::env::S_B_NAMES`]); output `torque_nm` `[1, 1]`. The `s_B`
 //! scaling and the ×10 N m are inside the graph. Ops: Conv, Relu, the
-//! native `LRN` (eq. 3), Flatten, Gemm, Div, Concat, Tanh, Mul (opset 13).
+//! cross-channel normalisation of eq. (3) written as Mul, a 1×1 Conv, Add,
+//! Log, Mul, Exp and Div (see [`lrn_window_weights`]), Flatten, Gemm, Div,
+//! Concat, Tanh, Mul (opset 13).
 
-use super::net_spec::{ActorWeights, Dense, GRID_SIDE, STATE_LEN, STATE_SCALE};
+use super::net_spec::{ActorWeights, Dense, NetSpec, GRID_SIDE, STATE_LEN, STATE_SCALE};
 use prost::Message;
 use tract_onnx::pb;
 
@@ -53,10 +55,6 @@ fn int(name: &str, v: i64) -> pb::AttributeProto {
     pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Int as i32, i: v, ..Default::default() }
 }
 
-fn float(name: &str, v: f32) -> pb::AttributeProto {
-    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Float as i32, f: v, ..Default::default() }
-}
-
 fn node(op: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributeProto>) -> pb::NodeProto {
     pb::NodeProto {
         op_type: op.into(),
@@ -68,6 +66,26 @@ fn node(op: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributePro
     }
 }
 
+/// The cross-channel window of eq. (3) as a 1×1 convolution kernel
+/// `[C, C, 1, 1]`: output channel `o` sums input channels
+/// `o − ⌊(W−1)/2⌋ … o + ⌈(W−1)/2⌉` (ONNX `LRN`'s window), times α/W.
+///
+/// Why not ONNX's own `LRN` op: tract evaluates it unoptimised, ≈ 200 µs
+/// of a 230 µs actor step here; so is its `Pow` (≈ 150 µs on these 676
+/// values), hence the power as `exp(β·ln(·))`. The numbers are the same
+/// (tested against libtorch).
+pub fn lrn_window_weights(s: &NetSpec) -> Dense {
+    let c = s.conv_channels;
+    let (lo, hi) = ((s.lrn_size - 1) / 2, s.lrn_size / 2);
+    let mut values = vec![0.0f32; c * c];
+    for o in 0..c {
+        for i in o.saturating_sub(lo)..=(o + hi).min(c - 1) {
+            values[o * c + i] = (s.lrn_alpha / s.lrn_size as f64) as f32;
+        }
+    }
+    Dense { shape: vec![c, c, 1, 1], values }
+}
+
 /// The ONNX model bytes of the actor `w`.
 pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
     let s = &w.spec;
@@ -77,12 +95,15 @@ pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
     let nodes = vec![
         node("Conv", &[INPUT_GRID, "conv.weight", "conv.bias"], "conv", vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])]),
         node("Relu", &["conv"], "conv_relu", vec![]),
-        node(
-            "LRN",
-            &["conv_relu"],
-            "lrn",
-            vec![float("alpha", s.lrn_alpha as f32), float("beta", s.lrn_beta as f32), float("bias", s.lrn_k as f32), int("size", s.lrn_size as i64)],
-        ),
+        // Eq. (3) as primitive ops (see `lrn_window_weights`).
+        node("Mul", &["conv_relu", "conv_relu"], "lrn_sq", vec![]),
+        node("Conv", &["lrn_sq", "lrn.window"], "lrn_sum", vec![ints("kernel_shape", &[1, 1])]),
+        node("Add", &["lrn_sum", "lrn.k"], "lrn_base", vec![]),
+        // base^β as exp(β·ln base) (base ≥ K > 0): tract's Pow is slow.
+        node("Log", &["lrn_base"], "lrn_log", vec![]),
+        node("Mul", &["lrn_log", "lrn.beta"], "lrn_scaled_log", vec![]),
+        node("Exp", &["lrn_scaled_log"], "lrn_denom", vec![]),
+        node("Div", &["conv_relu", "lrn_denom"], "lrn", vec![]),
         node("Flatten", &["lrn"], "flat", vec![int("axis", 1)]),
         gemm("flat", "fc1", "fc1"),
         node("Div", &[INPUT_STATE, "state_scale"], "state_scaled", vec![]),
@@ -98,6 +119,9 @@ pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
     let initializer = vec![
         tensor("conv.weight", &w.conv_w),
         tensor("conv.bias", &w.conv_b),
+        tensor("lrn.window", &lrn_window_weights(s)),
+        tensor("lrn.k", &Dense { shape: vec![1], values: vec![s.lrn_k as f32] }),
+        tensor("lrn.beta", &Dense { shape: vec![1], values: vec![s.lrn_beta as f32] }),
         tensor("fc1.weight", &w.fc1_w),
         tensor("fc1.bias", &w.fc1_b),
         tensor("state_scale", &Dense { shape: vec![1, STATE_LEN], values: STATE_SCALE.to_vec() }),

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 pub const EPISODES_CSV: &str = "episodes.csv";
 pub const EVAL_CSV: &str = "eval.csv";
 pub const EPISODES_HEADER: &str =
-    "episode,return,length,max_distance_m,termination,critic_loss,actor_loss,mean_q,wall_time_s,total_steps,noise_std";
+    "episode,return,length,max_distance_m,termination,critic_loss,actor_loss,mean_q,wall_time_s,total_steps,noise_std_nm";
 pub const EVAL_HEADER: &str = "episode,total_steps,return,length,max_distance_m,termination,completed,wall_time_s";
 
 /// The two logs of a run directory.
@@ -50,7 +50,7 @@ impl RunLog {
             opt(r.mean_q),
             r.wall_time_s,
             r.total_steps,
-            r.noise_std
+            r.noise_std_nm
         )?;
         self.episodes.flush()?;
         Ok(())

@@ -77,6 +77,8 @@ pub struct TchTd3 {
     critic_opts: [Adam; 2],
     actor_pairs: Vec<(Tensor, Tensor)>,
     critic_pairs: [Vec<(Tensor, Tensor)>; 2],
+    /// The action bound, N m (normalised action 1 ≡ this).
+    max_torque_nm: f64,
 }
 
 impl TchTd3 {
@@ -100,7 +102,7 @@ impl TchTd3 {
         for p in critic_pairs.iter_mut() {
             soft_update(p, 1.0);
         }
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_pairs, critic_pairs }
+        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_pairs, critic_pairs, max_torque_nm: spec.max_torque_nm }
     }
 
     pub fn device(&self) -> Device {
@@ -142,7 +144,7 @@ impl Td3Learner for TchTd3 {
         let s2_b = rows_tensor(&batch.next_s_b, STATE_LEN, d);
         let done = rows_tensor(&batch.done, 1, d);
         let eps = rows_tensor(target_noise, 1, d);
-        let (gamma, c) = (self.cfg.gamma, self.cfg.target_noise_clip);
+        let (gamma, c) = (self.cfg.gamma, self.cfg.target_noise_clip_nm / self.max_torque_nm);
 
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {

@@ -137,7 +137,8 @@ pub struct EpisodeRecord {
     pub mean_q: Option<f32>,
     pub wall_time_s: f64,
     pub total_steps: u64,
-    pub noise_std: f64,
+    /// Exploration std at the episode's start, N m.
+    pub noise_std_nm: f64,
 }
 
 /// One deterministic evaluation episode.
@@ -229,9 +230,10 @@ impl<L: Td3Learner> Trainer<L> {
         let cfg = self.state.config;
         self.buffer.sample(cfg.batch_size, &mut self.rng, &mut self.batch);
         self.noise.clear();
+        let std = cfg.target_noise_std_nm / self.state.net.max_torque_nm;
         for _ in 0..cfg.batch_size {
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            self.noise.push((z * cfg.target_noise_std) as f32);
+            self.noise.push((z * std) as f32);
         }
         let update_actor = self.state.updates % cfg.policy_delay == cfg.policy_delay - 1;
         self.state.updates += 1;
@@ -246,13 +248,13 @@ impl<L: Td3Learner> Trainer<L> {
         let (mut obs, _) = self.env.reset(seed);
         let mut ret = 0.0;
         let mut sums = StatSums::default();
-        let noise_std = cfg.noise_std_after(self.state.total_steps);
+        let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
         loop {
             // Step 1: a = μ(s) + N (uniform random during the warm-up).
             let action = if self.state.total_steps < cfg.warmup_steps {
                 self.rng.random_range(-1.0f32..=1.0)
             } else {
-                let std = cfg.noise_std_after(self.state.total_steps);
+                let std = cfg.noise_std_after(self.state.total_steps) / max_torque;
                 let z: f64 = StandardNormal.sample(&mut self.rng);
                 (self.learner.act(&obs.grid, &obs.s_b) + (z * std) as f32).clamp(-1.0, 1.0)
             };
@@ -304,7 +306,7 @@ impl<L: Td3Learner> Trainer<L> {
                     mean_q: StatSums::mean(sums.q),
                     wall_time_s: wall,
                     total_steps: self.state.total_steps,
-                    noise_std,
+                    noise_std_nm,
                 };
                 self.log.episode(&rec)?;
                 return Ok(rec);
