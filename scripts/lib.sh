@@ -26,3 +26,35 @@ ensure_torch() {
   lib="$(python3 -c 'import os, torch; print(os.path.join(os.path.dirname(torch.__file__), "lib"))' 2>/dev/null)"
   export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 }
+
+# The wasm-bindgen CLI (wasm-bindgen and wasm-bindgen-test-runner) at the
+# version of the wasm-bindgen crate in Cargo.lock (they must match). Built
+# from source (~5 min on 2 cores); `--locked` does not build with our registry.
+ensure_wasm_bindgen() {
+  local want have
+  want="$(grep -A1 '^name = "wasm-bindgen"$' Cargo.lock | sed -n 's/^version = "\(.*\)"/\1/p' | head -1)"
+  have="$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')"
+  if [ "$have" != "$want" ]; then
+    echo "== installing wasm-bindgen-cli $want (found '${have:-none}'; ~5 min)"
+    cargo install wasm-bindgen-cli --version "$want"
+  fi
+}
+
+# Debian's Chromium and chromedriver for the browser tests (never a
+# downloaded browser).
+ensure_chromium() {
+  if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
+    echo "== installing chromium and chromium-driver from Debian"
+    if [ "$(id -u)" = 0 ]; then apt-get install -y chromium chromium-driver; else sudo apt-get install -y chromium chromium-driver; fi
+  fi
+}
+
+# The playground's .wasm (release, no LTO) and its JS glue in web/pkg.
+build_wasm() {
+  ensure_wasm_target
+  ensure_wasm_bindgen
+  echo "== building the playground (wasm32, release)"
+  # The lib is an rlib for native users: `cargo rustc` links it as a cdylib.
+  cargo rustc -q -p sttw --lib --release --no-default-features --features wasm --target wasm32-unknown-unknown --crate-type cdylib
+  wasm-bindgen --target web --out-dir web/pkg --no-typescript target/wasm32-unknown-unknown/release/sttw.wasm
+}

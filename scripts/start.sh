@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# `npm start`: the main job. Until the browser playground lands, a native
-# demo: the bike model's validation, the robot's stability, and a speed check.
+# `npm start`: builds the browser playground (the Rust core in WebAssembly,
+# drawn with wgpu) and serves it on 127.0.0.1. Installs what is missing:
+# the wasm32 Rust target and wasm-bindgen-cli (at Cargo.lock's version).
+# PORT=8080 by default.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-cargo build -q --release -p sttw
-mkdir -p runs
-./target/release/sttw validate
-./target/release/sttw eigen --bike robot --speed 6.944
-./target/release/sttw eigen --bike robot --sweep 0:10:0.05 --plot runs/robot-eigen.png | tail -1
-./target/release/sttw bench
+build_wasm
+ls -l web/pkg/sttw_bg.wasm | awk '{printf "== web/pkg/sttw_bg.wasm: %.1f MB\n", $5 / 1e6}'
+echo "== serving web/ and models/ (Ctrl-C stops)"
+exec python3 scripts/serve.py --port "${PORT:-8080}"

@@ -9,6 +9,8 @@ pub mod dynamics;
 pub mod terrain;
 pub mod env;
 pub mod control;
+pub mod render;
+pub mod wasm;
 #[cfg(feature = "cli")]
 pub mod plot;
 #[cfg(feature = "cli")]

@@ -1,0 +1,189 @@
+// Browser tests of the playground page (node --test, playwright-core,
+// Debian's Chromium). The page is served by scripts/serve.py from web/
+// with the wasm built into web/pkg (scripts/test.sh builds it first).
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { startServer, launch, openPage, decodePng, countPixels } from './lib.mjs';
+
+let server, browser;
+const SHOTS = 'runs/screenshots';
+
+before(async () => {
+  mkdirSync(SHOTS, { recursive: true });
+  server = await startServer();
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  server?.stop();
+});
+
+async function fresh() {
+  return openPage(browser, server.url);
+}
+
+async function loadBuiltin(page, name) {
+  await page.selectOption('#terrain', name);
+  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
+}
+
+test('the page loads with no console error and says which backend draws', async () => {
+  const { page, errors } = await fresh();
+  const s = await page.evaluate(() => window.playground.state());
+  for (const k of ['t_s', 'distance_m', 'termination', 'lean_rad', 'steer_rad', 'backend']) assert.ok(k in s, `state() has ${k}`);
+  assert.equal(s.backend, 'webgl2', 'headless Chromium without flags has no WebGPU adapter: WebGL2');
+  assert.match(await page.textContent('#backend'), /WebGL2/);
+  await page.waitForTimeout(1500);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the PID finishes the straight terrain', async () => {
+  const { page, errors } = await fresh();
+  await loadBuiltin(page, 'straight');
+  const s = await page.evaluate(() => {
+    const p = window.playground;
+    p.setController('pid');
+    p.reset(0);
+    p.run();
+    return p.state();
+  });
+  assert.equal(s.termination, 'finished', JSON.stringify(s));
+  assert.ok(s.distance_m >= 100);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('narrowing the road and adding an occluder in the page change the sensor grid and the result', async () => {
+  const { page, errors } = await fresh();
+  await loadBuiltin(page, 'straight');
+  const base = await page.evaluate(() => {
+    const p = window.playground;
+    p.setController('pid');
+    p.reset(0);
+    const passable = p.grid().filter((v) => v > 0).length;
+    p.run();
+    return { passable, end: p.state().termination, d: p.state().distance_m };
+  });
+  assert.equal(base.end, 'finished');
+
+  // Narrow the road through the editor: select it, type a width.
+  await page.evaluate(() => window.playground.select('piece', 0));
+  const width = page.locator('#fields input[data-field="width_m"]');
+  await width.fill('0.6');
+  await width.dispatchEvent('change');
+  assert.equal(await page.textContent('#edit-error'), '');
+  const narrowed = await page.evaluate(() => {
+    const p = window.playground;
+    p.reset(0);
+    return { passable: p.grid().filter((v) => v > 0).length, width: p.describe().pieces[0].fields.width_m };
+  });
+  assert.equal(narrowed.width, 0.6);
+  assert.ok(narrowed.passable < base.passable, `narrower road, fewer passable cells (${narrowed.passable} < ${base.passable})`);
+
+  // An occluder 12 m ahead of the bike (the "+ occluder" button).
+  await page.evaluate(() => window.playground.select(null));
+  await page.click('#add-occluder');
+  assert.equal(await page.textContent('#edit-error'), '');
+  const blocked = await page.evaluate(() => {
+    const p = window.playground;
+    p.reset(0);
+    const hidden = p.gridClasses().filter((c) => c === 2).length;
+    p.run();
+    return { hidden, obstacles: p.describe().obstacles.length, end: p.state().termination, d: p.state().distance_m };
+  });
+  assert.ok(blocked.obstacles >= 1);
+  assert.ok(blocked.hidden > 0, 'cells behind the occluder are drawn as hidden');
+  assert.notEqual(blocked.end, 'finished', `the occluder on the road ends the run (${JSON.stringify(blocked)})`);
+  assert.ok(blocked.d < base.d);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a screenshot shows the runway, the bike and the sensor grid', async () => {
+  const { page, errors } = await fresh();
+  await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.step(40); });
+  await page.waitForTimeout(300);
+  const file = `${SHOTS}/playground-webgl2.png`;
+  await page.screenshot({ path: file });
+  const png = decodePng(await page.locator('#view').screenshot());
+  const counts = countPixels(png, (r, g, b) => {
+    if (r > 170 && g > 60 && g < 170 && b < 70 && r - g > 60) return 'bike';      // orange frame
+    if (r > 95 && r - b > 8 && r - b < 70 && Math.abs(r - g) < 25 && g > b) return 'runway'; // concrete top
+    if (g > 120 && g - r > 50 && g - b > 40) return 'grid';                       // passable cells
+    if (b > r + 20 && b > 120) return 'sky';
+    return null;
+  });
+  const n = png.width * png.height;
+  assert.ok(counts.runway > n * 0.02, `runway pixels ${JSON.stringify(counts)}`);
+  assert.ok(counts.bike > 150, `bike pixels ${JSON.stringify(counts)}`);
+  assert.ok(counts.grid > 200, `grid pixels ${JSON.stringify(counts)}`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('an invalid terrain import shows the error and the page keeps working', async () => {
+  const { page, errors } = await fresh();
+  const bad = JSON.parse(await page.evaluate(() => window.playground.terrainJson()));
+  bad.pieces[0].width_m = -2;
+  await page.setInputFiles('#import-file', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(bad)) });
+  await page.waitForFunction(() => document.getElementById('terrain-error').textContent.length > 0);
+  const msg = await page.textContent('#terrain-error');
+  assert.match(msg, /width/i, msg);
+  await page.setInputFiles('#import-file', { name: 'garbage.json', mimeType: 'application/json', buffer: Buffer.from('{ not json') });
+  await page.waitForFunction((m) => document.getElementById('terrain-error').textContent !== m, msg);
+  const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.step(25); return p.state(); });
+  assert.equal(s.terrain, 'training', 'the terrain before the bad import stays');
+  assert.ok(Math.abs(s.t_s - 1.0) < 1e-9 && s.distance_m > 5, JSON.stringify(s));
+  // A wrong ONNX file gives a clear message too.
+  const ok = await page.evaluate(() => window.playground.loadActor(new Uint8Array([1, 2, 3, 4, 5]), 'garbage.onnx'));
+  assert.equal(ok, false);
+  assert.match(await page.textContent('#controller-error'), /garbage\.onnx is not a usable actor/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the terrain travels in the URL', async () => {
+  const { page } = await fresh();
+  await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 30, y_m: 0, occludes: true }));
+  const url = await page.evaluate(() => window.playground.shareUrl());
+  const n = await page.evaluate(() => window.playground.describe().obstacles.length);
+  await page.close();
+  const p2 = await browser.newPage();
+  await p2.goto(url);
+  await p2.waitForFunction(() => document.body.dataset.ready === '1');
+  assert.equal(await p2.evaluate(() => window.playground.describe().obstacles.length), n);
+  await p2.close();
+});
+
+test('the TD3 actor completes the training terrain', async (t) => {
+  if (!existsSync('models/td3_actor.onnx')) {
+    t.skip('models/td3_actor.onnx does not exist yet (TD3 not trained): skipped');
+    return;
+  }
+  const { page, errors } = await fresh();
+  const s = await page.evaluate(() => { const p = window.playground; p.setController('td3'); p.reset(0); p.run(); return p.state(); });
+  assert.equal(s.controller, 'td3');
+  assert.equal(s.termination, 'finished', JSON.stringify(s));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('WebGPU draws when Chromium offers it (SwiftShader Vulkan)', async () => {
+  const gpuBrowser = await launch({ webgpu: true });
+  try {
+    const { page, errors } = await openPage(gpuBrowser, server.url);
+    const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.step(40); return p.state(); });
+    await page.waitForTimeout(500);
+    await page.screenshot({ path: `${SHOTS}/playground-${s.backend}.png` });
+    assert.equal(s.backend, 'webgpu');
+    const png = decodePng(await page.locator('#view').screenshot());
+    const counts = countPixels(png, (r, g, b) => (r > 170 && g > 60 && g < 170 && b < 70 && r - g > 60 ? 'bike' : null));
+    assert.ok(counts.bike > 150, JSON.stringify(counts));
+    assert.deepEqual(errors, []);
+  } finally {
+    await gpuBrowser.close();
+  }
+});

@@ -1,0 +1,568 @@
+// The playground page: wires the WASM Playground (environment +
+// controller) and Renderer (wgpu) to the controls. No simulation logic
+// here: every rule is in the Rust core.
+
+import init, { Playground, create_renderer } from './pkg/sttw.js';
+
+const $ = (id) => document.getElementById(id);
+const t0 = performance.now();
+const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
+const CAMERAS = ['chase', 'side', 'bird'];
+const LAYOUTS = ['split', '3d', 'top'];
+const MAX_STEPS_PER_FRAME = 64;
+
+let pg = null;          // Playground
+let renderer = null;    // Renderer
+let backend = 'none';
+let playing = true;
+let speed = 1;
+let acc = 0;
+let lastFrame = 0;
+let state = {};
+let traceRows = [];     // [t, steer, roll, yaw, torque]
+let selection = null;   // {kind, index}
+let lastMapPoint = null;
+let firstFrameMs = null;
+let lastTurbo = null;
+
+// ---------- errors shown next to the control that caused them ----------
+function showError(id, msg) { $(id).textContent = msg ? String(msg) : ''; }
+function clearErrors() { for (const id of ['terrain-error', 'edit-error', 'controller-error']) showError(id, ''); }
+
+// ---------- terrain in the URL hash (deflate-raw + base64url) ----------
+async function compress(text) {
+  const stream = new Blob([text]).stream().pipeThrough(new CompressionStream('deflate-raw'));
+  const bytes = new Uint8Array(await new Response(stream).arrayBuffer());
+  let bin = '';
+  for (const b of bytes) bin += String.fromCharCode(b);
+  return btoa(bin).replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
+}
+async function decompress(b64) {
+  const bin = atob(b64.replace(/-/g, '+').replace(/_/g, '/'));
+  const bytes = Uint8Array.from(bin, (c) => c.charCodeAt(0));
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate-raw'));
+  return await new Response(stream).text();
+}
+async function shareUrl() {
+  const z = await compress(pg.terrain_json());
+  return `${location.origin}${location.pathname}#t=${z}`;
+}
+async function syncHash() {
+  try { history.replaceState(null, '', `#t=${await compress(pg.terrain_json())}`); } catch (_) { /* no hash: fine */ }
+}
+
+// ---------- terrain ----------
+function afterTerrainChange({ keepSelection = false } = {}) {
+  if (!keepSelection) select(null);
+  else refreshEditor();
+  traceRows = [];
+  readState();
+  syncHash();
+}
+
+function loadTerrainText(text, errId = 'terrain-error') {
+  try {
+    pg.load_terrain(text);
+    showError(errId, '');
+    $('terrain').value = 'custom';
+    afterTerrainChange();
+    return { ok: true };
+  } catch (e) {
+    showError(errId, `Terrain not loaded: ${e}`);
+    return { ok: false, error: String(e) };
+  }
+}
+
+function populateTerrains() {
+  const sel = $('terrain');
+  for (const name of JSON.parse(Playground.builtin_names())) sel.add(new Option(name, name));
+  sel.add(new Option('generated (seed below)', 'generated'));
+  sel.add(new Option('custom / edited', 'custom'));
+  sel.value = 'training';
+}
+
+function pickTerrain(name) {
+  try {
+    if (name === 'generated') pg.load_generated(BigInt(Number($('gen-seed').value) || 0), Number($('gen-diff').value));
+    else if (name !== 'custom') pg.load_builtin(name);
+    showError('terrain-error', '');
+    afterTerrainChange();
+  } catch (e) { showError('terrain-error', e); }
+}
+
+// ---------- controllers ----------
+function populateControllers() {
+  const sel = $('controller');
+  sel.innerHTML = '';
+  for (const name of JSON.parse(Playground.controller_names())) {
+    const label = name === 'td3' ? 'TD3 actor (ONNX)' : name === 'pid' ? 'PID (lean PID + lane keeping)' : name;
+    const o = new Option(label, name);
+    if (name === 'td3' && !pg.has_actor()) o.disabled = true;
+    sel.add(o);
+  }
+  sel.value = JSON.parse(pg.state()).controller;
+}
+
+function setController(name) {
+  try {
+    pg.set_controller(name);
+    showError('controller-error', '');
+    $('controller').value = name;
+    traceRows = [];
+    readState();
+    return { ok: true };
+  } catch (e) {
+    showError('controller-error', e);
+    $('controller').value = JSON.parse(pg.state()).controller;
+    return { ok: false, error: String(e) };
+  }
+}
+
+async function loadActorBytes(bytes, label) {
+  try {
+    pg.load_actor(bytes);
+    showError('controller-error', '');
+    $('controller-note').textContent = `TD3 actor: ${label}`;
+    populateControllers();
+    $('controller').value = 'td3';
+    traceRows = [];
+    readState();
+    return true;
+  } catch (e) {
+    showError('controller-error', `${label} is not a usable actor: ${e}`);
+    return false;
+  }
+}
+
+// ---------- episode ----------
+function seed() { return BigInt(Math.max(0, Math.floor(Number($('seed').value) || 0))); }
+
+function reset() {
+  pg.reset(seed());
+  traceRows = [];
+  acc = 0;
+  readState();
+}
+
+function pullTrace() {
+  const flat = pg.trace_since(traceRows.length);
+  for (let i = 0; i + 4 < flat.length; i += 5) traceRows.push([flat[i], flat[i + 1], flat[i + 2], flat[i + 3], flat[i + 4]]);
+}
+
+function readState() {
+  state = JSON.parse(pg.state());
+  state.backend = backend;
+  pullTrace();
+  updateReadout();
+  return state;
+}
+
+function stepN(n) {
+  const k = pg.step(n);
+  readState();
+  return k;
+}
+
+function turbo() {
+  const t = performance.now();
+  const steps = pg.run();
+  const wall = (performance.now() - t) / 1000;
+  readState();
+  lastTurbo = { steps, wall_s: wall, sim_s: state.t_s, realtime_factor: wall > 0 ? (steps * pg.control_dt_s()) / wall : Infinity };
+  $('controller-note').textContent = `turbo: ${steps} steps in ${(wall * 1000).toFixed(1)} ms — ${lastTurbo.realtime_factor.toFixed(0)}× real time`;
+  return lastTurbo;
+}
+
+const deg = (r) => (r * 180 / Math.PI).toFixed(1) + '°';
+function updateReadout() {
+  $('r-dist').textContent = `${state.distance_m.toFixed(2)} m (max ${state.max_distance_m.toFixed(2)})`;
+  $('r-time').textContent = `${state.t_s.toFixed(2)} / ${state.time_limit_s.toFixed(0)} s`;
+  const term = state.termination || 'running';
+  $('r-term').textContent = term;
+  $('r-reward').textContent = state.reward.toFixed(3);
+  $('r-return').textContent = state.episode_return.toFixed(2);
+  $('r-speed').textContent = `${state.speed_mps.toFixed(2)} m/s`;
+  $('r-lean').textContent = deg(state.lean_rad);
+  $('r-steer').textContent = deg(state.steer_rad);
+  $('ro-dist').textContent = state.distance_m.toFixed(1);
+  $('ro-time').textContent = state.t_s.toFixed(2);
+  const el = $('ro-term');
+  el.textContent = term.replace('_', ' ');
+  el.className = 'term' + (term === 'finished' ? ' finished' : term === 'running' ? '' : ' bad');
+  $('play').textContent = playing && !state.done ? '⏸ Pause' : '▶ Play';
+}
+
+// ---------- plots (Fig. 8 panels) ----------
+const PLOTS = [
+  { title: 'steer angle (°)', col: 1, scale: 180 / Math.PI, colour: '#f99b1c' },
+  { title: 'roll (°)', col: 2, scale: 180 / Math.PI, colour: '#5ab0ff' },
+  { title: 'yaw (°)', col: 3, scale: 180 / Math.PI, colour: '#3ddc84' },
+  { title: 'steer torque (N·m)', col: 4, scale: 1, colour: '#ff6b61' },
+];
+function drawPlots() {
+  const c = $('plots');
+  const dpr = window.devicePixelRatio || 1;
+  const w = Math.round(c.clientWidth * dpr), h = Math.round(c.clientHeight * dpr);
+  if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
+  const g = c.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  const W = c.clientWidth, H = c.clientHeight;
+  g.clearRect(0, 0, W, H);
+  const tMax = Math.max(state.time_limit_s || 10, 1);
+  const pw = W / PLOTS.length;
+  g.font = '11px system-ui, sans-serif';
+  PLOTS.forEach((p, k) => {
+    const x0 = k * pw + 38, x1 = (k + 1) * pw - 10, y0 = 18, y1 = H - 20;
+    let lo = -0.05, hi = 0.05;
+    for (const r of traceRows) { const v = r[p.col] * p.scale; if (v < lo) lo = v; if (v > hi) hi = v; }
+    const pad = (hi - lo) * 0.1; lo -= pad; hi += pad;
+    const X = (t) => x0 + (t / tMax) * (x1 - x0);
+    const Y = (v) => y1 - ((v - lo) / (hi - lo)) * (y1 - y0);
+    g.fillStyle = '#8b95a5'; g.fillText(p.title, x0, 12);
+    g.strokeStyle = '#2a313c'; g.lineWidth = 1;
+    g.strokeRect(x0, y0, x1 - x0, y1 - y0);
+    g.beginPath(); g.moveTo(x0, Y(0)); g.lineTo(x1, Y(0)); g.stroke();
+    g.fillText(hi.toPrecision(2), x0 - 34, y0 + 8); g.fillText(lo.toPrecision(2), x0 - 34, y1);
+    g.fillText('0', x0 - 4, y1 + 13); g.fillText(`${tMax.toFixed(0)} s`, x1 - 22, y1 + 13);
+    g.strokeStyle = p.colour; g.lineWidth = 1.6; g.beginPath();
+    traceRows.forEach((r, i) => { const px = X(r[0]), py = Y(r[p.col] * p.scale); if (i) g.lineTo(px, py); else g.moveTo(px, py); });
+    g.stroke();
+  });
+}
+
+// ---------- the frame loop ----------
+function resizeCanvas() {
+  const c = $('view');
+  const dpr = window.devicePixelRatio || 1;
+  const w = Math.max(1, Math.round(c.clientWidth * dpr)), h = Math.max(1, Math.round(c.clientHeight * dpr));
+  if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
+  if (renderer) renderer.resize(w, h);
+}
+
+function draw() {
+  resizeCanvas();
+  if (renderer) {
+    try { renderer.draw(pg); } catch (e) { console.warn('draw failed', e); }
+  }
+  drawPlots();
+  if (firstFrameMs === null) {
+    firstFrameMs = performance.now() - t0;
+    document.body.dataset.ready = '1';
+  }
+}
+
+function frame(now) {
+  const dt = lastFrame ? Math.min(0.1, (now - lastFrame) / 1000) : 0;
+  lastFrame = now;
+  if (playing && !state.done) {
+    acc += dt * speed;
+    const dtc = pg.control_dt_s();
+    let n = Math.floor(acc / dtc);
+    if (n > 0) { acc -= n * dtc; stepN(Math.min(n, MAX_STEPS_PER_FRAME)); }
+  }
+  draw();
+  requestAnimationFrame(frame);
+}
+
+// ---------- the top view: pick, drag, edit ----------
+function canvasPx(e) {
+  const c = $('view');
+  const r = c.getBoundingClientRect();
+  return [(e.clientX - r.left) * (c.width / r.width), (e.clientY - r.top) * (c.height / r.height)];
+}
+function mapPoint(e) {
+  if (!renderer) return null;
+  const [px, py] = canvasPx(e);
+  return JSON.parse(renderer.top_view_point(pg, px, py));
+}
+
+function select(sel) {
+  selection = sel;
+  if (renderer) renderer.set_selection(sel ? sel.kind : 'none', sel ? sel.index : 0);
+  refreshEditor();
+}
+
+const FIELD_LABELS = {
+  width_m: 'width (m)', length_m: 'length (m)', z_m: 'height z (m)', grade_pct: 'slope (%)', grade_deg: 'slope along x (°)',
+  bank_deg: 'bank (°)', height_m: 'obstacle height (m)', occludes: 'blocks sight (1/0)', finish_x_m: 'finish line x (m)',
+  time_limit_s: 'time limit (s)', start_x_m: 'start x (m)', start_y_m: 'start y (m)', start_yaw_deg: 'start heading (°)',
+};
+function refreshEditor() {
+  const d = JSON.parse(pg.describe_terrain());
+  const box = $('fields');
+  box.innerHTML = '';
+  let item, kind, title;
+  if (selection && selection.kind === 'piece') { item = d.pieces[selection.index]; kind = 'piece'; }
+  else if (selection && selection.kind === 'obstacle') { item = d.obstacles[selection.index]; kind = 'obstacle'; }
+  if (item) title = `${item.kind} #${item.index}`;
+  else { item = { fields: d.terrain, index: 0 }; kind = 'terrain'; title = `terrain “${d.name}” (click an item in the top view)`; }
+  $('sel-title').textContent = title;
+  $('delete').disabled = kind === 'terrain';
+  for (const [field, value] of Object.entries(item.fields)) {
+    const row = document.createElement('label');
+    row.className = 'row';
+    row.innerHTML = `<span>${FIELD_LABELS[field] || field}</span>`;
+    const input = document.createElement('input');
+    input.type = 'number'; input.step = 'any'; input.value = value; input.dataset.field = field;
+    input.addEventListener('change', () => applyEdit({ op: 'set', kind, index: item.index, field, value: Number(input.value) }, true));
+    row.appendChild(input);
+    box.appendChild(row);
+  }
+}
+
+function applyEdit(edit, keepSelection = false) {
+  try {
+    pg.edit_terrain(JSON.stringify(edit));
+    showError('edit-error', '');
+    $('terrain').value = 'custom';
+    afterTerrainChange({ keepSelection });
+    return { ok: true };
+  } catch (e) {
+    showError('edit-error', `Edit rejected: ${e}`);
+    refreshEditor();
+    return { ok: false, error: String(e) };
+  }
+}
+
+function bindCanvas() {
+  const c = $('view');
+  let drag = null;
+  c.addEventListener('pointerdown', (e) => {
+    const p = mapPoint(e);
+    if (!p) return;
+    lastMapPoint = p;
+    const hit = JSON.parse(pg.pick(p.x_m, p.y_m));
+    select(hit);
+    if (hit) { drag = { hit, start: p, moved: false }; c.setPointerCapture(e.pointerId); }
+  });
+  c.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    const p = mapPoint(e) || drag.last || drag.start;
+    drag.last = p;
+    const dx = p.x_m - drag.start.x_m, dy = p.y_m - drag.start.y_m;
+    drag.moved = Math.hypot(dx, dy) > 3 * p.m_per_px;
+    const tip = $('drag-tip');
+    tip.hidden = !drag.moved;
+    const r = c.getBoundingClientRect();
+    tip.style.left = `${e.clientX - r.left + 12}px`; tip.style.top = `${e.clientY - r.top - 24}px`;
+    tip.textContent = `move ${drag.hit.kind} #${drag.hit.index} by Δx ${dx.toFixed(2)} m, Δy ${dy.toFixed(2)} m`;
+  });
+  c.addEventListener('pointerup', () => {
+    if (!drag) return;
+    const d = drag; drag = null;
+    $('drag-tip').hidden = true;
+    if (d.moved && d.last) {
+      applyEdit({ op: 'move', kind: d.hit.kind, index: d.hit.index, dx_m: d.last.x_m - d.start.x_m, dy_m: d.last.y_m - d.start.y_m }, true);
+    }
+  });
+}
+
+function pointForAdd() {
+  if (lastMapPoint) return lastMapPoint;
+  const h = state.heading_rad || 0;
+  return { x_m: state.x_m + 12 * Math.cos(h), y_m: state.y_m + 12 * Math.sin(h) };
+}
+
+// ---------- files: import, export, drop ----------
+function download(name, text) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+async function handleFile(file) {
+  if (/\.onnx$/i.test(file.name)) {
+    await loadActorBytes(new Uint8Array(await file.arrayBuffer()), file.name);
+  } else if (/\.json$/i.test(file.name) || file.type.includes('json')) {
+    loadTerrainText(await file.text());
+  } else {
+    // Unknown extension: try it as an actor, which gives the clearest message.
+    await loadActorBytes(new Uint8Array(await file.arrayBuffer()), file.name);
+  }
+}
+
+function bindDrop() {
+  const zone = $('drop-zone');
+  let depth = 0;
+  window.addEventListener('dragenter', (e) => { e.preventDefault(); depth++; zone.hidden = false; });
+  window.addEventListener('dragleave', () => { if (--depth <= 0) { depth = 0; zone.hidden = true; } });
+  window.addEventListener('dragover', (e) => e.preventDefault());
+  window.addEventListener('drop', async (e) => {
+    e.preventDefault(); depth = 0; zone.hidden = true;
+    for (const f of e.dataTransfer.files) await handleFile(f);
+  });
+}
+
+// ---------- controls and keys ----------
+function setSpeed(v) { speed = v; $('speed').value = String(v); }
+function cycle(selId, list, fn) {
+  const i = (list.indexOf($(selId).value) + 1) % list.length;
+  $(selId).value = list[i];
+  fn(list[i]);
+}
+function setCamera(v) { renderer && renderer.set_camera(v); }
+function setLayout(v) { renderer && renderer.set_layout(v); $('top-hint').hidden = v === '3d'; }
+function toggleHelp(show) { $('help').hidden = show === undefined ? !$('help').hidden : !show; }
+
+function bindControls() {
+  $('play').onclick = () => { playing = !playing; if (state.done && playing) reset(); updateReadout(); };
+  $('step').onclick = () => { playing = false; stepN(1); };
+  $('reset').onclick = () => reset();
+  $('turbo').onclick = () => turbo();
+  $('speed').onchange = (e) => setSpeed(Number(e.target.value));
+  $('controller').onchange = (e) => setController(e.target.value);
+  $('scenario').onchange = (e) => {
+    try { pg.set_scenario(e.target.value); pg.reset(seed()); traceRows = []; readState(); showError('controller-error', ''); }
+    catch (err) { showError('controller-error', err); }
+  };
+  $('seed').onchange = () => reset();
+  $('terrain').onchange = (e) => pickTerrain(e.target.value);
+  $('generate').onclick = () => { $('terrain').value = 'generated'; pickTerrain('generated'); };
+  $('import').onclick = () => $('import-file').click();
+  $('import-file').onchange = async (e) => { const f = e.target.files[0]; if (f) loadTerrainText(await f.text()); e.target.value = ''; };
+  $('export').onclick = () => download(`${JSON.parse(pg.describe_terrain()).name || 'terrain'}.json`, pg.terrain_json());
+  $('share').onclick = async () => {
+    const url = await shareUrl();
+    history.replaceState(null, '', url);
+    try { await navigator.clipboard.writeText(url); $('share').textContent = 'Copied ✓'; }
+    catch (_) { $('share').textContent = 'Link in address bar'; }
+    setTimeout(() => { $('share').textContent = 'Copy link'; }, 1800);
+  };
+  $('load-text').onclick = () => loadTerrainText($('terrain-text').value);
+  $('add-road').onclick = () => applyEdit({ op: 'add_road' });
+  $('add-platform').onclick = () => { const p = pointForAdd(); applyEdit({ op: 'add_platform', x_m: p.x_m, y_m: p.y_m }); };
+  $('add-occluder').onclick = () => { const p = pointForAdd(); applyEdit({ op: 'add_obstacle', x_m: p.x_m, y_m: p.y_m, occludes: true }); };
+  $('add-obstacle').onclick = () => { const p = pointForAdd(); applyEdit({ op: 'add_obstacle', x_m: p.x_m, y_m: p.y_m, occludes: false }); };
+  $('delete').onclick = () => { if (selection) applyEdit({ op: 'delete', kind: selection.kind, index: selection.index }); };
+  $('camera').onchange = (e) => setCamera(e.target.value);
+  $('layout').onchange = (e) => setLayout(e.target.value);
+  $('zoom').oninput = (e) => renderer && renderer.set_top_zoom(Number(e.target.value));
+  $('show-grid').onchange = (e) => renderer && renderer.set_show_grid(e.target.checked);
+  $('help-btn').onclick = () => toggleHelp();
+  $('help-close').onclick = () => toggleHelp(false);
+
+  window.addEventListener('keydown', (e) => {
+    if (e.target.matches('input, textarea, select')) return;
+    const k = e.key;
+    if (k === ' ') { e.preventDefault(); $('play').click(); }
+    else if (k === '.') $('step').click();
+    else if (k === 'r') reset();
+    else if (k === 'n') { $('seed').value = Number($('seed').value) + 1; reset(); }
+    else if (k === 't') turbo();
+    else if (k === '+' || k === '=') setSpeed(SPEEDS[Math.min(SPEEDS.length - 1, SPEEDS.indexOf(speed) + 1)]);
+    else if (k === '-') setSpeed(SPEEDS[Math.max(0, SPEEDS.indexOf(speed) - 1)]);
+    else if (k === 'c') cycle('camera', CAMERAS, setCamera);
+    else if (k === 'l') cycle('layout', LAYOUTS, setLayout);
+    else if (k === 'g') { $('show-grid').checked = !$('show-grid').checked; $('show-grid').onchange({ target: $('show-grid') }); }
+    else if (k === 'p') { const opts = [...$('controller').options].filter((o) => !o.disabled).map((o) => o.value); cycle('controller', opts, setController); }
+    else if (k === 'Delete' || k === 'Backspace') $('delete').click();
+    else if (k === 'Escape') { toggleHelp(false); select(null); }
+    else if (k === '?') toggleHelp();
+  });
+}
+
+// ---------- start-up ----------
+async function makeRenderer() {
+  const forced = new URLSearchParams(location.search).get('backend');
+  const order = forced ? [forced] : (navigator.gpu ? ['webgpu', 'webgl2'] : ['webgl2']);
+  const notes = [];
+  for (const b of order) {
+    // A canvas keeps the first context type it was asked for: a fresh one per try.
+    const old = $('view');
+    const fresh = old.cloneNode(false);
+    old.replaceWith(fresh);
+    try {
+      if (b === 'webgpu') {
+        const a = navigator.gpu && await navigator.gpu.requestAdapter();
+        if (!a) throw new Error('the browser has navigator.gpu but no adapter');
+      }
+      resizeCanvas();
+      const r = await create_renderer(fresh, b);
+      return { r, notes };
+    } catch (e) {
+      notes.push(`${b}: ${e}`);
+    }
+  }
+  throw new Error(`no graphics backend works here (${notes.join('; ')})`);
+}
+
+async function loadDefaultActor() {
+  try {
+    const list = await fetch('models/index.json').then((r) => (r.ok ? r.json() : []), () => []);
+    if (!list.includes('td3_actor.onnx')) throw new Error('not trained yet');
+    const res = await fetch('models/td3_actor.onnx');
+    if (!res.ok) throw new Error(`HTTP ${res.status}`);
+    const bytes = new Uint8Array(await res.arrayBuffer());
+    if (await loadActorBytes(bytes, 'models/td3_actor.onnx')) return true;
+  } catch (_) { /* not trained yet */ }
+  $('controller-note').textContent = 'TD3 actor not trained yet (models/td3_actor.onnx is missing): the PID drives. Drop an .onnx file to use your own.';
+  return false;
+}
+
+function installHook() {
+  window.playground = {
+    loadTerrain: (json) => loadTerrainText(typeof json === 'string' ? json : JSON.stringify(json)),
+    setController: (name) => setController(name),
+    reset: (s = 0) => { $('seed').value = s; reset(); return readState(); },
+    step: (n = 1) => { playing = false; updateReadout(); return stepN(n); },
+    run: () => { playing = false; return turbo(); },
+    state: () => readState(),
+    play: (on = true) => { playing = on; updateReadout(); },
+    grid: () => Array.from(pg.grid()),
+    gridClasses: () => Array.from(pg.grid_classes()),
+    edit: (e) => applyEdit(e, true),
+    describe: () => JSON.parse(pg.describe_terrain()),
+    terrainJson: () => pg.terrain_json(),
+    loadActor: (bytes, label = 'actor.onnx') => loadActorBytes(bytes, label),
+    actorInferUs: (n = 200) => pg.actor_infer_us(n),
+    select: (kind, index) => select(kind ? { kind, index } : null),
+    setLayout: (v) => { $('layout').value = v; setLayout(v); },
+    setCamera: (v) => { $('camera').value = v; setCamera(v); },
+    shareUrl: () => shareUrl(),
+    timing: () => ({ firstFrameMs, lastTurbo }),
+    backend: () => backend,
+  };
+}
+
+async function main() {
+  await init();
+  pg = new Playground();
+  populateTerrains();
+  bindControls();
+  bindDrop();
+  const m = location.hash.match(/^#t=(.+)$/);
+  if (m) {
+    try { pg.load_terrain(await decompress(m[1])); $('terrain').value = 'custom'; }
+    catch (e) { showError('terrain-error', `The link's terrain was not loaded: ${e}`); }
+  }
+  const hasActor = await loadDefaultActor();
+  populateControllers();
+  if (hasActor) setController('td3');
+  try {
+    const { r, notes } = await makeRenderer();
+    renderer = r;
+    backend = r.backend();
+    const badge = $('backend');
+    badge.textContent = backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
+    badge.className = `badge ${backend}`;
+    badge.title = `drawing with ${badge.textContent} on “${r.adapter_name()}”${notes.length ? ` (${notes.join('; ')})` : ''}`;
+  } catch (e) {
+    backend = 'none';
+    $('backend').textContent = 'no GPU';
+    $('fatal').hidden = false;
+    $('fatal').textContent = `The 3D view cannot start: ${e}. The simulation, plots and controls still work.`;
+  }
+  bindCanvas(); // after makeRenderer: it replaces the canvas element
+  reset();
+  refreshEditor();
+  installHook();
+  requestAnimationFrame(frame);
+}
+
+main().catch((e) => {
+  $('fatal').hidden = false;
+  $('fatal').textContent = `The playground failed to start: ${e}`;
+  console.error(e);
+});
