@@ -171,3 +171,29 @@ fn profile_tract_actor_inference() {
         eprintln!("{name}: {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / 2000.0);
     }
 }
+
+/// Profile of the pieces of an update (run with `--release -- --ignored`):
+/// forward + backward of each LRN form on a batch-250 conv output, and
+/// one whole update.
+#[test]
+#[ignore]
+fn profile_update_pieces() {
+    use tch::{Device, Kind, Tensor};
+    tch::set_num_threads(1);
+    let spec = NetSpec::default();
+    let x = Tensor::randn([250, 4, 13, 13], (Kind::Float, Device::Cpu)).set_requires_grad(true);
+    let time = |f: &dyn Fn() -> Tensor| {
+        for _ in 0..5 {
+            f().sum(Kind::Float).backward();
+        }
+        let t = std::time::Instant::now();
+        for _ in 0..50 {
+            f().sum(Kind::Float).backward();
+        }
+        t.elapsed().as_secs_f64() * 1e3 / 50.0
+    };
+    eprintln!("LRN (fast form) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm(&x, &spec)));
+    eprintln!("LRN (definition) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm_sliced(&x, &spec)));
+    eprintln!("no LRN (identity) fwd+bwd: {:.3} ms", time(&|| &x * 1.0));
+    eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));
+}
