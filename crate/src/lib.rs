@@ -11,6 +11,7 @@ pub mod env;
 pub mod control;
 pub mod render;
 pub mod wasm;
+pub mod planning;
 #[cfg(feature = "cli")]
 pub mod plot;
 #[cfg(feature = "cli")]

@@ -18,6 +18,8 @@ enum Command {
     Eigen(cli::eigen::EigenArgs),
     /// Run one episode of a controller on a terrain.
     Run(cli::run::RunArgs),
+    /// Table 2: the classical planners (APF, Ryou, RRT*) + pure pursuit + lean PID, and TD3.
+    Table2(cli::table2::Table2Args),
     /// Terrains: show a map, generate one, list the built-ins.
     #[command(subcommand)]
     Terrain(cli::terrain_cmd::TerrainCommand),
@@ -57,6 +59,7 @@ fn main() {
         Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Table2(a) => cli::table2::run(a),
         Command::Terrain(c) => cli::terrain_cmd::run(c),
         #[cfg(feature = "train")]
         Command::Train(a) => cli::train::run(a),

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod eigen;
 pub mod validate;
 pub mod run;
+pub mod table2;
 pub mod terrain_arg;
 pub mod bike;
 pub mod eval;

@@ -1,7 +1,8 @@
 //! `sttw run`: one episode of a controller on a terrain.
 
 use super::terrain_arg::load_terrain;
-use crate::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
+use crate::control::{Controller, LaneKeeper, LeanPid, LeanPidParams, PurePursuitParams};
+use crate::planning::{baseline_controller, plan_baseline, Planner, PlannerParams};
 use crate::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
 use anyhow::{Context, Result};
 use glam::DVec2;
@@ -16,6 +17,12 @@ use std::time::Instant;
 pub enum ControllerChoice {
     /// Pure pursuit of the lane straight ahead + the paper's lean PID.
     Pid,
+    /// Artificial-potential-field path (planned once on the known map) + pure pursuit + lean PID.
+    Apf,
+    /// Ryou's polygon-decomposition path + pure pursuit + lean PID.
+    Ryou,
+    /// RRT* path (seeded by --seed) + pure pursuit + lean PID.
+    Rrt,
 }
 
 #[derive(Debug, clap::Args)]
@@ -122,6 +129,20 @@ fn make_controller(args: &RunArgs, env: &Env) -> Box<dyn Controller> {
             let info = env.info();
             let pid = LeanPid::new(LeanPidParams { k_rid_deg_per_m: args.k_rid, ..Default::default() });
             Box::new(LaneKeeper::straight_ahead(DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y), info.heading_rad, pid))
+        }
+        ControllerChoice::Apf | ControllerChoice::Ryou | ControllerChoice::Rrt => {
+            let planner = match args.controller {
+                ControllerChoice::Apf => Planner::Apf,
+                ControllerChoice::Ryou => Planner::PolygonDecomposition,
+                _ => Planner::RrtStar,
+            };
+            let mut params = PlannerParams::default();
+            params.rrt_star.seed = args.seed;
+            let plan = plan_baseline(planner, env.terrain(), &params);
+            if let Err(e) = &plan.result {
+                eprintln!("{}: no path ({e}); following {}", planner.as_str(), if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" });
+            }
+            Box::new(baseline_controller(&plan, args.k_rid, PurePursuitParams::default()))
         }
     }
 }

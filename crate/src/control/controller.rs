@@ -26,6 +26,7 @@ pub trait Controller {
 pub struct LaneKeeper {
     pursuit: PurePursuit,
     pid: LeanPid,
+    name: &'static str,
 }
 
 impl LaneKeeper {
@@ -33,18 +34,29 @@ impl LaneKeeper {
     pub fn straight_ahead(start: DVec2, heading_rad: f64, pid: LeanPid) -> Self {
         let dir = DVec2::new(heading_rad.cos(), heading_rad.sin());
         let path = vec![start, start + dir * 1.0e4];
-        Self { pursuit: PurePursuit::new(path, Default::default()), pid }
+        Self { pursuit: PurePursuit::new(path, Default::default()), pid, name: "pid" }
     }
 
     /// Follows `path` (map frame) with pure pursuit.
     pub fn following(pursuit: PurePursuit, pid: LeanPid) -> Self {
-        Self { pursuit, pid }
+        Self { pursuit, pid, name: "pid" }
+    }
+
+    /// The same controller under another log name (`apf`, `ryou`, `rrt`).
+    pub fn named(mut self, name: &'static str) -> Self {
+        self.name = name;
+        self
+    }
+
+    /// The path being followed (map frame).
+    pub fn path(&self) -> &[DVec2] {
+        self.pursuit.path()
     }
 }
 
 impl Controller for LaneKeeper {
     fn name(&self) -> &str {
-        "pid"
+        self.name
     }
 
     fn reset(&mut self) {

@@ -95,3 +95,81 @@ impl LeanPid {
         torque
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Controller;
+    use crate::env::{run_episode, Env, EnvParams, Scenario, StepInfo};
+    use crate::terrain::Terrain;
+
+    /// Holds a fixed lean reference, recording the lean at every step.
+    struct HoldLean {
+        pid: LeanPid,
+        lean_ref_rad: f64,
+        rolls: Vec<f64>,
+    }
+
+    impl Controller for HoldLean {
+        fn name(&self) -> &str {
+            "hold"
+        }
+        fn reset(&mut self) {
+            self.pid.reset();
+        }
+        fn act(&mut self, obs: &Observation, info: &StepInfo) -> f64 {
+            self.rolls.push(obs.s_b[5] as f64);
+            self.pid.lean_torque_nm(self.lean_ref_rad, obs, info.bike.speed_mps)
+        }
+    }
+
+    /// A straight road 30 m wide, so a held lean's turn stays on it.
+    fn wide_straight_road() -> Terrain {
+        Terrain::from_json(
+            r#"{"version": 1, "name": "wide", "pieces": [{"kind": "road", "width_m": 30.0,
+                "centerline_m": [[-3, 0, 3], [60, 0, 3]]}], "start": {"x_m": 0.0, "y_m": 0.0},
+                "finish_x_m": 55.0, "time_limit_s": 3.0}"#,
+        )
+        .unwrap()
+    }
+
+    fn hold(lean_ref_deg: f64) -> (Vec<f64>, f64) {
+        let mut env = Env::new(wide_straight_road(), EnvParams::default(), Scenario::None).unwrap();
+        let mut c = HoldLean { pid: LeanPid::new(LeanPidParams::default()), lean_ref_rad: lean_ref_deg.to_radians(), rolls: Vec::new() };
+        let out = run_episode(&mut env, &mut c, 0, true).unwrap();
+        assert_eq!(out.termination, crate::env::Termination::TimeLimit, "{:?}", out.termination);
+        (c.rolls, out.trace.last().unwrap().heading_rad)
+    }
+
+    #[test]
+    fn pid_holds_a_lean_reference_on_a_straight_road() {
+        // 4° to the left (negative roll in the bike's convention): the last
+        // second within 0.5° of it, and the bike turns left.
+        let (rolls, heading) = hold(-4.0);
+        let tail = &rolls[rolls.len() - 25..];
+        for r in tail {
+            assert!((r.to_degrees() + 4.0).abs() < 0.5, "lean {:.2}° against −4°", r.to_degrees());
+        }
+        assert!(heading > 0.1, "heading {heading} rad: a left lean turns left");
+    }
+
+    #[test]
+    fn pid_keeps_the_bike_upright_with_a_zero_reference() {
+        let (rolls, heading) = hold(0.0);
+        assert!(rolls.iter().all(|r| r.abs() < 0.5_f64.to_radians()));
+        assert!(heading.abs() < 0.05);
+    }
+
+    #[test]
+    fn lean_reference_is_rate_and_angle_limited() {
+        let mut pid = LeanPid::new(LeanPidParams::default());
+        let obs = Observation::empty();
+        pid.torque_nm(100.0, &obs, 7.0);
+        // One 40 ms step at 300°/s: 12° at most.
+        assert!((pid.lean_ref.to_degrees() + 12.0).abs() < 1e-9, "{}", pid.lean_ref.to_degrees());
+        for _ in 0..20 {
+            pid.torque_nm(100.0, &obs, 7.0);
+        }
+        assert!((pid.lean_ref.to_degrees() + 40.0).abs() < 1e-9);
+    }
+}

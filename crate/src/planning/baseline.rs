@@ -1,0 +1,58 @@
+//! A classical baseline of §5.3 as a controller: plan once on the known
+//! map, then pure pursuit of the smoothed path with the lean PID.
+
+use super::error::PlanError;
+use super::free_space::FreeSpace;
+use super::planner::{plan, PlannedPath, Planner, PlannerParams};
+use crate::control::{LaneKeeper, LeanPid, LeanPidParams, PurePursuit, PurePursuitParams};
+use crate::terrain::Terrain;
+use glam::DVec2;
+
+/// Straight run appended past a path's end, m: the finish line is crossed
+/// before the look-ahead runs out of path.
+pub const RUN_OUT_M: f64 = 20.0;
+
+/// What planning gave for one terrain.
+#[derive(Debug, Clone)]
+pub struct BaselinePlan {
+    pub planner: Planner,
+    /// The plan, or why there is none.
+    pub result: Result<PlannedPath, PlanError>,
+    /// What the robot follows: the smoothed plan, else a failed planner's
+    /// partial path (so the robot drives as far as the planner got), else
+    /// the line straight ahead of the start; with [`RUN_OUT_M`] appended.
+    pub followed: Vec<DVec2>,
+}
+
+impl BaselinePlan {
+    pub fn path_found(&self) -> bool {
+        self.result.is_ok()
+    }
+}
+
+/// Plans with `planner` on `terrain` (the whole map, no occlusion).
+pub fn plan_baseline(planner: Planner, terrain: &Terrain, params: &PlannerParams) -> BaselinePlan {
+    let result = FreeSpace::from_terrain(terrain, &params.free_space).and_then(|free| plan(planner, &free, params));
+    let start = terrain.start();
+    let start_p = DVec2::new(start.x_m, start.y_m);
+    let mut followed = match &result {
+        Ok(p) => p.smoothed.clone(),
+        Err(e) if e.partial_path().len() >= 2 => e.partial_path().to_vec(),
+        Err(_) => vec![start_p],
+    };
+    let heading = start.yaw_deg.to_radians();
+    let dir = match followed.len() {
+        0 | 1 => DVec2::new(heading.cos(), heading.sin()),
+        n => (followed[n - 1] - followed[n - 2]).try_normalize().unwrap_or(DVec2::X),
+    };
+    let last = *followed.last().unwrap_or(&start_p);
+    followed.push(last + dir * RUN_OUT_M);
+    BaselinePlan { planner, result, followed }
+}
+
+/// The tracker of §5.3 on a baseline's path: pure pursuit, eq. 11 with
+/// `k_rid_deg_per_m`, the speed-scheduled lean PID.
+pub fn baseline_controller(plan: &BaselinePlan, k_rid_deg_per_m: f64, pursuit: PurePursuitParams) -> LaneKeeper {
+    let pid = LeanPid::new(LeanPidParams { k_rid_deg_per_m, ..Default::default() });
+    LaneKeeper::following(PurePursuit::new(plan.followed.clone(), pursuit), pid).named(plan.planner.as_str())
+}

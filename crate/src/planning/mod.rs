@@ -1,0 +1,30 @@
+//! Global path planners for the classical baselines of §5.3 (Table 2).
+//!
+//! They plan once, on the whole known map (test 2 without its occlusion, as
+//! the paper does), from the start to the finish line; the path is then
+//! followed by pure pursuit and the lean PID ([`crate::control`]). All three
+//! share one free-space representation ([`FreeSpace`]: the runway eroded by
+//! the wheel's margin, minus the obstacles grown by the body's) and one
+//! smoothing step ([`smooth_path`]). No I/O, no clocks: the same code runs
+//! natively, in tests and in the browser.
+
+pub mod apf;
+pub mod baseline;
+pub mod error;
+pub mod free_space;
+pub mod planner;
+pub mod polygon_decomposition;
+pub mod rrt_star;
+pub mod smoothing;
+
+pub use apf::{plan_apf, ApfParams};
+pub use baseline::{baseline_controller, plan_baseline, BaselinePlan, RUN_OUT_M};
+pub use error::PlanError;
+pub use free_space::{FreeSpace, FreeSpaceParams};
+pub use planner::{goal_point, plan, plan_on_terrain, PlannedPath, Planner, PlannerParams};
+pub use polygon_decomposition::{plan_polygon_decomposition, Decomposition};
+pub use rrt_star::{plan_rrt_star, RrtStarParams};
+pub use smoothing::{smooth_path, SmoothingParams};
+
+#[cfg(test)]
+mod tests;
