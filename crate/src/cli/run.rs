@@ -2,7 +2,7 @@
 
 use super::terrain_arg::load_terrain;
 use crate::control::{Controller, LaneKeeper, LeanPid, LeanPidParams, PurePursuitParams};
-use crate::planning::{baseline_controller, plan_baseline, Planner, PlannerParams};
+use crate::planning::{baseline_controller, plan_baseline, Planner, PlannerParams, BASELINE_LOOKAHEAD_M};
 use crate::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
 use anyhow::{Context, Result};
 use glam::DVec2;
@@ -142,7 +142,7 @@ fn make_controller(args: &RunArgs, env: &Env) -> Box<dyn Controller> {
             if let Err(e) = &plan.result {
                 eprintln!("{}: no path ({e}); following {}", planner.as_str(), if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" });
             }
-            Box::new(baseline_controller(&plan, args.k_rid, PurePursuitParams::default()))
+            Box::new(baseline_controller(&plan, args.k_rid, PurePursuitParams { lookahead_m: BASELINE_LOOKAHEAD_M }))
         }
     }
 }

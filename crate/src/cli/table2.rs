@@ -56,6 +56,9 @@ pub struct Table2Args {
     /// RRT* seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Pure-pursuit look-ahead of the baselines, m.
+    #[arg(long, default_value_t = crate::planning::BASELINE_LOOKAHEAD_M)]
+    pub lookahead_m: f64,
     /// Comma-separated terrains (built-in names or files).
     #[arg(long, value_delimiter = ',', default_values_t = TABLE2_TERRAINS.map(String::from))]
     pub terrain: Vec<String>,
@@ -106,8 +109,8 @@ fn env_for(terrain: &Terrain) -> Result<Env> {
     Env::new(terrain.clone(), params, Scenario::None).with_context(|| format!("environment on {}", terrain.name()))
 }
 
-fn drive(env: &mut Env, plan: &BaselinePlan, k_rid: f64, keep: bool) -> Result<EpisodeOutcome> {
-    let mut c = baseline_controller(plan, k_rid, PurePursuitParams::default());
+fn drive(env: &mut Env, plan: &BaselinePlan, k_rid: f64, lookahead_m: f64, keep: bool) -> Result<EpisodeOutcome> {
+    let mut c = baseline_controller(plan, k_rid, PurePursuitParams { lookahead_m });
     Ok(run_episode(env, &mut c, 0, keep)?)
 }
 
@@ -138,7 +141,7 @@ pub fn run(args: &Table2Args) -> Result<()> {
         for planner in Planner::ALL {
             let plan = plan_baseline(planner, &terrain, &params);
             let k_rid = paper_k_rid(&tname, planner);
-            let out = drive(&mut env, &plan, k_rid, args.plot_dir.is_some())?;
+            let out = drive(&mut env, &plan, k_rid, args.lookahead_m, args.plot_dir.is_some())?;
             let method = planner.as_str().to_string();
             overlay.push(Trajectory {
                 label: format!("{method} plan{}", if plan.path_found() { "" } else { " (partial: no path)" }),
@@ -164,7 +167,7 @@ pub fn run(args: &Table2Args) -> Result<()> {
                 let mut best: Option<(f64, EpisodeOutcome)> = None;
                 let mut completing = Vec::new();
                 for k in K_RID_SWEEP {
-                    let o = drive(&mut env, &plan, k, false)?;
+                    let o = drive(&mut env, &plan, k, args.lookahead_m, false)?;
                     if o.completed {
                         completing.push(k);
                     }

@@ -12,6 +12,15 @@ use glam::DVec2;
 /// before the look-ahead runs out of path.
 pub const RUN_OUT_M: f64 = 20.0;
 
+/// Pure-pursuit look-ahead of the baselines, m: 1 s at 25 km/h. The paper
+/// gives none. With eq. 11 the tracker is a PD law on the lateral error,
+/// φ_ref ≈ −K_rid·(e + L·ψ_e), so ÿ ≈ −g·K_rid·(e + (L/v)·ė): the look-ahead
+/// L sets the damping, ζ = L·√(g·K_rid)/(2v). At K_rid = 9°/m, the
+/// pursuit's default 3.5 m gives ζ ≈ 0.3 (before the lean loop's lag) and
+/// the bike overshoots every offset off the road (Table 2 with 3.5 m: no
+/// baseline passes any terrain); 7 m gives ζ ≈ 0.6.
+pub const BASELINE_LOOKAHEAD_M: f64 = 7.0;
+
 /// What planning gave for one terrain.
 #[derive(Debug, Clone)]
 pub struct BaselinePlan {
