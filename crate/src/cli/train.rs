@@ -157,7 +157,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         );
         bar.set_position(st.episodes);
         bar.set_message(msg.clone());
-        if !interactive && (st.episodes % 10 == 0 || eval.is_some()) {
+        if !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
             println!(
                 "ep {} | steps {} | updates {} | {:.0} s | {msg} | first pass {:?}",
                 st.episodes,

@@ -229,7 +229,7 @@ mod tests {
     fn grid_with(seed: usize) -> Box<[f32; GRID_LEN]> {
         let mut g = Box::new([-1.0f32; GRID_LEN]);
         for (i, v) in g.iter_mut().enumerate() {
-            if (i * 7 + seed) % 3 == 0 {
+            if (i * 7 + seed).is_multiple_of(3) {
                 *v = 1.0;
             }
         }

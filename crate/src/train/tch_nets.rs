@@ -26,7 +26,11 @@ pub fn local_response_norm(x: &Tensor, spec: &NetSpec) -> Tensor {
     let q = x.square().constant_pad_nd([0, 0, 0, 0, lo, hi]);
     let mut sum = q.narrow(1, 0, c);
     for k in 1..w {
-        sum = sum + q.narrow(1, k, c);
+        // Not `+=`: that would add in place into the view of `q`.
+        #[allow(clippy::assign_op_pattern)]
+        {
+            sum = sum + q.narrow(1, k, c);
+        }
     }
     let base = sum * (spec.lrn_alpha / spec.lrn_size as f64) + spec.lrn_k;
     x * (base.log() * -spec.lrn_beta).exp()

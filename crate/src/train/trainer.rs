@@ -372,8 +372,8 @@ impl<L: Td3Learner> Trainer<L> {
         while self.state.episodes < until_episode {
             let rec = self.train_episode()?;
             let ep = self.state.episodes;
-            let eval = if sched.eval_every_episodes > 0 && ep % sched.eval_every_episodes == 0 { Some(self.evaluate()?) } else { None };
-            if sched.checkpoint_every_episodes > 0 && ep % sched.checkpoint_every_episodes == 0 {
+            let eval = if sched.eval_every_episodes > 0 && ep.is_multiple_of(sched.eval_every_episodes) { Some(self.evaluate()?) } else { None };
+            if sched.checkpoint_every_episodes > 0 && ep.is_multiple_of(sched.checkpoint_every_episodes) {
                 self.checkpoint()?;
             }
             on_episode(&rec, eval.as_ref(), &self.state);

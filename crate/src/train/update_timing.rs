@@ -50,7 +50,7 @@ impl UpdateWorkload {
     /// One update, the actor's every second time.
     pub fn step(&mut self) {
         self.n += 1;
-        self.learner.update(&self.batch, &self.noise, self.n % 2 == 0);
+        self.learner.update(&self.batch, &self.noise, self.n.is_multiple_of(2));
     }
 }
 
