@@ -1,9 +1,11 @@
 //! `sttw eval`: an exported actor on terrains under a robustness scenario
-//! (§5.1–5.2), with per-run plots (Fig. 8, 12–14).
+//! (§5.1–5.2), with per-run plots (Fig. 8) and, for several runs, all
+//! trajectories of a terrain on one map (Figs. 12–14).
 
 use super::terrain_arg::load_terrain;
 use crate::control::OnnxActor;
 use crate::env::{run_episode, Env, EnvParams, Scenario};
+use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -61,6 +63,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         let terrain = load_terrain(name)?;
         let tname = terrain.name().to_string();
         let mut env = Env::new(terrain, EnvParams::default(), args.scenario).with_context(|| format!("environment on {name}"))?;
+        let mut overlays = Vec::new();
         for k in 0..args.runs.max(1) {
             let seed = args.seed + k;
             let t0 = Instant::now();
@@ -70,6 +73,10 @@ pub fn run(args: &EvalArgs) -> Result<()> {
                 let path = d.join(format!("{tname}_{}_{seed}.png", args.scenario.as_str()));
                 let title = format!("td3 on {tname}, scenario {}, seed {seed}: {}", args.scenario.as_str(), out.termination.as_str());
                 crate::plot::episode::draw_episode(env.terrain(), &out.trace, &title, &path)?;
+                overlays.push(Trajectory {
+                    label: format!("seed {seed}: {}", out.termination.as_str()),
+                    points: out.trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
+                });
             }
             runs.push(EvalRun {
                 terrain: tname.clone(),
@@ -81,6 +88,11 @@ pub fn run(args: &EvalArgs) -> Result<()> {
                 sim_time_s: out.sim_time_s,
                 wall_time_s: wall,
             });
+        }
+        // Figs. 12–14: every run's front-wheel trajectory on one map.
+        if let (Some(d), true) = (&args.plot_dir, overlays.len() > 1) {
+            let path = d.join(format!("{tname}_{}_all.png", args.scenario.as_str()));
+            draw_terrain_map(env.terrain(), &path, &overlays)?;
         }
     }
     if args.json {
