@@ -90,7 +90,9 @@ test('narrowing the road and adding an occluder in the page change the sensor gr
   const blocked = await page.evaluate(() => {
     const p = window.playground;
     p.reset(0);
+    p.step(12); // the occluder comes into the sensor's 10 m reach
     const hidden = p.gridClasses().filter((c) => c === 2).length;
+    p.reset(0);
     p.run();
     return { hidden, obstacles: p.describe().obstacles.length, end: p.state().termination, d: p.state().distance_m };
   });
