@@ -195,5 +195,22 @@ fn profile_update_pieces() {
     eprintln!("LRN (fast form) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm(&x, &spec)));
     eprintln!("LRN (definition) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm_sliced(&x, &spec)));
     eprintln!("no LRN (identity) fwd+bwd: {:.3} ms", time(&|| &x * 1.0));
+    let vs = tch::nn::VarStore::new(Device::Cpu);
+    let critic = tch_nets::CriticNet::new(&vs.root(), spec);
+    let batch = update_timing::synthetic_batch(250, 1);
+    let g = tch_nets::grid_tensor(&batch.grid, Device::Cpu);
+    let sb = tch_nets::rows_tensor(&batch.s_b, 10, Device::Cpu);
+    let a = tch_nets::rows_tensor(&batch.action, 1, Device::Cpu);
+    eprintln!("critic fwd+bwd: {:.3} ms", time(&|| critic.forward(&g, &sb, &a)));
+    let conv = tch::nn::conv2d(vs.root() / "c", 1, 4, 5, tch::nn::ConvConfig { stride: 3, ..Default::default() });
+    eprintln!("conv alone fwd+bwd: {:.3} ms", time(&|| g.apply(&conv)));
+    let fc1 = tch::nn::linear(vs.root() / "f", 676, 128, Default::default());
+    let h = Tensor::randn([250, 676], (Kind::Float, Device::Cpu));
+    eprintln!("fc1 alone fwd+bwd: {:.3} ms", time(&|| h.apply(&fc1)));
+    let t = std::time::Instant::now();
+    for _ in 0..20 {
+        tch::no_grad(|| critic.forward(&g, &sb, &a));
+    }
+    eprintln!("critic fwd (no grad): {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
     eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));
 }
