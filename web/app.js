@@ -189,7 +189,7 @@ function updateReadout() {
   const el = $('ro-term');
   el.textContent = term.replace('_', ' ');
   el.className = 'term' + (term === 'finished' ? ' finished' : term === 'running' ? '' : ' bad');
-  $('play').textContent = playing && !state.done ? '⏸ Pause' : '▶ Play';
+  $('play').textContent = playing && !state.done ? '❚❚ Pause' : '▶ Play';
 }
 
 // ---------- plots (Fig. 8 panels) ----------
