@@ -49,6 +49,10 @@ pub struct TrainArgs {
     /// Also applies on --resume.
     #[arg(long)]
     pub updates_per_step: Option<f64>,
+    /// Soft target update factor τ (paper: 1e-3; Fujimoto et al.: 5e-3).
+    /// Also applies on --resume.
+    #[arg(long)]
+    pub tau: Option<f64>,
     /// Random-action steps before learning (default: Td3Config's).
     #[arg(long)]
     pub warmup_steps: Option<u64>,
@@ -95,8 +99,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             let mut t = Trainer::resume(learner, env, &args.out)?;
             if let Some(u) = args.updates_per_step {
                 t.state.config.updates_per_step = u;
-                t.state.config.validate()?;
             }
+            if let Some(tau) = args.tau {
+                t.state.config.tau = tau;
+                t.learner.set_tau(tau);
+            }
+            t.state.config.validate()?;
             eprintln!(
                 "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
                 args.out.display(),
@@ -112,6 +120,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             let mut cfg = Td3Config::default();
             if let Some(u) = args.updates_per_step {
                 cfg.updates_per_step = u;
+            }
+            if let Some(tau) = args.tau {
+                cfg.tau = tau;
             }
             if let Some(w) = args.warmup_steps {
                 cfg.warmup_steps = w;

@@ -109,6 +109,11 @@ impl TchTd3 {
         self.device
     }
 
+    /// Changes τ of eqs. (7)–(8) (a resumed run may use another).
+    pub fn set_tau(&mut self, tau: f64) {
+        self.cfg.tau = tau;
+    }
+
     /// μ(s) for a batch (no gradient), normalised.
     pub fn act_batch(&self, grid: &Tensor, s_b: &Tensor) -> Tensor {
         tch::no_grad(|| self.actor.net.forward(grid, s_b))
