@@ -23,7 +23,7 @@ ensure_chromium
 (
   cd crate
   export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
-  wasm_test() { cargo test -q -p sttw --release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity -- --nocapture; }
+  wasm_test() { cargo test -p sttw --release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity -- --nocapture; }
   wasm_test
   WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json" wasm_test
 )

@@ -10,15 +10,24 @@
 //! with `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner`.
 //!
 //! Values are stored as f64 bit patterns, so "equal" means bit-identical.
-//! Native libm and the wasm build's `sin`/`cos` could differ in the last
-//! bit; the WASM check reports the largest difference and accepts ≤ 1e-9.
+//! Native libm and the wasm build's `sin`/`cos`/`ln`/`exp` differ in the
+//! last bit now and then (measured: the first difference in the straight
+//! episode is ~1e-9 N m in the noisy torque at step 126), and the
+//! closed-loop episode amplifies such differences: the WASM check prints
+//! the first differing step and the largest difference, and requires the
+//! same episode length, the same end and the same sensor grids, with the
+//! trace within `TRACE_TOLERANCE`.
 
 use serde::{Deserialize, Serialize};
 
 /// The episodes of the fixture: (terrain, scenario, seed).
+#[allow(dead_code)]
 const EPISODES: [(&str, &str, u64); 3] = [("straight", "actuator", 3), ("training", "force", 5), ("test2", "perception", 11)];
 /// Steps between stored grids.
 const GRID_EVERY: usize = 10;
+/// Largest |native − wasm| accepted in any trace column (SI units).
+#[allow(dead_code)]
+const TRACE_TOLERANCE: f64 = 1e-6;
 #[allow(dead_code)]
 const FIXTURE: &str = "tests/fixtures/wasm_parity.json";
 
@@ -175,17 +184,21 @@ mod wasm {
                 }
             }
             assert_eq!(rows.len(), e.rows.len(), "{} {}: episode length", e.terrain, e.scenario);
+            let mut first_diff = None;
+            let mut worst_here = 0.0f64;
             for (i, (ra, rb)) in e.rows.iter().zip(&rows).enumerate() {
                 for (k, (a, b)) in ra.iter().zip(rb).enumerate() {
                     let (a, b) = (unbits(a), unbits(b));
                     if a.to_bits() != b.to_bits() {
                         exact = false;
+                        first_diff.get_or_insert((i, k));
                     }
-                    let d = (a - b).abs();
-                    worst = worst.max(d);
-                    assert!(d <= 1e-9, "{} {} step {i} column {k}: native {a} wasm {b}", e.terrain, e.scenario);
+                    worst_here = worst_here.max((a - b).abs());
                 }
             }
+            worst = worst.max(worst_here);
+            console_log!("{} {}: {} steps, first difference at (step, column) {:?}, largest {:e}", e.terrain, e.scenario, rows.len(), first_diff, worst_here);
+            assert!(worst_here <= TRACE_TOLERANCE, "{} {}: largest difference {worst_here:e}", e.terrain, e.scenario);
             let term: serde_json::Value = serde_json::from_str(&pg.state()).unwrap();
             assert_eq!(term["termination"].as_str().unwrap(), e.termination);
             assert_eq!(grids, e.grids, "{} {}: sensor grids", e.terrain, e.scenario);
