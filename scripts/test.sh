@@ -33,4 +33,4 @@ echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 node --test --test-concurrency=1 tests/playground.test.mjs
 
 echo "== the model against the published benchmark"
-cargo run -q --release -p sttw -- validate
+cargo run -q -p sttw -- validate
