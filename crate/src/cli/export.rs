@@ -28,8 +28,12 @@ pub struct ExportArgs {
     pub eval_json: Option<PathBuf>,
 }
 
-/// Largest |tract − libtorch| allowed on random inputs, N m.
-pub const EXPORT_TOLERANCE_NM: f32 = 1e-5;
+/// Largest |tract − libtorch| allowed on random inputs, N m: 1e-5 of the
+/// ±10 N m bound. (Both run f32; with trained weights the two libraries'
+/// different summation orders in the 676-long FC1 dot products differ by
+/// ~2e-5 N m, above an absolute 1e-5 — the tests hold fresh networks to
+/// 1e-5 N m.)
+pub const EXPORT_TOLERANCE_NM: f32 = 1e-4;
 
 /// Random raw observations: ±1 grids, `s_B` at up to 1.5× the scales.
 pub fn random_inputs(n: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
