@@ -53,6 +53,10 @@ pub struct TrainArgs {
     /// Also applies on --resume.
     #[arg(long)]
     pub tau: Option<f64>,
+    /// Exploration std at step 0, N m (paper: 0.35; decays 1e-6 per step).
+    /// Also applies on --resume (to shake a run out of a plateau).
+    #[arg(long)]
+    pub noise_std_nm: Option<f64>,
     /// Random-action steps before learning (default: Td3Config's).
     #[arg(long)]
     pub warmup_steps: Option<u64>,
@@ -104,6 +108,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 t.state.config.tau = tau;
                 t.learner.set_tau(tau);
             }
+            if let Some(n) = args.noise_std_nm {
+                t.state.config.noise_std_nm = n;
+            }
             t.state.config.validate()?;
             eprintln!(
                 "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
@@ -123,6 +130,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             }
             if let Some(tau) = args.tau {
                 cfg.tau = tau;
+            }
+            if let Some(n) = args.noise_std_nm {
+                cfg.noise_std_nm = n;
             }
             if let Some(w) = args.warmup_steps {
                 cfg.warmup_steps = w;
