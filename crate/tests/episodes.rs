@@ -1,17 +1,11 @@
 //! Whole episodes through the public API: the ends work, seeds repeat.
 
-use glam::DVec2;
 use sttw::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
 use sttw::env::{run_episode, Env, EnvError, EnvParams, EpisodeOutcome, Observation, Scenario, StepInfo, Termination};
 use sttw::terrain::{builtin, Terrain};
 
 fn lane_keeper(env: &Env) -> LaneKeeper {
-    let info = env.info();
-    LaneKeeper::straight_ahead(
-        DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y),
-        info.heading_rad,
-        LeanPid::new(LeanPidParams::default()),
-    )
+    LaneKeeper::from_start(env.info(), LeanPid::new(LeanPidParams::default()))
 }
 
 fn run(terrain: Terrain, scenario: Scenario, seed: u64) -> (EpisodeOutcome, Env) {

@@ -78,7 +78,6 @@ fn grid_string(grid: &[f32]) -> String {
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
     use super::*;
-    use glam::DVec2;
     use sttw::control::{Controller, LaneKeeper, LeanPid};
     use sttw::env::{Env, EnvParams, Scenario};
     use sttw::terrain::builtin;
@@ -95,12 +94,7 @@ mod native {
     /// The episode as `run_episode` runs it, recorded.
     fn native_episode(terrain: &str, scen: &str, seed: u64) -> Episode {
         let mut env = Env::new(builtin(terrain).unwrap(), EnvParams::default(), scenario(scen)).unwrap();
-        let info = *env.info();
-        let mut c = LaneKeeper::straight_ahead(
-            DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y),
-            info.heading_rad,
-            LeanPid::new(Default::default()),
-        );
+        let mut c = LaneKeeper::from_start(env.info(), LeanPid::new(Default::default()));
         let (mut obs, mut info) = env.reset(seed);
         c.reset();
         let mut rows = vec![row(&info)];

@@ -72,12 +72,7 @@ fn env_step_us(batches: usize) -> Result<(f64, f64)> {
     let terrain = builtin("training")?;
     let params = EnvParams::default();
     let mut env = Env::new(terrain.clone(), params, Scenario::None)?;
-    let info = *env.info();
-    let mut controller = LaneKeeper::straight_ahead(
-        glam::DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y),
-        info.heading_rad,
-        LeanPid::new(LeanPidParams::default()),
-    );
+    let mut controller = LaneKeeper::from_start(env.info(), LeanPid::new(LeanPidParams::default()));
     let (mut obs, mut info) = env.reset(0);
     let step_us = median_us(batches, 400, || {
         let a = controller.act(&obs, &info);

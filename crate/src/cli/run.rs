@@ -5,7 +5,6 @@ use crate::control::{Controller, LaneKeeper, LeanPid, LeanPidParams, PurePursuit
 use crate::planning::{baseline_controller, plan_baseline, Planner, PlannerParams, BASELINE_LOOKAHEAD_M};
 use crate::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
 use anyhow::{Context, Result};
-use glam::DVec2;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -128,7 +127,7 @@ fn make_controller(args: &RunArgs, env: &Env) -> Box<dyn Controller> {
         ControllerChoice::Pid => {
             let info = env.info();
             let pid = LeanPid::new(LeanPidParams { k_rid_deg_per_m: args.k_rid, ..Default::default() });
-            Box::new(LaneKeeper::straight_ahead(DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y), info.heading_rad, pid))
+            Box::new(LaneKeeper::from_start(info, pid))
         }
         ControllerChoice::Apf | ControllerChoice::Ryou | ControllerChoice::Rrt => {
             let planner = match args.controller {

@@ -37,6 +37,12 @@ impl LaneKeeper {
         Self { pursuit: PurePursuit::new(path, Default::default()), pid, name: "pid" }
     }
 
+    /// Keeps the lane straight ahead of the pose in `start` (an episode's
+    /// first `StepInfo`): the `pid` controller.
+    pub fn from_start(start: &StepInfo, pid: LeanPid) -> Self {
+        Self::straight_ahead(start.rear_contact_m, start.heading_rad, pid)
+    }
+
     /// Follows `path` (map frame) with pure pursuit.
     pub fn following(pursuit: PurePursuit, pid: LeanPid) -> Self {
         Self { pursuit, pid, name: "pid" }

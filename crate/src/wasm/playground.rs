@@ -8,7 +8,7 @@ use crate::env::observation::GRID_LEN;
 use crate::env::{Env, EnvParams, Observation, Scenario, StepInfo};
 use crate::render::snapshot::{self, CellClass, Snapshot};
 use crate::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
-use glam::{DVec2, Vec3};
+use glam::Vec3;
 use serde_json::json;
 use wasm_bindgen::prelude::*;
 
@@ -28,12 +28,7 @@ fn js_err(msg: impl std::fmt::Display) -> JsValue {
 fn make_controller(name: &str, env: &Env, actor_onnx: Option<&[u8]>) -> Result<Box<dyn Controller>, String> {
     match name {
         "pid" => {
-            let info = env.info();
-            Ok(Box::new(LaneKeeper::straight_ahead(
-                DVec2::new(info.rear_contact_m.x, info.rear_contact_m.y),
-                info.heading_rad,
-                LeanPid::new(Default::default()),
-            )))
+            Ok(Box::new(LaneKeeper::from_start(env.info(), LeanPid::new(Default::default()))))
         }
         "td3" => {
             let bytes = actor_onnx.ok_or("no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page")?;
