@@ -223,9 +223,10 @@ impl Env {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.state = self.start;
         self.prev_action_nm = 0.0;
-        self.loads = self.loads_at(self.start.q[0], -self.start.q[1]);
+        let surface = self.terrain.surface_at(self.start.q[0], -self.start.q[1]);
+        self.loads = self.loads_on(surface);
         let outputs = BikeOutputs::read(&self.bike, &self.state, &self.loads).unwrap_or(self.info.bike);
-        self.info = self.make_info(0.0, 0, outputs, None, 0.0, 0.0, f64::NEG_INFINITY);
+        self.info = self.make_info(0.0, 0, outputs, surface, None, 0.0, 0.0, f64::NEG_INFINITY);
         (self.observe(), self.info)
     }
 
@@ -265,7 +266,8 @@ impl Env {
         let t_s = self.info.t_s + dt;
         let steps = self.info.steps + 1;
         let rear = DVec2::new(self.state.q[0], -self.state.q[1]);
-        self.loads = self.loads_at(rear.x, rear.y);
+        let surface = self.terrain.surface_at(rear.x, rear.y);
+        self.loads = self.loads_on(surface);
         self.loads.steer_torque_nm = applied;
         self.loads.lateral_force_n = lateral;
         let outputs = match BikeOutputs::read(&self.bike, &self.state, &self.loads) {
@@ -279,7 +281,7 @@ impl Env {
             end = Some(Termination::TimeLimit);
         }
         self.prev_action_nm = action;
-        self.info = self.make_info(t_s, steps, outputs, end, applied, lateral, self.info.max_distance_m);
+        self.info = self.make_info(t_s, steps, outputs, surface, end, applied, lateral, self.info.max_distance_m);
         let r = reward(self.params.reward, self.info.c1, end.filter(|e| e.is_terminal()));
         let obs = self.observe();
         Ok(StepResult {
@@ -317,11 +319,10 @@ impl Env {
         None
     }
 
-    /// Loads with gravity resolved into the local surface plane at (x, y)
-    /// (map frame), speed hold on.
-    fn loads_at(&self, x_m: f64, y_m: f64) -> Loads {
+    /// Loads with gravity resolved into the plane of `surface` (the runway
+    /// under the rear contact; level where there is none), speed hold on.
+    fn loads_on(&self, surface: Option<Surface>) -> Loads {
         let g = self.params.bike.gravity_mps2;
-        let surface = self.terrain.surface_at(x_m, y_m);
         let (grade, bank) = surface.map(|s| (s.grade_rad, s.bank_rad)).unwrap_or((0.0, 0.0));
         let mut loads = Loads::gravity_only(g);
         loads.gravity_mps2 = gravity_in_surface_plane(g, grade, bank);
@@ -339,6 +340,7 @@ impl Env {
         t_s: f64,
         steps: u64,
         bike: BikeOutputs,
+        surface: Option<Surface>,
         termination: Option<Termination>,
         applied: f64,
         lateral: f64,
@@ -346,7 +348,6 @@ impl Env {
     ) -> StepInfo {
         let rear = DVec2::new(bike.rear_contact_m.x, -bike.rear_contact_m.y);
         let front = DVec2::new(bike.front_contact_m.x, -bike.front_contact_m.y);
-        let surface: Option<Surface> = self.terrain.surface_at(rear.x, rear.y);
         StepInfo {
             t_s,
             steps,
