@@ -5,7 +5,7 @@
 use super::terrain_arg::load_terrain;
 use crate::control::{OnnxActor, PurePursuitParams};
 use crate::env::{run_episode, EnvParams, Env, EpisodeOutcome, Scenario};
-use crate::planning::{baseline_controller, plan_baseline, BaselinePlan, Planner, PlannerParams};
+use crate::planning::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, Planner, PlannerParams};
 use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
 use crate::terrain::Terrain;
 use anyhow::{Context, Result};
@@ -14,18 +14,6 @@ use std::path::PathBuf;
 
 /// The terrains of Table 2, in its order.
 pub const TABLE2_TERRAINS: [&str; 5] = ["training", "test1", "test2", "test3", "test4"];
-
-/// Table 2's K_rid (deg/m) for APF, Ryou's method and RRT*, per terrain.
-pub fn paper_k_rid(terrain: &str, planner: Planner) -> f64 {
-    let row = match terrain {
-        "training" | "test2" => [9.0, 9.0, 9.0],
-        "test1" => [6.0, 5.5, 5.5],
-        "test3" => [2.5, 4.5, 5.0],
-        "test4" => [7.0, 7.0, 7.0],
-        _ => [9.0, 9.0, 9.0],
-    };
-    row[Planner::ALL.iter().position(|p| *p == planner).unwrap_or(0)]
-}
 
 /// The K_rid grid of `--k-rid-sweep`, deg/m.
 pub const K_RID_SWEEP: [f64; 12] = [1.0, 2.0, 2.5, 3.0, 4.0, 4.5, 5.0, 5.5, 6.0, 7.0, 9.0, 12.0];

@@ -21,6 +21,25 @@ pub const RUN_OUT_M: f64 = 20.0;
 /// baseline passes any terrain); 7 m gives ζ ≈ 0.6.
 pub const BASELINE_LOOKAHEAD_M: f64 = 7.0;
 
+/// Table 2's K_rid (deg/m) for `planner` on the paper terrain `terrain`
+/// (`training`, `test1` … `test4`); any other terrain gets the training
+/// terrain's 9. Shared by `sttw table2` and the playground, so both drive
+/// a baseline with the same gain.
+pub fn paper_k_rid(terrain: &str, planner: Planner) -> f64 {
+    let [apf, ryou, rrt] = match terrain {
+        "training" | "test2" => [9.0, 9.0, 9.0],
+        "test1" => [6.0, 5.5, 5.5],
+        "test3" => [2.5, 4.5, 5.0],
+        "test4" => [7.0, 7.0, 7.0],
+        _ => [9.0, 9.0, 9.0],
+    };
+    match planner {
+        Planner::Apf => apf,
+        Planner::PolygonDecomposition => ryou,
+        Planner::RrtStar => rrt,
+    }
+}
+
 /// What planning gave for one terrain.
 #[derive(Debug, Clone)]
 pub struct BaselinePlan {

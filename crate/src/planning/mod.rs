@@ -18,7 +18,7 @@ pub mod rrt_star;
 pub mod smoothing;
 
 pub use apf::{plan_apf, ApfParams};
-pub use baseline::{baseline_controller, plan_baseline, BaselinePlan, BASELINE_LOOKAHEAD_M, RUN_OUT_M};
+pub use baseline::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, BASELINE_LOOKAHEAD_M, RUN_OUT_M};
 pub use error::PlanError;
 pub use free_space::{FreeSpace, FreeSpaceParams};
 pub use planner::{goal_point, plan, plan_on_terrain, PlannedPath, Planner, PlannerParams};

@@ -30,6 +30,11 @@ impl Planner {
             Planner::RrtStar => "rrt",
         }
     }
+
+    /// The planner a short name means (`apf`, `ryou`, `rrt`), if any.
+    pub fn from_name(name: &str) -> Option<Planner> {
+        Planner::ALL.into_iter().find(|p| p.as_str() == name)
+    }
 }
 
 /// Every tunable of planning, one struct.

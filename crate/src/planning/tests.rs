@@ -159,3 +159,15 @@ fn smoothing_keeps_the_ends_and_removes_kinks() {
     let max_turn = s.windows(3).map(|w| (w[1] - w[0]).angle_to(w[2] - w[1]).abs()).fold(0.0, f64::max);
     assert!(max_turn < 0.1, "largest turn between 0.25 m steps {max_turn} rad");
 }
+
+#[test]
+fn planner_names_round_trip_and_table2_gains_are_per_terrain() {
+    for p in Planner::ALL {
+        assert_eq!(Planner::from_name(p.as_str()), Some(p));
+    }
+    assert_eq!(Planner::from_name("pid"), None);
+    assert_eq!(paper_k_rid("test1", Planner::Apf), 6.0);
+    assert_eq!(paper_k_rid("test1", Planner::PolygonDecomposition), 5.5);
+    assert_eq!(paper_k_rid("test3", Planner::RrtStar), 5.0);
+    assert_eq!(paper_k_rid("my own terrain", Planner::RrtStar), 9.0);
+}
