@@ -160,6 +160,52 @@ test('the terrain travels in the URL', async () => {
   await p2.close();
 });
 
+test('the planners drive as in `sttw table2`, re-plan on an edit and say why a plan failed', async () => {
+  const { page, errors } = await fresh();
+  const drive = (name) => page.evaluate((n) => {
+    const p = window.playground;
+    const r = p.setController(n);
+    p.reset(0);
+    p.run();
+    return { ...p.state(), set: r };
+  }, name);
+
+  // Table 2: Ryou passes the training terrain, APF test 2 (K_rid 9).
+  const ryou = await drive('ryou');
+  assert.equal(ryou.set.ok, true, JSON.stringify(ryou.set));
+  assert.equal(ryou.controller, 'ryou');
+  assert.equal(ryou.k_rid_deg_per_m, 9);
+  assert.equal(ryou.plan_error, null);
+  assert.equal(ryou.termination, 'finished', JSON.stringify(ryou));
+  assert.match(await page.textContent('#r-plan'), /path found; K_rid 9/);
+
+  // APF stalls in a local minimum on training: it says so and drives its partial path.
+  const apf = await drive('apf');
+  assert.match(apf.plan_error || '', /apf: no path \(the potential field has a local minimum/, JSON.stringify(apf));
+  assert.ok(apf.distance_m > 10, `the partial path is driven (${apf.distance_m} m)`);
+  assert.match(await page.textContent('#r-plan'), /local minimum/);
+  assert.equal(await page.getAttribute('#r-plan', 'class'), 'plan-error');
+
+  await loadBuiltin(page, 'test2');
+  const apf2 = await drive('apf');
+  assert.equal(apf2.terrain, 'test2');
+  assert.equal(apf2.plan_error, null);
+  assert.equal(apf2.termination, 'finished', JSON.stringify(apf2));
+
+  // An obstacle across the straight road: Ryou plans again and finds no way through.
+  await loadBuiltin(page, 'straight');
+  const clear = await drive('ryou');
+  assert.equal(clear.termination, 'finished', JSON.stringify(clear));
+  assert.equal((await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 40, y_m: 0, occludes: false }))).ok, true);
+  const blocked = await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); });
+  assert.equal(blocked.controller, 'ryou', 'the controller choice survives the edit');
+  assert.match(blocked.plan_error || '', /ryou: no path/, JSON.stringify(blocked));
+  assert.notEqual(blocked.termination, 'finished');
+  assert.match(await page.textContent('#r-plan'), /ryou: no path/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the TD3 actor completes the training terrain', async (t) => {
   if (!existsSync('models/td3_actor.onnx')) {
     t.skip('models/td3_actor.onnx does not exist yet (TD3 not trained): skipped');

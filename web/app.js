@@ -91,12 +91,18 @@ function pickTerrain(name) {
 }
 
 // ---------- controllers ----------
+const CONTROLLER_LABELS = {
+  td3: 'TD3 actor (ONNX)',
+  apf: 'APF: potential field + pure pursuit',
+  ryou: 'Ryou: polygon decomposition + pure pursuit',
+  rrt: 'RRT* + pure pursuit',
+  pid: 'PID (lean PID + lane keeping)',
+};
 function populateControllers() {
   const sel = $('controller');
   sel.innerHTML = '';
   for (const name of JSON.parse(Playground.controller_names())) {
-    const label = name === 'td3' ? 'TD3 actor (ONNX)' : name === 'pid' ? 'PID (lean PID + lane keeping)' : name;
-    const o = new Option(label, name);
+    const o = new Option(CONTROLLER_LABELS[name] || name, name);
     if (name === 'td3' && !pg.has_actor()) o.disabled = true;
     sel.add(o);
   }
@@ -184,6 +190,13 @@ function updateReadout() {
   $('r-speed').textContent = `${state.speed_mps.toFixed(2)} m/s`;
   $('r-lean').textContent = deg(state.lean_rad);
   $('r-steer').textContent = deg(state.steer_rad);
+  // A baseline's plan: its gain, and the planner's message when it found no path.
+  const planned = state.k_rid_deg_per_m !== null && state.k_rid_deg_per_m !== undefined;
+  $('r-plan-label').hidden = $('r-plan').hidden = !planned;
+  if (planned) {
+    $('r-plan').textContent = state.plan_error || `path found; K_rid ${state.k_rid_deg_per_m}°/m`;
+    $('r-plan').className = state.plan_error ? 'plan-error' : '';
+  }
   $('ro-dist').textContent = state.distance_m.toFixed(1);
   $('ro-time').textContent = state.t_s.toFixed(2);
   const el = $('ro-term');

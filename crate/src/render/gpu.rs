@@ -276,6 +276,7 @@ impl Gpu {
         terrain_generation: u64,
         snap: &Snapshot,
         trail: &[Vec3],
+        plan: &[Vec3],
         opts: &FrameOptions,
     ) -> Result<(), String> {
         let key = (terrain_generation, opts.selection);
@@ -289,7 +290,7 @@ impl Gpu {
             self.terrain_vertices = mesh.len() as u32;
             self.terrain_key = Some(key);
         }
-        let mut moving: MeshBuilder = dynamic_mesh(snap, trail, opts.show_grid);
+        let mut moving: MeshBuilder = dynamic_mesh(snap, trail, plan, opts.show_grid);
         moving.vertices.truncate(DYNAMIC_CAPACITY);
         self.queue.write_buffer(&self.dynamic_buffer, 0, bytemuck::cast_slice(&moving.vertices[..]));
         let moving_vertices = moving.len() as u32;

@@ -28,6 +28,7 @@ pub mod colour {
     pub const TYRE: [f32; 4] = [0.07, 0.07, 0.08, 1.0];
     pub const RIM: [f32; 4] = [0.70, 0.72, 0.75, 1.0];
     pub const TRAIL: [f32; 4] = [1.0, 0.85, 0.1, 1.0];
+    pub const PLAN: [f32; 4] = [0.55, 0.95, 1.0, 1.0];
     pub const PASSABLE: [f32; 4] = [0.15, 0.85, 0.35, 0.80];
     pub const BLOCKED: [f32; 4] = [0.90, 0.20, 0.18, 0.45];
     pub const HIDDEN: [f32; 4] = [0.70, 0.30, 1.00, 0.90];
@@ -272,8 +273,40 @@ pub fn terrain_mesh(terrain: &Terrain, selected: Selection) -> MeshBuilder {
     m
 }
 
-/// The moving scene: bike, trail, sensor grid.
-pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], show_grid: bool) -> MeshBuilder {
+/// Length of a dash of the planned path and of the gap after it, m.
+const PLAN_DASH_M: f32 = 0.5;
+
+/// A ribbon `half_width_m` either side of the polyline `points`, just above
+/// it, drawn in dashes of `dash_m` along its length (gaps as long), however
+/// its points are spaced.
+fn dashed_ribbon(m: &mut MeshBuilder, points: &[Vec3], dash_m: f32, half_width_m: f32, col: [f32; 4]) {
+    let lift = Vec3::Z * 0.025;
+    let mut along_m = 0.0f32;
+    for w in points.windows(2) {
+        let (a, d) = (w[0], w[1] - w[0]);
+        let len = d.length();
+        if len < 1e-4 {
+            continue;
+        }
+        let side = Vec3::new(-d.y, d.x, 0.0) / len * half_width_m;
+        let mut s0 = 0.0f32;
+        while s0 < len {
+            let dash = ((along_m + s0) / dash_m).floor();
+            // The next dash boundary; never a zero step, whatever the rounding.
+            let s1 = ((dash + 1.0) * dash_m - along_m).max(s0 + 1e-3).min(len);
+            if dash as i64 % 2 == 0 {
+                let (p, q) = (a + d * (s0 / len), a + d * (s1 / len));
+                m.flat_quad(p - side + lift, q - side + lift, q + side + lift, p + side + lift, col);
+            }
+            s0 = s1;
+        }
+        along_m += len;
+    }
+}
+
+/// The moving scene: bike, trail, a baseline's planned path (dashed, so it
+/// reads apart from the trail), sensor grid.
+pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], plan: &[Vec3], show_grid: bool) -> MeshBuilder {
     let mut m = MeshBuilder::new();
     let b = &snap.bike;
     // Wheels (tyres 0.1 m wide, §4.3).
@@ -305,6 +338,8 @@ pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], show_grid: bool) -> MeshBui
         m.flat_quad(a - side + lift, c - side + lift, c + side + lift, a + side + lift, colour::TRAIL);
     }
 
+    dashed_ribbon(&mut m, plan, PLAN_DASH_M, 0.035, colour::PLAN);
+
     if show_grid {
         let (s, c) = (snap.heading_rad.sin(), snap.heading_rad.cos());
         let fwd = Vec3::new(c, s, 0.0) * (snap.cell_size_m.0 * 0.42);
@@ -334,6 +369,22 @@ mod tests {
         assert_eq!(tris.len(), 4);
         let area: f64 = tris.iter().map(|t| 0.5 * (l[t[1]] - l[t[0]]).perp_dot(l[t[2]] - l[t[0]]).abs()).sum();
         assert!((area - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn planned_path_is_drawn_in_dashes_half_its_length() {
+        // 10 m straight, points every 0.3 m (not a multiple of the dash).
+        let pts: Vec<Vec3> = (0..=33).map(|i| Vec3::new(0.3 * i as f32, 0.0, 1.0)).chain([Vec3::new(10.0, 0.0, 1.0)]).collect();
+        let mut m = MeshBuilder::new();
+        dashed_ribbon(&mut m, &pts, 0.5, 0.035, colour::PLAN);
+        // Two triangles a quad; a quad's length is along x.
+        let quads: Vec<&[Vertex]> = m.vertices.chunks(6).collect();
+        let drawn_m: f32 = quads.iter().map(|q| {
+            let xs = q.iter().map(|v| v[0]);
+            xs.clone().fold(f32::MIN, f32::max) - xs.fold(f32::MAX, f32::min)
+        }).sum();
+        assert!((drawn_m - 5.0).abs() < 1e-3, "drawn {drawn_m} m of 10 m");
+        assert!(m.vertices.iter().all(|v| v[1].abs() <= 0.035 + 1e-6 && v[2] > 1.0));
     }
 
     #[test]

@@ -3,9 +3,10 @@
 //! converts arguments and results.
 
 use super::edit::{self, Edit, ItemKind};
-use crate::control::{Controller, LaneKeeper, LeanPid, OnnxActor};
+use crate::control::{Controller, LaneKeeper, LeanPid, OnnxActor, PurePursuitParams};
 use crate::env::observation::GRID_LEN;
 use crate::env::{Env, EnvParams, Observation, Scenario, StepInfo};
+use crate::planning::{baseline_controller, paper_k_rid, plan_baseline, Planner, PlannerParams, BASELINE_LOOKAHEAD_M};
 use crate::render::snapshot::{self, CellClass, Snapshot};
 use crate::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
 use glam::Vec3;
@@ -17,24 +18,69 @@ const TRAIL_MAX: usize = 20_000;
 /// `run()` stops after this many steps even if the episode goes on.
 const RUN_MAX_STEPS: u32 = 1_000_000;
 
-/// Controllers the page can pick. Planner controllers (`apf`, `ryou`,
-/// `rrt`) join here once `crate::planning` provides them.
-const CONTROLLERS: [&str; 2] = ["pid", "td3"];
+/// Controllers the page can pick: the lane-keeping PID, the TD3 actor, and
+/// the classical baselines of §5.3 (a global plan + pure pursuit + the lean
+/// PID, exactly as `sttw run --controller apf|ryou|rrt` and `sttw table2`).
+const CONTROLLERS: [&str; 5] = ["pid", "td3", "apf", "ryou", "rrt"];
+
+/// What a baseline's planner gave, for the readout and the views.
+#[derive(Debug, Clone)]
+struct PlanNote {
+    /// Table 2's gain for this terrain and planner, deg/m.
+    k_rid_deg_per_m: f64,
+    /// Why the planner found no path (the robot then drives the partial
+    /// path, or the line ahead): the planner's own message.
+    error: Option<String>,
+    /// The path followed, on the surface (map frame), without the run-out.
+    path: Vec<Vec3>,
+}
+
+/// A picked controller, with its plan when it is a baseline.
+struct Picked {
+    controller: Box<dyn Controller>,
+    plan: Option<PlanNote>,
+}
 
 fn js_err(msg: impl std::fmt::Display) -> JsValue {
     JsValue::from_str(&msg.to_string())
 }
 
-fn make_controller(name: &str, env: &Env, actor_onnx: Option<&[u8]>) -> Result<Box<dyn Controller>, String> {
+/// Plans with `planner` on the whole map of `env`'s terrain (RRT* with
+/// seed 0, as `sttw table2`) and follows the result with Table 2's K_rid.
+fn make_baseline(planner: Planner, env: &Env) -> Picked {
+    let terrain = env.terrain();
+    let plan = plan_baseline(planner, terrain, &PlannerParams::default());
+    let k_rid_deg_per_m = paper_k_rid(terrain.name(), planner);
+    let controller = baseline_controller(&plan, k_rid_deg_per_m, PurePursuitParams { lookahead_m: BASELINE_LOOKAHEAD_M });
+    // The last point is the straight run-out past the path's end: not drawn.
+    let planned = &plan.followed[..plan.followed.len().saturating_sub(1)];
+    let mut z_m = terrain.surface_at(terrain.start().x_m, terrain.start().y_m).map_or(0.0, |s| s.z_m);
+    let path = planned
+        .iter()
+        .map(|p| {
+            z_m = terrain.surface_at(p.x, p.y).map_or(z_m, |s| s.z_m);
+            Vec3::new(p.x as f32, p.y as f32, z_m as f32)
+        })
+        .collect();
+    let error = plan.result.as_ref().err().map(|e| {
+        let follows = if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" };
+        format!("{}: no path ({e}); following {follows}", planner.as_str())
+    });
+    Picked { controller: Box::new(controller), plan: Some(PlanNote { k_rid_deg_per_m, error, path }) }
+}
+
+fn make_controller(name: &str, env: &Env, actor_onnx: Option<&[u8]>) -> Result<Picked, String> {
+    let plain = |controller: Box<dyn Controller>| Picked { controller, plan: None };
     match name {
-        "pid" => {
-            Ok(Box::new(LaneKeeper::from_start(env.info(), LeanPid::new(Default::default()))))
-        }
+        "pid" => Ok(plain(Box::new(LaneKeeper::from_start(env.info(), LeanPid::new(Default::default()))))),
         "td3" => {
             let bytes = actor_onnx.ok_or("no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page")?;
-            Ok(Box::new(OnnxActor::from_bytes(bytes).map_err(|e| e.to_string())?))
+            Ok(plain(Box::new(OnnxActor::from_bytes(bytes).map_err(|e| e.to_string())?)))
         }
-        other => Err(format!("unknown controller `{other}`; known: {}", CONTROLLERS.join(", "))),
+        other => match Planner::from_name(other) {
+            Some(planner) => Ok(make_baseline(planner, env)),
+            None => Err(format!("unknown controller `{other}`; known: {}", CONTROLLERS.join(", "))),
+        },
     }
 }
 
@@ -50,6 +96,8 @@ pub struct Playground {
     seed: u64,
     controller_name: String,
     controller: Box<dyn Controller>,
+    /// The baseline's plan (re-planned whenever the terrain changes).
+    plan: Option<PlanNote>,
     actor_onnx: Option<Vec<u8>>,
     obs: Observation,
     info: StepInfo,
@@ -63,7 +111,7 @@ pub struct Playground {
 impl Playground {
     fn with_terrain(terrain: Terrain) -> Result<Self, String> {
         let env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).map_err(|e| e.to_string())?;
-        let controller = make_controller("pid", &env, None)?;
+        let Picked { controller, plan } = make_controller("pid", &env, None)?;
         let (obs, info) = env.clone().reset(0);
         let mut pg = Self {
             unoccluded: snapshot::unoccluded(&terrain),
@@ -74,6 +122,7 @@ impl Playground {
             seed: 0,
             controller_name: "pid".into(),
             controller,
+            plan,
             actor_onnx: None,
             obs,
             info,
@@ -87,7 +136,8 @@ impl Playground {
     }
 
     /// Swaps in a validated terrain: a new environment, the same controller
-    /// choice, a fresh episode with the current seed.
+    /// choice (a planner plans again on the new map), a fresh episode with
+    /// the current seed.
     fn install(&mut self, terrain: Terrain) -> Result<(), String> {
         let env = Env::new(terrain.clone(), EnvParams::default(), self.scenario).map_err(|e| e.to_string())?;
         self.env = env;
@@ -95,15 +145,21 @@ impl Playground {
         self.terrain = terrain;
         self.generation += 1;
         let name = self.controller_name.clone();
-        match make_controller(&name, &self.env, self.actor_onnx.as_deref()) {
-            Ok(c) => self.controller = c,
+        let picked = match make_controller(&name, &self.env, self.actor_onnx.as_deref()) {
+            Ok(p) => p,
             Err(_) => {
-                self.controller = make_controller("pid", &self.env, None)?;
                 self.controller_name = "pid".into();
+                make_controller("pid", &self.env, None)?
             }
-        }
+        };
+        self.use_controller(picked);
         self.reset(self.seed);
         Ok(())
+    }
+
+    fn use_controller(&mut self, picked: Picked) {
+        self.controller = picked.controller;
+        self.plan = picked.plan;
     }
 
     pub fn env(&self) -> &Env {
@@ -125,6 +181,11 @@ impl Playground {
 
     pub fn trail(&self) -> &[Vec3] {
         &self.trail
+    }
+
+    /// The path a baseline follows (empty for the PID and the actor).
+    pub fn planned_path(&self) -> &[Vec3] {
+        self.plan.as_ref().map_or(&[], |p| &p.path[..])
     }
 
     /// The scene for the renderer.
@@ -212,9 +273,12 @@ impl Playground {
         }
     }
 
-    /// Picks the controller by name (`pid`, `td3`).
+    /// Picks the controller by name (`pid`, `td3`, `apf`, `ryou`, `rrt`).
+    /// A planner that finds no path is no error: it drives its partial path
+    /// and `state().plan_error` says why.
     pub fn set_controller(&mut self, name: &str) -> Result<(), JsValue> {
-        self.controller = make_controller(name, &self.env, self.actor_onnx.as_deref()).map_err(js_err)?;
+        let picked = make_controller(name, &self.env, self.actor_onnx.as_deref()).map_err(js_err)?;
+        self.use_controller(picked);
         self.controller_name = name.to_string();
         self.reset(self.seed);
         Ok(())
@@ -225,7 +289,7 @@ impl Playground {
     pub fn load_actor(&mut self, onnx: &[u8]) -> Result<(), JsValue> {
         let actor = OnnxActor::from_bytes(onnx).map_err(js_err)?;
         self.actor_onnx = Some(onnx.to_vec());
-        self.controller = Box::new(actor);
+        self.use_controller(Picked { controller: Box::new(actor), plan: None });
         self.controller_name = "td3".into();
         self.reset(self.seed);
         Ok(())
@@ -287,7 +351,8 @@ impl Playground {
 
     /// The episode's state (JSON): time, distance, termination, angles
     /// (the bike's convention: positive lean and steer to the right), the
-    /// torque, reward and return.
+    /// torque, reward and return; for a baseline its K_rid and, when its
+    /// planner found no path, why (`plan_error`).
     pub fn state(&self) -> String {
         let i = &self.info;
         let b = &i.bike;
@@ -311,6 +376,8 @@ impl Playground {
             "reward": self.reward,
             "episode_return": self.episode_return,
             "controller": self.controller_name,
+            "k_rid_deg_per_m": self.plan.as_ref().map(|p| p.k_rid_deg_per_m),
+            "plan_error": self.plan.as_ref().and_then(|p| p.error.clone()),
             "scenario": self.scenario.as_str(),
             "seed": self.seed,
             "terrain": self.terrain.name(),

@@ -78,7 +78,7 @@ impl Renderer {
     /// Draws one frame of `pg`.
     pub fn draw(&mut self, pg: &Playground) -> Result<(), JsValue> {
         let snap = pg.snapshot();
-        self.gpu.draw(pg.terrain(), pg.generation(), &snap, pg.trail(), &self.opts).map_err(|e| JsValue::from_str(&e))
+        self.gpu.draw(pg.terrain(), pg.generation(), &snap, pg.trail(), pg.planned_path(), &self.opts).map_err(|e| JsValue::from_str(&e))
     }
 
     /// The map point under canvas pixel (px, py) in the top view, with the
