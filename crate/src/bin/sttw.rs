@@ -27,7 +27,7 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
     Bench(cli::bench::BenchArgs),
-    /// Train the TD3 controller (needs the `train` feature).
+    /// Train a controller: TD3 (the paper's), DDPG, SAC or DDQN (needs the `train` feature).
     #[cfg(feature = "train")]
     Train(cli::train::TrainArgs),
     /// Export a run's actor as ONNX (needs the `train` feature).
@@ -37,6 +37,8 @@ enum Command {
     Eval(cli::eval::EvalArgs),
     /// Draw a run's learning curves (Fig. 16 style).
     PlotTraining(cli::plot_training::PlotTrainingArgs),
+    /// The paper's comparisons (§5.4–5.6): train a grid of runs, or --report it.
+    Study(cli::study::StudyArgs),
 }
 
 /// Dies quietly on a closed pipe (`sttw ... | head`) like any Unix tool,
@@ -67,6 +69,7 @@ fn main() {
         Command::Export(a) => cli::export::run(a),
         Command::Eval(a) => cli::eval::run(a),
         Command::PlotTraining(a) => cli::plot_training::run(a),
+        Command::Study(a) => cli::study::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

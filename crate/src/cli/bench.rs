@@ -164,10 +164,10 @@ fn actor_infer_us(batches: usize) -> Result<Option<f64>> {
     } else {
         #[cfg(feature = "train")]
         {
-            use crate::train::Td3Learner;
+            use crate::train::Learner;
             tch::manual_seed(0);
             let l = crate::train::TchTd3::new(Default::default(), Default::default(), tch::Device::Cpu);
-            crate::train::onnx_export::actor_to_onnx(&l.actor_weights())
+            crate::train::onnx_export::actor_to_onnx(&l.actor_weights()?)
         }
         #[cfg(not(feature = "train"))]
         return Ok(None);

@@ -7,7 +7,7 @@ use crate::env::S_B_LEN;
 use crate::train::checkpoint;
 use crate::train::net_spec::STATE_SCALE;
 use crate::train::onnx_export::actor_to_onnx;
-use crate::train::td3::{actor_torque_nm, load_actor};
+use crate::train::{build_learner, Learner};
 use anyhow::{bail, Context, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,19 +43,26 @@ pub fn random_inputs(n: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
     (grid, s_b)
 }
 
-/// Max |tract − libtorch| over `n` random inputs for the actor in `ck`.
-pub fn max_export_error_nm(ck: &Path, onnx: &[u8], n: usize) -> Result<f32> {
-    let state = checkpoint::read_state(ck)?;
+/// Max |tract − libtorch| over `n` random inputs for `learner`'s actor.
+pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8], n: usize) -> Result<f32> {
     let (grid, s_b) = random_inputs(n, 7);
-    let reference = actor_torque_nm(ck, state.net, &grid, &s_b)?;
     let mut actor = OnnxActor::from_bytes(onnx)?;
     let mut worst = 0.0f32;
     for i in 0..n {
         let g: &[f32; GRID_LEN] = grid[i * GRID_LEN..(i + 1) * GRID_LEN].try_into()?;
         let s: &[f32; S_B_LEN] = s_b[i * S_B_LEN..(i + 1) * S_B_LEN].try_into()?;
-        worst = worst.max((actor.torque_nm(g, s)? - reference[i]).abs());
+        let reference = learner.act(g, s) * max_torque_nm as f32;
+        worst = worst.max((actor.torque_nm(g, s)? - reference).abs());
     }
     Ok(worst)
+}
+
+/// The learner of the checkpoint `ck`, loaded (on the CPU).
+pub fn load_learner(ck: &Path) -> Result<(crate::train::TrainState, Box<dyn Learner>)> {
+    let state = checkpoint::read_state(ck)?;
+    let mut learner = build_learner(state.algo, state.config, state.algo_config, state.net, tch::Device::Cpu);
+    learner.load(ck)?;
+    Ok((state, learner))
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
@@ -64,10 +71,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     } else {
         checkpoint::find(&args.checkpoint).with_context(|| format!("no checkpoint in {}", args.checkpoint.display()))?
     };
-    let state = checkpoint::read_state(&ck)?;
-    let weights = load_actor(&ck, state.net)?;
+    let (state, learner) = load_learner(&ck)?;
+    let weights = learner.actor_weights()?;
     let bytes = actor_to_onnx(&weights);
-    let err = max_export_error_nm(&ck, &bytes, 32)?;
+    let err = max_export_error_nm(learner.as_ref(), state.net.max_torque_nm, &bytes, 32)?;
     if err > EXPORT_TOLERANCE_NM {
         bail!("the exported graph differs from libtorch by {err} N m (> {EXPORT_TOLERANCE_NM})");
     }
@@ -91,7 +98,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             s.conv_out_len(), s.fc1, s.fc2, s.fc1 + s.fc2, s.fc3, s.max_torque_nm
         ),
         "net": s,
+        "algo": state.algo,
+        "reward": state.reward,
         "config": state.config,
+        "schedule": state.schedule,
         "seed": state.seed,
         "terrain": state.terrain,
         "episodes": state.episodes,

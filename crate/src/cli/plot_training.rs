@@ -19,11 +19,13 @@ pub struct PlotTrainingArgs {
 }
 
 /// Columns `names` of a CSV with a header, as numbers (rows that do not
-/// parse are skipped).
+/// parse are skipped, and so are exploring-start episodes: rows whose
+/// `from_start` column, where there is one, says `false`).
 pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let from_start = header.iter().position(|h| *h == "from_start");
     let idx: Vec<usize> = names
         .iter()
         .map(|n| header.iter().position(|h| h == n).with_context(|| format!("{} has no column `{n}`", path.display())))
@@ -31,6 +33,9 @@ pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
     let mut cols = vec![Vec::new(); names.len()];
     for line in lines {
         let f: Vec<&str> = line.split(',').collect();
+        if from_start.is_some_and(|i| f.get(i) == Some(&"false")) {
+            continue;
+        }
         let row: Option<Vec<f64>> = idx.iter().map(|i| f.get(*i).and_then(|s| s.parse().ok())).collect();
         if let Some(row) = row {
             for (c, v) in cols.iter_mut().zip(row) {

@@ -5,29 +5,54 @@
 use super::terrain_arg::load_terrain;
 use crate::env::{Env, EnvParams, Scenario};
 use crate::train::checkpoint;
-use crate::train::{NetSpec, ScheduleConfig, TchTd3, Td3Config, TrainState, Trainer};
+use crate::train::config::generated_terrain_seed;
+use crate::env::RewardKind;
+use crate::train::{baseline_start_pool, build_learner, Algo, Learner, NetSpec, ScheduleConfig, StartPoolParams, Td3Config, TrainState, Trainer};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum Algo {
-    /// Twin delayed DDPG (§3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlgoArg {
+    /// Twin delayed DDPG (§3.5): the paper's.
     Td3,
+    /// DDPG on the same networks (§5.4).
+    Ddpg,
+    /// Soft actor-critic, softplus std head, tuned temperature (§5.4).
+    Sac,
+    /// Double DQN over 11 torques −10 … 10 N m (§5.4).
+    Ddqn,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+impl AlgoArg {
+    pub fn algo(self) -> Algo {
+        match self {
+            AlgoArg::Td3 => Algo::Td3,
+            AlgoArg::Ddpg => Algo::Ddpg,
+            AlgoArg::Sac => Algo::Sac,
+            AlgoArg::Ddqn => Algo::Ddqn,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DeviceArg {
     Cpu,
     Cuda,
 }
 
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct TrainArgs {
     #[arg(long, value_enum, default_value = "td3")]
-    pub algo: Algo,
+    pub algo: AlgoArg,
+    /// Reward (§4.3 eq. 9 = r0; §5.5 eqs. 13–14: r1 = C1, r2 = 1 − C2).
+    #[arg(long, value_enum, default_value = "r0")]
+    pub reward: RewardKind,
+    /// Discount factor γ (§4.3: 0.998).
+    #[arg(long)]
+    pub gamma: Option<f64>,
     /// Built-in terrain name or a terrain JSON file.
     #[arg(long, default_value = "training")]
     pub terrain: String,
@@ -72,13 +97,67 @@ pub struct TrainArgs {
     /// Checkpoint every this many episodes.
     #[arg(long, default_value_t = 50)]
     pub checkpoint_every: u64,
+    /// Probability that a training episode starts from a state a classical
+    /// baseline (Ryou + pure pursuit) visited on that terrain, instead of
+    /// at its start (exploring starts; paper: 0). Evaluation always starts
+    /// at the start. Also applies on --resume.
+    #[arg(long)]
+    pub explore_starts: Option<f64>,
+    /// Also train on this many seeded generated terrains (paper: 0).
+    /// Also applies on --resume.
+    #[arg(long)]
+    pub generated_terrains: Option<u32>,
+    /// Probability that an episode runs on a generated terrain.
+    /// Also applies on --resume.
+    #[arg(long)]
+    pub generated_terrain_prob: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
 }
 
+impl TrainArgs {
+    /// The command line's defaults for a run in `out` (what `sttw study`
+    /// starts from).
+    pub fn defaults(out: PathBuf) -> Self {
+        Self {
+            algo: AlgoArg::Td3,
+            reward: RewardKind::R0,
+            gamma: None,
+            terrain: "training".into(),
+            episodes: 3000,
+            seed: 0,
+            out,
+            resume: false,
+            device: DeviceArg::Cpu,
+            updates_per_step: None,
+            tau: None,
+            noise_std_nm: None,
+            warmup_steps: None,
+            replay_capacity: None,
+            lr_scale: None,
+            eval_every: 25,
+            checkpoint_every: 50,
+            explore_starts: None,
+            generated_terrains: None,
+            generated_terrain_prob: None,
+            threads: 1,
+        }
+    }
+}
+
+/// Episodes finished by the run in `dir` as of its checkpoint (0: none).
+pub fn episodes_done(dir: &std::path::Path) -> u64 {
+    checkpoint::find(dir).and_then(|ck| checkpoint::read_state(&ck).ok()).map(|s| s.episodes).unwrap_or(0)
+}
+
 pub fn run(args: &TrainArgs) -> Result<()> {
-    let Algo::Td3 = args.algo;
+    train(args, true).map(|_| ())
+}
+
+/// Trains as `args` say (fresh or resumed), with a progress bar when
+/// `show_progress` and stderr is a terminal; returns the final state.
+pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     tch::set_num_threads(args.threads.max(1));
     let device = match args.device {
         DeviceArg::Cpu => tch::Device::Cpu,
@@ -91,7 +170,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     };
     let terrain = load_terrain(&args.terrain)?;
     let terrain_name = terrain.name().to_string();
-    let env = Env::new(terrain, EnvParams::default(), Scenario::None).context("setting up the environment")?;
     let existing = checkpoint::find(&args.out);
     let mut trainer = match (args.resume, existing) {
         (true, Some(ck)) => {
@@ -99,7 +177,18 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             if state.terrain != terrain_name {
                 bail!("the run in {} trains on `{}`, not `{terrain_name}`", args.out.display(), state.terrain);
             }
-            let learner = TchTd3::new(state.config, state.net, device);
+            if state.algo != args.algo.algo() || state.reward != args.reward {
+                bail!(
+                    "the run in {} is {} with reward {:?}, not {} with {:?}",
+                    args.out.display(),
+                    state.algo.as_str(),
+                    state.reward,
+                    args.algo.algo().as_str(),
+                    args.reward
+                );
+            }
+            let env = env_for(terrain, state.reward)?;
+            let learner = build_learner(state.algo, state.config, state.algo_config, state.net, device);
             let mut t = Trainer::resume(learner, env, &args.out)?;
             if let Some(u) = args.updates_per_step {
                 t.state.config.updates_per_step = u;
@@ -111,7 +200,14 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             if let Some(n) = args.noise_std_nm {
                 t.state.config.noise_std_nm = n;
             }
+            if let Some(g) = args.gamma {
+                if g != t.state.config.gamma {
+                    bail!("the run in {} uses γ = {}; γ cannot change on --resume", args.out.display(), t.state.config.gamma);
+                }
+            }
+            apply_schedule_args(args, &mut t.state.schedule);
             t.state.config.validate()?;
+            t.state.schedule.validate()?;
             eprintln!(
                 "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
                 args.out.display(),
@@ -140,25 +236,35 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             if let Some(c) = args.replay_capacity {
                 cfg.replay_capacity = c;
             }
+            if let Some(g) = args.gamma {
+                cfg.gamma = g;
+            }
             if let Some(s) = args.lr_scale {
                 cfg.actor_lr *= s;
                 cfg.critic1_lr *= s;
                 cfg.critic2_lr *= s;
             }
             cfg.validate()?;
-            let schedule = ScheduleConfig {
+            let mut schedule = ScheduleConfig {
                 eval_every_episodes: args.eval_every,
                 checkpoint_every_episodes: args.checkpoint_every,
                 ..Default::default()
             };
+            apply_schedule_args(args, &mut schedule);
+            schedule.validate()?;
             tch::manual_seed(args.seed as i64);
-            let learner = TchTd3::new(cfg, NetSpec::default(), device);
-            let state = TrainState::new(cfg, NetSpec::default(), schedule, args.seed, &terrain_name);
+            let mut state = TrainState::new(cfg, NetSpec::default(), schedule, args.seed, &terrain_name);
+            state.algo = args.algo.algo();
+            state.reward = args.reward;
+            let learner = build_learner(state.algo, cfg, state.algo_config, NetSpec::default(), device);
+            let env = env_for(terrain, state.reward)?;
             Trainer::new(learner, env, state, &args.out)?
         }
     };
 
-    let interactive = std::io::stderr().is_terminal();
+    add_arenas(&mut trainer)?;
+
+    let interactive = show_progress && std::io::stderr().is_terminal();
     let bar = if interactive { ProgressBar::new(args.episodes) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} ep | {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
     bar.set_position(trainer.state.episodes);
@@ -178,7 +284,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         );
         bar.set_position(st.episodes);
         bar.set_message(msg.clone());
-        if !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
+        if show_progress && !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
             println!(
                 "ep {} | steps {} | updates {} | {:.0} s | {msg} | first pass {:?}",
                 st.episodes,
@@ -191,7 +297,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     })?;
     bar.finish();
     let st = &trainer.state;
-    println!(
+    eprintln!(
         "done: {} episodes, {} steps, {} updates, {:.0} s; avg30 max distance {:.1} m; first full pass: {}",
         st.episodes,
         st.total_steps,
@@ -200,5 +306,54 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         st.avg_max_distance_m(),
         st.first_pass_episode.map(|e| format!("episode {e}")).unwrap_or_else(|| "not yet".into())
     );
+    Ok(trainer.state.clone())
+}
+
+fn env_for(terrain: crate::terrain::Terrain, reward: RewardKind) -> Result<Env> {
+    Env::new(terrain, EnvParams { reward, ..EnvParams::default() }, Scenario::None).context("setting up the environment")
+}
+
+fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
+    if let Some(p) = args.explore_starts {
+        schedule.explore_start_prob = p;
+    }
+    if let Some(n) = args.generated_terrains {
+        schedule.generated_terrains = n;
+    }
+    if let Some(p) = args.generated_terrain_prob {
+        schedule.generated_terrain_prob = p;
+    }
+}
+
+/// Start pools (for exploring starts) and the generated terrains the
+/// schedule asks for, rebuilt identically on every resume.
+fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
+    let sched = trainer.state.schedule;
+    let pool_params = StartPoolParams::default();
+    let main_terrain = load_terrain(&trainer.state.terrain)?;
+    let pool_for = |env: &mut Env| -> Result<Vec<crate::dynamics::BikeState>> {
+        if sched.explore_start_prob <= 0.0 {
+            return Ok(Vec::new());
+        }
+        let pool = baseline_start_pool(env, &pool_params)?;
+        eprintln!(
+            "  start pool on {}: {} states (baseline {} at {:.1} m)",
+            env.terrain().name(),
+            pool.states.len(),
+            pool.baseline_end.as_str(),
+            pool.baseline_distance_m
+        );
+        Ok(pool.states)
+    };
+    let mut main_env = env_for(main_terrain, trainer.state.reward)?;
+    let main_pool = pool_for(&mut main_env)?;
+    trainer.set_main_starts(main_pool);
+    for i in 0..sched.generated_terrains {
+        let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains);
+        let terrain = crate::terrain::generate(seed, difficulty);
+        let mut env = env_for(terrain, trainer.state.reward).with_context(|| format!("generated terrain {i}"))?;
+        let pool = pool_for(&mut env)?;
+        trainer.add_arena(env, pool);
+    }
     Ok(())
 }

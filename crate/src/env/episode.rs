@@ -220,10 +220,18 @@ impl Env {
     /// Starts a new episode; `seed` seeds every random draw of the episode
     /// (the scenarios' noise), so equal seeds give bit-identical episodes.
     pub fn reset(&mut self, seed: u64) -> (Observation, StepInfo) {
+        self.reset_to(seed, self.start)
+    }
+
+    /// Starts a new episode from `state` instead of the terrain's start
+    /// pose (the clock starts at 0): training's exploring starts, drawn
+    /// from states a baseline visited. The caller owns that `state` is one
+    /// the bike can be in; the first step's events end it otherwise.
+    pub fn reset_to(&mut self, seed: u64, state: BikeState) -> (Observation, StepInfo) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
-        self.state = self.start;
+        self.state = state;
         self.prev_action_nm = 0.0;
-        let surface = self.terrain.surface_at(self.start.q[0], -self.start.q[1]);
+        let surface = self.terrain.surface_at(self.state.q[0], -self.state.q[1]);
         self.loads = self.loads_on(surface);
         let outputs = BikeOutputs::read(&self.bike, &self.state, &self.loads).unwrap_or(self.info.bike);
         self.info = self.make_info(0.0, 0, outputs, surface, None, 0.0, 0.0, f64::NEG_INFINITY);

@@ -1,7 +1,8 @@
 //! The boundary between the training loop and the DL library: the loop
-//! (episodes, replay, noise, logs, checkpoints) talks to a [`Td3Learner`];
-//! only its implementation ([`super::td3::TchTd3`]) touches tensors. A burn
-//! (or any other) backend implements this trait and nothing else changes.
+//! (episodes, replay, noise, logs, checkpoints) talks to a [`Learner`];
+//! only its implementations ([`super::td3`], [`super::ddpg`],
+//! [`super::sac`], [`super::ddqn`]) touch tensors. A burn (or any other)
+//! backend implements this trait and nothing else changes.
 
 use super::net_spec::{ActorWeights, STATE_LEN};
 use super::replay_buffer::Batch;
@@ -12,25 +13,58 @@ use std::path::Path;
 /// What one gradient update reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct UpdateStats {
-    /// Mean of the two critics' losses, eq. (4).
+    /// The critics' mean loss (eq. 4; DDQN: its Q network's).
     pub critic_loss: f32,
-    /// −mean min_k Q_k(s, μ(s)), when the actor was updated this time.
+    /// The actor's loss, when the actor was updated this time.
     pub actor_loss: Option<f32>,
     /// Mean Q_1(s, a) over the mini-batch.
     pub mean_q: f32,
 }
 
-/// A TD3 learner: six networks and three optimisers.
-pub trait Td3Learner {
-    /// The deterministic policy μ(s), normalised to [−1, 1].
+/// The random numbers the trainer drew (from its one seeded stream) for one
+/// exploratory action; each algorithm uses the ones it needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExploreDraw {
+    /// A standard normal.
+    pub z: f64,
+    /// A uniform in [0, 1).
+    pub u: f64,
+    /// The Gaussian exploration std of this step, normalised action units.
+    pub noise_std: f64,
+    /// Environment steps so far (for an algorithm's own schedule).
+    pub total_steps: u64,
+}
+
+/// A learning agent with normalised actions in [−1, 1].
+pub trait Learner {
+    /// The deterministic policy (what evaluation and export use).
     fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32;
 
-    /// One critic update (eqs. 4–5) and, when `update_actor`, one actor
-    /// update (eq. 6) and the soft target updates (eqs. 7–8).
-    /// `target_noise` holds one raw N(0, σ) draw per sample (clipping is the
-    /// learner's, as eq. 5 says), drawn by the caller's seeded RNG so a
-    /// resumed run draws the same numbers.
-    fn update(&mut self, batch: &Batch, target_noise: &[f32], update_actor: bool) -> UpdateStats;
+    /// The exploratory action; by default the deterministic one plus the
+    /// trainer's decaying Gaussian noise (TD3, DDPG; §4.3).
+    fn explore(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN], draw: &ExploreDraw) -> f32 {
+        (self.act(grid, s_b) + (draw.z * draw.noise_std) as f32).clamp(-1.0, 1.0)
+    }
+
+    /// The action the environment gets for a warm-up draw (DDQN snaps it to
+    /// its discrete set; the others take it as is).
+    fn project(&self, action: f32) -> f32 {
+        action
+    }
+
+    /// Standard normals the trainer draws per mini-batch sample for one
+    /// update (TD3: target smoothing; SAC: two policy samples).
+    fn noise_per_sample(&self) -> usize {
+        0
+    }
+
+    /// One gradient update; `noise` holds `noise_per_sample()` raw N(0, 1)
+    /// draws per sample (sample-major), so a resumed run draws the same
+    /// numbers; `update_actor` follows the policy delay.
+    fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats;
+
+    /// Changes τ of the soft target updates (a resumed run may use another).
+    fn set_tau(&mut self, tau: f64);
 
     /// Writes networks and optimiser states into the directory `dir`.
     fn save(&self, dir: &Path) -> Result<(), TrainError>;
@@ -38,6 +72,36 @@ pub trait Td3Learner {
     /// Reads what [`save`](Self::save) wrote.
     fn load(&mut self, dir: &Path) -> Result<(), TrainError>;
 
-    /// The actor's weights, for export.
-    fn actor_weights(&self) -> ActorWeights;
+    /// The actor's weights, for export (an error for a value-based agent).
+    fn actor_weights(&self) -> Result<ActorWeights, TrainError>;
+}
+
+impl<T: Learner + ?Sized> Learner for Box<T> {
+    fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32 {
+        (**self).act(grid, s_b)
+    }
+    fn explore(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN], draw: &ExploreDraw) -> f32 {
+        (**self).explore(grid, s_b, draw)
+    }
+    fn project(&self, action: f32) -> f32 {
+        (**self).project(action)
+    }
+    fn noise_per_sample(&self) -> usize {
+        (**self).noise_per_sample()
+    }
+    fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
+        (**self).update(batch, noise, update_actor)
+    }
+    fn set_tau(&mut self, tau: f64) {
+        (**self).set_tau(tau)
+    }
+    fn save(&self, dir: &Path) -> Result<(), TrainError> {
+        (**self).save(dir)
+    }
+    fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
+        (**self).load(dir)
+    }
+    fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
+        (**self).actor_weights()
+    }
 }

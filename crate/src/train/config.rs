@@ -114,12 +114,55 @@ pub struct ScheduleConfig {
     pub checkpoint_every_episodes: u64,
     /// Window of the moving averages shown and plotted (Fig. 16: 30).
     pub average_window: usize,
+    /// Probability that a training episode starts from a state of the
+    /// terrain's start pool (see `start_states`) instead of its start pose.
+    /// 0 is the paper's fixed start.
+    #[serde(default)]
+    pub explore_start_prob: f64,
+    /// Seeded generated terrains trained on besides the main one (0: the
+    /// paper's single training terrain). Their seeds and difficulties are
+    /// fixed by their index, so a resumed run rebuilds the same set.
+    #[serde(default)]
+    pub generated_terrains: u32,
+    /// Probability that a training episode runs on one of the generated
+    /// terrains (uniformly chosen).
+    #[serde(default)]
+    pub generated_terrain_prob: f64,
 }
 
 impl Default for ScheduleConfig {
     fn default() -> Self {
-        Self { eval_every_episodes: 25, checkpoint_every_episodes: 50, average_window: 30 }
+        Self {
+            eval_every_episodes: 25,
+            checkpoint_every_episodes: 50,
+            average_window: 30,
+            explore_start_prob: 0.0,
+            generated_terrains: 0,
+            generated_terrain_prob: 0.0,
+        }
     }
+}
+
+impl ScheduleConfig {
+    /// Checks the probabilities; names the first that is wrong.
+    pub fn validate(&self) -> Result<(), super::TrainError> {
+        for (field, p) in [("explore_start_prob", self.explore_start_prob), ("generated_terrain_prob", self.generated_terrain_prob)] {
+            if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
+                return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Seed and difficulty of generated training terrain `index` (of `count`):
+/// difficulties spread evenly over [0.2, 0.9], seeds far from the ones
+/// `sttw terrain gen` users pick by hand.
+pub fn generated_terrain_seed(index: u32, count: u32) -> (u64, f64) {
+    const SEED_BASE: u64 = 1_000_000;
+    let (lo, hi) = (0.2, 0.9);
+    let d = if count <= 1 { lo } else { lo + (hi - lo) * index as f64 / (count - 1) as f64 };
+    (SEED_BASE + index as u64, d)
 }
 
 impl Td3Config {

@@ -70,8 +70,9 @@ pub struct TwoBranchNet {
 
 impl TwoBranchNet {
     /// `extra_inputs` are appended to the normalised `s_B` (1 for critics:
-    /// the action).
-    pub fn new(vs: &nn::Path, spec: NetSpec, extra_inputs: usize) -> Self {
+    /// the action); FC4 has `outputs` units (1 for actor and critics, 2 for
+    /// SAC's mean and std, one per discrete action for DDQN).
+    pub fn new(vs: &nn::Path, spec: NetSpec, extra_inputs: usize, outputs: usize) -> Self {
         let conv = nn::conv2d(
             vs / "conv",
             1,
@@ -83,13 +84,13 @@ impl TwoBranchNet {
         let fc2 = nn::linear(vs / "fc2", (STATE_LEN + extra_inputs) as i64, spec.fc2 as i64, Default::default());
         let fc3 = nn::linear(vs / "fc3", (spec.fc1 + spec.fc2) as i64, spec.fc3 as i64, Default::default());
         let last = nn::Init::Uniform { lo: -LAST_LAYER_INIT, up: LAST_LAYER_INIT };
-        let fc4 = nn::linear(vs / "fc4", spec.fc3 as i64, 1, nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true });
+        let fc4 = nn::linear(vs / "fc4", spec.fc3 as i64, outputs as i64, nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true });
         let scale = Tensor::from_slice(&STATE_SCALE).to_device(vs.device()).view([1, STATE_LEN as i64]);
         Self { spec, conv, fc1, fc2, fc3, fc4, scale }
     }
 
     /// `grid` `[B, 1, 41, 41]`, `s_b` `[B, 10]` raw, `extra` `[B, n]` or
-    /// none → `[B, 1]` before any output squashing.
+    /// none → `[B, outputs]` before any output squashing.
     pub fn forward(&self, grid: &Tensor, s_b: &Tensor, extra: Option<&Tensor>) -> Tensor {
         let a = local_response_norm(&grid.apply(&self.conv).relu(), &self.spec).flatten(1, -1).apply(&self.fc1);
         let b = s_b / &self.scale;
@@ -104,33 +105,21 @@ impl TwoBranchNet {
     pub fn spec(&self) -> &NetSpec {
         &self.spec
     }
-}
 
-/// μ(s): normalised steering action in [−1, 1].
-#[derive(Debug)]
-pub struct ActorNet(pub TwoBranchNet);
-
-impl ActorNet {
-    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
-        Self(TwoBranchNet::new(vs, spec, 0))
-    }
-
-    pub fn forward(&self, grid: &Tensor, s_b: &Tensor) -> Tensor {
-        self.0.forward(grid, s_b, None).tanh()
-    }
-
-    /// The weights in plain arrays, for the ONNX exporter.
-    pub fn weights(&self) -> ActorWeights {
-        let n = &self.0;
+    /// The weights in plain arrays, for the ONNX exporter, keeping output
+    /// row `row` of FC4 (the exported graph is the actor's: tanh of one
+    /// output).
+    pub fn actor_weights(&self, row: i64) -> ActorWeights {
         let lin = |l: &nn::Linear| (dense(&l.ws), dense(l.bs.as_ref().expect("linear layers have a bias")));
-        let (fc1_w, fc1_b) = lin(&n.fc1);
-        let (fc2_w, fc2_b) = lin(&n.fc2);
-        let (fc3_w, fc3_b) = lin(&n.fc3);
-        let (fc4_w, fc4_b) = lin(&n.fc4);
+        let (fc1_w, fc1_b) = lin(&self.fc1);
+        let (fc2_w, fc2_b) = lin(&self.fc2);
+        let (fc3_w, fc3_b) = lin(&self.fc3);
+        let fc4_w = dense(&self.fc4.ws.narrow(0, row, 1));
+        let fc4_b = dense(&self.fc4.bs.as_ref().expect("linear layers have a bias").narrow(0, row, 1));
         ActorWeights {
-            spec: n.spec,
-            conv_w: dense(&n.conv.ws),
-            conv_b: dense(n.conv.bs.as_ref().expect("the convolution has a bias")),
+            spec: self.spec,
+            conv_w: dense(&self.conv.ws),
+            conv_b: dense(self.conv.bs.as_ref().expect("the convolution has a bias")),
             fc1_w,
             fc1_b,
             fc2_w,
@@ -143,13 +132,87 @@ impl ActorNet {
     }
 }
 
+/// μ(s): normalised steering action in [−1, 1].
+#[derive(Debug)]
+pub struct ActorNet(pub TwoBranchNet);
+
+impl ActorNet {
+    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 0, 1))
+    }
+
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor) -> Tensor {
+        self.0.forward(grid, s_b, None).tanh()
+    }
+
+    /// The weights in plain arrays, for the ONNX exporter.
+    pub fn weights(&self) -> ActorWeights {
+        self.0.actor_weights(0)
+    }
+}
+
+/// SAC's stochastic actor (§5.4: the actor "adds the soft plus layer"):
+/// FC4 gives a mean and a raw scale; std = softplus(raw) + a floor; the
+/// action is tanh(mean + std·z). Its deterministic action, tanh(mean), is
+/// what the exported graph computes (FC4's first row).
+#[derive(Debug)]
+pub struct GaussianActorNet(pub TwoBranchNet);
+
+/// Smallest std of SAC's Gaussian (keeps log π finite).
+const MIN_STD: f64 = 1e-4;
+
+impl GaussianActorNet {
+    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 0, 2))
+    }
+
+    /// `(mean, std)`, each `[B, 1]`, before the tanh.
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor) -> (Tensor, Tensor) {
+        let out = self.0.forward(grid, s_b, None);
+        let mean = out.narrow(1, 0, 1);
+        let std = out.narrow(1, 1, 1).softplus() + MIN_STD;
+        (mean, std)
+    }
+
+    /// A reparameterised sample `tanh(mean + std·z)` for the raw normals
+    /// `z` `[B, 1]`, and its log density (tanh change of variables).
+    pub fn sample(&self, grid: &Tensor, s_b: &Tensor, z: &Tensor) -> (Tensor, Tensor) {
+        let (mean, std) = self.forward(grid, s_b);
+        let a = (&mean + &std * z).tanh();
+        let log_2pi = (2.0 * std::f64::consts::PI).ln();
+        let squash: Tensor = (a.square() * -1.0 + (1.0 + 1e-6)).log();
+        let logp = (z.square() * -0.5) - std.log() - 0.5 * log_2pi - squash;
+        (a, logp)
+    }
+
+    pub fn weights(&self) -> ActorWeights {
+        self.0.actor_weights(0)
+    }
+}
+
+/// DDQN's value network: the critic's structure (§5.4) with one Q value
+/// per discrete action out of FC4 instead of the action as an input.
+#[derive(Debug)]
+pub struct QValuesNet(pub TwoBranchNet);
+
+impl QValuesNet {
+    pub fn new(vs: &nn::Path, spec: NetSpec, actions: usize) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 0, actions))
+    }
+
+    /// `[B, actions]`.
+    pub fn forward(&self, grid: &Tensor, s_b: &Tensor) -> Tensor {
+        self.0.forward(grid, s_b, None)
+    }
+}
+
 /// Q(s, a).
 #[derive(Debug)]
 pub struct CriticNet(pub TwoBranchNet);
 
 impl CriticNet {
     pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
-        Self(TwoBranchNet::new(vs, spec, 1))
+        Self(TwoBranchNet::new(vs, spec, 1, 1))
     }
 
     /// `action` `[B, 1]`, normalised.

@@ -70,6 +70,110 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
+    tch::set_num_threads(1);
+    tch::manual_seed(seed as i64);
+    let cfg = small_config();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let mut state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
+    state.algo = algo;
+    let learner = build_learner(algo, cfg, state.algo_config, NetSpec::default(), tch::Device::Cpu);
+    Trainer::new(learner, env, state, dir).unwrap()
+}
+
+fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
+    let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let learner = build_learner(state.algo, state.config, state.algo_config, state.net, tch::Device::Cpu);
+    Trainer::resume(learner, env, dir).unwrap()
+}
+
+#[test]
+fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
+    for algo in [Algo::Ddpg, Algo::Sac, Algo::Ddqn] {
+        let dir = scratch(algo.as_str());
+        let mut t = algo_trainer(&dir, algo, 3);
+        let mut last = None;
+        while t.state.total_steps < 200 {
+            last = Some(t.train_episode().unwrap());
+        }
+        let rec = last.unwrap();
+        assert!(t.state.updates > 0, "{algo:?}: no update ran");
+        assert!(rec.critic_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        if algo != Algo::Ddqn {
+            assert!(rec.actor_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        }
+        t.checkpoint().unwrap();
+        let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+        let mut r = algo_resumed(&dir);
+        assert_eq!(r.state.algo, algo);
+        let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((x.length, x.episode_return, x.critic_loss), (y.length, y.episode_return, y.critic_loss), "{algo:?} resumed differently");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn ddqn_acts_only_with_its_eleven_torques() {
+    tch::manual_seed(0);
+    let l = ddqn::TchDdqn::new(small_config(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let allowed: Vec<f32> = (0..11).map(|i| -1.0 + 0.2 * i as f32).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for k in 0..40 {
+        let (g, s) = random_obs(&mut rng);
+        let draw = ExploreDraw { z: 0.0, u: rng.random(), noise_std: 0.0, total_steps: k * 1000 };
+        for a in [l.act(&g, &s), l.explore(&g, &s, &draw), l.project(rng.random_range(-1.0..1.0))] {
+            assert!(allowed.iter().any(|x| (x - a).abs() < 1e-6), "{a} is not one of the 11 actions");
+        }
+    }
+    assert!(l.actor_weights().is_err(), "a value-based agent has no actor to export");
+    assert!((l.epsilon(0) - 0.3).abs() < 1e-12 && (l.epsilon(10_000_000) - 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn a_sac_actor_exports_its_deterministic_action() {
+    tch::set_num_threads(1);
+    tch::manual_seed(12);
+    let learner = sac::TchSac::new(Td3Config::default(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..10 {
+        let (g, s) = random_obs(&mut rng);
+        let reference = learner.act(&g, &s) * 10.0;
+        assert!((actor.torque_nm(&g, &s).unwrap() - reference).abs() <= 1e-5);
+        // Exploration samples around it (z = 0 is the mean).
+        let draw = ExploreDraw { z: 0.0, u: 0.5, noise_std: 0.0, total_steps: 0 };
+        assert!((learner.explore(&g, &s, &draw) - learner.act(&g, &s)).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn exploring_starts_begin_on_the_baseline_line_and_do_not_count_as_passes() {
+    let dir = scratch("explore");
+    let mut t = trainer(&dir, 9);
+    let mut env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let pool = baseline_start_pool(&mut env, &StartPoolParams::default()).unwrap();
+    assert_eq!(pool.baseline_end, crate::env::Termination::Finished, "the baseline passes the training terrain");
+    assert!(pool.states.len() > 50);
+    let xs: Vec<f64> = pool.states.iter().map(|s| s.q[0]).collect();
+    assert!(xs.iter().any(|x| *x > 55.0) && xs.iter().all(|x| *x < 73.0 - 2.9), "pool spans the runway up to the finish");
+    // Train on the straight road with starts drawn from a pool placed on it.
+    let mut straight = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let (_, start) = straight.reset(0);
+    let mut s = *straight.state();
+    s.q[0] = start.rear_contact_m.x + 20.0;
+    t.set_main_starts(vec![s]);
+    t.state.schedule.explore_start_prob = 0.5;
+    let recs: Vec<_> = (0..12).map(|_| t.train_episode().unwrap()).collect();
+    assert!(recs.iter().any(|r| !r.from_start && (r.start_x_m - s.q[0]).abs() < 1e-9));
+    assert!(recs.iter().any(|r| r.from_start && (r.start_x_m - start.rear_contact_m.x).abs() < 1e-9));
+    let from_start = recs.iter().filter(|r| r.from_start).count();
+    assert_eq!(t.state.recent_returns.len(), from_start.min(30), "only episodes from the start enter the averages");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn random_obs(rng: &mut ChaCha8Rng) -> (Box<[f32; GRID_LEN]>, [f32; 10]) {
     let mut g = Box::new([0.0f32; GRID_LEN]);
     for v in g.iter_mut() {
@@ -86,7 +190,7 @@ fn export_matches(spec: NetSpec) {
     tch::set_num_threads(1);
     tch::manual_seed(11);
     let learner = TchTd3::new(Td3Config::default(), spec, tch::Device::Cpu);
-    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights())).unwrap();
+    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut worst = 0.0f32;
     for _ in 0..20 {
@@ -114,7 +218,7 @@ fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
     // A valid ONNX file whose grid input is 1×1×20×20: FC1 no longer fits.
     tch::manual_seed(1);
     let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
-    let mut w = learner.actor_weights();
+    let mut w = learner.actor_weights().unwrap();
     w.fc1_w.shape = vec![128, 10];
     w.fc1_w.values.truncate(1280);
     let bytes = onnx_export::actor_to_onnx(&w);
@@ -130,7 +234,7 @@ fn profile_tract_actor_inference() {
     use prost::Message;
     tch::manual_seed(1);
     let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
-    let bytes = onnx_export::actor_to_onnx(&learner.actor_weights());
+    let bytes = onnx_export::actor_to_onnx(&learner.actor_weights().unwrap());
     let mut model = tract_onnx::pb::ModelProto::decode(bytes.as_slice()).unwrap();
     let g = model.graph.as_mut().unwrap();
     g.node.retain(|n| !n.output[0].starts_with("lrn"));
@@ -209,7 +313,7 @@ fn profile_update_pieces() {
     eprintln!("fc1 alone fwd+bwd: {:.3} ms", time(&|| h.apply(&fc1)));
     let t = std::time::Instant::now();
     for _ in 0..20 {
-        tch::no_grad(|| critic.forward(&g, &sb, &a));
+        let _ = tch::no_grad(|| critic.forward(&g, &sb, &a));
     }
     eprintln!("critic fwd (no grad): {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
     eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));

@@ -1,4 +1,4 @@
-//! The training loop of §3.5, steps 1–7, around any [`Td3Learner`]:
+//! The training loop of §3.5, steps 1–7, around any [`Learner`]:
 //! act with decaying Gaussian noise, step the environment, store the
 //! transition, update from random mini-batches; log every episode,
 //! evaluate deterministically every few episodes, checkpoint atomically.
@@ -8,14 +8,16 @@
 //! seeds) comes from one ChaCha8 stream whose position is checkpointed, so
 //! a resumed run continues with exactly the numbers it would have drawn.
 
-use super::backend::{Td3Learner, UpdateStats};
+use super::algo::{Algo, AlgoConfig};
+use super::backend::{ExploreDraw, Learner, UpdateStats};
 use super::checkpoint::{self, REPLAY_BIN};
 use super::config::{ScheduleConfig, Td3Config};
 use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
 use super::TrainError;
-use crate::env::{Env, Termination};
+use crate::dynamics::BikeState;
+use crate::env::{Env, RewardKind, Termination};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -61,6 +63,14 @@ pub struct TrainState {
     pub schedule: ScheduleConfig,
     pub seed: u64,
     pub terrain: String,
+    /// The algorithm (runs from before §5.4's comparison were TD3).
+    #[serde(default)]
+    pub algo: Algo,
+    #[serde(default)]
+    pub algo_config: AlgoConfig,
+    /// The reward the environment pays (§5.5; the paper's r0 by default).
+    #[serde(default)]
+    pub reward: RewardKind,
     /// Training episodes finished.
     pub episodes: u64,
     pub total_steps: u64,
@@ -90,6 +100,9 @@ impl TrainState {
             schedule,
             seed,
             terrain: terrain.into(),
+            algo: Algo::Td3,
+            algo_config: AlgoConfig::default(),
+            reward: RewardKind::R0,
             episodes: 0,
             total_steps: 0,
             updates: 0,
@@ -139,6 +152,14 @@ pub struct EpisodeRecord {
     pub total_steps: u64,
     /// Exploration std at the episode's start, N m.
     pub noise_std_nm: f64,
+    /// Which terrain: 0 the main one, i ≥ 1 generated terrain i − 1.
+    pub arena: usize,
+    /// x of the rear contact at the start, m (the terrain's start unless an
+    /// exploring start was drawn).
+    pub start_x_m: f64,
+    /// Started at the main terrain's start pose: the episodes that count
+    /// as passes and enter the moving averages.
+    pub from_start: bool,
 }
 
 /// One deterministic evaluation episode.
@@ -176,11 +197,19 @@ impl StatSums {
     }
 }
 
+/// A terrain to train on and the states its episodes may start from.
+pub struct Arena {
+    pub env: Env,
+    pub starts: Vec<BikeState>,
+}
+
 /// The loop.
-pub struct Trainer<L: Td3Learner> {
+pub struct Trainer<L: Learner> {
     pub learner: L,
     pub state: TrainState,
-    env: Env,
+    /// `[0]` is the main terrain (evaluation runs there); each slot is
+    /// `None` only while its episode runs.
+    arenas: Vec<Option<Arena>>,
     buffer: ReplayBuffer,
     rng: ChaCha8Rng,
     batch: Batch,
@@ -191,16 +220,18 @@ pub struct Trainer<L: Td3Learner> {
     wall_at_start_s: f64,
 }
 
-impl<L: Td3Learner> Trainer<L> {
+impl<L: Learner> Trainer<L> {
     /// A fresh run in `dir` (its logs are started anew).
     pub fn new(learner: L, env: Env, state: TrainState, dir: &Path) -> Result<Self, TrainError> {
         state.config.validate()?;
+        state.schedule.validate()?;
         std::fs::create_dir_all(dir)?;
         let rng = state.rng.restore()?;
         let buffer = ReplayBuffer::new(state.config.replay_capacity);
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
-        Ok(Self { learner, state, env, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        let arenas = vec![Some(Arena { env, starts: Vec::new() })];
+        Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
     /// Continues the run in `dir` from its newest checkpoint; `learner` must
@@ -214,7 +245,25 @@ impl<L: Td3Learner> Trainer<L> {
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
-        Ok(Self { learner, state, env, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        let arenas = vec![Some(Arena { env, starts: Vec::new() })];
+        Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+    }
+
+    /// The states the main terrain's exploring starts are drawn from.
+    pub fn set_main_starts(&mut self, starts: Vec<BikeState>) {
+        if let Some(a) = self.arenas[0].as_mut() {
+            a.starts = starts;
+        }
+    }
+
+    /// Adds a terrain to train on (generated terrain `arenas() − 1`).
+    pub fn add_arena(&mut self, env: Env, starts: Vec<BikeState>) {
+        self.arenas.push(Some(Arena { env, starts }));
+    }
+
+    /// Terrains trained on, the main one included.
+    pub fn arenas(&self) -> usize {
+        self.arenas.len()
     }
 
     pub fn replay_len(&self) -> usize {
@@ -230,36 +279,60 @@ impl<L: Td3Learner> Trainer<L> {
         let cfg = self.state.config;
         self.buffer.sample(cfg.batch_size, &mut self.rng, &mut self.batch);
         self.noise.clear();
-        let std = cfg.target_noise_std_nm / self.state.net.max_torque_nm;
-        for _ in 0..cfg.batch_size {
+        for _ in 0..cfg.batch_size * self.learner.noise_per_sample() {
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            self.noise.push((z * std) as f32);
+            self.noise.push(z as f32);
         }
-        let update_actor = self.state.updates % cfg.policy_delay == cfg.policy_delay - 1;
+        let delay = self.state.algo.policy_delay(&cfg).max(1);
+        let update_actor = self.state.updates % delay == delay - 1;
         self.state.updates += 1;
         self.learner.update(&self.batch, &self.noise, update_actor)
     }
 
-    /// Runs one training episode (§3.5 steps 1–7 at every control step).
+    /// Runs one training episode (§3.5 steps 1–7 at every control step):
+    /// on the main terrain from its start unless the schedule draws a
+    /// generated terrain or an exploring start (no draw is made for a
+    /// probability of 0, so runs without them keep their random stream).
     pub fn train_episode(&mut self) -> Result<EpisodeRecord, TrainError> {
+        let sched = self.state.schedule;
+        let mut index = 0;
+        if sched.generated_terrain_prob > 0.0 && self.arenas.len() > 1 && self.rng.random::<f64>() < sched.generated_terrain_prob {
+            index = self.rng.random_range(1..self.arenas.len());
+        }
+        let mut arena = self.arenas[index].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
+        let mut start = None;
+        if sched.explore_start_prob > 0.0 && !arena.starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob {
+            start = Some(arena.starts[self.rng.random_range(0..arena.starts.len())]);
+        }
+        let result = self.episode_in(&mut arena.env, index, start);
+        self.arenas[index] = Some(arena);
+        result
+    }
+
+    fn episode_in(&mut self, env: &mut Env, arena: usize, start: Option<BikeState>) -> Result<EpisodeRecord, TrainError> {
         let cfg = self.state.config;
-        let max_torque = self.env.params().max_steer_torque_nm;
+        let max_torque = env.params().max_steer_torque_nm;
         let seed: u64 = self.rng.random();
-        let (mut obs, _) = self.env.reset(seed);
+        let (mut obs, first) = match start {
+            Some(s) => env.reset_to(seed, s),
+            None => env.reset(seed),
+        };
+        let from_start = arena == 0 && start.is_none();
         let mut ret = 0.0;
         let mut sums = StatSums::default();
         let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
         loop {
             // Step 1: a = μ(s) + N (uniform random during the warm-up).
             let action = if self.state.total_steps < cfg.warmup_steps {
-                self.rng.random_range(-1.0f32..=1.0)
+                self.learner.project(self.rng.random_range(-1.0f32..=1.0))
             } else {
-                let std = cfg.noise_std_after(self.state.total_steps) / max_torque;
                 let z: f64 = StandardNormal.sample(&mut self.rng);
-                (self.learner.act(&obs.grid, &obs.s_b) + (z * std) as f32).clamp(-1.0, 1.0)
+                let u: f64 = self.rng.random();
+                let draw = ExploreDraw { z, u, noise_std: cfg.noise_std_after(self.state.total_steps) / max_torque, total_steps: self.state.total_steps };
+                self.learner.explore(&obs.grid, &obs.s_b, &draw)
             };
             // Step 2: the environment.
-            let step = self.env.step(action as f64 * max_torque)?;
+            let step = env.step(action as f64 * max_torque)?;
             // Step 3: store; a time-limit end is not a real end.
             self.buffer.push(&Transition {
                 grid: &obs.grid,
@@ -287,13 +360,15 @@ impl<L: Td3Learner> Trainer<L> {
                 let ep = self.state.episodes;
                 let wall = self.wall_time_s();
                 self.state.wall_time_s = wall;
-                if end == Termination::Finished && self.state.first_pass_episode.is_none() {
+                if from_start && end == Termination::Finished && self.state.first_pass_episode.is_none() {
                     self.state.first_pass_episode = Some(ep);
                     self.state.first_pass_wall_time_s = Some(wall);
                 }
-                let window = self.state.schedule.average_window.max(1);
-                push_window(&mut self.state.recent_returns, ret, window);
-                push_window(&mut self.state.recent_max_distance_m, step.info.max_distance_m, window);
+                if from_start {
+                    let window = self.state.schedule.average_window.max(1);
+                    push_window(&mut self.state.recent_returns, ret, window);
+                    push_window(&mut self.state.recent_max_distance_m, step.info.max_distance_m, window);
+                }
                 self.state.rng = RngState::of(&self.rng);
                 let rec = EpisodeRecord {
                     episode: ep,
@@ -307,6 +382,9 @@ impl<L: Td3Learner> Trainer<L> {
                     wall_time_s: wall,
                     total_steps: self.state.total_steps,
                     noise_std_nm,
+                    arena,
+                    start_x_m: first.rear_contact_m.x,
+                    from_start,
                 };
                 self.log.episode(&rec)?;
                 return Ok(rec);
@@ -316,12 +394,19 @@ impl<L: Td3Learner> Trainer<L> {
 
     /// One deterministic (noise-free) episode on the training terrain.
     pub fn evaluate(&mut self) -> Result<EvalRecord, TrainError> {
-        let max_torque = self.env.params().max_steer_torque_nm;
-        let (mut obs, _) = self.env.reset(EVAL_SEED);
+        let mut arena = self.arenas[0].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
+        let result = self.evaluate_in(&mut arena.env);
+        self.arenas[0] = Some(arena);
+        result
+    }
+
+    fn evaluate_in(&mut self, env: &mut Env) -> Result<EvalRecord, TrainError> {
+        let max_torque = env.params().max_steer_torque_nm;
+        let (mut obs, _) = env.reset(EVAL_SEED);
         let mut ret = 0.0;
         loop {
             let a = self.learner.act(&obs.grid, &obs.s_b);
-            let step = self.env.step(a as f64 * max_torque)?;
+            let step = env.step(a as f64 * max_torque)?;
             ret += step.reward;
             obs = step.obs;
             if let Some(end) = step.info.termination {

@@ -2,7 +2,7 @@
 //! policy delay of 2 averages out) on a synthetic full mini-batch: what
 //! `sttw bench` reports as `td3_update_ms` and the criterion bench runs.
 
-use super::backend::Td3Learner;
+use super::backend::Learner;
 use super::config::Td3Config;
 use super::net_spec::{NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
@@ -44,7 +44,7 @@ impl UpdateWorkload {
         tch::manual_seed(0);
         let learner = TchTd3::new(cfg, spec, tch::Device::Cpu);
         let batch = synthetic_batch(cfg.batch_size, 3);
-        Self { learner, noise: vec![0.05; cfg.batch_size], batch, n: 0 }
+        Self { learner, noise: vec![0.25; cfg.batch_size], batch, n: 0 }
     }
 
     /// One update, the actor's every second time.

@@ -1,0 +1,426 @@
+//! `sttw study`: the comparisons of §5.4–5.6 — algorithms (Fig. 16),
+//! rewards (Fig. 17), discount factors (Fig. 18) — as a grid of training
+//! runs (arms × seeds) under one directory, resumable arm by arm, and a
+//! report that draws each figure (mean over seeds with a min–max band) and
+//! writes a table.
+//!
+//! Runs are interleaved seed-major (every arm's seed 0, then every arm's
+//! seed 1, …), so a study stopped early still compares every arm.
+
+use super::plot_training::{moving_average, read_columns};
+use anyhow::{bail, Context, Result};
+use plotters::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyName {
+    /// TD3, DDPG, SAC, DDQN (§5.4, Fig. 16).
+    Algorithms,
+    /// r0, r1, r2 (§5.5, Fig. 17).
+    Rewards,
+    /// γ = 0.995, 0.998, 0.999 (§5.6, Fig. 18).
+    Gamma,
+}
+
+impl StudyName {
+    fn as_str(self) -> &'static str {
+        match self {
+            StudyName::Algorithms => "algorithms",
+            StudyName::Rewards => "rewards",
+            StudyName::Gamma => "gamma",
+        }
+    }
+
+    fn figure(self) -> &'static str {
+        match self {
+            StudyName::Algorithms => "Fig. 16",
+            StudyName::Rewards => "Fig. 17",
+            StudyName::Gamma => "Fig. 18",
+        }
+    }
+
+    /// The arms: (name, algorithm, reward, γ).
+    fn arms(self) -> Vec<Arm> {
+        let arm = |name: &str, algo: &str, reward: &str, gamma: f64| Arm { name: name.into(), algo: algo.into(), reward: reward.into(), gamma };
+        match self {
+            StudyName::Algorithms => vec![
+                arm("td3", "td3", "r0", 0.998),
+                arm("ddpg", "ddpg", "r0", 0.998),
+                arm("sac", "sac", "r0", 0.998),
+                arm("ddqn", "ddqn", "r0", 0.998),
+            ],
+            StudyName::Rewards => vec![arm("r0", "td3", "r0", 0.998), arm("r1", "td3", "r1", 0.998), arm("r2", "td3", "r2", 0.998)],
+            StudyName::Gamma => {
+                vec![arm("gamma-0.995", "td3", "r0", 0.995), arm("gamma-0.998", "td3", "r0", 0.998), arm("gamma-0.999", "td3", "r0", 0.999)]
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Arm {
+    name: String,
+    algo: String,
+    reward: String,
+    gamma: f64,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct StudyArgs {
+    #[arg(long, value_enum)]
+    pub name: StudyName,
+    /// Episodes per run (the paper trained ~3000; say so when fewer).
+    #[arg(long, default_value_t = 400)]
+    pub episodes: u64,
+    /// Seeds per arm (0, 1, …).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// Study directory (one run per arm and seed: OUT/ARM/seed-S).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Draw the figure and write the table from the runs so far instead of
+    /// training.
+    #[arg(long)]
+    pub report: bool,
+    /// Where the report goes (default: OUT).
+    #[arg(long)]
+    pub report_dir: Option<PathBuf>,
+    /// Gradient updates per env step for every run (paper: 1).
+    #[arg(long, default_value_t = 0.5)]
+    pub updates_per_step: f64,
+    /// Random-action steps before learning, every run.
+    #[arg(long, default_value_t = 1000)]
+    pub warmup_steps: u64,
+    /// Soft target factor τ, every run (paper: 1e-3; see the README).
+    #[arg(long)]
+    pub tau: Option<f64>,
+    /// Moving-average window of the figures (the paper's 30).
+    #[arg(long, default_value_t = 30)]
+    pub window: usize,
+}
+
+fn run_dir(out: &Path, arm: &Arm, seed: u64) -> PathBuf {
+    out.join(&arm.name).join(format!("seed-{seed}"))
+}
+
+pub fn run(args: &StudyArgs) -> Result<()> {
+    if args.seeds == 0 || args.episodes == 0 {
+        bail!("--seeds and --episodes must be at least 1");
+    }
+    if args.report {
+        return report(args);
+    }
+    train_grid(args)
+}
+
+#[cfg(not(feature = "train"))]
+fn train_grid(_: &StudyArgs) -> Result<()> {
+    bail!("running a study needs the `train` feature (cargo run --release --features train -- study ...); --report works without it")
+}
+
+#[cfg(feature = "train")]
+fn train_grid(args: &StudyArgs) -> Result<()> {
+    use super::train::{train, AlgoArg, TrainArgs};
+    use crate::env::RewardKind;
+    use clap::ValueEnum;
+    let arms = args.name.arms();
+    std::fs::create_dir_all(&args.out)?;
+    std::fs::write(args.out.join("study.json"), serde_json::to_string_pretty(&serde_json::json!({
+        "name": args.name.as_str(), "episodes": args.episodes, "seeds": args.seeds, "arms": arms,
+        "updates_per_step": args.updates_per_step, "warmup_steps": args.warmup_steps, "tau": args.tau,
+    }))?)?;
+    let total = arms.len() as u64 * args.seeds;
+    let mut k = 0;
+    for seed in 0..args.seeds {
+        for arm in &arms {
+            k += 1;
+            let dir = run_dir(&args.out, arm, seed);
+            let done = super::train::episodes_done(&dir);
+            if done >= args.episodes {
+                eprintln!("[{k}/{total}] {} seed {seed}: done ({done} episodes)", arm.name);
+                continue;
+            }
+            eprintln!("[{k}/{total}] {} seed {seed}: training from episode {done} to {} in {}", arm.name, args.episodes, dir.display());
+            let targs = TrainArgs {
+                algo: AlgoArg::from_str(&arm.algo, true).map_err(|e| anyhow::anyhow!(e))?,
+                reward: RewardKind::from_str(&arm.reward, true).map_err(|e| anyhow::anyhow!(e))?,
+                gamma: Some(arm.gamma),
+                terrain: "training".into(),
+                episodes: args.episodes,
+                seed,
+                out: dir.clone(),
+                resume: done > 0,
+                updates_per_step: Some(args.updates_per_step),
+                warmup_steps: Some(args.warmup_steps),
+                tau: args.tau,
+                ..TrainArgs::defaults(dir.clone())
+            };
+            let st = train(&targs, true).with_context(|| format!("{} seed {seed}", arm.name))?;
+            eprintln!(
+                "[{k}/{total}] {} seed {seed}: {} episodes, {:.0} s, avg30 max distance {:.1} m, first full pass {:?}",
+                arm.name,
+                st.episodes,
+                st.wall_time_s,
+                st.avg_max_distance_m(),
+                st.first_pass_episode
+            );
+        }
+    }
+    eprintln!("study {} done: `sttw study --name {} --out {} --report` draws it", args.name.as_str(), args.name.as_str(), args.out.display());
+    Ok(())
+}
+
+/// One run's curves.
+struct RunCurves {
+    avg_return: Vec<f64>,
+    avg_max_distance_m: Vec<f64>,
+    first_pass: Option<u64>,
+    wall_time_s: f64,
+}
+
+fn read_run(dir: &Path, window: usize) -> Result<Option<RunCurves>> {
+    let path = dir.join("episodes.csv");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let cols = read_columns(&path, &["episode", "return", "max_distance_m", "wall_time_s"])?;
+    if cols[0].is_empty() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path)?;
+    let term_col = text.lines().next().unwrap_or_default().split(',').position(|h| h == "termination").unwrap_or(4);
+    let first_pass = text.lines().skip(1).find_map(|l| {
+        let f: Vec<&str> = l.split(',').collect();
+        (f.get(term_col) == Some(&"finished")).then(|| f[0].parse().ok()).flatten()
+    });
+    Ok(Some(RunCurves {
+        avg_return: moving_average(&cols[1], window),
+        avg_max_distance_m: moving_average(&cols[2], window),
+        first_pass,
+        wall_time_s: cols[3].last().copied().unwrap_or(0.0),
+    }))
+}
+
+#[derive(Debug, Serialize)]
+struct ArmRow {
+    arm: String,
+    seeds: usize,
+    episodes: usize,
+    first_full_pass: Vec<Option<u64>>,
+    final_avg_return_mean: f64,
+    final_avg_return_sd: f64,
+    final_avg_max_distance_m_mean: f64,
+    final_avg_max_distance_m_sd: f64,
+    best_avg_max_distance_m: f64,
+    wall_time_s_mean: f64,
+}
+
+fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, var.sqrt())
+}
+
+/// Per-episode mean, min and max over runs, up to the shortest run.
+fn band(series: &[&Vec<f64>]) -> Vec<(f64, f64, f64)> {
+    let n = series.iter().map(|s| s.len()).min().unwrap_or(0);
+    (0..n)
+        .map(|i| {
+            let v: Vec<f64> = series.iter().map(|s| s[i]).collect();
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (m, v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+        })
+        .collect()
+}
+
+fn report(args: &StudyArgs) -> Result<()> {
+    let arms = args.name.arms();
+    let out_dir = args.report_dir.clone().unwrap_or_else(|| args.out.clone());
+    std::fs::create_dir_all(&out_dir)?;
+    let mut rows = Vec::new();
+    let mut bands: Vec<(String, Vec<(f64, f64, f64)>, Vec<(f64, f64, f64)>)> = Vec::new();
+    for arm in &arms {
+        let mut runs = Vec::new();
+        for seed in 0..args.seeds {
+            if let Some(r) = read_run(&run_dir(&args.out, arm, seed), args.window)? {
+                runs.push(r);
+            }
+        }
+        if runs.is_empty() {
+            eprintln!("{}: no runs yet", arm.name);
+            continue;
+        }
+        let rets: Vec<&Vec<f64>> = runs.iter().map(|r| &r.avg_return).collect();
+        let dists: Vec<&Vec<f64>> = runs.iter().map(|r| &r.avg_max_distance_m).collect();
+        let (b_ret, b_dist) = (band(&rets), band(&dists));
+        let final_ret: Vec<f64> = runs.iter().map(|r| *r.avg_return.last().unwrap_or(&0.0)).collect();
+        let final_dist: Vec<f64> = runs.iter().map(|r| *r.avg_max_distance_m.last().unwrap_or(&0.0)).collect();
+        let (rm, rs) = mean_sd(&final_ret);
+        let (dm, ds) = mean_sd(&final_dist);
+        let best = b_dist.iter().map(|b| b.0).fold(0.0, f64::max);
+        rows.push(ArmRow {
+            arm: arm.name.clone(),
+            seeds: runs.len(),
+            episodes: b_ret.len(),
+            first_full_pass: runs.iter().map(|r| r.first_pass).collect(),
+            final_avg_return_mean: rm,
+            final_avg_return_sd: rs,
+            final_avg_max_distance_m_mean: dm,
+            final_avg_max_distance_m_sd: ds,
+            best_avg_max_distance_m: best,
+            wall_time_s_mean: mean_sd(&runs.iter().map(|r| r.wall_time_s).collect::<Vec<_>>()).0,
+        });
+        bands.push((arm.name.clone(), b_ret, b_dist));
+    }
+    if rows.is_empty() {
+        bail!("no runs in {} yet", args.out.display());
+    }
+    let name = args.name.as_str();
+    let png = out_dir.join(format!("{name}.png"));
+    draw(&png, args, &bands)?;
+    let mut csv = String::from("arm,seeds,episodes,first_full_pass,final_avg_return_mean,final_avg_return_sd,final_avg_max_distance_m_mean,final_avg_max_distance_m_sd,best_avg_max_distance_m,wall_time_s_mean\n");
+    let mut md = format!(
+        "| arm | seeds | episodes | first full pass (per seed) | final avg{w} reward | final avg{w} max distance, m | best avg{w} max distance, m | wall time per run, s |\n|---|---|---|---|---|---|---|---|\n",
+        w = args.window
+    );
+    for r in &rows {
+        let passes = r.first_pass_list();
+        csv += &format!(
+            "{},{},{},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.0}\n",
+            r.arm, r.seeds, r.episodes, passes.replace(", ", ";"), r.final_avg_return_mean, r.final_avg_return_sd, r.final_avg_max_distance_m_mean, r.final_avg_max_distance_m_sd, r.best_avg_max_distance_m, r.wall_time_s_mean
+        );
+        md += &format!(
+            "| {} | {} | {} | {} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.0} |\n",
+            r.arm, r.seeds, r.episodes, passes, r.final_avg_return_mean, r.final_avg_return_sd, r.final_avg_max_distance_m_mean, r.final_avg_max_distance_m_sd, r.best_avg_max_distance_m, r.wall_time_s_mean
+        );
+    }
+    std::fs::write(out_dir.join(format!("{name}.csv")), csv)?;
+    std::fs::write(out_dir.join(format!("{name}.md")), &md)?;
+    print!("{md}");
+    println!("wrote {} and {}", png.display(), out_dir.join(format!("{name}.csv")).display());
+    Ok(())
+}
+
+impl ArmRow {
+    fn first_pass_list(&self) -> String {
+        self.first_full_pass.iter().map(|p| p.map(|e| e.to_string()).unwrap_or_else(|| "–".into())).collect::<Vec<_>>().join(", ")
+    }
+}
+
+type Band = Vec<(f64, f64, f64)>;
+
+fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<()> {
+    crate::plot::ensure_font();
+    let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", out.display());
+    let root = BitMapBackend::new(out, (1000, 820)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (top, bottom) = root.split_vertically(410);
+    let w = args.window;
+    let colours = [BLUE, RED, RGBColor(0, 150, 0), RGBColor(200, 120, 0), MAGENTA];
+    let x_max = bands.iter().map(|b| b.1.len()).max().unwrap_or(1).max(2) as f64;
+    let seeds = args.seeds;
+    for (panel, area) in [&top, &bottom].into_iter().enumerate() {
+        let pick = |b: &(String, Band, Band)| if panel == 0 { b.1.clone() } else { b.2.clone() };
+        let all: Vec<(f64, f64, f64)> = bands.iter().flat_map(pick).collect();
+        let lo = all.iter().map(|v| v.1).fold(f64::INFINITY, f64::min).min(0.0);
+        let hi = all.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
+        let pad = ((hi - lo) * 0.05).max(0.5);
+        let caption = if panel == 0 {
+            format!("{} (a): average reward of the last {w} episodes ({} study, mean and min–max over {seeds} seeds)", args.name.figure(), args.name.as_str())
+        } else {
+            format!("{} (b): average max distance of the last {w} episodes", args.name.figure())
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc(if panel == 0 { "reward" } else { "distance [m]" })
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (i, b) in bands.iter().enumerate() {
+            let c = colours[i % colours.len()];
+            let ys = pick(b);
+            let mut poly: Vec<(f64, f64)> = ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.2)).collect();
+            poly.extend(ys.iter().enumerate().rev().map(|(k, v)| ((k + 1) as f64, v.1)));
+            chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.15).filled()))).map_err(|e| err(&e))?;
+            chart
+                .draw_series(LineSeries::new(ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.0)), c.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label(b.0.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_band_spans_the_runs_and_stops_at_the_shortest() {
+        let (a, b) = (vec![1.0, 2.0, 3.0], vec![3.0, 4.0]);
+        assert_eq!(band(&[&a, &b]), vec![(2.0, 1.0, 3.0), (3.0, 2.0, 4.0)]);
+    }
+
+    #[test]
+    fn every_study_has_the_papers_arms() {
+        assert_eq!(StudyName::Algorithms.arms().iter().map(|a| a.algo.as_str()).collect::<Vec<_>>(), ["td3", "ddpg", "sac", "ddqn"]);
+        assert_eq!(StudyName::Gamma.arms().iter().map(|a| a.gamma).collect::<Vec<_>>(), [0.995, 0.998, 0.999]);
+        assert_eq!(StudyName::Rewards.arms().len(), 3);
+    }
+
+    #[test]
+    fn a_report_reads_runs_and_writes_the_table() {
+        let dir = std::env::temp_dir().join(format!("sttw-study-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        for (arm, pass) in [("r0", true), ("r1", false)] {
+            for seed in 0..2 {
+                let d = dir.join(arm).join(format!("seed-{seed}"));
+                std::fs::create_dir_all(&d).unwrap();
+                let mut csv = String::from("episode,return,length,max_distance_m,termination,critic_loss,actor_loss,mean_q,wall_time_s,total_steps,noise_std_nm\n");
+                for e in 1..=40 {
+                    let term = if pass && e == 30 + seed { "finished" } else { "fell_off" };
+                    csv += &format!("{e},{},10,{},{term},,,,{},100,0.35\n", e as f64, e as f64 * 0.5, e as f64 * 2.0);
+                }
+                std::fs::write(d.join("episodes.csv"), csv).unwrap();
+            }
+        }
+        let args = StudyArgs {
+            name: StudyName::Rewards,
+            episodes: 40,
+            seeds: 2,
+            out: dir.clone(),
+            report: true,
+            report_dir: None,
+            updates_per_step: 0.5,
+            warmup_steps: 1000,
+            tau: None,
+            window: 30,
+        };
+        report(&args).unwrap();
+        let csv = std::fs::read_to_string(dir.join("rewards.csv")).unwrap();
+        assert!(csv.contains("r0,2,40,30;31,"), "{csv}");
+        assert!(csv.contains("r1,2,40,–;–,"), "{csv}");
+        assert!(dir.join("rewards.png").is_file());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
