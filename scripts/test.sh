@@ -18,12 +18,12 @@ cargo build -p sttw --lib --no-default-features --target wasm32-unknown-unknown
 echo "== the playground: the wasm build (release, no LTO) into web/pkg"
 build_wasm
 
-echo "== wasm-bindgen tests: WASM episodes and sensor grids equal the native fixture (node, then headless Chromium)"
+echo "== wasm-bindgen tests: WASM episodes, sensor grids and ONNX actor outputs equal the native fixtures (node, then headless Chromium)"
 ensure_chromium
 (
   cd crate
   export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
-  wasm_test() { cargo test -p sttw --release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity -- --nocapture; }
+  wasm_test() { cargo test -p sttw --release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity --test actor_parity -- --nocapture; }
   wasm_test
   WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json" wasm_test
 )
