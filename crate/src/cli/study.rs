@@ -76,7 +76,8 @@ pub struct StudyArgs {
     /// Seeds per arm (0, 1, …).
     #[arg(long, default_value_t = 3)]
     pub seeds: u64,
-    /// Study directory (one run per arm and seed: OUT/ARM/seed-S).
+    /// Study directory (one run per configuration and seed:
+    /// OUT/ALGO-REWARD-gGAMMA/seed-S; studies may share it).
     #[arg(long)]
     pub out: PathBuf,
     /// Draw the figure and write the table from the runs so far instead of
@@ -100,8 +101,11 @@ pub struct StudyArgs {
     pub window: usize,
 }
 
+/// A run's directory, named by its configuration rather than its arm, so
+/// studies sharing an `--out` train a shared arm (TD3, r0, γ 0.998 is in
+/// all three) once.
 fn run_dir(out: &Path, arm: &Arm, seed: u64) -> PathBuf {
-    out.join(&arm.name).join(format!("seed-{seed}"))
+    out.join(format!("{}-{}-g{}", arm.algo, arm.reward, arm.gamma)).join(format!("seed-{seed}"))
 }
 
 pub fn run(args: &StudyArgs) -> Result<()> {
@@ -126,7 +130,7 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
     use clap::ValueEnum;
     let arms = args.name.arms();
     std::fs::create_dir_all(&args.out)?;
-    std::fs::write(args.out.join("study.json"), serde_json::to_string_pretty(&serde_json::json!({
+    std::fs::write(args.out.join(format!("study-{}.json", args.name.as_str())), serde_json::to_string_pretty(&serde_json::json!({
         "name": args.name.as_str(), "episodes": args.episodes, "seeds": args.seeds, "arms": arms,
         "updates_per_step": args.updates_per_step, "warmup_steps": args.warmup_steps, "tau": args.tau,
     }))?)?;
@@ -392,7 +396,7 @@ mod tests {
     fn a_report_reads_runs_and_writes_the_table() {
         let dir = std::env::temp_dir().join(format!("sttw-study-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        for (arm, pass) in [("r0", true), ("r1", false)] {
+        for (arm, pass) in [("td3-r0-g0.998", true), ("td3-r1-g0.998", false)] {
             for seed in 0..2 {
                 let d = dir.join(arm).join(format!("seed-{seed}"));
                 std::fs::create_dir_all(&d).unwrap();

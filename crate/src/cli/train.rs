@@ -103,6 +103,19 @@ pub struct TrainArgs {
     /// at the start. Also applies on --resume.
     #[arg(long)]
     pub explore_starts: Option<f64>,
+    /// Shift each exploring start sideways by a uniform draw in ±this, m.
+    /// Also applies on --resume.
+    #[arg(long)]
+    pub explore_start_offset_m: Option<f64>,
+    /// Turn each exploring start by a uniform draw in ±this, degrees.
+    /// Also applies on --resume.
+    #[arg(long)]
+    pub explore_start_yaw_deg: Option<f64>,
+    /// On the main terrain, draw exploring starts only from states at or
+    /// past this x, m (a curriculum on the hardest section). Also applies
+    /// on --resume; a negative value removes the restriction.
+    #[arg(long, allow_negative_numbers = true)]
+    pub explore_start_min_x_m: Option<f64>,
     /// Also train on this many seeded generated terrains (paper: 0).
     /// Also applies on --resume.
     #[arg(long)]
@@ -139,6 +152,9 @@ impl TrainArgs {
             eval_every: 25,
             checkpoint_every: 50,
             explore_starts: None,
+            explore_start_offset_m: None,
+            explore_start_yaw_deg: None,
+            explore_start_min_x_m: None,
             generated_terrains: None,
             generated_terrain_prob: None,
             threads: 1,
@@ -317,6 +333,15 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     if let Some(p) = args.explore_starts {
         schedule.explore_start_prob = p;
     }
+    if let Some(m) = args.explore_start_offset_m {
+        schedule.explore_start_offset_m = m;
+    }
+    if let Some(d) = args.explore_start_yaw_deg {
+        schedule.explore_start_yaw_rad = d.to_radians();
+    }
+    if let Some(x) = args.explore_start_min_x_m {
+        schedule.explore_start_min_x_m = (x >= 0.0).then_some(x);
+    }
     if let Some(n) = args.generated_terrains {
         schedule.generated_terrains = n;
     }
@@ -346,7 +371,11 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
         Ok(pool.states)
     };
     let mut main_env = env_for(main_terrain, trainer.state.reward)?;
-    let main_pool = pool_for(&mut main_env)?;
+    let mut main_pool = pool_for(&mut main_env)?;
+    if let Some(min_x) = sched.explore_start_min_x_m {
+        main_pool.retain(|s| s.q[crate::dynamics::idx::X] >= min_x);
+        eprintln!("  main terrain: {} exploring-start states at x >= {min_x} m", main_pool.len());
+    }
     trainer.set_main_starts(main_pool);
     for i in 0..sched.generated_terrains {
         let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains);

@@ -119,6 +119,18 @@ pub struct ScheduleConfig {
     /// 0 is the paper's fixed start.
     #[serde(default)]
     pub explore_start_prob: f64,
+    /// An exploring start is shifted sideways by a uniform draw in ±this, m
+    /// (0: none), so that states beside the baseline's line, where the
+    /// policy's own runs go, are started from too.
+    #[serde(default)]
+    pub explore_start_offset_m: f64,
+    /// … and turned by a uniform draw in ±this, rad.
+    #[serde(default)]
+    pub explore_start_yaw_rad: f64,
+    /// On the main terrain, exploring starts only from pool states at or
+    /// past this x, m (a curriculum on the hardest section; none: all).
+    #[serde(default)]
+    pub explore_start_min_x_m: Option<f64>,
     /// Seeded generated terrains trained on besides the main one (0: the
     /// paper's single training terrain). Their seeds and difficulties are
     /// fixed by their index, so a resumed run rebuilds the same set.
@@ -137,6 +149,9 @@ impl Default for ScheduleConfig {
             checkpoint_every_episodes: 50,
             average_window: 30,
             explore_start_prob: 0.0,
+            explore_start_offset_m: 0.0,
+            explore_start_yaw_rad: 0.0,
+            explore_start_min_x_m: None,
             generated_terrains: 0,
             generated_terrain_prob: 0.0,
         }
@@ -149,6 +164,11 @@ impl ScheduleConfig {
         for (field, p) in [("explore_start_prob", self.explore_start_prob), ("generated_terrain_prob", self.generated_terrain_prob)] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });
+            }
+        }
+        for (field, v) in [("explore_start_offset_m", self.explore_start_offset_m), ("explore_start_yaw_rad", self.explore_start_yaw_rad)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
             }
         }
         Ok(())

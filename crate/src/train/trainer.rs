@@ -16,7 +16,7 @@ use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
 use super::TrainError;
-use crate::dynamics::BikeState;
+use crate::dynamics::{idx, BikeState};
 use crate::env::{Env, RewardKind, Termination};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -302,7 +302,14 @@ impl<L: Learner> Trainer<L> {
         let mut arena = self.arenas[index].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
         let mut start = None;
         if sched.explore_start_prob > 0.0 && !arena.starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob {
-            start = Some(arena.starts[self.rng.random_range(0..arena.starts.len())]);
+            let mut s = arena.starts[self.rng.random_range(0..arena.starts.len())];
+            if sched.explore_start_offset_m > 0.0 {
+                s.q[idx::Y] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_offset_m;
+            }
+            if sched.explore_start_yaw_rad > 0.0 {
+                s.q[idx::YAW] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_yaw_rad;
+            }
+            start = Some(s);
         }
         let result = self.episode_in(&mut arena.env, index, start);
         self.arenas[index] = Some(arena);
