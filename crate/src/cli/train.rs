@@ -82,6 +82,10 @@ pub struct TrainArgs {
     /// Also applies on --resume (to shake a run out of a plateau).
     #[arg(long)]
     pub noise_std_nm: Option<f64>,
+    /// Ornstein–Uhlenbeck θ of the exploration noise per control step (0:
+    /// white, the paper's). Also applies on --resume.
+    #[arg(long)]
+    pub noise_ou_theta: Option<f64>,
     /// Random-action steps before learning (default: Td3Config's).
     #[arg(long)]
     pub warmup_steps: Option<u64>,
@@ -146,6 +150,7 @@ impl TrainArgs {
             updates_per_step: None,
             tau: None,
             noise_std_nm: None,
+            noise_ou_theta: None,
             warmup_steps: None,
             replay_capacity: None,
             lr_scale: None,
@@ -216,6 +221,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(n) = args.noise_std_nm {
                 t.state.config.noise_std_nm = n;
             }
+            if let Some(th) = args.noise_ou_theta {
+                t.state.config.noise_ou_theta = th;
+            }
             if let Some(g) = args.gamma {
                 if g != t.state.config.gamma {
                     bail!("the run in {} uses γ = {}; γ cannot change on --resume", args.out.display(), t.state.config.gamma);
@@ -245,6 +253,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             }
             if let Some(n) = args.noise_std_nm {
                 cfg.noise_std_nm = n;
+            }
+            if let Some(th) = args.noise_ou_theta {
+                cfg.noise_ou_theta = th;
             }
             if let Some(w) = args.warmup_steps {
                 cfg.warmup_steps = w;

@@ -41,6 +41,14 @@ pub struct Td3Config {
     pub noise_decay_per_step: f64,
     /// Floor of the exploration std, N m (MATLAB's default minimum, 0.01).
     pub noise_std_min_nm: f64,
+    /// Time correlation of the exploration noise: 0 draws it white (the
+    /// paper's Gaussian noise); θ in (0, 1] makes it an Ornstein–Uhlenbeck
+    /// process n ← (1 − θ)·n + √(2θ − θ²)·z per control step, with the same
+    /// std but a correlation time of ≈ 1/θ steps, so that a bike at 25 Hz
+    /// actually moves sideways under it (white torque noise averages out
+    /// in the steering dynamics).
+    #[serde(default)]
+    pub noise_ou_theta: f64,
     /// Target policy smoothing noise ε of eq. (5), std, N m (not in the
     /// paper; MATLAB's TD3 default, 0.2 in action units).
     pub target_noise_std_nm: f64,
@@ -79,6 +87,7 @@ impl Default for Td3Config {
             noise_std_nm: 0.35,
             noise_decay_per_step: 1e-6,
             noise_std_min_nm: 0.01,
+            noise_ou_theta: 0.0,
             target_noise_std_nm: 0.2,
             target_noise_clip_nm: 0.5,
             replay_capacity: 1_000_000,
@@ -216,6 +225,9 @@ impl Td3Config {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, v, "must be a finite non-negative std");
             }
+        }
+        if !(self.noise_ou_theta.is_finite() && (0.0..=1.0).contains(&self.noise_ou_theta)) {
+            return bad("noise_ou_theta", self.noise_ou_theta, "must be in [0, 1] (0: white noise)");
         }
         if !(self.noise_decay_per_step.is_finite() && (0.0..1.0).contains(&self.noise_decay_per_step)) {
             return bad("noise_decay_per_step", self.noise_decay_per_step, "must be in [0, 1)");

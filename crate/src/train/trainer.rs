@@ -328,12 +328,19 @@ impl<L: Learner> Trainer<L> {
         let mut ret = 0.0;
         let mut sums = StatSums::default();
         let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
+        let theta = cfg.noise_ou_theta.clamp(0.0, 1.0);
+        let mut ou = 0.0f64;
         loop {
             // Step 1: a = μ(s) + N (uniform random during the warm-up).
             let action = if self.state.total_steps < cfg.warmup_steps {
                 self.learner.project(self.rng.random_range(-1.0f32..=1.0))
             } else {
-                let z: f64 = StandardNormal.sample(&mut self.rng);
+                let mut z: f64 = StandardNormal.sample(&mut self.rng);
+                if theta > 0.0 {
+                    // Unit stationary variance, like the white draw it replaces.
+                    ou = (1.0 - theta) * ou + (2.0 * theta - theta * theta).sqrt() * z;
+                    z = ou;
+                }
                 let u: f64 = self.rng.random();
                 let draw = ExploreDraw { z, u, noise_std: cfg.noise_std_after(self.state.total_steps) / max_torque, total_steps: self.state.total_steps };
                 self.learner.explore(&obs.grid, &obs.s_b, &draw)
