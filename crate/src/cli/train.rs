@@ -89,7 +89,8 @@ pub struct TrainArgs {
     /// Random-action steps before learning (default: Td3Config's).
     #[arg(long)]
     pub warmup_steps: Option<u64>,
-    /// Replay buffer capacity, transitions (default: Td3Config's).
+    /// Replay buffer capacity, transitions (default: Td3Config's). On
+    /// --resume it resizes the buffer, keeping the newest transitions.
     #[arg(long)]
     pub replay_capacity: Option<usize>,
     /// Multiply all three learning rates by this (paper: 1).
@@ -223,6 +224,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             }
             if let Some(th) = args.noise_ou_theta {
                 t.state.config.noise_ou_theta = th;
+            }
+            if let Some(c) = args.replay_capacity {
+                t.set_replay_capacity(c);
             }
             if let Some(g) = args.gamma {
                 if g != t.state.config.gamma {

@@ -128,6 +128,29 @@ impl ReplayBuffer {
         self.next = (i + 1) % self.capacity;
     }
 
+    /// Changes the capacity, keeping the newest transitions that fit, in
+    /// order (a resumed run may want its mini-batches drawn from recent
+    /// experience only).
+    pub fn set_capacity_keep_newest(&mut self, capacity: usize) {
+        let capacity = capacity.max(1);
+        let keep = self.len.min(capacity);
+        // Chronological order: oldest at `next` once wrapped, else at 0.
+        let oldest = if self.len == self.capacity { self.next } else { 0 };
+        let order: Vec<usize> = (self.len - keep..self.len).map(|k| (oldest + k) % self.len.max(1)).collect();
+        let take = |v: &[u8], w: usize| order.iter().flat_map(|i| v[i * w..(i + 1) * w].iter().copied()).collect::<Vec<u8>>();
+        let takef = |v: &[f32], w: usize| order.iter().flat_map(|i| v[i * w..(i + 1) * w].iter().copied()).collect::<Vec<f32>>();
+        self.grid = take(&self.grid, GRID_BYTES);
+        self.next_grid = take(&self.next_grid, GRID_BYTES);
+        self.done = take(&self.done, 1);
+        self.s_b = takef(&self.s_b, STATE_LEN);
+        self.next_s_b = takef(&self.next_s_b, STATE_LEN);
+        self.action = takef(&self.action, 1);
+        self.reward = takef(&self.reward, 1);
+        self.capacity = capacity;
+        self.len = keep;
+        self.next = keep % capacity;
+    }
+
     /// `k` transitions drawn uniformly with replacement (§3.5 step 4).
     pub fn sample(&self, k: usize, rng: &mut impl Rng, out: &mut Batch) {
         out.len = k;
@@ -275,5 +298,27 @@ mod tests {
         let back = ReplayBuffer::read_from(&mut bytes.as_slice()).unwrap();
         assert_eq!(back, buf);
         assert!(ReplayBuffer::read_from(&mut &b"garbage!and more"[..]).is_err());
+    }
+
+    #[test]
+    fn shrinking_keeps_the_newest_in_order() {
+        let g = [1.0f32; GRID_LEN];
+        let sb = [0.0f32; STATE_LEN];
+        let mut b = ReplayBuffer::new(5);
+        for k in 0..7 {
+            b.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+        }
+        // Holds 2..=6 with the oldest (2) at `next`.
+        b.set_capacity_keep_newest(3);
+        assert_eq!((b.len(), b.capacity()), (3, 3));
+        assert_eq!(b.action, vec![4.0, 5.0, 6.0]);
+        b.push(&Transition { grid: &g, s_b: &sb, action: 7.0, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+        assert_eq!(b.action, vec![7.0, 5.0, 6.0], "the oldest (4) is overwritten first");
+        let mut c = ReplayBuffer::new(10);
+        for k in 0..4 {
+            c.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+        }
+        c.set_capacity_keep_newest(8);
+        assert_eq!((c.len(), c.capacity(), c.action.clone()), (4, 8, vec![0.0, 1.0, 2.0, 3.0]));
     }
 }

@@ -266,6 +266,12 @@ impl<L: Learner> Trainer<L> {
         self.arenas.len()
     }
 
+    /// Shrinks (or grows) the replay buffer, keeping the newest transitions.
+    pub fn set_replay_capacity(&mut self, capacity: usize) {
+        self.buffer.set_capacity_keep_newest(capacity);
+        self.state.config.replay_capacity = self.buffer.capacity();
+    }
+
     pub fn replay_len(&self) -> usize {
         self.buffer.len()
     }
