@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `npm start`: builds the browser playground (the Rust core in WebAssembly,
 # drawn with wgpu) and serves it on 127.0.0.1. Installs what is missing:
-# the wasm32 Rust target and wasm-bindgen-cli (at Cargo.lock's version).
+# the wasm32 Rust target, wasm-bindgen-cli (at Cargo.lock's version) and the
+# npm packages (binaryen's wasm-opt).
 # PORT=8080 by default.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -15,7 +15,7 @@ OMP_NUM_THREADS=1 cargo test -p sttw --features train --lib -- train:: control::
 echo "== the core builds for wasm32-unknown-unknown (no CLI, no I/O)"
 cargo build -p sttw --lib --no-default-features --target wasm32-unknown-unknown
 
-echo "== the playground: the wasm build (release, no LTO) into web/pkg"
+echo "== the playground: the wasm build (profile wasm-release, wasm-opt) into web/pkg"
 build_wasm
 
 echo "== wasm-bindgen tests: WASM episodes, sensor grids and ONNX actor outputs equal the native fixtures (node, then headless Chromium)"
@@ -23,13 +23,13 @@ ensure_chromium
 (
   cd crate
   export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
-  wasm_test() { cargo test -p sttw --release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity --test actor_parity -- --nocapture; }
+  wasm_test() { cargo test -p sttw --profile wasm-release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity --test actor_parity -- --nocapture; }
   wasm_test
   WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json" wasm_test
 )
 
 echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
-[ -d node_modules/playwright-core ] || npm install --no-audit --no-fund
+ensure_node_modules
 node --test --test-concurrency=1 tests/playground.test.mjs
 
 echo "== the model against the published benchmark"

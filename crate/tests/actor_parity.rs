@@ -13,7 +13,7 @@
 //! Write the fixture (native):
 //! `cargo test -p sttw --release --test actor_parity -- --ignored`.
 //! Check it natively: `cargo test -p sttw --test actor_parity`; in WASM:
-//! `cargo test -p sttw --release --no-default-features --features wasm
+//! `cargo test -p sttw --profile wasm-release --no-default-features --features wasm
 //!  --target wasm32-unknown-unknown --test actor_parity` with
 //! `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner`
 //! (the WASM run also prints the mean inference time, µs).
@@ -200,8 +200,9 @@ mod wasm {
 
     const STORED: &str = include_str!("fixtures/actor_parity.json");
     const ONNX: &[u8] = include_bytes!("fixtures/actor_fixture.onnx");
-    /// Inferences timed for the mean.
-    const TIMED_RUNS: u32 = 1000;
+    /// Inferences timed for the mean, and untimed before them.
+    const TIMED_RUNS: u32 = 2000;
+    const WARM_UP_RUNS: u32 = 3000;
 
     #[wasm_bindgen_test]
     fn wasm_actor_gives_the_native_torques() {
@@ -215,8 +216,13 @@ mod wasm {
             worst = worst.max((t - native).abs());
             assert!((t - native).abs() <= TOLERANCE_NM, "{}: wasm {t} vs native {native} N m", c.source);
         }
-        // A benchmark, not an assertion: the mean time of one inference.
+        // A benchmark, not an assertion: the mean time of one inference,
+        // after untimed ones (V8 runs the first ~2000 calls in its baseline
+        // tier, at about 3× the time).
         let (_, g, s) = &cases[cases.len() - 1];
+        for _ in 0..WARM_UP_RUNS {
+            actor.torque_nm(g, s).unwrap();
+        }
         let t0 = js_sys::Date::now();
         for _ in 0..TIMED_RUNS {
             actor.torque_nm(g, s).unwrap();

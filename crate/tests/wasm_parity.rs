@@ -5,7 +5,7 @@
 //! Natively: `cargo test -p sttw --test wasm_parity` (writes the fixture if
 //! it is missing or `STTW_WRITE_FIXTURE` is set, else compares bit for bit).
 //! In WASM (node or headless Chromium):
-//! `cargo test -p sttw --release --no-default-features --features wasm
+//! `cargo test -p sttw --profile wasm-release --no-default-features --features wasm
 //!  --target wasm32-unknown-unknown --test wasm_parity`
 //! with `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner`.
 //!
