@@ -206,6 +206,23 @@ test('the planners drive as in `sttw table2`, re-plan on an edit and say why a p
   await page.close();
 });
 
+test('an ONNX actor loaded through the page drives with the native torques', async () => {
+  const { page, errors } = await fresh();
+  // The fixture actor and its native torque on the training terrain's first
+  // observation (crate/tests/fixtures/actor_parity.json, seed 0).
+  const b64 = readFileSync('crate/tests/fixtures/actor_fixture.onnx').toString('base64');
+  const native = JSON.parse(readFileSync('crate/tests/fixtures/actor_parity.json', 'utf8')).find((c) => c.source === 'training pid step 0');
+  const ok = await page.evaluate((s) => window.playground.loadActor(Uint8Array.from(atob(s), (c) => c.charCodeAt(0)), 'actor_fixture.onnx'), b64);
+  assert.equal(ok, true);
+  assert.match(await page.textContent('#controller-note'), /actor_fixture\.onnx/);
+  const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.step(1); return p.state(); });
+  assert.equal(s.controller, 'td3');
+  assert.ok(Math.abs(s.torque_nm - native.torque_nm) <= 1e-5, `page ${s.torque_nm} vs native ${native.torque_nm} N m`);
+  assert.equal(await page.inputValue('#controller'), 'td3');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the TD3 actor completes the training terrain', async (t) => {
   if (!existsSync('models/td3_actor.onnx')) {
     t.skip('models/td3_actor.onnx does not exist yet (TD3 not trained): skipped');
