@@ -24,6 +24,10 @@ let selection = null;   // {kind, index}
 let lastMapPoint = null;
 let firstFrameMs = null;
 let lastTurbo = null;
+// Frame-loop statistics since the last frameStats(true): what a 60 fps
+// check needs (intervals between frames, work per frame, steps simulated).
+const newFrameLog = () => ({ since: performance.now(), intervalsMs: [], workMs: [], steps: 0, simS: 0, partsMs: { simulate: 0, draw3d: 0, plots: 0 } });
+let frameLog = newFrameLog();
 
 // ---------- errors shown next to the control that caused them ----------
 function showError(id, msg) { $(id).textContent = msg ? String(msg) : ''; }
@@ -253,11 +257,15 @@ function resizeCanvas() {
 }
 
 function draw() {
+  const t = performance.now();
   resizeCanvas();
   if (renderer) {
     try { renderer.draw(pg); } catch (e) { console.warn('draw failed', e); }
   }
+  const t3d = performance.now();
   drawPlots();
+  frameLog.partsMs.draw3d += t3d - t;
+  frameLog.partsMs.plots += performance.now() - t3d;
   if (firstFrameMs === null) {
     firstFrameMs = performance.now() - t0;
     document.body.dataset.ready = '1';
@@ -265,16 +273,52 @@ function draw() {
 }
 
 function frame(now) {
+  const work0 = performance.now();
   const dt = lastFrame ? Math.min(0.1, (now - lastFrame) / 1000) : 0;
+  if (lastFrame) frameLog.intervalsMs.push(now - lastFrame);
   lastFrame = now;
   if (playing && !state.done) {
     acc += dt * speed;
     const dtc = pg.control_dt_s();
     let n = Math.floor(acc / dtc);
-    if (n > 0) { acc -= n * dtc; stepN(Math.min(n, MAX_STEPS_PER_FRAME)); }
+    if (n > 0) {
+      acc -= n * dtc;
+      const ts = performance.now();
+      const k = stepN(Math.min(n, MAX_STEPS_PER_FRAME));
+      frameLog.partsMs.simulate += performance.now() - ts;
+      frameLog.steps += k;
+      frameLog.simS += k * dtc;
+    }
   }
   draw();
+  frameLog.workMs.push(performance.now() - work0);
+  if (frameLog.workMs.length > 100000) frameStats(true);
   requestAnimationFrame(frame);
+}
+
+/** The frame loop's statistics since the last reset (`reset`: start anew). */
+function frameStats(reset = false) {
+  const { intervalsMs: iv, workMs: wk } = frameLog;
+  const sorted = [...iv].sort((a, b) => a - b);
+  const pct = (q) => (sorted.length ? sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))] : null);
+  const wallS = (performance.now() - frameLog.since) / 1000;
+  const mean = (a) => (a.length ? a.reduce((x, y) => x + y, 0) / a.length : null);
+  const out = {
+    frames: iv.length,
+    wall_s: wallS,
+    fps: iv.length / Math.max(wallS, 1e-9),
+    frame_interval_ms: { mean: mean(iv), p50: pct(0.5), p95: pct(0.95), max: sorted.length ? sorted[sorted.length - 1] : null },
+    frames_over_20ms: iv.filter((x) => x > 20).length,
+    work_per_frame_ms: { mean: mean(wk), max: wk.reduce((x, y) => Math.max(x, y), 0) },
+    // Where the work goes, ms per frame: stepping (with the readout), the
+    // 3D views (mesh, buffer writes, draw calls), the 2D plots.
+    work_parts_ms: Object.fromEntries(Object.entries(frameLog.partsMs).map(([k, v]) => [k, v / Math.max(1, wk.length)])),
+    steps: frameLog.steps,
+    sim_s: frameLog.simS,
+    sim_per_wall: frameLog.simS / Math.max(wallS, 1e-9),
+  };
+  if (reset) frameLog = newFrameLog();
+  return out;
 }
 
 // ---------- the top view: pick, drag, edit ----------
@@ -523,6 +567,8 @@ function installHook() {
     run: () => { playing = false; return turbo(); },
     state: () => readState(),
     play: (on = true) => { playing = on; updateReadout(); },
+    setSpeed: (v) => setSpeed(v),
+    frameStats: (reset = false) => frameStats(reset),
     grid: () => Array.from(pg.grid()),
     gridClasses: () => Array.from(pg.grid_classes()),
     edit: (e) => applyEdit(e, true),
