@@ -45,6 +45,9 @@ test('the PID finishes the straight terrain', async () => {
   await loadBuiltin(page, 'straight');
   const s = await page.evaluate(() => {
     const p = window.playground;
+    // Picked mid-episode (TD3 drives first when a model exists), the PID
+    // keeps the lane of the start pose, not of wherever the bike is.
+    p.step(50);
     p.setController('pid');
     p.reset(0);
     p.run();

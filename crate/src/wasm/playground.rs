@@ -69,10 +69,12 @@ fn make_baseline(planner: Planner, env: &Env) -> Picked {
     Picked { controller: Box::new(controller), plan: Some(PlanNote { k_rid_deg_per_m, error, path }) }
 }
 
-fn make_controller(name: &str, env: &Env, actor_onnx: Option<&[u8]>) -> Result<Picked, String> {
+/// `start` is the episode's first info (the PID keeps the lane straight
+/// ahead of the start pose, wherever the bike is when it is picked).
+fn make_controller(name: &str, env: &Env, start: &StepInfo, actor_onnx: Option<&[u8]>) -> Result<Picked, String> {
     let plain = |controller: Box<dyn Controller>| Picked { controller, plan: None };
     match name {
-        "pid" => Ok(plain(Box::new(LaneKeeper::from_start(env.info(), LeanPid::new(Default::default()))))),
+        "pid" => Ok(plain(Box::new(LaneKeeper::from_start(start, LeanPid::new(Default::default()))))),
         "td3" => {
             let bytes = actor_onnx.ok_or("no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page")?;
             Ok(plain(Box::new(OnnxActor::from_bytes(bytes).map_err(|e| e.to_string())?)))
@@ -92,6 +94,8 @@ pub struct Playground {
     /// Bumped whenever the terrain changes (the renderer rebuilds its mesh).
     generation: u64,
     env: Env,
+    /// The first info of every episode on this terrain (the start pose).
+    start: StepInfo,
     scenario: Scenario,
     seed: u64,
     controller_name: String,
@@ -111,13 +115,16 @@ pub struct Playground {
 impl Playground {
     fn with_terrain(terrain: Terrain) -> Result<Self, String> {
         let env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).map_err(|e| e.to_string())?;
-        let Picked { controller, plan } = make_controller("pid", &env, None)?;
+        // A new environment is reset: its info is the start's.
+        let start = *env.info();
+        let Picked { controller, plan } = make_controller("pid", &env, &start, None)?;
         let (obs, info) = env.clone().reset(0);
         let mut pg = Self {
             unoccluded: snapshot::unoccluded(&terrain),
             terrain,
             generation: 0,
             env,
+            start,
             scenario: Scenario::None,
             seed: 0,
             controller_name: "pid".into(),
@@ -140,16 +147,17 @@ impl Playground {
     /// the current seed.
     fn install(&mut self, terrain: Terrain) -> Result<(), String> {
         let env = Env::new(terrain.clone(), EnvParams::default(), self.scenario).map_err(|e| e.to_string())?;
+        self.start = *env.info();
         self.env = env;
         self.unoccluded = snapshot::unoccluded(&terrain);
         self.terrain = terrain;
         self.generation += 1;
         let name = self.controller_name.clone();
-        let picked = match make_controller(&name, &self.env, self.actor_onnx.as_deref()) {
+        let picked = match make_controller(&name, &self.env, &self.start, self.actor_onnx.as_deref()) {
             Ok(p) => p,
             Err(_) => {
                 self.controller_name = "pid".into();
-                make_controller("pid", &self.env, None)?
+                make_controller("pid", &self.env, &self.start, None)?
             }
         };
         self.use_controller(picked);
@@ -277,7 +285,7 @@ impl Playground {
     /// A planner that finds no path is no error: it drives its partial path
     /// and `state().plan_error` says why.
     pub fn set_controller(&mut self, name: &str) -> Result<(), JsValue> {
-        let picked = make_controller(name, &self.env, self.actor_onnx.as_deref()).map_err(js_err)?;
+        let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref()).map_err(js_err)?;
         self.use_controller(picked);
         self.controller_name = name.to_string();
         self.reset(self.seed);
