@@ -263,7 +263,10 @@ fn report(args: &StudyArgs) -> Result<()> {
         let final_dist: Vec<f64> = runs.iter().map(|r| *r.avg_max_distance_m.last().unwrap_or(&0.0)).collect();
         let (rm, rs) = mean_sd(&final_ret);
         let (dm, ds) = mean_sd(&final_dist);
-        let best = b_dist.iter().map(|b| b.0).fold(0.0, f64::max);
+        // Past the first two windows: before that every arm of a seed drives
+        // the same warm-up episodes (uniform random actions from the same
+        // stream), which would make this the same number for all.
+        let best = b_dist.iter().skip(2 * args.window).map(|b| b.0).fold(0.0, f64::max);
         rows.push(ArmRow {
             arm: arm.name.clone(),
             seeds: runs.len(),
@@ -286,8 +289,9 @@ fn report(args: &StudyArgs) -> Result<()> {
     draw(&png, args, &bands)?;
     let mut csv = String::from("arm,seeds,episodes,first_full_pass,final_avg_return_mean,final_avg_return_sd,final_avg_max_distance_m_mean,final_avg_max_distance_m_sd,best_avg_max_distance_m,wall_time_s_mean\n");
     let mut md = format!(
-        "| arm | seeds | episodes | first full pass (per seed) | final avg{w} reward | final avg{w} max distance, m | best avg{w} max distance, m | wall time per run, s |\n|---|---|---|---|---|---|---|---|\n",
-        w = args.window
+        "| arm | seeds | episodes | first full pass (per seed) | final avg{w} reward | final avg{w} max distance, m | best avg{w} max distance after episode {w2}, m | wall time per run, s |\n|---|---|---|---|---|---|---|---|\n",
+        w = args.window,
+        w2 = 2 * args.window
     );
     for r in &rows {
         let passes = r.first_pass_list();
