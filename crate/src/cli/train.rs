@@ -212,19 +212,8 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             let env = env_for(terrain, state.reward)?;
             let learner = build_learner(state.algo, state.config, state.algo_config, state.net, device);
             let mut t = Trainer::resume(learner, env, &args.out)?;
-            if let Some(u) = args.updates_per_step {
-                t.state.config.updates_per_step = u;
-            }
-            if let Some(tau) = args.tau {
-                t.state.config.tau = tau;
-                t.learner.set_tau(tau);
-            }
-            if let Some(n) = args.noise_std_nm {
-                t.state.config.noise_std_nm = n;
-            }
-            if let Some(th) = args.noise_ou_theta {
-                t.state.config.noise_ou_theta = th;
-            }
+            apply_resumable_args(args, &mut t.state.config);
+            t.learner.set_tau(t.state.config.tau);
             if let Some(c) = args.replay_capacity {
                 t.set_replay_capacity(c);
             }
@@ -249,18 +238,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         (false, Some(_)) => bail!("{} already holds a run; pass --resume to continue it", args.out.display()),
         (_, None) => {
             let mut cfg = Td3Config::default();
-            if let Some(u) = args.updates_per_step {
-                cfg.updates_per_step = u;
-            }
-            if let Some(tau) = args.tau {
-                cfg.tau = tau;
-            }
-            if let Some(n) = args.noise_std_nm {
-                cfg.noise_std_nm = n;
-            }
-            if let Some(th) = args.noise_ou_theta {
-                cfg.noise_ou_theta = th;
-            }
+            apply_resumable_args(args, &mut cfg);
             if let Some(w) = args.warmup_steps {
                 cfg.warmup_steps = w;
             }
@@ -342,6 +320,23 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
 
 fn env_for(terrain: crate::terrain::Terrain, reward: RewardKind) -> Result<Env> {
     Env::new(terrain, EnvParams { reward, ..EnvParams::default() }, Scenario::None).context("setting up the environment")
+}
+
+/// The settings a resumed run may change too (the others are fixed at the
+/// run's start).
+fn apply_resumable_args(args: &TrainArgs, cfg: &mut Td3Config) {
+    if let Some(u) = args.updates_per_step {
+        cfg.updates_per_step = u;
+    }
+    if let Some(tau) = args.tau {
+        cfg.tau = tau;
+    }
+    if let Some(n) = args.noise_std_nm {
+        cfg.noise_std_nm = n;
+    }
+    if let Some(th) = args.noise_ou_theta {
+        cfg.noise_ou_theta = th;
+    }
 }
 
 fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {

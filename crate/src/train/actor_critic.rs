@@ -106,6 +106,24 @@ pub fn load_stores(dir: &Path, stores: &mut [(&mut VarStore, &str)], opts: &mut 
     Ok(())
 }
 
+/// Each critic regresses onto the target `y` (eq. 4), one Adam step each;
+/// returns the critics' mean loss and the first critic's mean Q(s, a).
+pub fn regress_critics(critics: &[Owned<CriticNet>], opts: &mut [Adam], t: &BatchTensors, y: &Tensor) -> (f32, f32) {
+    let n = critics.len() as f32;
+    let mut critic_loss = 0.0;
+    let mut mean_q = 0.0;
+    for (k, (c, opt)) in critics.iter().zip(opts.iter_mut()).enumerate() {
+        let q = c.net.forward(&t.s_a, &t.s_b, &t.a);
+        let loss = (y - &q).square().mean(None);
+        opt.minimize(&loss);
+        critic_loss += loss.double_value(&[]) as f32 / n;
+        if k == 0 {
+            mean_q = q.mean(None).double_value(&[]) as f32;
+        }
+    }
+    (critic_loss, mean_q)
+}
+
 /// The mini-batch as tensors.
 pub struct BatchTensors {
     pub s_a: Tensor,

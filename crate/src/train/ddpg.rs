@@ -4,7 +4,7 @@
 //! critic, and the actor and targets update at every critic update.
 //! Exploration is the trainer's Gaussian noise, as for TD3.
 
-use super::actor_critic::{actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
 use super::config::{AdamConfig, Td3Config};
@@ -58,11 +58,7 @@ impl Learner for TchDdpg {
             let a2 = self.actor_target.net.forward(&t.s2_a, &t.s2_b);
             &t.r + (1.0 - &t.done) * self.cfg.gamma * self.critic_target.net.forward(&t.s2_a, &t.s2_b, &a2)
         });
-        let q = self.critic.net.forward(&t.s_a, &t.s_b, &t.a);
-        let loss = (&y - &q).square().mean(None);
-        self.critic_opt.minimize(&loss);
-        let critic_loss = loss.double_value(&[]) as f32;
-        let mean_q = q.mean(None).double_value(&[]) as f32;
+        let (critic_loss, mean_q) = regress_critics(std::slice::from_ref(&self.critic), std::slice::from_mut(&mut self.critic_opt), &t, &y);
         let mut actor_loss = None;
         if update_actor {
             let (c, actor, opt) = (&self.critic, &self.actor, &mut self.actor_opt);

@@ -11,7 +11,7 @@
 //! Exploration samples the policy (no added noise); evaluation and the
 //! export use tanh(mean).
 
-use super::actor_critic::{critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{regress_critics, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
 use super::adam::Adam;
 use super::algo::AlgoConfig;
 use super::backend::{ExploreDraw, Learner, UpdateStats};
@@ -107,17 +107,7 @@ impl Learner for TchSac {
             let q2 = self.critic_targets[1].net.forward(&t.s2_a, &t.s2_b, &a2);
             &t.r + (1.0 - &t.done) * self.cfg.gamma * (q1.minimum(&q2) - &alpha * logp2)
         });
-        let mut critic_loss = 0.0;
-        let mut mean_q = 0.0;
-        for k in 0..2 {
-            let q = self.critics[k].net.forward(&t.s_a, &t.s_b, &t.a);
-            let loss = (&y - &q).square().mean(None);
-            self.critic_opts[k].minimize(&loss);
-            critic_loss += loss.double_value(&[]) as f32 / 2.0;
-            if k == 0 {
-                mean_q = q.mean(None).double_value(&[]) as f32;
-            }
-        }
+        let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
         let mut actor_loss = None;
         if update_actor {
             let (c0, c1) = (&self.critics[0], &self.critics[1]);

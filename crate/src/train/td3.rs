@@ -10,7 +10,7 @@
 //!   (1/K) Σ min_k Q_k(s, μ(s)) (the paper's G_a takes the gradient of the
 //!   minimum of both critics), and eqs. (7)–(8): soft target updates.
 
-use super::actor_critic::{actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
 use super::config::{AdamConfig, Td3Config};
@@ -104,17 +104,7 @@ impl Learner for TchTd3 {
         });
 
         // Eq. (4): each critic regresses onto y.
-        let mut critic_loss = 0.0;
-        let mut mean_q = 0.0;
-        for k in 0..2 {
-            let q = self.critics[k].net.forward(&t.s_a, &t.s_b, &t.a);
-            let loss = (&y - &q).square().mean(None);
-            self.critic_opts[k].minimize(&loss);
-            critic_loss += loss.double_value(&[]) as f32 / 2.0;
-            if k == 0 {
-                mean_q = q.mean(None).double_value(&[]) as f32;
-            }
-        }
+        let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
 
         let mut actor_loss = None;
         if update_actor {

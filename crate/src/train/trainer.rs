@@ -305,21 +305,35 @@ impl<L: Learner> Trainer<L> {
         if sched.generated_terrain_prob > 0.0 && self.arenas.len() > 1 && self.rng.random::<f64>() < sched.generated_terrain_prob {
             index = self.rng.random_range(1..self.arenas.len());
         }
+        self.in_arena(index, |t, arena| {
+            let start = t.draw_start(&arena.starts);
+            t.episode_in(&mut arena.env, index, start)
+        })
+    }
+
+    /// Runs `f` on arena `index`, taken out of its slot for the time (so
+    /// `f` may use the rest of the trainer) and put back whatever `f` returns.
+    fn in_arena<T>(&mut self, index: usize, f: impl FnOnce(&mut Self, &mut Arena) -> Result<T, TrainError>) -> Result<T, TrainError> {
         let mut arena = self.arenas[index].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
-        let mut start = None;
-        if sched.explore_start_prob > 0.0 && !arena.starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob {
-            let mut s = arena.starts[self.rng.random_range(0..arena.starts.len())];
-            if sched.explore_start_offset_m > 0.0 {
-                s.q[idx::Y] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_offset_m;
-            }
-            if sched.explore_start_yaw_rad > 0.0 {
-                s.q[idx::YAW] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_yaw_rad;
-            }
-            start = Some(s);
-        }
-        let result = self.episode_in(&mut arena.env, index, start);
+        let result = f(self, &mut arena);
         self.arenas[index] = Some(arena);
         result
+    }
+
+    /// An exploring start from `starts`, if the schedule draws one.
+    fn draw_start(&mut self, starts: &[BikeState]) -> Option<BikeState> {
+        let sched = self.state.schedule;
+        if !(sched.explore_start_prob > 0.0 && !starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob) {
+            return None;
+        }
+        let mut s = starts[self.rng.random_range(0..starts.len())];
+        if sched.explore_start_offset_m > 0.0 {
+            s.q[idx::Y] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_offset_m;
+        }
+        if sched.explore_start_yaw_rad > 0.0 {
+            s.q[idx::YAW] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_yaw_rad;
+        }
+        Some(s)
     }
 
     fn episode_in(&mut self, env: &mut Env, arena: usize, start: Option<BikeState>) -> Result<EpisodeRecord, TrainError> {
@@ -414,10 +428,7 @@ impl<L: Learner> Trainer<L> {
 
     /// One deterministic (noise-free) episode on the training terrain.
     pub fn evaluate(&mut self) -> Result<EvalRecord, TrainError> {
-        let mut arena = self.arenas[0].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
-        let result = self.evaluate_in(&mut arena.env);
-        self.arenas[0] = Some(arena);
-        result
+        self.in_arena(0, |t, arena| t.evaluate_in(&mut arena.env))
     }
 
     fn evaluate_in(&mut self, env: &mut Env) -> Result<EvalRecord, TrainError> {
