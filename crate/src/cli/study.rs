@@ -8,7 +8,7 @@
 //! seed 1, …), so a study stopped early still compares every arm.
 
 use super::plot_training::{moving_average, read_columns};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -126,6 +126,7 @@ fn train_grid(_: &StudyArgs) -> Result<()> {
 #[cfg(feature = "train")]
 fn train_grid(args: &StudyArgs) -> Result<()> {
     use super::train::{train, AlgoArg, TrainArgs};
+    use anyhow::Context;
     use crate::env::RewardKind;
     use clap::ValueEnum;
     let arms = args.name.arms();
