@@ -129,6 +129,10 @@ pub struct TrainArgs {
     /// Also applies on --resume.
     #[arg(long)]
     pub generated_terrain_prob: Option<f64>,
+    /// Probability that each sampled transition is mirrored left ↔ right
+    /// before an update (paper: 0). Also applies on --resume.
+    #[arg(long)]
+    pub mirror_prob: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -163,6 +167,7 @@ impl TrainArgs {
             explore_start_min_x_m: None,
             generated_terrains: None,
             generated_terrain_prob: None,
+            mirror_prob: None,
             threads: 1,
         }
     }
@@ -357,6 +362,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     }
     if let Some(p) = args.generated_terrain_prob {
         schedule.generated_terrain_prob = p;
+    }
+    if let Some(p) = args.mirror_prob {
+        schedule.mirror_prob = p;
     }
 }
 

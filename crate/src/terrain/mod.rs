@@ -11,7 +11,7 @@ mod model;
 mod parts;
 mod reach;
 #[cfg(test)]
-mod test_terrains;
+pub(crate) mod test_terrains;
 pub mod reward;
 pub mod sensor;
 pub mod spec;

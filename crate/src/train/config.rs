@@ -149,6 +149,12 @@ pub struct ScheduleConfig {
     /// terrains (uniformly chosen).
     #[serde(default)]
     pub generated_terrain_prob: f64,
+    /// Probability that a sampled transition is mirrored left ↔ right
+    /// before an update (`env::observation::S_B_MIRROR_SIGN`): the task is
+    /// symmetric, so this doubles the data and removes any left/right bias
+    /// of the terrains trained on. 0 is the paper's (no augmentation).
+    #[serde(default)]
+    pub mirror_prob: f64,
 }
 
 impl Default for ScheduleConfig {
@@ -163,6 +169,7 @@ impl Default for ScheduleConfig {
             explore_start_min_x_m: None,
             generated_terrains: 0,
             generated_terrain_prob: 0.0,
+            mirror_prob: 0.0,
         }
     }
 }
@@ -170,7 +177,7 @@ impl Default for ScheduleConfig {
 impl ScheduleConfig {
     /// Checks the probabilities; names the first that is wrong.
     pub fn validate(&self) -> Result<(), super::TrainError> {
-        for (field, p) in [("explore_start_prob", self.explore_start_prob), ("generated_terrain_prob", self.generated_terrain_prob)] {
+        for (field, p) in [("explore_start_prob", self.explore_start_prob), ("generated_terrain_prob", self.generated_terrain_prob), ("mirror_prob", self.mirror_prob)] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });
             }

@@ -46,6 +46,19 @@ pub struct Batch {
     pub done: Vec<f32>,
 }
 
+impl Batch {
+    /// Replaces sample `b` by its left ↔ right mirror (grids, `s_B`s and
+    /// action; reward and end are symmetric).
+    pub fn mirror_sample(&mut self, b: usize) {
+        use crate::env::observation::{mirror_grid, mirror_s_b};
+        mirror_grid(&mut self.grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
+        mirror_grid(&mut self.next_grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
+        mirror_s_b(&mut self.s_b[b * STATE_LEN..(b + 1) * STATE_LEN]);
+        mirror_s_b(&mut self.next_s_b[b * STATE_LEN..(b + 1) * STATE_LEN]);
+        self.action[b] = -self.action[b];
+    }
+}
+
 /// The ring.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayBuffer {
@@ -277,6 +290,29 @@ mod tests {
         assert_eq!(&batch.grid[..GRID_LEN], &grid_with(0)[..]);
         assert_eq!(&batch.next_grid[GRID_LEN..2 * GRID_LEN], &grid_with(1)[..]);
         assert_eq!(batch.done, vec![1.0; 3]);
+    }
+
+    #[test]
+    fn mirroring_a_sample_flips_only_that_sample() {
+        let mut buf = ReplayBuffer::new(4);
+        push_n(&mut buf, 4);
+        let mut batch = Batch::default();
+        buf.sample(3, &mut ChaCha8Rng::seed_from_u64(2), &mut batch);
+        let orig = batch.clone();
+        batch.mirror_sample(1);
+        assert_eq!(&batch.grid[..GRID_LEN], &orig.grid[..GRID_LEN]);
+        assert_eq!(&batch.grid[2 * GRID_LEN..], &orig.grid[2 * GRID_LEN..]);
+        let cols = crate::env::observation::GRID_COLS;
+        for (i, v) in batch.grid[GRID_LEN..2 * GRID_LEN].iter().enumerate() {
+            let (r, c) = (i / cols, i % cols);
+            assert_eq!(*v, orig.grid[GRID_LEN + r * cols + cols - 1 - c]);
+        }
+        assert_eq!(batch.action[1], -orig.action[1]);
+        assert_eq!(batch.s_b[STATE_LEN + 1], orig.s_b[STATE_LEN + 1], "speed keeps its sign");
+        assert_eq!(batch.next_s_b[STATE_LEN + 5], -orig.next_s_b[STATE_LEN + 5], "roll flips");
+        assert_eq!((batch.reward.clone(), batch.done.clone()), (orig.reward.clone(), orig.done.clone()));
+        batch.mirror_sample(1);
+        assert_eq!(batch, orig);
     }
 
     #[test]

@@ -40,6 +40,8 @@ fn resumed(dir: &std::path::Path) -> Trainer<TchTd3> {
 fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let dir = scratch("resume");
     let mut t = trainer(&dir, 5);
+    // Mirrored samples too, so that their draws are part of the exact resume.
+    t.state.schedule.mirror_prob = 0.5;
     let mut last = None;
     while t.state.total_steps < 250 {
         last = Some(t.train_episode().unwrap());
@@ -64,6 +66,7 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
         assert_eq!(x.critic_loss, y.critic_loss, "the resumed run drew different numbers");
     }
     assert_eq!(r.state.updates, t.state.updates);
+    assert_eq!(r.state.schedule.mirror_prob, 0.5, "the schedule is part of the checkpoint");
     // The log keeps only the checkpoint's rows plus what the resumed run added.
     let log = std::fs::read_to_string(dir.join(run_log::EPISODES_CSV)).unwrap();
     assert_eq!(log.lines().count() as u64, 1 + r.state.episodes);

@@ -284,6 +284,14 @@ impl<L: Learner> Trainer<L> {
     fn update(&mut self) -> UpdateStats {
         let cfg = self.state.config;
         self.buffer.sample(cfg.batch_size, &mut self.rng, &mut self.batch);
+        let mirror_prob = self.state.schedule.mirror_prob;
+        if mirror_prob > 0.0 {
+            for b in 0..self.batch.len {
+                if self.rng.random::<f64>() < mirror_prob {
+                    self.batch.mirror_sample(b);
+                }
+            }
+        }
         self.noise.clear();
         for _ in 0..cfg.batch_size * self.learner.noise_per_sample() {
             let z: f64 = StandardNormal.sample(&mut self.rng);
