@@ -2,35 +2,56 @@
 # Packages a training run's actor as the committed model: exports
 # models/td3_actor.onnx (+ .json with the run's config, first pass and the
 # evaluation table), evaluates it on the five terrains with no noise and
-# under scenarios I-III (5 seeded runs each), and copies the learning curves.
-# Usage: scripts/package_model.sh runs/NAME
+# under scenarios I-III (5 seeded runs each) and, with no noise, on the
+# validation terrains (generated, seeds 3000000-3000015 at difficulties
+# 0.30-0.90, those the Ryou baseline finishes: held out from training, for
+# choosing among checkpoints without looking at the test terrains), and
+# copies the learning curves.
+# Usage: scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
+#   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-run="${1:?usage: scripts/package_model.sh runs/NAME}"
+run="${1:?usage: scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]}"
+ck="${2:-$run}"
 source scripts/lib.sh
 ensure_torch
 export OMP_NUM_THREADS=1
 bin=target/train/release/sttw
 [ -x "$bin" ] || CARGO_TARGET_DIR=target/train cargo build --release -p sttw --features train
 tmp=$(mktemp -d)
-"$bin" export --checkpoint "$run" --out "$tmp/actor.onnx"
+"$bin" export --checkpoint "$ck" --out "$tmp/actor.onnx"
+val=$(scripts/validation_terrains.sh "$tmp/val")
 terrains=training,test1,test2,test3,test4
 "$bin" eval --policy "$tmp/actor.onnx" --terrain $terrains --json > "$tmp/none.json"
 for s in actuator force perception; do
   "$bin" eval --policy "$tmp/actor.onnx" --terrain $terrains --scenario $s --runs 5 --json > "$tmp/$s.json"
 done
+"$bin" eval --policy "$tmp/actor.onnx" --terrain "$val" --json > "$tmp/validation.json"
 python3 - "$tmp" <<'PY'
 import json, sys
 d = sys.argv[1]
 runs = []
-for s in ["none", "actuator", "force", "perception"]:
+for s in ["none", "actuator", "force", "perception", "validation"]:
     runs += json.load(open(f"{d}/{s}.json"))["runs"]
 json.dump({"runs": runs}, open(f"{d}/eval.json", "w"), indent=1)
 PY
-"$bin" export --checkpoint "$run" --out models/td3_actor.onnx --eval-json "$tmp/eval.json"
-mkdir -p models/td3-training
-cp "$run/episodes.csv" "$run/eval.csv" models/td3-training/
-"$bin" plot-training "$run" --out models/td3-training/learning_curve.png
+"$bin" export --checkpoint "$ck" --out models/td3_actor.onnx --eval-json "$tmp/eval.json"
+# The run's logs up to the packaged checkpoint's episode (a kept checkpoint
+# is older than the logs).
+mkdir -p "$tmp/run" models/td3-training
+python3 - "$ck" "$run" "$tmp/run" <<'PY'
+import json, os, sys
+ck, run, out = sys.argv[1:]
+state = os.path.join(ck, "state.json") if os.path.isfile(os.path.join(ck, "state.json")) else os.path.join(ck, "checkpoint", "state.json")
+n = json.load(open(state))["episodes"]
+for name in ["episodes.csv", "eval.csv"]:
+    lines = open(os.path.join(run, name)).read().splitlines()
+    keep = [lines[0]] + [l for l in lines[1:] if int(l.split(",")[0]) <= n]
+    open(os.path.join(out, name), "w").write("\n".join(keep) + "\n")
+PY
+cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
+"$bin" plot-training "$tmp/run" --out models/td3-training/learning_curve.png
+rm -rf models/td3-training/eval-plots
 "$bin" eval --policy models/td3_actor.onnx --terrain $terrains --plot-dir models/td3-training/eval-plots > /dev/null
 python3 - "$tmp/eval.json" <<'PY'
 import json, sys, collections
