@@ -8,8 +8,8 @@
 //! the inside of an offset, §5.2's test 2 pattern). `difficulty` in [0, 1]
 //! moves every range from its easy end to its hard end and makes the hard
 //! sections likelier. Every range is a [`GeneratorParams`] field; the ranges
-//! keep each offset gentle enough for a 25 km/h bike (slope ≤ 0.25, i.e.
-//! 14°, with straights between bends).
+//! keep each offset gentle enough for a 25 km/h bike (slope ≤ 0.3, i.e.
+//! 16.7° as on test 3's 0.8 m road, with straights between bends).
 //!
 //! Same seed and difficulty, same terrain (ChaCha8). The result always
 //! passes validation; should a bug ever make a draw invalid, the next seed
@@ -68,7 +68,7 @@ pub struct GeneratorParams {
     pub straight_m: Span,
     /// Straight after every bend or feature (m).
     pub settle_m: Span,
-    /// Lateral offset sizes (m).
+    /// Lateral offset sizes (m): up to test 3's long diagonals at the hard end.
     pub offset_m: Span,
     /// Lengths over which an offset happens (m), lengthened if needed to keep
     /// the slope at most `max_offset_slope`.
@@ -86,7 +86,8 @@ pub struct GeneratorParams {
     /// Platforms: length and width (m); the paper's 8 × 2 and 10 × 3.
     pub platform_length_m: Span,
     pub platform_width_m: Span,
-    /// Largest exit shift across a platform per metre of its length, and
+    /// Largest exit shift across a platform per metre of its length (test 1's
+    /// 4 m platform shifts 1.3 m), and
     /// the edge clearance the shifted roads keep inside it (m).
     pub platform_shift_slope: f64,
     pub platform_margin_m: f64,
@@ -130,9 +131,9 @@ impl Default for GeneratorParams {
             road_width_m: Span::new((1.0, 1.2), (0.6, 1.0)),
             straight_m: Span::new((5.0, 12.0), (3.0, 8.0)),
             settle_m: Span::new((3.0, 6.0), (2.0, 4.0)),
-            offset_m: Span::new((0.3, 0.8), (0.6, 1.5)),
+            offset_m: Span::new((0.3, 0.8), (0.6, 3.0)),
             offset_length_m: Span::new((8.0, 10.0), (5.0, 8.0)),
-            max_offset_slope: 0.25,
+            max_offset_slope: 0.3,
             max_drift_m: 4.0,
             grade_deg: Span::new((2.0, 5.7), (5.7, 11.3)),
             grade_length_m: Span::new((5.0, 10.0), (4.0, 8.0)),
@@ -141,7 +142,7 @@ impl Default for GeneratorParams {
             bump_flat_m: Span::new((1.0, 3.0), (1.0, 3.0)),
             platform_length_m: Span::new((6.0, 10.0), (4.0, 8.0)),
             platform_width_m: Span::new((2.0, 3.0), (2.0, 3.0)),
-            platform_shift_slope: 0.15,
+            platform_shift_slope: 0.3,
             platform_margin_m: 0.1,
             joint_overlap_m: 0.5,
             gate_gap_m: Span::new((0.9, 1.2), (0.5, 0.8)),
