@@ -50,7 +50,8 @@ pub struct Observation {
 /// (`train::ScheduleConfig::mirror_prob`).
 pub const S_B_MIRROR_SIGN: [f32; S_B_LEN] = [-1.0, 1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0];
 
-/// Mirrors a row-major `s_A` grid left ↔ right in place (column j ↔ 40 − j).
+/// Mirrors a row-major `s_A` grid left ↔ right in place (column j ↔
+/// `GRID_COLS` − 1 − j).
 pub fn mirror_grid(grid: &mut [f32]) {
     for row in grid.chunks_exact_mut(GRID_COLS) {
         row.reverse();

@@ -150,15 +150,16 @@ impl ReplayBuffer {
         // Chronological order: oldest at `next` once wrapped, else at 0.
         let oldest = if self.len == self.capacity { self.next } else { 0 };
         let order: Vec<usize> = (self.len - keep..self.len).map(|k| (oldest + k) % self.len.max(1)).collect();
-        let take = |v: &[u8], w: usize| order.iter().flat_map(|i| v[i * w..(i + 1) * w].iter().copied()).collect::<Vec<u8>>();
-        let takef = |v: &[f32], w: usize| order.iter().flat_map(|i| v[i * w..(i + 1) * w].iter().copied()).collect::<Vec<f32>>();
-        self.grid = take(&self.grid, GRID_BYTES);
-        self.next_grid = take(&self.next_grid, GRID_BYTES);
-        self.done = take(&self.done, 1);
-        self.s_b = takef(&self.s_b, STATE_LEN);
-        self.next_s_b = takef(&self.next_s_b, STATE_LEN);
-        self.action = takef(&self.action, 1);
-        self.reward = takef(&self.reward, 1);
+        fn take<T: Copy>(v: &[T], width: usize, order: &[usize]) -> Vec<T> {
+            order.iter().flat_map(|i| v[i * width..(i + 1) * width].iter().copied()).collect()
+        }
+        self.grid = take(&self.grid, GRID_BYTES, &order);
+        self.next_grid = take(&self.next_grid, GRID_BYTES, &order);
+        self.done = take(&self.done, 1, &order);
+        self.s_b = take(&self.s_b, STATE_LEN, &order);
+        self.next_s_b = take(&self.next_s_b, STATE_LEN, &order);
+        self.action = take(&self.action, 1, &order);
+        self.reward = take(&self.reward, 1, &order);
         self.capacity = capacity;
         self.len = keep;
         self.next = keep % capacity;
