@@ -68,7 +68,8 @@ pub struct GeneratorParams {
     pub straight_m: Span,
     /// Straight after every bend or feature (m).
     pub settle_m: Span,
-    /// Lateral offset sizes (m): up to test 3's long diagonals at the hard end.
+    /// Lateral offset sizes (m): up to 4 m at the hard end, so that test 3's
+    /// 3.5 m diagonal lies inside the range at the training difficulties.
     pub offset_m: Span,
     /// Lengths over which an offset happens (m), lengthened if needed to keep
     /// the slope at most `max_offset_slope`.
@@ -87,7 +88,7 @@ pub struct GeneratorParams {
     pub platform_length_m: Span,
     pub platform_width_m: Span,
     /// Largest exit shift across a platform per metre of its length (test 1's
-    /// 4 m platform shifts 1.3 m), and
+    /// 4 m platform shifts 0.9 m; 1.3 m as first reconstructed), and
     /// the edge clearance the shifted roads keep inside it (m).
     pub platform_shift_slope: f64,
     pub platform_margin_m: f64,
@@ -131,7 +132,7 @@ impl Default for GeneratorParams {
             road_width_m: Span::new((1.0, 1.2), (0.6, 1.0)),
             straight_m: Span::new((5.0, 12.0), (3.0, 8.0)),
             settle_m: Span::new((3.0, 6.0), (2.0, 4.0)),
-            offset_m: Span::new((0.3, 0.8), (0.6, 3.0)),
+            offset_m: Span::new((0.3, 0.8), (0.6, 4.0)),
             offset_length_m: Span::new((8.0, 10.0), (5.0, 8.0)),
             max_offset_slope: 0.3,
             max_drift_m: 4.0,
