@@ -3,8 +3,8 @@
 //!
 //! A runway is a sequence of sections along +x, each starting and ending
 //! with the centre-line heading +x: straights, lateral offsets, grades,
-//! small raised bumps, width changes, platforms (with a lateral shift and
-//! sometimes a gate), and occluders (a tall obstacle on a side platform at
+//! small raised bumps, width changes (some opening a banked stretch),
+//! platforms (with a lateral shift and sometimes a gate), and occluders (a tall obstacle on a side platform at
 //! the inside of an offset, §5.2's test 2 pattern). `difficulty` in [0, 1]
 //! moves every range from its easy end to its hard end and makes the hard
 //! sections likelier. Every range is a [`GeneratorParams`] field; the ranges
@@ -115,6 +115,12 @@ pub struct GeneratorParams {
     pub weights_hard: [f64; 7],
     /// Chance that a long enough platform has a gate, easy → hard.
     pub gate_chance: (f64, f64),
+    /// Chance that a width change opens a banked stretch instead (easy →
+    /// hard): cross slope (deg, either side; test 3's road is banked 6°)
+    /// over a straight of `bank_length_m`, then level road of the same width.
+    pub bank_chance: (f64, f64),
+    pub bank_deg: Span,
+    pub bank_length_m: Span,
 }
 
 impl Default for GeneratorParams {
@@ -159,6 +165,9 @@ impl Default for GeneratorParams {
             weights_easy: [1.0, 1.0, 0.3, 0.2, 0.3, 0.7, 0.1],
             weights_hard: [0.4, 2.0, 0.8, 0.5, 0.7, 0.8, 0.5],
             gate_chance: (0.2, 0.6),
+            bank_chance: (0.0, 0.5),
+            bank_deg: Span::new((2.0, 4.0), (4.0, 8.0)),
+            bank_length_m: Span::new((6.0, 10.0), (8.0, 14.0)),
         }
     }
 }
@@ -210,6 +219,8 @@ struct Builder<'a> {
     obstacles: Vec<ObstacleSpec>,
     road: Vec<DVec3>,
     width_m: f64,
+    /// Cross slope of the open road (deg).
+    bank_deg: f64,
     at: DVec3,
     path_m: f64,
     finish_x_m: f64,
@@ -281,12 +292,13 @@ impl Builder<'_> {
             last.x += overlap_m;
         }
         if pts.len() >= 2 {
-            self.pieces.push(PieceSpec::Road(RoadSpec { centerline_m: pts, width_m: self.width_m, bank_deg: 0.0 }));
+            self.pieces.push(PieceSpec::Road(RoadSpec { centerline_m: pts, width_m: self.width_m, bank_deg: self.bank_deg }));
         }
     }
 
     fn open_road(&mut self, from: DVec3, width_m: f64) {
         self.width_m = width_m;
+        self.bank_deg = 0.0;
         self.road = vec![from];
     }
 
@@ -329,6 +341,15 @@ impl Builder<'_> {
         self.close_road(overlap);
         let w = self.draw(self.p.road_width_m);
         self.open_road(here - DVec3::X * overlap, w);
+        let (easy, hard) = self.p.bank_chance;
+        if self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0)) {
+            self.bank_deg = self.sign() * self.draw(self.p.bank_deg);
+            let l = self.draw(self.p.bank_length_m);
+            self.straight(l);
+            let here = self.at;
+            self.close_road(overlap);
+            self.open_road(here - DVec3::X * overlap, w);
+        }
         self.settle();
     }
 
@@ -424,6 +445,7 @@ fn generate_spec_and_line(params: &GeneratorParams, seed: u64, difficulty: f64) 
         obstacles: Vec::new(),
         road: Vec::new(),
         width_m: 1.0,
+        bank_deg: 0.0,
         at: DVec3::ZERO,
         path_m: 0.0,
         finish_x_m: 0.0,
@@ -596,6 +618,25 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn banked_stretches_appear_only_toward_the_hard_end_and_within_range() {
+        let params = GeneratorParams::default();
+        let banks = |d: f64| -> Vec<f64> {
+            (0..50)
+                .flat_map(|seed| generate_spec(&params, seed, d).pieces)
+                .filter_map(|p| match p {
+                    PieceSpec::Road(r) if r.bank_deg != 0.0 => Some(r.bank_deg),
+                    _ => None,
+                })
+                .collect()
+        };
+        assert!(banks(0.0).is_empty());
+        let hard = banks(1.0);
+        assert!(hard.len() >= 5, "{hard:?}");
+        assert!(hard.iter().any(|b| *b > 0.0) && hard.iter().any(|b| *b < 0.0), "{hard:?}");
+        assert!(hard.iter().all(|b| (4.0..=8.0).contains(&b.abs())), "{hard:?}");
     }
 
     #[test]
