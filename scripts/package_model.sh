@@ -7,7 +7,7 @@
 # 0.30-0.90, those the Ryou baseline finishes: held out from training, for
 # choosing among checkpoints without looking at the test terrains), and
 # copies the learning curves.
-# Usage: scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
+# Usage: [VALIDATION_LISTS=a.txt,b.txt] scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
 #   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,14 @@ bin=target/train/release/sttw
 [ -x "$bin" ] || CARGO_TARGET_DIR=target/train cargo build --release -p sttw --features train
 tmp=$(mktemp -d)
 "$bin" export --checkpoint "$ck" --out "$tmp/actor.onnx"
-val=$(scripts/validation_terrains.sh "$tmp/val")
+# VALIDATION_LISTS: comma-separated files, each listing validation terrain
+# files one per line (the sets the checkpoint was chosen on); default: the
+# current generator's set, written afresh.
+if [ -n "${VALIDATION_LISTS:-}" ]; then
+  val=$(for f in ${VALIDATION_LISTS//,/ }; do cat "$f"; done | paste -sd,)
+else
+  val=$(scripts/validation_terrains.sh "$tmp/val")
+fi
 terrains=training,test1,test2,test3,test4
 "$bin" eval --policy "$tmp/actor.onnx" --terrain $terrains --json > "$tmp/none.json"
 for s in actuator force perception; do
