@@ -4,8 +4,9 @@
 //! A runway is a sequence of sections along +x, each starting and ending
 //! with the centre-line heading +x: straights, lateral offsets, grades,
 //! small raised bumps, width changes (some opening a banked stretch),
-//! platforms (with a lateral shift and sometimes a gate), and occluders (a tall obstacle on a side platform at
-//! the inside of an offset, §5.2's test 2 pattern). `difficulty` in [0, 1]
+//! platforms (with a lateral shift and sometimes a gate), and occluders (a
+//! tall obstacle on a side platform at the inside of an offset, §5.2's
+//! test 2 pattern). `difficulty` in [0, 1]
 //! moves every range from its easy end to its hard end and makes the hard
 //! sections likelier. Every range is a [`GeneratorParams`] field; the ranges
 //! keep each offset gentle enough for a 25 km/h bike (slope ≤ 0.3, i.e.
@@ -115,9 +116,10 @@ pub struct GeneratorParams {
     pub weights_hard: [f64; 7],
     /// Chance that a long enough platform has a gate, easy → hard.
     pub gate_chance: (f64, f64),
-    /// Chance that a width change opens a banked stretch instead (easy →
-    /// hard): cross slope (deg, either side; test 3's road is banked 6°)
-    /// over a straight of `bank_length_m`, then level road of the same width.
+    /// Chance that the new road of a width change starts with a banked
+    /// stretch (easy → hard): cross slope (deg, either side; test 3's road is
+    /// banked 6°) over a straight of `bank_length_m`, then level road of the
+    /// same width.
     pub bank_chance: (f64, f64),
     pub bank_deg: Span,
     pub bank_length_m: Span,
