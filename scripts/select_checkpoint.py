@@ -22,6 +22,7 @@ import subprocess
 import sys
 
 BIN = os.path.join(os.path.dirname(__file__), "..", "target", "release", "sttw")
+TESTS = ["training", "test1", "test2", "test3", "test4"]
 
 
 def evaluate(policy, terrains, scenario="none", runs=1):
@@ -46,18 +47,22 @@ def main():
     key_set = ",".join(terrains)
     cache = json.load(open(a.cache)) if a.cache and os.path.exists(a.cache) else {}
 
-    def cached(kind, policy, fn):
-        k = f"{kind}|{os.path.abspath(policy)}|{key_set}"
+    def cached(kind, policy, fn, terrain_key=key_set):
+        k = f"{kind}|{os.path.abspath(policy)}|{terrain_key}"
         if k not in cache:
             cache[k] = fn()
             if a.cache:
-                json.dump(cache, open(a.cache, "w"))
+                # Atomic, so a killed run leaves the cache it had.
+                tmp = a.cache + ".tmp"
+                with open(tmp, "w") as f:
+                    json.dump(cache, f)
+                os.replace(tmp, a.cache)
         return cache[k]
 
     rows = []
     for p in a.policies:
         det = cached("val", p, lambda: evaluate(p, terrains))
-        tests = cached("tests", p, lambda: evaluate(p, ["training", "test1", "test2", "test3", "test4"]))
+        tests = cached("tests", p, lambda: evaluate(p, TESTS), ",".join(TESTS))
         rows.append({
             "policy": p,
             "val": sum(r["completed"] for r in det),

@@ -337,20 +337,24 @@ impl Builder<'_> {
         self.settle();
     }
 
-    fn width_change(&mut self) {
+    /// Ends the open road at the cursor and starts a level one of
+    /// `width_m` there, the two overlapping by half a joint.
+    fn joint(&mut self, width_m: f64) {
         let overlap = 0.5 * self.p.joint_overlap_m;
         let here = self.at;
         self.close_road(overlap);
+        self.open_road(here - DVec3::X * overlap, width_m);
+    }
+
+    fn width_change(&mut self) {
         let w = self.draw(self.p.road_width_m);
-        self.open_road(here - DVec3::X * overlap, w);
+        self.joint(w);
         let (easy, hard) = self.p.bank_chance;
         if self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0)) {
             self.bank_deg = self.sign() * self.draw(self.p.bank_deg);
             let l = self.draw(self.p.bank_length_m);
             self.straight(l);
-            let here = self.at;
-            self.close_road(overlap);
-            self.open_road(here - DVec3::X * overlap, w);
+            self.joint(w);
         }
         self.settle();
     }
