@@ -133,6 +133,11 @@ pub struct TrainArgs {
     /// before an update (paper: 0). Also applies on --resume.
     #[arg(long)]
     pub mirror_prob: Option<f64>,
+    /// Draw generated terrains by failure rate: weight = this floor +
+    /// the terrain's failure rate (0: uniform, the default). Also
+    /// applies on --resume.
+    #[arg(long)]
+    pub generated_terrain_priority: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -168,6 +173,7 @@ impl TrainArgs {
             generated_terrains: None,
             generated_terrain_prob: None,
             mirror_prob: None,
+            generated_terrain_priority: None,
             threads: 1,
         }
     }
@@ -365,6 +371,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     }
     if let Some(p) = args.mirror_prob {
         schedule.mirror_prob = p;
+    }
+    if let Some(f) = args.generated_terrain_priority {
+        schedule.generated_terrain_priority_floor = f;
     }
 }
 

@@ -155,6 +155,22 @@ pub struct ScheduleConfig {
     /// of the terrains trained on. 0 is the paper's (no augmentation).
     #[serde(default)]
     pub mirror_prob: f64,
+    /// Generated terrains drawn by how often the policy fails them
+    /// (prioritised level replay, Jiang et al. 2021, with the failure rate
+    /// as the score): a terrain's weight is this floor plus its failure
+    /// rate, so one the policy always fails is drawn (1 + floor) / floor
+    /// times as often as one it always passes. 0 draws them uniformly (the
+    /// earlier runs' stream, unchanged).
+    #[serde(default)]
+    pub generated_terrain_priority_floor: f64,
+    /// Weight of the newest episode in a terrain's failure rate (an
+    /// exponential moving average; unvisited terrains start at 1).
+    #[serde(default = "default_failure_ema")]
+    pub terrain_failure_ema: f64,
+}
+
+fn default_failure_ema() -> f64 {
+    0.3
 }
 
 impl Default for ScheduleConfig {
@@ -170,6 +186,8 @@ impl Default for ScheduleConfig {
             generated_terrains: 0,
             generated_terrain_prob: 0.0,
             mirror_prob: 0.0,
+            generated_terrain_priority_floor: 0.0,
+            terrain_failure_ema: default_failure_ema(),
         }
     }
 }
@@ -177,12 +195,21 @@ impl Default for ScheduleConfig {
 impl ScheduleConfig {
     /// Checks the probabilities; names the first that is wrong.
     pub fn validate(&self) -> Result<(), super::TrainError> {
-        for (field, p) in [("explore_start_prob", self.explore_start_prob), ("generated_terrain_prob", self.generated_terrain_prob), ("mirror_prob", self.mirror_prob)] {
+        for (field, p) in [
+            ("explore_start_prob", self.explore_start_prob),
+            ("generated_terrain_prob", self.generated_terrain_prob),
+            ("mirror_prob", self.mirror_prob),
+            ("terrain_failure_ema", self.terrain_failure_ema),
+        ] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });
             }
         }
-        for (field, v) in [("explore_start_offset_m", self.explore_start_offset_m), ("explore_start_yaw_rad", self.explore_start_yaw_rad)] {
+        for (field, v) in [
+            ("explore_start_offset_m", self.explore_start_offset_m),
+            ("explore_start_yaw_rad", self.explore_start_yaw_rad),
+            ("generated_terrain_priority_floor", self.generated_terrain_priority_floor),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
             }

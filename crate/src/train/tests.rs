@@ -321,3 +321,40 @@ fn profile_update_pieces() {
     eprintln!("critic fwd (no grad): {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
     eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));
 }
+
+#[test]
+fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume() {
+    let dir = scratch("priority");
+    let mut t = trainer(&dir, 21);
+    for _ in 0..2 {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    // Uniform by default: no failure rates are kept.
+    assert_eq!(t.state.schedule.generated_terrain_priority_floor, 0.0);
+    let uniform: Vec<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert!(t.terrain_failure().is_empty());
+    let ones = uniform.iter().filter(|&&i| i == 1).count();
+    assert!((150..=250).contains(&ones), "uniform draw gave arena 1 {ones} of 400 times");
+
+    // Weight floor + rate: 0.05 + 1 against 0.05 + 0, so arena 1 about 95 %.
+    t.state.schedule.generated_terrain_priority_floor = 0.05;
+    t.state.terrain_failure = vec![1.0, 0.0];
+    let ones = (0..2000).filter(|_| t.draw_generated() == 1).count();
+    assert!(ones > 1800 && ones < 2000, "arena 1 drawn {ones} of 2000 times");
+
+    // An episode moves its terrain's rate toward 1 (failed) or 0 (finished).
+    t.state.schedule.generated_terrain_prob = 1.0;
+    t.state.terrain_failure = vec![0.5, 0.5];
+    let rec = t.train_episode().unwrap();
+    assert!(rec.arena >= 1);
+    let a = t.state.schedule.terrain_failure_ema;
+    let target = if rec.termination == crate::env::Termination::Finished { 0.0 } else { 1.0 };
+    let expect = (1.0 - a) * 0.5 + a * target;
+    assert!((t.terrain_failure()[rec.arena - 1] - expect).abs() < 1e-12);
+    assert_eq!(t.terrain_failure()[2 - rec.arena], 0.5, "the other terrain's rate moved");
+    t.checkpoint().unwrap();
+    let r = resumed(&dir);
+    assert_eq!(r.terrain_failure(), t.terrain_failure());
+    assert_eq!(r.state.schedule.generated_terrain_priority_floor, 0.05);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -18,6 +18,7 @@ use super::run_log::RunLog;
 use super::TrainError;
 use crate::dynamics::{idx, BikeState};
 use crate::env::{Env, RewardKind, Termination};
+use rand::distr::weighted::WeightedIndex;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -89,6 +90,11 @@ pub struct TrainState {
     pub recent_returns: VecDeque<f64>,
     pub recent_max_distance_m: VecDeque<f64>,
     pub rng: RngState,
+    /// Failure rate of each generated terrain (index i − 1 for arena i), an
+    /// exponential moving average kept for prioritised drawing; empty until
+    /// the schedule asks for it.
+    #[serde(default)]
+    pub terrain_failure: Vec<f64>,
 }
 
 impl TrainState {
@@ -114,6 +120,7 @@ impl TrainState {
             recent_returns: VecDeque::new(),
             recent_max_distance_m: VecDeque::new(),
             rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
+            terrain_failure: Vec::new(),
         }
     }
 
@@ -311,12 +318,41 @@ impl<L: Learner> Trainer<L> {
         let sched = self.state.schedule;
         let mut index = 0;
         if sched.generated_terrain_prob > 0.0 && self.arenas.len() > 1 && self.rng.random::<f64>() < sched.generated_terrain_prob {
-            index = self.rng.random_range(1..self.arenas.len());
+            index = self.draw_generated();
         }
-        self.in_arena(index, |t, arena| {
+        let rec = self.in_arena(index, |t, arena| {
             let start = t.draw_start(&arena.starts);
             t.episode_in(&mut arena.env, index, start)
-        })
+        })?;
+        if index > 0 && sched.generated_terrain_priority_floor > 0.0 {
+            let a = sched.terrain_failure_ema;
+            let failed = if rec.termination == Termination::Finished { 0.0 } else { 1.0 };
+            let f = &mut self.state.terrain_failure[index - 1];
+            *f = (1.0 - a) * *f + a * failed;
+        }
+        Ok(rec)
+    }
+
+    /// A generated terrain's arena index: uniform, or with the schedule's
+    /// priority floor > 0, weighted by floor + failure rate.
+    pub(super) fn draw_generated(&mut self) -> usize {
+        let n = self.arenas.len() - 1;
+        let floor = self.state.schedule.generated_terrain_priority_floor;
+        if floor <= 0.0 {
+            return self.rng.random_range(1..self.arenas.len());
+        }
+        self.state.terrain_failure.resize(n, 1.0);
+        let weights = self.state.terrain_failure.iter().map(|f| floor + f.clamp(0.0, 1.0));
+        match WeightedIndex::new(weights) {
+            Ok(w) => 1 + w.sample(&mut self.rng),
+            // Unreachable with a positive floor; uniform rather than a panic.
+            Err(_) => self.rng.random_range(1..=n),
+        }
+    }
+
+    /// The generated terrains' failure rates (empty unless prioritised).
+    pub fn terrain_failure(&self) -> &[f64] {
+        &self.state.terrain_failure
     }
 
     /// Runs `f` on arena `index`, taken out of its slot for the time (so
