@@ -176,3 +176,34 @@ fn the_body_clears_a_low_kerb_but_not_a_tall_one() {
     let (tall, _) = run(road_with(&kerb(0.5), ""), Scenario::None, 0);
     assert_eq!(tall.termination, Termination::Collided, "{tall:?}");
 }
+
+/// A straight 1 m road banked `bank_deg` (rising to the left) from x = 10 m.
+fn banked_road(bank_deg: f64) -> Terrain {
+    let json = format!(
+        r#"{{"version": 1, "name": "banked", "pieces": [
+            {{"kind": "road", "centerline_m": [[-3, 0, 3], [10.25, 0, 3]], "width_m": 1.0}},
+            {{"kind": "road", "centerline_m": [[9.75, 0, 3], [103, 0, 3]], "width_m": 1.0, "bank_deg": {bank_deg}}}],
+          "obstacles": [], "start": {{"x_m": 0, "y_m": 0}}, "finish_x_m": 100, "time_limit_s": 20}}"#
+    );
+    Terrain::from_json(&json).unwrap()
+}
+
+#[test]
+fn roll_is_measured_from_the_vertical_so_the_lean_pid_holds_a_banked_road() {
+    // Started upright on the surface: on level ground that reads 0; on a
+    // 6° bank rising to the left it is 6° right of vertical (positive roll).
+    let mut level = Env::new(banked_road(0.0), EnvParams::default(), Scenario::None).unwrap();
+    assert_eq!(level.reset(0).0.s_b[5], 0.0);
+    let spec = r#"{"version": 1, "name": "bank", "pieces": [
+        {"kind": "road", "centerline_m": [[-3, 0, 3], [103, 0, 3]], "width_m": 1.0, "bank_deg": 6.0}],
+      "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 100, "time_limit_s": 20}"#;
+    let mut banked = Env::new(Terrain::from_json(spec).unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let roll = banked.reset(0).0.s_b[5] as f64;
+    assert!((roll - 6f64.to_radians()).abs() < 1e-6, "roll {roll} rad");
+    // The lane keeper balances on that roll: onto the bank at 10 m it
+    // leans into the slope and stays on the road to the finish.
+    let (out, _) = run(banked_road(6.0), Scenario::None, 0);
+    assert_eq!(out.termination, Termination::Finished, "{out:?}");
+    let worst = out.trace.iter().filter(|r| r.x_m > 20.0).map(|r| r.y_m.abs()).fold(0.0, f64::max);
+    assert!(worst < 0.25, "lateral excursion on the bank {worst} m");
+}

@@ -373,6 +373,19 @@ impl Env {
         }
     }
 
+    /// How far the true vertical leans from the road's normal about the
+    /// bike's heading, rad, positive right (the bike's roll convention):
+    /// what turns the model's roll (measured from the surface plane it
+    /// rolls on) into the roll an IMU measures, from gravity. On a road
+    /// banked 6° rising to the left a bike upright on the surface leans 6°
+    /// right of vertical; it must lean 6° left of the surface to go straight.
+    /// Zero on level ground, so nothing changes there.
+    fn vertical_tilt_rad(&self) -> f64 {
+        let g = self.loads.gravity_mps2;
+        let (sin, cos) = self.info.bike.yaw_rad.sin_cos();
+        (-sin * g.x + cos * g.y).atan2(g.z)
+    }
+
     /// The observation at the current state (with scenario III applied).
     fn observe(&mut self) -> Observation {
         let mut obs = Observation::empty();
@@ -393,7 +406,7 @@ impl Env {
             b.steer_rad,
             b.steer_rate_radps,
             b.yaw_rad,
-            b.roll_rad,
+            b.roll_rad + self.vertical_tilt_rad(),
             b.yaw_rate_radps,
             b.roll_rate_radps,
             b.yaw_acc_radps2,

@@ -13,7 +13,10 @@ pub const S_B_LEN: usize = 10;
 /// (benchmark) convention: x forward, y right, z down, so positive roll
 /// leans right, positive steer and steering torque turn right, positive yaw
 /// turns right (clockwise seen from above); yaw is measured from the
-/// runway's x axis.
+/// runway's x axis. Roll is measured from the true vertical, as an IMU
+/// would (on a banked or cross-sloped road it differs from the lean off the
+/// road's surface, which is the multibody model's roll coordinate); its
+/// rates are the model's.
 pub const S_B_NAMES: [&str; S_B_LEN] = [
     "prev_action_nm",
     "speed_mps",
