@@ -207,3 +207,27 @@ fn roll_is_measured_from_the_vertical_so_the_lean_pid_holds_a_banked_road() {
     let worst = out.trace.iter().filter(|r| r.x_m > 20.0).map(|r| r.y_m.abs()).fold(0.0, f64::max);
     assert!(worst < 0.25, "lateral excursion on the bank {worst} m");
 }
+
+#[test]
+fn riding_onto_a_bank_keeps_the_lean_from_the_vertical_and_moves_the_lean_off_the_road() {
+    // Upright and straight onto a 6° bank at x = 10 m: a rigid bike does not
+    // turn with the road, so the roll it measures (from the vertical) runs
+    // on smoothly, while its lean off the surface (the model's roll) steps
+    // by 6° to the uphill side (negative: left).
+    let mut env = Env::new(banked_road(6.0), EnvParams::default(), Scenario::None).unwrap();
+    let mut c = lane_keeper(&env);
+    let (mut obs, mut info) = env.reset(0);
+    let (mut worst_measured_step, mut model_step) = (0.0f64, 0.0f64);
+    while info.rear_contact_m.x < 12.0 {
+        let (roll_measured, roll_model) = (obs.s_b[5] as f64, info.bike.roll_rad);
+        let r = env.step(c.act(&obs, &info)).unwrap();
+        assert!(r.info.termination.is_none(), "{:?}", r.info.termination);
+        worst_measured_step = worst_measured_step.max((r.obs.s_b[5] as f64 - roll_measured).abs());
+        if (model_step.abs()) < (r.info.bike.roll_rad - roll_model).abs() {
+            model_step = r.info.bike.roll_rad - roll_model;
+        }
+        (obs, info) = (r.obs, r.info);
+    }
+    assert!(worst_measured_step < 0.5f64.to_radians(), "measured roll jumped {worst_measured_step} rad in one step");
+    assert!((model_step + 6f64.to_radians()).abs() < 0.5f64.to_radians(), "lean off the road stepped {model_step} rad");
+}

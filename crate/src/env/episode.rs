@@ -32,7 +32,7 @@ use super::observation::{Observation, GRID_LEN, S_B_LEN};
 use super::reward::reward;
 use super::scenario::Scenario;
 use super::termination::Termination;
-use crate::dynamics::{advance, BikeOutputs, BikeState, Drive, DynamicsError, Loads, Whipple};
+use crate::dynamics::{advance, idx, BikeOutputs, BikeState, Drive, DynamicsError, Loads, Whipple};
 use crate::terrain::{SensorPose, Surface, Terrain};
 use glam::{DVec2, DVec3};
 use rand::SeedableRng;
@@ -275,7 +275,20 @@ impl Env {
         let steps = self.info.steps + 1;
         let rear = DVec2::new(self.state.q[0], -self.state.q[1]);
         let surface = self.terrain.surface_at(rear.x, rear.y);
+        let yaw = self.state.q[idx::YAW];
+        let tilt_before_rad = vertical_tilt_rad(self.loads.gravity_mps2, yaw);
         self.loads = self.loads_on(surface);
+        let tilt_change_rad = vertical_tilt_rad(self.loads.gravity_mps2, yaw) - tilt_before_rad;
+        if end.is_none() && tilt_change_rad != 0.0 {
+            // Onto a differently tilted piece of road (a bank starts or
+            // ends): the bike does not turn with the road, so its lean off
+            // the new plane changes instead of its lean from the vertical.
+            let s = self.state;
+            match s.with_lean_steer(&self.bike, s.q[idx::ROLL] - tilt_change_rad, s.q[idx::STEER], s.u[0], s.u[2]) {
+                Ok(moved) => self.state = moved,
+                Err(_) => end = Some(Termination::Capsized),
+            }
+        }
         self.loads.steer_torque_nm = applied;
         self.loads.lateral_force_n = lateral;
         let outputs = match BikeOutputs::read(&self.bike, &self.state, &self.loads) {
@@ -373,19 +386,6 @@ impl Env {
         }
     }
 
-    /// How far the true vertical leans from the road's normal about the
-    /// bike's heading, rad, positive right (the bike's roll convention):
-    /// what turns the model's roll (measured from the surface plane it
-    /// rolls on) into the roll an IMU measures, from gravity. On a road
-    /// banked 6° rising to the left a bike upright on the surface leans 6°
-    /// right of vertical; it must lean 6° left of the surface to go straight.
-    /// Zero on level ground, so nothing changes there.
-    fn vertical_tilt_rad(&self) -> f64 {
-        let g = self.loads.gravity_mps2;
-        let (sin, cos) = self.info.bike.yaw_rad.sin_cos();
-        (-sin * g.x + cos * g.y).atan2(g.z)
-    }
-
     /// The observation at the current state (with scenario III applied).
     fn observe(&mut self) -> Observation {
         let mut obs = Observation::empty();
@@ -406,7 +406,7 @@ impl Env {
             b.steer_rad,
             b.steer_rate_radps,
             b.yaw_rad,
-            b.roll_rad + self.vertical_tilt_rad(),
+            b.roll_rad + vertical_tilt_rad(self.loads.gravity_mps2, b.yaw_rad),
             b.yaw_rate_radps,
             b.roll_rate_radps,
             b.yaw_acc_radps2,
@@ -415,6 +415,19 @@ impl Env {
         obs.s_b = s_b.map(|v| v as f32);
         obs
     }
+}
+
+/// How far the true vertical leans from the normal of the plane the bike
+/// rolls on, about the bike's heading `yaw_rad` (model frame), rad,
+/// positive right (the bike's roll convention), for `gravity` in that
+/// plane's axes ([`gravity_in_surface_plane`]). The model's roll is
+/// measured from the plane; adding this gives the roll from the vertical
+/// that an IMU measures. On a road banked 6° rising to the left a bike
+/// upright on the surface leans 6° right of vertical: to go straight it
+/// leans 6° left of the surface. Zero on level ground.
+pub fn vertical_tilt_rad(gravity: DVec3, yaw_rad: f64) -> f64 {
+    let (sin, cos) = yaw_rad.sin_cos();
+    (-sin * gravity.x + cos * gravity.y).atan2(gravity.z)
 }
 
 /// Gravity (magnitude `g`) in the axes of a surface plane with the given
