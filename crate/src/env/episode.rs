@@ -82,8 +82,13 @@ pub struct StepInfo {
     pub applied_steer_torque_nm: f64,
     /// Lateral disturbance force applied (scenario II), N.
     pub lateral_force_n: f64,
-    /// The bike's state read-out (model frame).
+    /// The bike's state read-out (model frame; its roll is the lean off
+    /// the road surface).
     pub bike: BikeOutputs,
+    /// Roll from the true vertical, rad, positive right: what an IMU
+    /// measures and `s_B` carries ([`vertical_tilt_rad`]; equal to
+    /// `bike.roll_rad` on level ground).
+    pub roll_from_vertical_rad: f64,
 }
 
 /// The result of [`Env::step`], Gymnasium-style.
@@ -177,6 +182,7 @@ impl Env {
                 applied_steer_torque_nm: 0.0,
                 lateral_force_n: 0.0,
                 bike: outputs,
+                roll_from_vertical_rad: outputs.roll_rad,
             },
             prev_action_nm: 0.0,
             start,
@@ -382,6 +388,7 @@ impl Env {
             c1: self.terrain.reward().c1(rear.x),
             applied_steer_torque_nm: applied,
             lateral_force_n: lateral,
+            roll_from_vertical_rad: bike.roll_rad + vertical_tilt_rad(self.loads.gravity_mps2, bike.yaw_rad),
             bike,
         }
     }
@@ -406,7 +413,7 @@ impl Env {
             b.steer_rad,
             b.steer_rate_radps,
             b.yaw_rad,
-            b.roll_rad + vertical_tilt_rad(self.loads.gravity_mps2, b.yaw_rad),
+            self.info.roll_from_vertical_rad,
             b.yaw_rate_radps,
             b.roll_rate_radps,
             b.yaw_acc_radps2,

@@ -7,7 +7,7 @@ use crate::control::Controller;
 use serde::Serialize;
 
 /// One row of an episode trace (the Fig. 8 quantities), map frame for
-/// positions, the bike's convention for angles.
+/// positions, the bike's convention for angles (roll from the vertical).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TraceRow {
     pub t_s: f64,
@@ -35,7 +35,7 @@ impl TraceRow {
             heading_rad: info.heading_rad,
             speed_mps: info.bike.speed_mps,
             steer_rad: info.bike.steer_rad,
-            roll_rad: info.bike.roll_rad,
+            roll_rad: info.roll_from_vertical_rad,
             yaw_rad: info.bike.yaw_rad,
             steer_torque_nm: info.applied_steer_torque_nm,
             reward,

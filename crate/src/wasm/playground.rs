@@ -203,7 +203,7 @@ impl Playground {
 
     fn record(&mut self) {
         let (i, b) = (&self.info, &self.info.bike);
-        self.trace.push([i.t_s, b.steer_rad, b.roll_rad, b.yaw_rad, i.applied_steer_torque_nm]);
+        self.trace.push([i.t_s, b.steer_rad, i.roll_from_vertical_rad, b.yaw_rad, i.applied_steer_torque_nm]);
         self.push_trail();
     }
 
@@ -375,7 +375,7 @@ impl Playground {
             "termination": i.termination.map(|t| t.as_str()),
             "done": self.done(),
             "completed": i.termination.map(|t| t.as_str()) == Some("finished"),
-            "lean_rad": b.roll_rad,
+            "lean_rad": i.roll_from_vertical_rad,
             "steer_rad": b.steer_rad,
             "yaw_rad": b.yaw_rad,
             "speed_mps": b.speed_mps,
