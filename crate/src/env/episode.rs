@@ -437,16 +437,23 @@ pub fn vertical_tilt_rad(gravity: DVec3, yaw_rad: f64) -> f64 {
     (-sin * gravity.x + cos * gravity.y).atan2(gravity.z)
 }
 
+/// The axes of a surface plane with the given grade (rising along map +x)
+/// and bank (rising toward map +y) in the map frame (z up): its x axis (over
+/// map x), its left axis and its normal. The bike model's ground frame on
+/// that plane is (x, −left, −normal).
+pub fn surface_plane_axes(grade_rad: f64, bank_rad: f64) -> [DVec3; 3] {
+    let (p, q) = (grade_rad.tan(), bank_rad.tan());
+    let n = DVec3::new(-p, -q, 1.0).normalize();
+    let x_axis = DVec3::new(1.0, 0.0, p).normalize();
+    [x_axis, n.cross(x_axis), n]
+}
+
 /// Gravity (magnitude `g`) in the axes of a surface plane with the given
 /// grade (rising along map +x) and bank (rising toward map +y), expressed in
 /// the bike model's ground frame (x along the plane's x, y right, z into
 /// the plane).
 pub fn gravity_in_surface_plane(g: f64, grade_rad: f64, bank_rad: f64) -> DVec3 {
-    let (p, q) = (grade_rad.tan(), bank_rad.tan());
-    // Map frame (z up): plane normal, plane x axis, plane left axis.
-    let n = DVec3::new(-p, -q, 1.0).normalize();
-    let x_axis = DVec3::new(1.0, 0.0, p).normalize();
-    let left = n.cross(x_axis);
+    let [x_axis, left, n] = surface_plane_axes(grade_rad, bank_rad);
     let g_map = DVec3::new(0.0, 0.0, -g);
     DVec3::new(g_map.dot(x_axis), -g_map.dot(left), -g_map.dot(n))
 }

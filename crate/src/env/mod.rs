@@ -12,7 +12,7 @@ pub mod scenario;
 pub mod termination;
 
 pub use env_params::{EnvParams, RewardKind};
-pub use episode::{Env, EnvError, StepInfo, StepResult};
+pub use episode::{surface_plane_axes, Env, EnvError, StepInfo, StepResult};
 pub use rollout::{run_episode, EpisodeOutcome, TraceRow};
 pub use observation::{Observation, S_B_LEN, S_B_NAMES};
 pub use scenario::Scenario;

@@ -7,7 +7,7 @@
 
 use crate::dynamics::Whipple;
 use crate::env::observation::GRID_LEN;
-use crate::env::Env;
+use crate::env::{surface_plane_axes, Env};
 use crate::terrain::{SensorPose, Terrain};
 use glam::{DVec3, Vec3};
 
@@ -62,14 +62,25 @@ pub struct Snapshot {
     pub cell_size_m: (f32, f32),
 }
 
-/// Model frame (x forward, y right, z down) to map frame (x, y left, z up),
-/// for a point whose model z is measured down from a plane at `surface_z`.
-fn model_point(p: DVec3, surface_z: f64) -> Vec3 {
-    Vec3::new(p.x as f32, -p.y as f32, (surface_z - p.z) as f32)
+/// The bike model's frame (x forward, y right, z down from the plane it
+/// rolls on) placed in the map frame (x, y left, z up): the plane is the
+/// road surface under the rear contact, tilted by its grade and bank, and
+/// passes through that contact. On level ground this is (x, −y, z − model z).
+struct ModelToMap {
+    contact_model: DVec3,
+    contact_map: DVec3,
+    axes: [DVec3; 3],
 }
 
-fn model_dir(v: DVec3) -> Vec3 {
-    Vec3::new(v.x as f32, -v.y as f32, -v.z as f32)
+impl ModelToMap {
+    fn dir(&self, v: DVec3) -> DVec3 {
+        let [x, left, n] = self.axes;
+        x * v.x - left * v.y - n * v.z
+    }
+
+    fn point(&self, p: DVec3) -> Vec3 {
+        (self.contact_map + self.dir(p - self.contact_model)).as_vec3()
+    }
 }
 
 impl Snapshot {
@@ -85,15 +96,18 @@ impl Snapshot {
         let frames = Whipple::frames(q);
         let params = env.params();
         let origin = DVec3::new(q[0], q[1], 0.0);
+        let (grade, bank) = terrain.surface_at(q[0], -q[1]).map_or((0.0, 0.0), |s| (s.grade_rad, s.bank_rad));
+        let to_map = ModelToMap { contact_model: origin, contact_map: DVec3::new(q[0], -q[1], z), axes: surface_plane_axes(grade, bank) };
+        let model_dir = |v: DVec3| to_map.dir(v).as_vec3();
         let front_rel = env.bike().positions(q).front_contact;
         let bike = BikePose {
-            rear_contact: model_point(origin, z),
-            front_contact: model_point(origin + front_rel, z),
-            rear_wheel_centre: model_point(b.rear_wheel_centre_m, z),
-            front_wheel_centre: model_point(b.front_wheel_centre_m, z),
-            steer_axis_point: model_point(b.steer_axis_point_m, z),
-            rear_frame_com: model_point(b.rear_frame_com_m, z),
-            front_frame_com: model_point(b.front_frame_com_m, z),
+            rear_contact: to_map.point(origin),
+            front_contact: to_map.point(origin + front_rel),
+            rear_wheel_centre: to_map.point(b.rear_wheel_centre_m),
+            front_wheel_centre: to_map.point(b.front_wheel_centre_m),
+            steer_axis_point: to_map.point(b.steer_axis_point_m),
+            rear_frame_com: to_map.point(b.rear_frame_com_m),
+            front_frame_com: to_map.point(b.front_frame_com_m),
             rear_axes: frames.b.map(model_dir),
             frame_axes: frames.c.map(model_dir),
             front_axes: frames.e.map(model_dir),
@@ -170,5 +184,31 @@ mod tests {
         assert!((b.rear_wheel_centre.z - b.rear_contact.z - b.rear_radius_m).abs() < 1e-3);
         assert!(b.front_wheel_centre.x > b.rear_wheel_centre.x);
         assert!(snap.cells.iter().any(|c| c.class == CellClass::Passable));
+    }
+
+    #[test]
+    fn on_a_bank_the_bike_is_drawn_on_the_tilted_road_and_upright_from_the_vertical() {
+        let spec = r#"{"version": 1, "name": "bank", "pieces": [
+            {"kind": "road", "centerline_m": [[-3, 0, 3], [103, 0, 3]], "width_m": 2.0, "bank_deg": 6.0}],
+          "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 100, "time_limit_s": 20}"#;
+        let terrain = Terrain::from_json(spec).unwrap();
+        let clear = unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), Scenario::None).unwrap();
+        let (obs, _) = env.reset(0);
+        // Started upright on the surface: its wheel centre sits on the
+        // surface normal, 6° right of the vertical (map −y).
+        let b = Snapshot::capture(&env, &obs.grid, &clear).bike;
+        let up = b.rear_wheel_centre - b.rear_contact;
+        let lean_deg = (-up.y).atan2(up.z).to_degrees();
+        assert!((lean_deg - 6.0).abs() < 0.01, "drawn {lean_deg}° from the vertical");
+        // Leaning 6° uphill off the surface (upright from the vertical, as
+        // the roll it measures says), it is drawn vertical.
+        let mut s = *env.state();
+        s = s.with_lean_steer(env.bike(), -6f64.to_radians(), 0.0, 0.0, 0.0).unwrap();
+        env.reset_to(0, s);
+        assert!(env.info().roll_from_vertical_rad.abs() < 1e-9);
+        let b = Snapshot::capture(&env, &obs.grid, &clear).bike;
+        let up = b.rear_wheel_centre - b.rear_contact;
+        assert!(up.y.abs() < 1e-4 * up.z, "drawn leaning: {up:?}");
     }
 }
