@@ -346,7 +346,7 @@ impl<L: Learner> Trainer<L> {
         match WeightedIndex::new(weights) {
             Ok(w) => 1 + w.sample(&mut self.rng),
             // Unreachable with a positive floor; uniform rather than a panic.
-            Err(_) => self.rng.random_range(1..=n),
+            Err(_) => self.rng.random_range(1..self.arenas.len()),
         }
     }
 
