@@ -138,6 +138,10 @@ pub struct TrainArgs {
     /// applies on --resume.
     #[arg(long)]
     pub generated_terrain_priority: Option<f64>,
+    /// Draw only generated terrains of at least this difficulty (they
+    /// span 0.2–0.9; 0: all, the default). Also applies on --resume.
+    #[arg(long)]
+    pub generated_terrain_min_difficulty: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -174,6 +178,7 @@ impl TrainArgs {
             generated_terrain_prob: None,
             mirror_prob: None,
             generated_terrain_priority: None,
+            generated_terrain_min_difficulty: None,
             threads: 1,
         }
     }
@@ -374,6 +379,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     }
     if let Some(f) = args.generated_terrain_priority {
         schedule.generated_terrain_priority_floor = f;
+    }
+    if let Some(d) = args.generated_terrain_min_difficulty {
+        schedule.generated_terrain_min_difficulty = d;
     }
 }
 

@@ -167,6 +167,12 @@ pub struct ScheduleConfig {
     /// exponential moving average; unvisited terrains start at 1).
     #[serde(default = "default_failure_ema")]
     pub terrain_failure_ema: f64,
+    /// Generated terrains easier than this are not drawn (a curriculum on
+    /// the hard end; difficulties run over [`GENERATED_DIFFICULTY`], so a
+    /// floor above its top keeps only the hardest terrain). 0: all, the
+    /// earlier runs' stream, unchanged.
+    #[serde(default)]
+    pub generated_terrain_min_difficulty: f64,
 }
 
 fn default_failure_ema() -> f64 {
@@ -188,6 +194,7 @@ impl Default for ScheduleConfig {
             mirror_prob: 0.0,
             generated_terrain_priority_floor: 0.0,
             terrain_failure_ema: default_failure_ema(),
+            generated_terrain_min_difficulty: 0.0,
         }
     }
 }
@@ -214,18 +221,39 @@ impl ScheduleConfig {
                 return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
             }
         }
+        let d = self.generated_terrain_min_difficulty;
+        if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
+            return Err(super::TrainError::BadConfig {
+                field: "generated_terrain_min_difficulty",
+                value: d,
+                rule: "must be a difficulty in [0, 1]",
+            });
+        }
         Ok(())
     }
 }
 
+/// Range the generated training terrains' difficulties spread evenly over.
+pub const GENERATED_DIFFICULTY: (f64, f64) = (0.2, 0.9);
+
 /// Seed and difficulty of generated training terrain `index` (of `count`):
-/// difficulties spread evenly over [0.2, 0.9], seeds far from the ones
-/// `sttw terrain gen` users pick by hand.
+/// difficulties spread evenly over [`GENERATED_DIFFICULTY`], seeds far from
+/// the ones `sttw terrain gen` users pick by hand.
 pub fn generated_terrain_seed(index: u32, count: u32) -> (u64, f64) {
     const SEED_BASE: u64 = 1_000_000;
-    let (lo, hi) = (0.2, 0.9);
+    let (lo, hi) = GENERATED_DIFFICULTY;
     let d = if count <= 1 { lo } else { lo + (hi - lo) * index as f64 / (count - 1) as f64 };
     (SEED_BASE + index as u64, d)
+}
+
+/// Index of the first of `count` generated terrains at or above
+/// `min_difficulty` (difficulty rises with the index), never past the last
+/// one, so that a draw always has a terrain.
+pub fn first_generated_at_difficulty(count: u32, min_difficulty: f64) -> u32 {
+    if min_difficulty <= 0.0 {
+        return 0;
+    }
+    (0..count).find(|&i| generated_terrain_seed(i, count).1 >= min_difficulty - 1e-12).unwrap_or(count.saturating_sub(1))
 }
 
 impl Td3Config {

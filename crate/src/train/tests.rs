@@ -358,3 +358,31 @@ fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume
     assert_eq!(r.state.schedule.generated_terrain_priority_floor, 0.05);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_resume() {
+    use super::config::{first_generated_at_difficulty, generated_terrain_seed};
+    // 8 terrains over 0.2–0.9: 0.2, 0.3, …, 0.9; 0.6 and up are indices 4–7.
+    assert_eq!(first_generated_at_difficulty(8, 0.0), 0);
+    assert_eq!(first_generated_at_difficulty(8, 0.6), 4);
+    assert!(generated_terrain_seed(4, 8).1 >= 0.6 - 1e-12 && generated_terrain_seed(3, 8).1 < 0.6);
+    assert_eq!(first_generated_at_difficulty(8, 0.95), 7, "above the top: the hardest one, not none");
+
+    let dir = scratch("min-difficulty");
+    let mut t = trainer(&dir, 22);
+    for _ in 0..8 {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    let all: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert_eq!(all, (1..=8).collect(), "without a minimum every terrain is drawn");
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    let hard: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert_eq!(hard, (5..=8).collect(), "arenas 5–8 hold generated terrains 4–7");
+    // Prioritised draws keep the minimum too, even where an easy terrain fails most.
+    t.state.schedule.generated_terrain_priority_floor = 0.1;
+    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+    assert!((0..400).all(|_| t.draw_generated() >= 5));
+    t.checkpoint().unwrap();
+    assert_eq!(resumed(&dir).state.schedule.generated_terrain_min_difficulty, 0.6);
+    let _ = std::fs::remove_dir_all(&dir);
+}

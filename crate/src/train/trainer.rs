@@ -334,19 +334,24 @@ impl<L: Learner> Trainer<L> {
     }
 
     /// A generated terrain's arena index: uniform, or with the schedule's
-    /// priority floor > 0, weighted by floor + failure rate.
+    /// priority floor > 0, weighted by floor + failure rate; either way
+    /// only from those at or above the schedule's minimum difficulty.
     pub(super) fn draw_generated(&mut self) -> usize {
         let n = self.arenas.len() - 1;
-        let floor = self.state.schedule.generated_terrain_priority_floor;
+        let sched = self.state.schedule;
+        let lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty) as usize;
+        let floor = sched.generated_terrain_priority_floor;
         if floor <= 0.0 {
-            return self.rng.random_range(1..self.arenas.len());
+            // With no minimum, `1 + 0..`: the earlier runs' stream.
+            return self.rng.random_range(1 + lo..self.arenas.len());
         }
         self.state.terrain_failure.resize(n, 1.0);
-        let weights = self.state.terrain_failure.iter().map(|f| floor + f.clamp(0.0, 1.0));
+        let weights =
+            self.state.terrain_failure.iter().enumerate().map(|(i, f)| if i < lo { 0.0 } else { floor + f.clamp(0.0, 1.0) });
         match WeightedIndex::new(weights) {
             Ok(w) => 1 + w.sample(&mut self.rng),
             // Unreachable with a positive floor; uniform rather than a panic.
-            Err(_) => self.rng.random_range(1..self.arenas.len()),
+            Err(_) => self.rng.random_range(1 + lo..self.arenas.len()),
         }
     }
 
