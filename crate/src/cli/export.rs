@@ -26,6 +26,11 @@ pub struct ExportArgs {
     /// An `sttw eval --json` output to include as the evaluation table.
     #[arg(long)]
     pub eval_json: Option<PathBuf>,
+    /// Export the mean of the actors of --checkpoint and these checkpoints
+    /// (comma-separated; the same run's net) instead of --checkpoint's own:
+    /// stochastic weight averaging. The metadata lists them.
+    #[arg(long, value_delimiter = ',')]
+    pub average_with: Vec<PathBuf>,
 }
 
 /// Largest |tract − libtorch| allowed on random inputs, N m: 1e-5 of the
@@ -71,7 +76,23 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     } else {
         checkpoint::find(&args.checkpoint).with_context(|| format!("no checkpoint in {}", args.checkpoint.display()))?
     };
-    let (state, learner) = load_learner(&ck)?;
+    // An averaged actor is exported from a scratch checkpoint holding it.
+    let scratch = std::env::temp_dir().join(format!("sttw-export-average-{}", std::process::id()));
+    let averaged: Vec<String> = if args.average_with.is_empty() {
+        Vec::new()
+    } else {
+        let mut all = vec![ck.clone()];
+        for a in &args.average_with {
+            let found = if a.join(checkpoint::STATE_JSON).is_file() { Some(a.clone()) } else { checkpoint::find(a) };
+            all.push(found.with_context(|| format!("no checkpoint in {}", a.display()))?);
+        }
+        let _ = std::fs::remove_dir_all(&scratch);
+        crate::train::weight_average::average_actors(&all, &scratch)?;
+        all.iter().map(|p| p.display().to_string()).collect()
+    };
+    let loaded = load_learner(if averaged.is_empty() { &ck } else { &scratch });
+    let _ = std::fs::remove_dir_all(&scratch);
+    let (state, learner) = loaded?;
     let weights = learner.actor_weights()?;
     let bytes = actor_to_onnx(&weights);
     let err = max_export_error_nm(learner.as_ref(), state.net.max_torque_nm, &bytes, 32)?;
@@ -114,6 +135,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "avg30_return": state.avg_return(),
         "avg30_max_distance_m": state.avg_max_distance_m(),
         "export_max_error_nm": err,
+        "averaged_checkpoints": averaged,
         "evaluation": evaluation,
     });
     let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));

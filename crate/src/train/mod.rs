@@ -25,6 +25,7 @@ pub mod tch_nets;
 pub mod td3;
 pub mod trainer;
 pub mod update_timing;
+pub mod weight_average;
 
 pub use algo::{build_learner, Algo, AlgoConfig};
 pub use backend::{ExploreDraw, Learner, UpdateStats};

@@ -386,3 +386,44 @@ fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_re
     assert_eq!(resumed(&dir).state.schedule.generated_terrain_min_difficulty, 0.6);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
+    use super::weight_average::average_actors;
+    let (da, db, out) = (scratch("avg-a"), scratch("avg-b"), scratch("avg-out"));
+    let mut a = trainer(&da, 31);
+    let mut b = trainer(&db, 32);
+    a.checkpoint().unwrap();
+    b.checkpoint().unwrap();
+    let (ca, cb) = (checkpoint::find(&da).unwrap(), checkpoint::find(&db).unwrap());
+    average_actors(&[ca.clone(), cb.clone()], &out).unwrap();
+    assert!(!out.join("replay.bin").exists(), "an average is not a checkpoint to resume");
+    let state = checkpoint::read_state(&out).unwrap();
+    let mut avg = TchTd3::new(state.config, state.net, tch::Device::Cpu);
+    avg.load(&out).unwrap();
+    let (wa, wb, wm) = (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
+    assert_ne!(wa.fc1_w.values, wb.fc1_w.values, "two seeds, two nets");
+    for (x, y, m) in [(&wa.conv_w, &wb.conv_w, &wm.conv_w), (&wa.fc1_w, &wb.fc1_w, &wm.fc1_w), (&wa.fc4_b, &wb.fc4_b, &wm.fc4_b)] {
+        for ((x, y), m) in x.values.iter().zip(&y.values).zip(&m.values) {
+            assert!((0.5 * (x + y) - m).abs() < 1e-6, "{m} is not the mean of {x} and {y}");
+        }
+    }
+    // The critics are the first checkpoint's, untouched.
+    assert_eq!(std::fs::read(ca.join("critic1.ot")).unwrap(), std::fs::read(out.join("critic1.ot")).unwrap());
+
+    // Another net (a wider FC1) or a single checkpoint: an error, nothing written.
+    let dc = scratch("avg-c");
+    let spec = NetSpec { fc1: NetSpec::default().fc1 * 2, ..NetSpec::default() };
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let state = TrainState::new(small_config(), spec, ScheduleConfig::default(), 33, "straight");
+    let mut c = Trainer::new(TchTd3::new(small_config(), spec, tch::Device::Cpu), env, state, &dc).unwrap();
+    c.checkpoint().unwrap();
+    let refused = scratch("avg-refused");
+    let err = average_actors(&[ca.clone(), checkpoint::find(&dc).unwrap()], &refused).unwrap_err();
+    assert!(err.to_string().contains("fc1") || err.to_string().contains("is ["), "{err}");
+    assert!(!refused.exists());
+    assert!(average_actors(&[ca], &refused).is_err());
+    for d in [da, db, dc, out] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
