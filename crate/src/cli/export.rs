@@ -70,29 +70,33 @@ pub fn load_learner(ck: &Path) -> Result<(crate::train::TrainState, Box<dyn Lear
     Ok((state, learner))
 }
 
+/// `path` itself if it is a checkpoint directory, else the checkpoint of
+/// the run directory `path`.
+fn resolve_checkpoint(path: &Path) -> Result<PathBuf> {
+    if path.join(checkpoint::STATE_JSON).is_file() {
+        return Ok(path.to_path_buf());
+    }
+    checkpoint::find(path).with_context(|| format!("no checkpoint in {}", path.display()))
+}
+
 pub fn run(args: &ExportArgs) -> Result<()> {
-    let ck = if args.checkpoint.join(checkpoint::STATE_JSON).is_file() {
-        args.checkpoint.clone()
-    } else {
-        checkpoint::find(&args.checkpoint).with_context(|| format!("no checkpoint in {}", args.checkpoint.display()))?
-    };
-    // An averaged actor is exported from a scratch checkpoint holding it.
-    let scratch = std::env::temp_dir().join(format!("sttw-export-average-{}", std::process::id()));
-    let averaged: Vec<String> = if args.average_with.is_empty() {
-        Vec::new()
+    let ck = resolve_checkpoint(&args.checkpoint)?;
+    let (state, learner, averaged) = if args.average_with.is_empty() {
+        let (state, learner) = load_learner(&ck)?;
+        (state, learner, Vec::new())
     } else {
         let mut all = vec![ck.clone()];
         for a in &args.average_with {
-            let found = if a.join(checkpoint::STATE_JSON).is_file() { Some(a.clone()) } else { checkpoint::find(a) };
-            all.push(found.with_context(|| format!("no checkpoint in {}", a.display()))?);
+            all.push(resolve_checkpoint(a)?);
         }
+        // The averaged actor is loaded from a scratch checkpoint holding it.
+        let scratch = std::env::temp_dir().join(format!("sttw-export-average-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&scratch);
-        crate::train::weight_average::average_actors(&all, &scratch)?;
-        all.iter().map(|p| p.display().to_string()).collect()
+        let loaded = crate::train::weight_average::average_actors(&all, &scratch).map_err(anyhow::Error::from).and_then(|()| load_learner(&scratch));
+        let _ = std::fs::remove_dir_all(&scratch);
+        let (state, learner) = loaded?;
+        (state, learner, all.iter().map(|p| p.display().to_string()).collect::<Vec<_>>())
     };
-    let loaded = load_learner(if averaged.is_empty() { &ck } else { &scratch });
-    let _ = std::fs::remove_dir_all(&scratch);
-    let (state, learner) = loaded?;
     let weights = learner.actor_weights()?;
     let bytes = actor_to_onnx(&weights);
     let err = max_export_error_nm(learner.as_ref(), state.net.max_torque_nm, &bytes, 32)?;

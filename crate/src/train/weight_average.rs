@@ -5,7 +5,7 @@
 //! apart); the mean of their weights is one more candidate, often flatter
 //! and steadier than any of them, chosen or not by the same validation rule.
 
-use super::checkpoint::{self, STATE_JSON};
+use super::checkpoint::{self, REPLAY_BIN, STATE_JSON};
 use super::TrainError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,9 +13,6 @@ use tch::Tensor;
 
 /// The actor's parameter file in a checkpoint (TD3, DDPG and SAC alike).
 pub const ACTOR_FILE: &str = "actor.ot";
-/// Files an averaged checkpoint does not need (training resumes from the
-/// run's own checkpoints, never from an average).
-const SKIPPED: [&str; 1] = ["replay.bin"];
 
 fn load_named(path: &Path) -> Result<BTreeMap<String, Tensor>, TrainError> {
     let tensors = Tensor::load_multi(path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
@@ -64,7 +61,9 @@ pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainEr
     for entry in std::fs::read_dir(&checkpoints[0])? {
         let entry = entry?;
         let name = entry.file_name();
-        let skip = SKIPPED.iter().any(|s| name == *s) || name == ACTOR_FILE || name == STATE_JSON;
+        // No replay buffer (training resumes from the run's own checkpoints,
+        // never from an average); the actor and the state are written below.
+        let skip = [REPLAY_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
         if entry.file_type()?.is_file() && !skip {
             std::fs::copy(entry.path(), out.join(&name))?;
         }
