@@ -140,6 +140,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "avg30_max_distance_m": state.avg_max_distance_m(),
         "export_max_error_nm": err,
         "averaged_checkpoints": averaged,
+        "init_actor": state.init_actor,
         "evaluation": evaluation,
     });
     let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));

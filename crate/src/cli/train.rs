@@ -6,6 +6,7 @@ use super::terrain_arg::load_terrain;
 use crate::env::{Env, EnvParams, Scenario};
 use crate::train::checkpoint;
 use crate::train::config::generated_terrain_seed;
+use crate::train::onnx_import::actor_from_onnx;
 use crate::env::RewardKind;
 use crate::train::{baseline_start_pool, build_learner, Algo, Learner, NetSpec, ScheduleConfig, StartPoolParams, Td3Config, TrainState, Trainer};
 use anyhow::{bail, Context, Result};
@@ -142,6 +143,22 @@ pub struct TrainArgs {
     /// span 0.2–0.9; 0: all, the default). Also applies on --resume.
     #[arg(long)]
     pub generated_terrain_min_difficulty: Option<f64>,
+    /// Probability that a generated draw keeps to that minimum; the rest
+    /// take any generated terrain (a mixed curriculum; 1: all keep to it,
+    /// the default). Also applies on --resume.
+    #[arg(long)]
+    pub generated_terrain_min_difficulty_prob: Option<f64>,
+    /// Start a new run (TD3) from this exported actor (`sttw export`'s
+    /// ONNX, e.g. models/td3_actor.onnx) with fresh critics: the actor is
+    /// held for --actor-frozen-updates while the critics learn its values,
+    /// and the warm-up acts with it (plus noise) rather than at random
+    /// unless --warmup-steps is given.
+    #[arg(long)]
+    pub init_actor: Option<PathBuf>,
+    /// Updates at the start of the run during which the actor is held
+    /// (default with --init-actor: 20000; otherwise 0).
+    #[arg(long)]
+    pub actor_frozen_updates: Option<u64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -179,6 +196,9 @@ impl TrainArgs {
             mirror_prob: None,
             generated_terrain_priority: None,
             generated_terrain_min_difficulty: None,
+            generated_terrain_min_difficulty_prob: None,
+            init_actor: None,
+            actor_frozen_updates: None,
             threads: 1,
         }
     }
@@ -211,6 +231,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     let existing = checkpoint::find(&args.out);
     let mut trainer = match (args.resume, existing) {
         (true, Some(ck)) => {
+            if args.init_actor.is_some() || args.actor_frozen_updates.is_some() {
+                bail!("--init-actor and --actor-frozen-updates start a new run; the run in {} has its actor already", args.out.display());
+            }
             let state = checkpoint::read_state(&ck)?;
             if state.terrain != terrain_name {
                 bail!("the run in {} trains on `{}`, not `{terrain_name}`", args.out.display(), state.terrain);
@@ -253,8 +276,15 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         }
         (false, Some(_)) => bail!("{} already holds a run; pass --resume to continue it", args.out.display()),
         (_, None) => {
+            if args.init_actor.is_some() && args.algo != AlgoArg::Td3 {
+                bail!("--init-actor: only a TD3 run can start from an exported actor");
+            }
             let mut cfg = Td3Config::default();
             apply_resumable_args(args, &mut cfg);
+            if args.init_actor.is_some() {
+                // The initial actor explores from the first step.
+                cfg.warmup_steps = 0;
+            }
             if let Some(w) = args.warmup_steps {
                 cfg.warmup_steps = w;
             }
@@ -276,12 +306,21 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 ..Default::default()
             };
             apply_schedule_args(args, &mut schedule);
+            schedule.actor_frozen_updates =
+                args.actor_frozen_updates.unwrap_or(if args.init_actor.is_some() { INIT_ACTOR_FROZEN_UPDATES } else { 0 });
             schedule.validate()?;
             tch::manual_seed(args.seed as i64);
             let mut state = TrainState::new(cfg, NetSpec::default(), schedule, args.seed, &terrain_name);
             state.algo = args.algo.algo();
             state.reward = args.reward;
-            let learner = build_learner(state.algo, cfg, state.algo_config, NetSpec::default(), device);
+            let mut learner = build_learner(state.algo, cfg, state.algo_config, NetSpec::default(), device);
+            if let Some(path) = &args.init_actor {
+                let bytes = std::fs::read(path).with_context(|| format!("--init-actor: reading {}", path.display()))?;
+                let w = actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("--init-actor {}", path.display()))?;
+                learner.init_actor(&w)?;
+                state.init_actor = Some(describe_init_actor(path));
+                eprintln!("starting from the actor of {}; actor held for {} updates", path.display(), schedule.actor_frozen_updates);
+            }
             let env = env_for(terrain, state.reward)?;
             Trainer::new(learner, env, state, &args.out)?
         }
@@ -334,6 +373,29 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     Ok(trainer.state.clone())
 }
 
+/// Updates the actor is held by default in a run started from an exported
+/// actor: the critics' targets follow them with τ every second update, a
+/// time constant of 2/τ = 2000 updates at the paper's τ, so 10 of those
+/// (≈ 20000 env steps, ≈ 80 episodes) before the critics' gradient may
+/// move the actor.
+const INIT_ACTOR_FROZEN_UPDATES: u64 = 20_000;
+
+/// The initial actor's path and, from the metadata `sttw export` writes
+/// beside it, what it is.
+fn describe_init_actor(path: &std::path::Path) -> String {
+    let meta = std::fs::read_to_string(path.with_extension("json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    match meta {
+        Some(m) => format!(
+            "{} ({} episode {}, seed {})",
+            path.display(),
+            m.get("algo").and_then(|v| v.as_str()).unwrap_or("?"),
+            m.get("episodes").map(|v| v.to_string()).unwrap_or_else(|| "?".into()),
+            m.get("seed").map(|v| v.to_string()).unwrap_or_else(|| "?".into())
+        ),
+        None => path.display().to_string(),
+    }
+}
+
 fn env_for(terrain: crate::terrain::Terrain, reward: RewardKind) -> Result<Env> {
     Env::new(terrain, EnvParams { reward, ..EnvParams::default() }, Scenario::None).context("setting up the environment")
 }
@@ -382,6 +444,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     }
     if let Some(d) = args.generated_terrain_min_difficulty {
         schedule.generated_terrain_min_difficulty = d;
+    }
+    if let Some(p) = args.generated_terrain_min_difficulty_prob {
+        schedule.generated_terrain_min_difficulty_prob = p;
     }
 }
 

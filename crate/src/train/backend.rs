@@ -74,6 +74,19 @@ pub trait Learner {
 
     /// The actor's weights, for export (an error for a value-based agent).
     fn actor_weights(&self) -> Result<ActorWeights, TrainError>;
+
+    /// Sets actor and target actor to `w` (a run started from an exported
+    /// actor, `sttw train --init-actor`). Only deterministic actors of the
+    /// exported structure can take it: an error for the others.
+    fn init_actor(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
+        Err(TrainError::Backend("this algorithm cannot start from an exported actor (only TD3 can)".into()))
+    }
+
+    /// While frozen, updates train the critics and move the targets but
+    /// leave the actor as it is: critics learned from scratch under a
+    /// given actor must first learn its values before their gradient may
+    /// change it. Algorithms without the option ignore it.
+    fn set_actor_frozen(&mut self, _frozen: bool) {}
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -103,5 +116,11 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         (**self).actor_weights()
+    }
+    fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
+        (**self).init_actor(w)
+    }
+    fn set_actor_frozen(&mut self, frozen: bool) {
+        (**self).set_actor_frozen(frozen)
     }
 }

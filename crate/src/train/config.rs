@@ -173,10 +173,25 @@ pub struct ScheduleConfig {
     /// earlier runs' stream, unchanged.
     #[serde(default)]
     pub generated_terrain_min_difficulty: f64,
+    /// Probability that a generated draw keeps to that minimum; the other
+    /// draws take any generated terrain (a mixed curriculum: the hard end
+    /// more often without losing the rest, which a run on the hard end
+    /// alone partly forgot). 1, the default: every draw keeps to it.
+    #[serde(default = "default_hard_prob")]
+    pub generated_terrain_min_difficulty_prob: f64,
+    /// The actor stays as it is for the first this many updates of the run
+    /// while the critics learn (see `Learner::set_actor_frozen`): for a run
+    /// started from an exported actor with fresh critics. 0: never frozen.
+    #[serde(default)]
+    pub actor_frozen_updates: u64,
 }
 
 fn default_failure_ema() -> f64 {
     0.3
+}
+
+fn default_hard_prob() -> f64 {
+    1.0
 }
 
 impl Default for ScheduleConfig {
@@ -195,6 +210,8 @@ impl Default for ScheduleConfig {
             generated_terrain_priority_floor: 0.0,
             terrain_failure_ema: default_failure_ema(),
             generated_terrain_min_difficulty: 0.0,
+            generated_terrain_min_difficulty_prob: default_hard_prob(),
+            actor_frozen_updates: 0,
         }
     }
 }
@@ -207,6 +224,7 @@ impl ScheduleConfig {
             ("generated_terrain_prob", self.generated_terrain_prob),
             ("mirror_prob", self.mirror_prob),
             ("terrain_failure_ema", self.terrain_failure_ema),
+            ("generated_terrain_min_difficulty_prob", self.generated_terrain_min_difficulty_prob),
         ] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });

@@ -17,6 +17,7 @@ pub mod ddqn;
 pub mod error;
 pub mod net_spec;
 pub mod onnx_export;
+pub mod onnx_import;
 pub mod replay_buffer;
 pub mod run_log;
 pub mod sac;

@@ -132,6 +132,36 @@ impl TwoBranchNet {
     }
 }
 
+impl TwoBranchNet {
+    /// Overwrites the weights with `w` (the inverse of
+    /// [`actor_weights`](Self::actor_weights) for a one-output net): how a
+    /// run starts from an exported actor. Shapes are checked by the caller
+    /// ([`super::onnx_import`]); a mismatch here is an error, not a panic.
+    pub fn set_actor_weights(&mut self, w: &ActorWeights) -> Result<(), String> {
+        let pairs: [(&mut Tensor, &Dense); 10] = [
+            (&mut self.conv.ws, &w.conv_w),
+            (self.conv.bs.as_mut().ok_or("the convolution has no bias")?, &w.conv_b),
+            (&mut self.fc1.ws, &w.fc1_w),
+            (self.fc1.bs.as_mut().ok_or("fc1 has no bias")?, &w.fc1_b),
+            (&mut self.fc2.ws, &w.fc2_w),
+            (self.fc2.bs.as_mut().ok_or("fc2 has no bias")?, &w.fc2_b),
+            (&mut self.fc3.ws, &w.fc3_w),
+            (self.fc3.bs.as_mut().ok_or("fc3 has no bias")?, &w.fc3_b),
+            (&mut self.fc4.ws, &w.fc4_w),
+            (self.fc4.bs.as_mut().ok_or("fc4 has no bias")?, &w.fc4_b),
+        ];
+        for (t, d) in pairs {
+            let want: Vec<i64> = d.shape.iter().map(|x| *x as i64).collect();
+            if t.size() != want {
+                return Err(format!("a layer of shape {:?} cannot take weights of shape {want:?}", t.size()));
+            }
+            let src = Tensor::from_slice(&d.values).view(want.as_slice()).to_device(t.device()).to_kind(t.kind());
+            tch::no_grad(|| t.copy_(&src));
+        }
+        Ok(())
+    }
+}
+
 /// μ(s): normalised steering action in [−1, 1].
 #[derive(Debug)]
 pub struct ActorNet(pub TwoBranchNet);
@@ -148,6 +178,11 @@ impl ActorNet {
     /// The weights in plain arrays, for the ONNX exporter.
     pub fn weights(&self) -> ActorWeights {
         self.0.actor_weights(0)
+    }
+
+    /// Overwrites the weights (see [`TwoBranchNet::set_actor_weights`]).
+    pub fn set_weights(&mut self, w: &ActorWeights) -> Result<(), String> {
+        self.0.set_actor_weights(w)
     }
 }
 

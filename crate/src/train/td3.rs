@@ -37,6 +37,9 @@ pub struct TchTd3 {
     critic_sync: [Target; 2],
     /// The action bound, N m (normalised action 1 ≡ this).
     max_torque_nm: f64,
+    /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
+    /// sets it before every update from the schedule).
+    actor_frozen: bool,
 }
 
 impl TchTd3 {
@@ -53,7 +56,7 @@ impl TchTd3 {
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, max_torque_nm: spec.max_torque_nm }
+        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, max_torque_nm: spec.max_torque_nm, actor_frozen: false }
     }
 
     pub fn device(&self) -> Device {
@@ -107,7 +110,7 @@ impl Learner for TchTd3 {
         let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
 
         let mut actor_loss = None;
-        if update_actor {
+        if update_actor && !self.actor_frozen {
             // Eq. (6): ∇_θμ J ≈ (1/K) Σ ∇_a min_k Q_k(s, a)|_{a=μ(s)} ∇_θμ μ(s).
             // The critics' weights are held fixed: only the actor gets gradients.
             let (c0, c1) = (&self.critics[0], &self.critics[1]);
@@ -120,8 +123,10 @@ impl Learner for TchTd3 {
                 loss.double_value(&[]) as f32
             });
             actor_loss = Some(loss);
-
-            // Eqs. (7)–(8): soft target updates.
+        }
+        if update_actor {
+            // Eqs. (7)–(8): soft target updates (the critics' also while
+            // the actor is frozen, so that their targets learn too).
             let tau = self.cfg.tau;
             self.actor_sync.soft_update(tau);
             for s in self.critic_sync.iter_mut() {
@@ -164,6 +169,17 @@ impl Learner for TchTd3 {
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         Ok(self.actor.net.weights())
+    }
+
+    fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
+        self.actor.net.set_weights(w).map_err(|e| TrainError::Backend(format!("initial actor: {e}")))?;
+        // θ_μ' = θ_μ again (§3.5), as for fresh networks.
+        self.actor_sync = Target::of(&self.actor_target.vs, &self.actor.vs);
+        Ok(())
+    }
+
+    fn set_actor_frozen(&mut self, frozen: bool) {
+        self.actor_frozen = frozen;
     }
 }
 

@@ -427,3 +427,89 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
         let _ = std::fs::remove_dir_all(&d);
     }
 }
+
+#[test]
+fn a_mixed_curriculum_draws_the_hard_end_that_often_and_the_rest_otherwise() {
+    let dir = scratch("mixed-curriculum");
+    let mut t = trainer(&dir, 23);
+    for _ in 0..8 {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    t.state.schedule.generated_terrain_min_difficulty_prob = 0.5;
+    let draws: Vec<usize> = (0..2000).map(|_| t.draw_generated()).collect();
+    let all: std::collections::BTreeSet<usize> = draws.iter().copied().collect();
+    assert_eq!(all, (1..=8).collect(), "the draws that do not keep to the minimum reach the easy terrains");
+    // Half keep to arenas 5–8, half are uniform over 1–8: 3/4 land on 5–8.
+    let hard = draws.iter().filter(|&&a| a >= 5).count() as f64 / draws.len() as f64;
+    assert!((hard - 0.75).abs() < 0.04, "share of the hard end {hard}");
+    let mut bad = t.state.schedule;
+    bad.generated_terrain_min_difficulty_prob = 1.5;
+    assert!(bad.validate().is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
+    use super::onnx_export::actor_to_onnx;
+    use super::onnx_import::actor_from_onnx;
+    let (da, db) = (scratch("init-a"), scratch("init-b"));
+    let mut a = trainer(&da, 41);
+    // Move A's actor off its initialisation so that a copy is not trivially close.
+    while a.state.updates < 40 {
+        a.train_episode().unwrap();
+    }
+    let exported = actor_to_onnx(&a.learner.actor_weights().unwrap());
+    let mut b = trainer(&db, 42);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let states: Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> = (0..8)
+        .map(|_| {
+            let mut g = [0f32; GRID_LEN];
+            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let mut s = [0f32; super::net_spec::STATE_LEN];
+            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
+            (g, s)
+        })
+        .collect();
+    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
+    b.learner.init_actor(&actor_from_onnx(&exported, NetSpec::default()).unwrap()).unwrap();
+    for (g, s) in &states {
+        assert!((a.learner.act(g, s) - b.learner.act(g, s)).abs() <= 1e-6);
+    }
+    // Held: the critics learn, the actor does not move.
+    let held = b.learner.actor_weights().unwrap();
+    b.state.schedule.actor_frozen_updates = u64::MAX;
+    let mut actor_losses = 0;
+    while b.state.updates < 60 {
+        let rec = b.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite));
+        actor_losses += rec.actor_loss.is_some() as u32;
+    }
+    assert_eq!(b.learner.actor_weights().unwrap(), held, "the actor moved while held");
+    assert_eq!(actor_losses, 0, "no actor loss while held");
+    // Released (the hold counts updates from the run's start): it trains.
+    b.state.schedule.actor_frozen_updates = b.state.updates;
+    let before = b.state.updates;
+    while b.state.updates < before + 20 {
+        b.train_episode().unwrap();
+    }
+    assert_ne!(b.learner.actor_weights().unwrap(), held, "the actor never trained after its release");
+    let _ = (std::fs::remove_dir_all(&da), std::fs::remove_dir_all(&db));
+}
+
+#[test]
+fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
+    use super::onnx_export::actor_to_onnx;
+    use super::onnx_import::actor_from_onnx;
+    tch::set_num_threads(1);
+    let other = NetSpec { fc1: 64, ..NetSpec::default() };
+    let bytes = actor_to_onnx(&TchTd3::new(small_config(), other, tch::Device::Cpu).actor_weights().unwrap());
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("fc1.weight"), "{e}");
+    let e = actor_from_onnx(b"not a model", NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("initial actor"), "{e}");
+    let lrn = NetSpec { lrn_k: 1.0, ..NetSpec::default() };
+    let bytes = actor_to_onnx(&TchTd3::new(small_config(), lrn, tch::Device::Cpu).actor_weights().unwrap());
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("lrn.k"), "{e}");
+}

@@ -95,6 +95,10 @@ pub struct TrainState {
     /// the schedule asks for it.
     #[serde(default)]
     pub terrain_failure: Vec<f64>,
+    /// The exported actor the run started from (`--init-actor`), if any:
+    /// its path and what its metadata says it is.
+    #[serde(default)]
+    pub init_actor: Option<String>,
 }
 
 impl TrainState {
@@ -121,6 +125,7 @@ impl TrainState {
             recent_max_distance_m: VecDeque::new(),
             rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
             terrain_failure: Vec::new(),
+            init_actor: None,
         }
     }
 
@@ -306,6 +311,7 @@ impl<L: Learner> Trainer<L> {
         }
         let delay = self.state.algo.policy_delay(&cfg).max(1);
         let update_actor = self.state.updates % delay == delay - 1;
+        self.learner.set_actor_frozen(self.state.updates < self.state.schedule.actor_frozen_updates);
         self.state.updates += 1;
         self.learner.update(&self.batch, &self.noise, update_actor)
     }
@@ -339,7 +345,11 @@ impl<L: Learner> Trainer<L> {
     pub(super) fn draw_generated(&mut self) -> usize {
         let n = self.arenas.len() - 1;
         let sched = self.state.schedule;
-        let lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty) as usize;
+        let mut lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty) as usize;
+        // No draw unless mixing, so runs without it keep their stream.
+        if lo > 0 && sched.generated_terrain_min_difficulty_prob < 1.0 && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob {
+            lo = 0;
+        }
         let floor = sched.generated_terrain_priority_floor;
         if floor <= 0.0 {
             // With no minimum, `1 + 0..`: the earlier runs' stream.
