@@ -94,6 +94,10 @@ pub struct TrainArgs {
     /// --resume it resizes the buffer, keeping the newest transitions.
     #[arg(long)]
     pub replay_capacity: Option<usize>,
+    /// The actor's learning rate (paper: 1e-4). Also applies on --resume
+    /// (a fine-tune from an exported actor may release it at a lower one).
+    #[arg(long)]
+    pub actor_lr: Option<f64>,
     /// Multiply all three learning rates by this (paper: 1).
     #[arg(long)]
     pub lr_scale: Option<f64>,
@@ -155,8 +159,10 @@ pub struct TrainArgs {
     /// unless --warmup-steps is given.
     #[arg(long)]
     pub init_actor: Option<PathBuf>,
-    /// Updates at the start of the run during which the actor is held
-    /// (default with --init-actor: 20000; otherwise 0).
+    /// The actor is held until the run has done this many updates (default
+    /// with --init-actor: 20000; otherwise 0). Also applies on --resume:
+    /// 0 releases a held actor (e.g. once the critics' mean Q has settled,
+    /// after a first phase with a larger --tau).
     #[arg(long)]
     pub actor_frozen_updates: Option<u64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
@@ -184,6 +190,7 @@ impl TrainArgs {
             noise_ou_theta: None,
             warmup_steps: None,
             replay_capacity: None,
+            actor_lr: None,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -231,8 +238,8 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     let existing = checkpoint::find(&args.out);
     let mut trainer = match (args.resume, existing) {
         (true, Some(ck)) => {
-            if args.init_actor.is_some() || args.actor_frozen_updates.is_some() {
-                bail!("--init-actor and --actor-frozen-updates start a new run; the run in {} has its actor already", args.out.display());
+            if args.init_actor.is_some() {
+                bail!("--init-actor starts a new run; the run in {} has its actor already", args.out.display());
             }
             let state = checkpoint::read_state(&ck)?;
             if state.terrain != terrain_name {
@@ -253,6 +260,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             let mut t = Trainer::resume(learner, env, &args.out)?;
             apply_resumable_args(args, &mut t.state.config);
             t.learner.set_tau(t.state.config.tau);
+            t.learner.set_actor_lr(t.state.config.actor_lr);
             if let Some(c) = args.replay_capacity {
                 t.set_replay_capacity(c);
             }
@@ -306,8 +314,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 ..Default::default()
             };
             apply_schedule_args(args, &mut schedule);
-            schedule.actor_frozen_updates =
-                args.actor_frozen_updates.unwrap_or(if args.init_actor.is_some() { INIT_ACTOR_FROZEN_UPDATES } else { 0 });
+            if args.init_actor.is_some() && args.actor_frozen_updates.is_none() {
+                schedule.actor_frozen_updates = INIT_ACTOR_FROZEN_UPDATES;
+            }
             schedule.validate()?;
             tch::manual_seed(args.seed as i64);
             let mut state = TrainState::new(cfg, NetSpec::default(), schedule, args.seed, &terrain_name);
@@ -415,6 +424,9 @@ fn apply_resumable_args(args: &TrainArgs, cfg: &mut Td3Config) {
     if let Some(th) = args.noise_ou_theta {
         cfg.noise_ou_theta = th;
     }
+    if let Some(lr) = args.actor_lr {
+        cfg.actor_lr = lr;
+    }
 }
 
 fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
@@ -447,6 +459,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     }
     if let Some(p) = args.generated_terrain_min_difficulty_prob {
         schedule.generated_terrain_min_difficulty_prob = p;
+    }
+    if let Some(n) = args.actor_frozen_updates {
+        schedule.actor_frozen_updates = n;
     }
 }
 

@@ -41,6 +41,11 @@ impl Adam {
     }
 
     /// Zeroes the gradients, back-propagates `loss`, takes one Adam step.
+    /// Changes the learning rate; the moments and step count stay.
+    pub fn set_lr(&mut self, lr: f64) {
+        self.lr = lr;
+    }
+
     pub fn minimize(&mut self, loss: &Tensor) {
         for p in self.params.iter_mut() {
             p.zero_grad();

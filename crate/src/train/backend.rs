@@ -66,6 +66,10 @@ pub trait Learner {
     /// Changes τ of the soft target updates (a resumed run may use another).
     fn set_tau(&mut self, tau: f64);
 
+    /// Changes the actor's learning rate (a resumed run may use another);
+    /// algorithms without a separate actor ignore it.
+    fn set_actor_lr(&mut self, _lr: f64) {}
+
     /// Writes networks and optimiser states into the directory `dir`.
     fn save(&self, dir: &Path) -> Result<(), TrainError>;
 
@@ -107,6 +111,9 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn set_tau(&mut self, tau: f64) {
         (**self).set_tau(tau)
+    }
+    fn set_actor_lr(&mut self, lr: f64) {
+        (**self).set_actor_lr(lr)
     }
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
         (**self).save(dir)

@@ -140,6 +140,11 @@ impl Learner for TchTd3 {
         self.cfg.tau = tau;
     }
 
+    fn set_actor_lr(&mut self, lr: f64) {
+        self.cfg.actor_lr = lr;
+        self.actor_opt.set_lr(lr);
+    }
+
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
         let stores = [
             (&self.actor.vs, FILES[0]),

@@ -513,3 +513,26 @@ fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("lrn.k"), "{e}");
 }
+
+#[test]
+fn the_actor_learning_rate_can_change_mid_run() {
+    let dir = scratch("actor-lr");
+    let mut t = trainer(&dir, 43);
+    t.learner.set_actor_lr(0.0);
+    while t.state.updates < 40 {
+        t.train_episode().unwrap();
+    }
+    let still = t.learner.actor_weights().unwrap();
+    let before = t.state.updates;
+    while t.state.updates < before + 20 {
+        t.train_episode().unwrap();
+    }
+    assert_eq!(t.learner.actor_weights().unwrap(), still, "a zero learning rate moved the actor");
+    t.learner.set_actor_lr(1e-3);
+    let before = t.state.updates;
+    while t.state.updates < before + 20 {
+        t.train_episode().unwrap();
+    }
+    assert_ne!(t.learner.actor_weights().unwrap(), still, "the new learning rate did not take");
+    let _ = std::fs::remove_dir_all(&dir);
+}
