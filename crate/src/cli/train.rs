@@ -98,6 +98,11 @@ pub struct TrainArgs {
     /// (a fine-tune from an exported actor may release it at a lower one).
     #[arg(long)]
     pub actor_lr: Option<f64>,
+    /// TD3+BC's behaviour-cloning weight α (0: plain TD3, the paper's):
+    /// keeps the actor near the replay's actions, for a fine-tune from an
+    /// exported actor. Also applies on --resume.
+    #[arg(long)]
+    pub bc_alpha: Option<f64>,
     /// Multiply all three learning rates by this (paper: 1).
     #[arg(long)]
     pub lr_scale: Option<f64>,
@@ -191,6 +196,7 @@ impl TrainArgs {
             warmup_steps: None,
             replay_capacity: None,
             actor_lr: None,
+            bc_alpha: None,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -261,6 +267,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             apply_resumable_args(args, &mut t.state.config);
             t.learner.set_tau(t.state.config.tau);
             t.learner.set_actor_lr(t.state.config.actor_lr);
+            t.learner.set_bc_alpha(t.state.config.bc_alpha);
             if let Some(c) = args.replay_capacity {
                 t.set_replay_capacity(c);
             }
@@ -426,6 +433,9 @@ fn apply_resumable_args(args: &TrainArgs, cfg: &mut Td3Config) {
     }
     if let Some(lr) = args.actor_lr {
         cfg.actor_lr = lr;
+    }
+    if let Some(a) = args.bc_alpha {
+        cfg.bc_alpha = a;
     }
 }
 

@@ -70,6 +70,10 @@ pub trait Learner {
     /// algorithms without a separate actor ignore it.
     fn set_actor_lr(&mut self, _lr: f64) {}
 
+    /// Changes the TD3+BC weight ([`super::Td3Config::bc_alpha`]);
+    /// algorithms without it ignore it.
+    fn set_bc_alpha(&mut self, _alpha: f64) {}
+
     /// Writes networks and optimiser states into the directory `dir`.
     fn save(&self, dir: &Path) -> Result<(), TrainError>;
 
@@ -114,6 +118,9 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn set_actor_lr(&mut self, lr: f64) {
         (**self).set_actor_lr(lr)
+    }
+    fn set_bc_alpha(&mut self, alpha: f64) {
+        (**self).set_bc_alpha(alpha)
     }
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
         (**self).save(dir)

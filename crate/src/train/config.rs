@@ -72,6 +72,16 @@ pub struct Td3Config {
     /// Episode length, s (§4.3: 11 s; the training terrain's time limit).
     /// Informational: the terrain owns it.
     pub episode_s: f64,
+    /// Behaviour-cloning weight α of TD3+BC (Fujimoto & Gu 2021): the
+    /// actor minimises −λ·Q(s, μ(s)) + (μ(s) − a)² with λ = α / mean|Q|
+    /// and `a` the replay's action. Online it keeps the actor near what it
+    /// recently did (a trust region), for a fine-tune from an exported
+    /// actor whose fresh critics would otherwise pull it off (our first
+    /// such run fell from passing the training terrain to 25 m within 100
+    /// episodes of the actor's release). 0, the default and the paper's:
+    /// plain TD3.
+    #[serde(default)]
+    pub bc_alpha: f64,
 }
 
 impl Default for Td3Config {
@@ -95,6 +105,7 @@ impl Default for Td3Config {
             updates_per_step: 1.0,
             control_hz: 25.0,
             episode_s: 11.0,
+            bc_alpha: 0.0,
         }
     }
 }
@@ -295,6 +306,9 @@ impl Td3Config {
         }
         if self.policy_delay == 0 {
             return bad("policy_delay", 0.0, "must be at least 1");
+        }
+        if !(self.bc_alpha.is_finite() && self.bc_alpha >= 0.0) {
+            return bad("bc_alpha", self.bc_alpha, "must be a finite non-negative weight");
         }
         for (field, v) in [
             ("noise_std_nm", self.noise_std_nm),

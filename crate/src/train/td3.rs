@@ -115,10 +115,17 @@ impl Learner for TchTd3 {
             // The critics' weights are held fixed: only the actor gets gradients.
             let (c0, c1) = (&self.critics[0], &self.critics[1]);
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
+            let bc_alpha = self.cfg.bc_alpha;
             let loss = with_frozen(&[&c0.vs, &c1.vs], || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
-                let loss = -q.mean(None);
+                let loss = if bc_alpha > 0.0 {
+                    // TD3+BC: λ = α / mean|Q| (no gradient through λ).
+                    let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
+                    -q.mean(None) * lambda + (&mu - &t.a).square().mean(None)
+                } else {
+                    -q.mean(None)
+                };
                 opt.minimize(&loss);
                 loss.double_value(&[]) as f32
             });
@@ -138,6 +145,10 @@ impl Learner for TchTd3 {
 
     fn set_tau(&mut self, tau: f64) {
         self.cfg.tau = tau;
+    }
+
+    fn set_bc_alpha(&mut self, alpha: f64) {
+        self.cfg.bc_alpha = alpha;
     }
 
     fn set_actor_lr(&mut self, lr: f64) {

@@ -536,3 +536,39 @@ fn the_actor_learning_rate_can_change_mid_run() {
     assert_ne!(t.learner.actor_weights().unwrap(), still, "the new learning rate did not take");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn td3_bc_pulls_the_actor_to_the_replay_actions_and_plain_td3_does_not() {
+    use super::replay_buffer::{Batch, ReplayBuffer, Transition};
+    tch::set_num_threads(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut buf = ReplayBuffer::new(64);
+    let states: Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> = (0..64)
+        .map(|_| {
+            let mut g = [0f32; GRID_LEN];
+            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let mut s = [0f32; super::net_spec::STATE_LEN];
+            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
+            (g, s)
+        })
+        .collect();
+    // Every stored action is 0.6, and the reward does not depend on it.
+    for (g, s) in &states {
+        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true });
+    }
+    let mean_action_after = |bc_alpha: f64| {
+        tch::manual_seed(5);
+        let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+        let mut batch = Batch::default();
+        let mut r = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..150 {
+            buf.sample(64, &mut r, &mut batch);
+            l.update(&batch, &vec![0.0; 64], true);
+        }
+        states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
+    };
+    let with_bc = mean_action_after(1e-3);
+    let plain = mean_action_after(0.0);
+    assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the replay's action is 0.6");
+    assert!((plain - 0.6).abs() > 0.2, "plain TD3 ends at {plain}: nothing pulls it to 0.6");
+}
