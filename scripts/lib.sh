@@ -33,7 +33,9 @@ ensure_torch() {
 ensure_wasm_bindgen() {
   local want have
   want="$(grep -A1 '^name = "wasm-bindgen"$' Cargo.lock | sed -n 's/^version = "\(.*\)"/\1/p' | head -1)"
-  have="$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')"
+  # `|| true`: with no wasm-bindgen yet the pipeline fails, and under the
+  # callers' `set -eo pipefail` that would end the script without a word.
+  have="$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)"
   if [ "$have" != "$want" ]; then
     echo "== installing wasm-bindgen-cli $want (found '${have:-none}'; ~5 min)"
     cargo install wasm-bindgen-cli --version "$want"
