@@ -428,6 +428,20 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
     }
 }
 
+/// `n` random observations: ±1 grids and `s_B` entries in ±1.
+fn random_observations(n: usize, seed: u64) -> Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let mut g = [0f32; GRID_LEN];
+            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let mut s = [0f32; super::net_spec::STATE_LEN];
+            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
+            (g, s)
+        })
+        .collect()
+}
+
 #[test]
 fn a_mixed_curriculum_draws_the_hard_end_that_often_and_the_rest_otherwise() {
     let dir = scratch("mixed-curriculum");
@@ -461,16 +475,7 @@ fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
     }
     let exported = actor_to_onnx(&a.learner.actor_weights().unwrap());
     let mut b = trainer(&db, 42);
-    let mut rng = ChaCha8Rng::seed_from_u64(9);
-    let states: Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> = (0..8)
-        .map(|_| {
-            let mut g = [0f32; GRID_LEN];
-            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
-            let mut s = [0f32; super::net_spec::STATE_LEN];
-            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
-            (g, s)
-        })
-        .collect();
+    let states = random_observations(8, 9);
     assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
     b.learner.init_actor(&actor_from_onnx(&exported, NetSpec::default()).unwrap()).unwrap();
     for (g, s) in &states {
@@ -541,17 +546,8 @@ fn the_actor_learning_rate_can_change_mid_run() {
 fn td3_bc_pulls_the_actor_to_the_replay_actions_and_plain_td3_does_not() {
     use super::replay_buffer::{Batch, ReplayBuffer, Transition};
     tch::set_num_threads(1);
-    let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut buf = ReplayBuffer::new(64);
-    let states: Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> = (0..64)
-        .map(|_| {
-            let mut g = [0f32; GRID_LEN];
-            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
-            let mut s = [0f32; super::net_spec::STATE_LEN];
-            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
-            (g, s)
-        })
-        .collect();
+    let states = random_observations(64, 3);
     // Every stored action is 0.6, and the reward does not depend on it.
     for (g, s) in &states {
         buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true });
