@@ -161,7 +161,8 @@ pub struct TrainArgs {
     /// ONNX, e.g. models/td3_actor.onnx) with fresh critics: the actor is
     /// held for --actor-frozen-updates while the critics learn its values,
     /// and the warm-up acts with it (plus noise) rather than at random
-    /// unless --warmup-steps is given.
+    /// unless --warmup-steps is given. Release it with --bc-alpha: plain
+    /// TD3 wrecked a released actor here (README).
     #[arg(long)]
     pub init_actor: Option<PathBuf>,
     /// The actor is held until the run has done this many updates (default
@@ -392,8 +393,10 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
 /// Updates the actor is held by default in a run started from an exported
 /// actor: the critics' targets follow them with τ every second update, a
 /// time constant of 2/τ = 2000 updates at the paper's τ, so 10 of those
-/// (≈ 20000 env steps, ≈ 80 episodes) before the critics' gradient may
-/// move the actor.
+/// (20000 env steps at one update per step) before the critics' gradient
+/// may move the actor. Measured (README, 2026-12-16): a held phase alone
+/// was not enough for plain TD3, which wrecked the released actor within
+/// 150 episodes; released with `--bc-alpha` it held.
 const INIT_ACTOR_FROZEN_UPDATES: u64 = 20_000;
 
 /// The initial actor's path and, from the metadata `sttw export` writes
