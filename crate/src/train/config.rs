@@ -76,9 +76,10 @@ pub struct Td3Config {
     /// actor minimises −λ·Q(s, μ(s)) + (μ(s) − a)² with λ = α / mean|Q|
     /// and `a` the replay's action. Online it keeps the actor near what it
     /// recently did (a trust region), for a fine-tune from an exported
-    /// actor whose fresh critics would otherwise pull it off (our first
-    /// such run fell from passing the training terrain to 25 m within 100
-    /// episodes of the actor's release). 0, the default and the paper's:
+    /// actor whose fresh critics would otherwise pull it off (in our first
+    /// such run the deterministic evaluation on the training terrain went
+    /// from passing to falling off within 100 episodes of the actor's
+    /// release, and the validation score to 0). 0, the default and the paper's:
     /// plain TD3.
     #[serde(default)]
     pub bc_alpha: f64,

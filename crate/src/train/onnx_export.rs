@@ -86,6 +86,19 @@ pub fn lrn_window_weights(s: &NetSpec) -> Dense {
     Dense { shape: vec![c, c, 1, 1], values }
 }
 
+/// The graph's initializers that are not weights but follow from the net
+/// spec (eq. 3's window, K and β, the `s_B` scale, the torque bound): what
+/// the exporter writes and the importer ([`super::onnx_import`]) checks.
+pub fn graph_constants(s: &NetSpec) -> [(&'static str, Dense); 5] {
+    [
+        ("lrn.window", lrn_window_weights(s)),
+        ("lrn.k", Dense { shape: vec![1], values: vec![s.lrn_k as f32] }),
+        ("lrn.beta", Dense { shape: vec![1], values: vec![s.lrn_beta as f32] }),
+        ("state_scale", Dense { shape: vec![1, STATE_LEN], values: STATE_SCALE.to_vec() }),
+        ("max_torque_nm", Dense { shape: vec![1], values: vec![s.max_torque_nm as f32] }),
+    ]
+}
+
 /// The ONNX model bytes of the actor `w`.
 pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
     let s = &w.spec;
@@ -116,22 +129,24 @@ pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
         node("Tanh", &["fc4"], "tanh", vec![]),
         node("Mul", &["tanh", "max_torque_nm"], OUTPUT_TORQUE, vec![]),
     ];
+    let constant = |(name, d): &(&str, Dense)| tensor(name, d);
+    let [lrn_window, lrn_k, lrn_beta, state_scale, max_torque] = graph_constants(s);
     let initializer = vec![
         tensor("conv.weight", &w.conv_w),
         tensor("conv.bias", &w.conv_b),
-        tensor("lrn.window", &lrn_window_weights(s)),
-        tensor("lrn.k", &Dense { shape: vec![1], values: vec![s.lrn_k as f32] }),
-        tensor("lrn.beta", &Dense { shape: vec![1], values: vec![s.lrn_beta as f32] }),
+        constant(&lrn_window),
+        constant(&lrn_k),
+        constant(&lrn_beta),
         tensor("fc1.weight", &w.fc1_w),
         tensor("fc1.bias", &w.fc1_b),
-        tensor("state_scale", &Dense { shape: vec![1, STATE_LEN], values: STATE_SCALE.to_vec() }),
+        constant(&state_scale),
         tensor("fc2.weight", &w.fc2_w),
         tensor("fc2.bias", &w.fc2_b),
         tensor("fc3.weight", &w.fc3_w),
         tensor("fc3.bias", &w.fc3_b),
         tensor("fc4.weight", &w.fc4_w),
         tensor("fc4.bias", &w.fc4_b),
-        tensor("max_torque_nm", &Dense { shape: vec![1], values: vec![s.max_torque_nm as f32] }),
+        constant(&max_torque),
     ];
     let side = GRID_SIDE as i64;
     let graph = pb::GraphProto {

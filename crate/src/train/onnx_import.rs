@@ -9,8 +9,8 @@
 //! trains, so a model of another size or another normalisation is refused
 //! with the name of the first thing that differs.
 
-use super::net_spec::{ActorWeights, Dense, NetSpec, STATE_LEN, STATE_SCALE};
-use super::onnx_export::lrn_window_weights;
+use super::net_spec::{ActorWeights, Dense, NetSpec, STATE_LEN};
+use super::onnx_export::graph_constants;
 use super::TrainError;
 use prost::Message;
 use std::collections::HashMap;
@@ -34,12 +34,8 @@ pub fn actor_from_onnx(bytes: &[u8], spec: NetSpec) -> Result<ActorWeights, Trai
         if got != shape {
             return Err(refuse(format!("`{name}` has shape {got:?}, the net spec wants {shape:?}")));
         }
-        let values = if !t.float_data.is_empty() {
-            t.float_data
-        } else {
-            // Exporters that write raw little-endian bytes instead.
-            t.raw_data.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
-        };
+        // Our exporter writes `float_data` (never `raw_data`).
+        let values = t.float_data;
         if values.len() != shape.iter().product::<usize>() {
             return Err(refuse(format!("`{name}` holds {} values for shape {shape:?}", values.len())));
         }
@@ -59,15 +55,7 @@ pub fn actor_from_onnx(bytes: &[u8], spec: NetSpec) -> Result<ActorWeights, Trai
         fc4_w: take("fc4.weight", &[1, spec.fc3])?,
         fc4_b: take("fc4.bias", &[1])?,
     };
-    let window = lrn_window_weights(&spec);
-    let constants: [(&str, Dense); 5] = [
-        ("lrn.window", window),
-        ("lrn.k", Dense { shape: vec![1], values: vec![spec.lrn_k as f32] }),
-        ("lrn.beta", Dense { shape: vec![1], values: vec![spec.lrn_beta as f32] }),
-        ("state_scale", Dense { shape: vec![1, STATE_LEN], values: STATE_SCALE.to_vec() }),
-        ("max_torque_nm", Dense { shape: vec![1], values: vec![spec.max_torque_nm as f32] }),
-    ];
-    for (name, want) in constants {
+    for (name, want) in graph_constants(&spec) {
         let got = take(name, &want.shape)?;
         if got.values.iter().zip(&want.values).any(|(a, b)| (a - b).abs() > CONSTANT_TOLERANCE * b.abs().max(1.0)) {
             return Err(refuse(format!("`{name}` differs from the net spec's ({:?} vs {:?})", got.values, want.values)));

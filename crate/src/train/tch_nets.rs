@@ -130,9 +130,7 @@ impl TwoBranchNet {
             fc4_b,
         }
     }
-}
 
-impl TwoBranchNet {
     /// Overwrites the weights with `w` (the inverse of
     /// [`actor_weights`](Self::actor_weights) for a one-output net): how a
     /// run starts from an exported actor. Shapes are checked by the caller
