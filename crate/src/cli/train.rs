@@ -3,7 +3,8 @@
 //! continues a killed run).
 
 use super::terrain_arg::load_terrain;
-use crate::env::{Env, EnvParams, Scenario};
+use crate::control::LaneKeeper;
+use crate::env::{Env, EnvParams, Scenario, Termination};
 use crate::train::checkpoint;
 use crate::train::config::generated_terrain_seed;
 use crate::train::onnx_import::actor_from_onnx;
@@ -171,6 +172,12 @@ pub struct TrainArgs {
     /// after a first phase with a larger --tau).
     #[arg(long)]
     pub actor_frozen_updates: Option<u64>,
+    /// Share of episodes driven by the Ryou baseline (the exploring
+    /// starts' controller) with the same exploration noise, on the
+    /// terrains it finishes, instead of the actor: demonstrations in the
+    /// replay (0, the default: none). Also applies on --resume.
+    #[arg(long)]
+    pub demo_prob: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -213,6 +220,7 @@ impl TrainArgs {
             generated_terrain_min_difficulty_prob: None,
             init_actor: None,
             actor_frozen_updates: None,
+            demo_prob: None,
             threads: 1,
         }
     }
@@ -476,6 +484,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     if let Some(n) = args.actor_frozen_updates {
         schedule.actor_frozen_updates = n;
     }
+    if let Some(p) = args.demo_prob {
+        schedule.demo_episode_prob = p;
+    }
 }
 
 /// Start pools (for exploring starts) and the generated terrains the
@@ -484,9 +495,12 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
     let sched = trainer.state.schedule;
     let pool_params = StartPoolParams::default();
     let main_terrain = load_terrain(&trainer.state.terrain)?;
-    let pool_for = |env: &mut Env| -> Result<Vec<crate::dynamics::BikeState>> {
-        if sched.explore_start_prob <= 0.0 {
-            return Ok(Vec::new());
+    // The start states, and the baseline where it finishes and
+    // demonstrations are asked for.
+    type Pool = (Vec<crate::dynamics::BikeState>, Option<LaneKeeper>);
+    let pool_for = |env: &mut Env| -> Result<Pool> {
+        if sched.explore_start_prob <= 0.0 && sched.demo_episode_prob <= 0.0 {
+            return Ok((Vec::new(), None));
         }
         let pool = baseline_start_pool(env, &pool_params)?;
         eprintln!(
@@ -496,21 +510,29 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
             pool.baseline_end.as_str(),
             pool.baseline_distance_m
         );
-        Ok(pool.states)
+        let demonstrator = (sched.demo_episode_prob > 0.0 && pool.baseline_end == Termination::Finished).then_some(pool.controller);
+        let states = if sched.explore_start_prob > 0.0 { pool.states } else { Vec::new() };
+        Ok((states, demonstrator))
     };
     let mut main_env = env_for(main_terrain, trainer.state.reward)?;
-    let mut main_pool = pool_for(&mut main_env)?;
+    let (mut main_pool, main_demo) = pool_for(&mut main_env)?;
     if let Some(min_x) = sched.explore_start_min_x_m {
         main_pool.retain(|s| s.q[crate::dynamics::idx::X] >= min_x);
         eprintln!("  main terrain: {} exploring-start states at x >= {min_x} m", main_pool.len());
     }
     trainer.set_main_starts(main_pool);
+    if let Some(d) = main_demo {
+        trainer.set_demonstrator(0, d);
+    }
     for i in 0..sched.generated_terrains {
         let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains);
         let terrain = crate::terrain::generate(seed, difficulty);
         let mut env = env_for(terrain, trainer.state.reward).with_context(|| format!("generated terrain {i}"))?;
-        let pool = pool_for(&mut env)?;
+        let (pool, demo) = pool_for(&mut env)?;
         trainer.add_arena(env, pool);
+        if let Some(d) = demo {
+            trainer.set_demonstrator(trainer.arenas() - 1, d);
+        }
     }
     Ok(())
 }

@@ -196,6 +196,18 @@ pub struct ScheduleConfig {
     /// started from an exported actor with fresh critics. 0: never frozen.
     #[serde(default)]
     pub actor_frozen_updates: u64,
+    /// Share of episodes driven by the classical baseline (Ryou's polygon
+    /// decomposition + pure pursuit + lean PID, the one behind the
+    /// exploring starts) instead of the actor, with the same exploration
+    /// noise, on terrains it finishes; its transitions go into the replay
+    /// like any other (demonstrations in the replay, as in DDPGfD, Večerík
+    /// et al. 2017). Why: on the hard generated terrains the actor finishes
+    /// about one in ten, so the critics hardly see what follows a narrow
+    /// diagonal taken well; with `Td3Config::bc_alpha` > 0 the actor is
+    /// also pulled toward those actions. Such episodes never count as
+    /// passes nor enter the averages. 0, the default: the actor only.
+    #[serde(default)]
+    pub demo_episode_prob: f64,
 }
 
 fn default_failure_ema() -> f64 {
@@ -224,6 +236,7 @@ impl Default for ScheduleConfig {
             generated_terrain_min_difficulty: 0.0,
             generated_terrain_min_difficulty_prob: default_hard_prob(),
             actor_frozen_updates: 0,
+            demo_episode_prob: 0.0,
         }
     }
 }
@@ -237,6 +250,7 @@ impl ScheduleConfig {
             ("mirror_prob", self.mirror_prob),
             ("terrain_failure_ema", self.terrain_failure_ema),
             ("generated_terrain_min_difficulty_prob", self.generated_terrain_min_difficulty_prob),
+            ("demo_episode_prob", self.demo_episode_prob),
         ] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(super::TrainError::BadConfig { field, value: p, rule: "must be a probability in [0, 1]" });

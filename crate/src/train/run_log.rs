@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 pub const EPISODES_CSV: &str = "episodes.csv";
 pub const EVAL_CSV: &str = "eval.csv";
 pub const EPISODES_HEADER: &str =
-    "episode,return,length,max_distance_m,termination,critic_loss,actor_loss,mean_q,wall_time_s,total_steps,noise_std_nm,arena,start_x_m,from_start";
+    "episode,return,length,max_distance_m,termination,critic_loss,actor_loss,mean_q,wall_time_s,total_steps,noise_std_nm,arena,start_x_m,from_start,demo";
 pub const EVAL_HEADER: &str = "episode,total_steps,return,length,max_distance_m,termination,completed,wall_time_s";
 
 /// The two logs of a run directory.
@@ -39,7 +39,7 @@ impl RunLog {
     pub fn episode(&mut self, r: &EpisodeRecord) -> Result<(), TrainError> {
         writeln!(
             self.episodes,
-            "{},{},{},{},{},{},{},{},{:.3},{},{},{},{:.2},{}",
+            "{},{},{},{},{},{},{},{},{:.3},{},{},{},{:.2},{},{}",
             r.episode,
             r.episode_return,
             r.length,
@@ -53,7 +53,8 @@ impl RunLog {
             r.noise_std_nm,
             r.arena,
             r.start_x_m,
-            r.from_start
+            r.from_start,
+            r.demo
         )?;
         self.episodes.flush()?;
         Ok(())

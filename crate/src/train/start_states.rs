@@ -10,7 +10,7 @@
 //! section into the replay buffer. The deterministic evaluation (what
 //! "passing" means) always starts at the terrain's start.
 
-use crate::control::{Controller, PurePursuitParams};
+use crate::control::{Controller, LaneKeeper, PurePursuitParams};
 use crate::dynamics::BikeState;
 use crate::env::{Env, Termination};
 use crate::planning::{baseline_controller, plan_baseline, Planner, PlannerParams, BASELINE_LOOKAHEAD_M};
@@ -43,6 +43,9 @@ pub struct StartPool {
     /// How the baseline's run ended.
     pub baseline_end: Termination,
     pub baseline_distance_m: f64,
+    /// The baseline itself (reset before each use), for demonstration
+    /// episodes.
+    pub controller: LaneKeeper,
 }
 
 /// Drives `env`'s terrain once with the baseline and keeps its states.
@@ -76,5 +79,6 @@ pub fn baseline_start_pool(env: &mut Env, params: &StartPoolParams) -> Result<St
         .collect();
     let distance_m = info.rear_contact_m.x;
     env.reset(0);
-    Ok(StartPool { states, baseline_end: end, baseline_distance_m: distance_m })
+    controller.reset();
+    Ok(StartPool { states, baseline_end: end, baseline_distance_m: distance_m, controller })
 }

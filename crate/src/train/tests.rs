@@ -568,3 +568,44 @@ fn td3_bc_pulls_the_actor_to_the_replay_actions_and_plain_td3_does_not() {
     assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the replay's action is 0.6");
     assert!((plain - 0.6).abs() > 0.2, "plain TD3 ends at {plain}: nothing pulls it to 0.6");
 }
+
+#[test]
+fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_actors() {
+    let dir = scratch("demo");
+    let mut t = trainer(&dir, 29);
+    // Noise-free, so the episode must be exactly the baseline's own run.
+    t.state.config.noise_std_nm = 0.0;
+    t.state.config.noise_std_min_nm = 0.0;
+    let mut env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let pool = baseline_start_pool(&mut env, &StartPoolParams::default()).unwrap();
+    assert_eq!(pool.baseline_end, crate::env::Termination::Finished);
+    let mut direct = pool.controller.clone();
+    let (mut obs, mut info) = env.reset(0);
+    let mut direct_steps = 0u64;
+    while info.termination.is_none() {
+        let step = env.step(crate::control::Controller::act(&mut direct, &obs, &info)).unwrap();
+        (obs, info) = (step.obs, step.info);
+        direct_steps += 1;
+    }
+    t.set_demonstrator(0, pool.controller);
+    // Off: no episode is a demonstration (and none is drawn for).
+    let off = t.train_episode().unwrap();
+    assert!(!off.demo && off.from_start);
+    t.state.schedule.demo_episode_prob = 1.0;
+    let averaged = t.state.recent_returns.len();
+    let recs: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+    for r in &recs {
+        assert!(r.demo && !r.from_start, "{r:?}");
+        assert_eq!(r.termination, crate::env::Termination::Finished);
+        assert_eq!(r.length, direct_steps, "the stored episode is the baseline's run");
+        assert!((r.max_distance_m - info.max_distance_m).abs() < 1e-9);
+    }
+    assert_eq!(t.state.recent_returns.len(), averaged, "demonstrations do not enter the actor's averages");
+    assert!(t.state.first_pass_episode.is_none() || t.state.first_pass_episode <= Some(off.episode));
+    let log = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    assert!(log.lines().next().unwrap().ends_with(",from_start,demo") && log.lines().last().unwrap().ends_with(",false,true"));
+    let mut bad = t.state.schedule;
+    bad.demo_episode_prob = -0.1;
+    assert!(bad.validate().is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}

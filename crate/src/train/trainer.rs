@@ -16,6 +16,7 @@ use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
 use super::TrainError;
+use crate::control::{Controller, LaneKeeper};
 use crate::dynamics::{idx, BikeState};
 use crate::env::{Env, RewardKind, Termination};
 use rand::distr::weighted::WeightedIndex;
@@ -172,6 +173,9 @@ pub struct EpisodeRecord {
     /// Started at the main terrain's start pose: the episodes that count
     /// as passes and enter the moving averages.
     pub from_start: bool,
+    /// Driven by the arena's demonstrator, not the actor
+    /// (`ScheduleConfig::demo_episode_prob`).
+    pub demo: bool,
 }
 
 /// One deterministic evaluation episode.
@@ -213,6 +217,9 @@ impl StatSums {
 pub struct Arena {
     pub env: Env,
     pub starts: Vec<BikeState>,
+    /// The classical controller that drives demonstration episodes here
+    /// (set only where it finishes the terrain).
+    pub demonstrator: Option<LaneKeeper>,
 }
 
 /// The loop.
@@ -242,7 +249,7 @@ impl<L: Learner> Trainer<L> {
         let buffer = ReplayBuffer::new(state.config.replay_capacity);
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
-        let arenas = vec![Some(Arena { env, starts: Vec::new() })];
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
         Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
@@ -257,7 +264,7 @@ impl<L: Learner> Trainer<L> {
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
-        let arenas = vec![Some(Arena { env, starts: Vec::new() })];
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
         Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
@@ -270,7 +277,15 @@ impl<L: Learner> Trainer<L> {
 
     /// Adds a terrain to train on (generated terrain `arenas() − 1`).
     pub fn add_arena(&mut self, env: Env, starts: Vec<BikeState>) {
-        self.arenas.push(Some(Arena { env, starts }));
+        self.arenas.push(Some(Arena { env, starts, demonstrator: None }));
+    }
+
+    /// The controller that drives demonstration episodes on arena `index`
+    /// (0 the main terrain); out-of-range indices are ignored.
+    pub fn set_demonstrator(&mut self, index: usize, controller: LaneKeeper) {
+        if let Some(Some(a)) = self.arenas.get_mut(index) {
+            a.demonstrator = Some(controller);
+        }
     }
 
     /// Terrains trained on, the main one included.
@@ -328,9 +343,14 @@ impl<L: Learner> Trainer<L> {
         }
         let rec = self.in_arena(index, |t, arena| {
             let start = t.draw_start(&arena.starts);
-            t.episode_in(&mut arena.env, index, start)
+            // No draw without demonstrations, so runs without them keep their stream.
+            let demo = match arena.demonstrator.as_mut() {
+                Some(d) if sched.demo_episode_prob > 0.0 && t.rng.random::<f64>() < sched.demo_episode_prob => Some(d),
+                _ => None,
+            };
+            t.episode_in(&mut arena.env, index, start, demo)
         })?;
-        if index > 0 && sched.generated_terrain_priority_floor > 0.0 {
+        if index > 0 && sched.generated_terrain_priority_floor > 0.0 && !rec.demo {
             let a = sched.terrain_failure_ema;
             let failed = if rec.termination == Termination::Finished { 0.0 } else { 1.0 };
             let f = &mut self.state.terrain_failure[index - 1];
@@ -395,7 +415,15 @@ impl<L: Learner> Trainer<L> {
         Some(s)
     }
 
-    fn episode_in(&mut self, env: &mut Env, arena: usize, start: Option<BikeState>) -> Result<EpisodeRecord, TrainError> {
+    /// One episode on `env`, driven by the actor or, given one, by the
+    /// demonstrator; both with the schedule's exploration noise.
+    fn episode_in(
+        &mut self,
+        env: &mut Env,
+        arena: usize,
+        start: Option<BikeState>,
+        mut demo: Option<&mut LaneKeeper>,
+    ) -> Result<EpisodeRecord, TrainError> {
         let cfg = self.state.config;
         let max_torque = env.params().max_steer_torque_nm;
         let seed: u64 = self.rng.random();
@@ -403,15 +431,21 @@ impl<L: Learner> Trainer<L> {
             Some(s) => env.reset_to(seed, s),
             None => env.reset(seed),
         };
-        let from_start = arena == 0 && start.is_none();
+        let from_start = arena == 0 && start.is_none() && demo.is_none();
+        let is_demo = demo.is_some();
+        if let Some(d) = demo.as_deref_mut() {
+            d.reset();
+        }
+        let mut info = first.clone();
         let mut ret = 0.0;
         let mut sums = StatSums::default();
         let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
         let theta = cfg.noise_ou_theta.clamp(0.0, 1.0);
         let mut ou = 0.0f64;
         loop {
-            // Step 1: a = μ(s) + N (uniform random during the warm-up).
-            let action = if self.state.total_steps < cfg.warmup_steps {
+            // Step 1: a = μ(s) + N (uniform random during the warm-up),
+            // or the demonstrator's torque + N.
+            let action = if demo.is_none() && self.state.total_steps < cfg.warmup_steps {
                 self.learner.project(self.rng.random_range(-1.0f32..=1.0))
             } else {
                 let mut z: f64 = StandardNormal.sample(&mut self.rng);
@@ -421,8 +455,14 @@ impl<L: Learner> Trainer<L> {
                     z = ou;
                 }
                 let u: f64 = self.rng.random();
-                let draw = ExploreDraw { z, u, noise_std: cfg.noise_std_after(self.state.total_steps) / max_torque, total_steps: self.state.total_steps };
-                self.learner.explore(&obs.grid, &obs.s_b, &draw)
+                let noise_std = cfg.noise_std_after(self.state.total_steps) / max_torque;
+                match demo.as_deref_mut() {
+                    Some(d) => ((d.act(&obs, &info) / max_torque) as f32 + (noise_std * z) as f32).clamp(-1.0, 1.0),
+                    None => {
+                        let draw = ExploreDraw { z, u, noise_std, total_steps: self.state.total_steps };
+                        self.learner.explore(&obs.grid, &obs.s_b, &draw)
+                    }
+                }
             };
             // Step 2: the environment.
             let step = env.step(action as f64 * max_torque)?;
@@ -448,7 +488,8 @@ impl<L: Learner> Trainer<L> {
                 }
             }
             obs = step.obs;
-            if let Some(end) = step.info.termination {
+            info = step.info;
+            if let Some(end) = info.termination {
                 self.state.episodes += 1;
                 let ep = self.state.episodes;
                 let wall = self.wall_time_s();
@@ -460,14 +501,14 @@ impl<L: Learner> Trainer<L> {
                 if from_start {
                     let window = self.state.schedule.average_window.max(1);
                     push_window(&mut self.state.recent_returns, ret, window);
-                    push_window(&mut self.state.recent_max_distance_m, step.info.max_distance_m, window);
+                    push_window(&mut self.state.recent_max_distance_m, info.max_distance_m, window);
                 }
                 self.state.rng = RngState::of(&self.rng);
                 let rec = EpisodeRecord {
                     episode: ep,
                     episode_return: ret,
-                    length: step.info.steps,
-                    max_distance_m: step.info.max_distance_m,
+                    length: info.steps,
+                    max_distance_m: info.max_distance_m,
                     termination: end,
                     critic_loss: StatSums::mean(sums.critic),
                     actor_loss: StatSums::mean(sums.actor),
@@ -478,6 +519,7 @@ impl<L: Learner> Trainer<L> {
                     arena,
                     start_x_m: first.rear_contact_m.x,
                     from_start,
+                    demo: is_demo,
                 };
                 self.log.episode(&rec)?;
                 return Ok(rec);
