@@ -133,6 +133,8 @@ pub struct BatchTensors {
     pub s2_a: Tensor,
     pub s2_b: Tensor,
     pub done: Tensor,
+    /// 1 where the actor acted, 0 for a demonstration.
+    pub own: Tensor,
 }
 
 impl BatchTensors {
@@ -147,6 +149,7 @@ impl BatchTensors {
             s2_a: grid_tensor(&batch.next_grid, d),
             s2_b: rows_tensor(&batch.next_s_b, STATE_LEN, d),
             done: rows_tensor(&batch.done, 1, d),
+            own: rows_tensor(&batch.own, 1, d),
         }
     }
 }

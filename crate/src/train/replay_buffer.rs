@@ -27,6 +27,9 @@ pub struct Transition<'a> {
     /// A real end (`terminated`): no bootstrapping from `s'`. Time-limit
     /// ends are stored with `done = false`.
     pub done: bool,
+    /// Acted by a demonstrator, not the actor (TD3+BC anchors the actor to
+    /// its own transitions only).
+    pub demo: bool,
 }
 
 /// A mini-batch in flat row-major arrays, ready for any tensor library.
@@ -44,6 +47,8 @@ pub struct Batch {
     pub next_s_b: Vec<f32>,
     /// `[len]`, 1.0 for a real end.
     pub done: Vec<f32>,
+    /// `[len]`, 1.0 where the actor acted (0.0 for a demonstration).
+    pub own: Vec<f32>,
 }
 
 impl Batch {
@@ -71,8 +76,13 @@ pub struct ReplayBuffer {
     next_s_b: Vec<f32>,
     action: Vec<f32>,
     reward: Vec<f32>,
+    /// Bit 0: a real end; bit 1: a demonstration (files written before
+    /// demonstrations hold 0 / 1, i.e. all the actor's own).
     done: Vec<u8>,
 }
+
+const DONE_BIT: u8 = 1;
+const DEMO_BIT: u8 = 2;
 
 fn pack(grid: &[f32; GRID_LEN], out: &mut [u8]) {
     out.fill(0);
@@ -137,7 +147,7 @@ impl ReplayBuffer {
         self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.next_s_b);
         self.action[i] = t.action;
         self.reward[i] = t.reward;
-        self.done[i] = t.done as u8;
+        self.done[i] = if t.done { DONE_BIT } else { 0 } | if t.demo { DEMO_BIT } else { 0 };
         self.next = (i + 1) % self.capacity;
     }
 
@@ -175,6 +185,7 @@ impl ReplayBuffer {
         out.action.resize(k, 0.0);
         out.reward.resize(k, 0.0);
         out.done.resize(k, 0.0);
+        out.own.resize(k, 1.0);
         if self.len == 0 {
             return;
         }
@@ -186,7 +197,8 @@ impl ReplayBuffer {
             out.next_s_b[b * STATE_LEN..(b + 1) * STATE_LEN].copy_from_slice(&self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]);
             out.action[b] = self.action[i];
             out.reward[b] = self.reward[i];
-            out.done[b] = self.done[i] as f32;
+            out.done[b] = (self.done[i] & DONE_BIT) as f32;
+            out.own[b] = if self.done[i] & DEMO_BIT == 0 { 1.0 } else { 0.0 };
         }
     }
 
@@ -278,7 +290,7 @@ mod tests {
             let g = grid_with(k);
             let g2 = grid_with(k + 1);
             let s = [k as f32; STATE_LEN];
-            buf.push(&Transition { grid: &g, s_b: &s, action: k as f32 * 0.01, reward: k as f32, next_grid: &g2, next_s_b: &s, done: k % 2 == 0 });
+            buf.push(&Transition { grid: &g, s_b: &s, action: k as f32 * 0.01, reward: k as f32, next_grid: &g2, next_s_b: &s, done: k % 2 == 0, demo: k % 3 == 0 });
         }
     }
 
@@ -291,6 +303,19 @@ mod tests {
         assert_eq!(&batch.grid[..GRID_LEN], &grid_with(0)[..]);
         assert_eq!(&batch.next_grid[GRID_LEN..2 * GRID_LEN], &grid_with(1)[..]);
         assert_eq!(batch.done, vec![1.0; 3]);
+        // Transition 0 is also a demonstration: the flag shares the byte.
+        assert_eq!(batch.own, vec![0.0; 3]);
+        let mut own = ReplayBuffer::new(4);
+        push_n(&mut own, 2);
+        let mut b = Batch::default();
+        own.sample(16, &mut ChaCha8Rng::seed_from_u64(3), &mut b);
+        for k in 0..16 {
+            // Transition 1: the actor's, not a real end.
+            if b.reward[k] == 1.0 {
+                assert_eq!((b.done[k], b.own[k]), (0.0, 1.0));
+            }
+        }
+        assert!(b.reward.contains(&1.0));
     }
 
     #[test]
@@ -343,17 +368,17 @@ mod tests {
         let sb = [0.0f32; STATE_LEN];
         let mut b = ReplayBuffer::new(5);
         for k in 0..7 {
-            b.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+            b.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
         }
         // Holds 2..=6 with the oldest (2) at `next`.
         b.set_capacity_keep_newest(3);
         assert_eq!((b.len(), b.capacity()), (3, 3));
         assert_eq!(b.action, vec![4.0, 5.0, 6.0]);
-        b.push(&Transition { grid: &g, s_b: &sb, action: 7.0, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+        b.push(&Transition { grid: &g, s_b: &sb, action: 7.0, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
         assert_eq!(b.action, vec![7.0, 5.0, 6.0], "the oldest (4) is overwritten first");
         let mut c = ReplayBuffer::new(10);
         for k in 0..4 {
-            c.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false });
+            c.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
         }
         c.set_capacity_keep_newest(8);
         assert_eq!((c.len(), c.capacity(), c.action.clone()), (4, 8, vec![0.0, 1.0, 2.0, 3.0]));

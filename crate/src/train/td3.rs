@@ -120,9 +120,12 @@ impl Learner for TchTd3 {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
                 let loss = if bc_alpha > 0.0 {
-                    // TD3+BC: λ = α / mean|Q| (no gradient through λ).
+                    // TD3+BC: λ = α / mean|Q| (no gradient through λ); the
+                    // anchor is the actor's own actions only: pulled toward a
+                    // demonstrator's too, the actor collapsed (README).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    -q.mean(None) * lambda + (&mu - &t.a).square().mean(None)
+                    let own_n = t.own.sum(tch::Kind::Float).double_value(&[]).max(1.0);
+                    -q.mean(None) * lambda + ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n
                 } else {
                     -q.mean(None)
                 };

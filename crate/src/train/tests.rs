@@ -543,14 +543,16 @@ fn the_actor_learning_rate_can_change_mid_run() {
 }
 
 #[test]
-fn td3_bc_pulls_the_actor_to_the_replay_actions_and_plain_td3_does_not() {
+fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plain_td3_does_not() {
     use super::replay_buffer::{Batch, ReplayBuffer, Transition};
     tch::set_num_threads(1);
-    let mut buf = ReplayBuffer::new(64);
+    let mut buf = ReplayBuffer::new(128);
     let states = random_observations(64, 3);
-    // Every stored action is 0.6, and the reward does not depend on it.
+    // The actor's own stored action is 0.6 everywhere, a demonstrator's -0.9
+    // on the same states, and the reward does not depend on it.
     for (g, s) in &states {
-        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true });
+        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: false });
+        buf.push(&Transition { grid: g, s_b: s, action: -0.9, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: true });
     }
     let mean_action_after = |bc_alpha: f64| {
         tch::manual_seed(5);
@@ -565,7 +567,7 @@ fn td3_bc_pulls_the_actor_to_the_replay_actions_and_plain_td3_does_not() {
     };
     let with_bc = mean_action_after(1e-3);
     let plain = mean_action_after(0.0);
-    assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the replay's action is 0.6");
+    assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the actor's own replay action is 0.6 (the mix's mean -0.15)");
     assert!((plain - 0.6).abs() > 0.2, "plain TD3 ends at {plain}: nothing pulls it to 0.6");
 }
 

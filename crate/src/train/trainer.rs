@@ -475,6 +475,7 @@ impl<L: Learner> Trainer<L> {
                 next_grid: &step.obs.grid,
                 next_s_b: &step.obs.s_b,
                 done: step.terminated,
+                demo: is_demo,
             });
             self.state.total_steps += 1;
             ret += step.reward;

@@ -28,6 +28,7 @@ pub fn synthetic_batch(k: usize, seed: u64) -> Batch {
         action: vals(k, 1.0),
         reward: vals(k, 2.0),
         done: vec![0.0; k],
+        own: vec![1.0; k],
     }
 }
 
