@@ -175,7 +175,8 @@ pub struct TrainArgs {
     /// Share of episodes driven by the Ryou baseline (the exploring
     /// starts' controller) with the same exploration noise, on the
     /// terrains it finishes, instead of the actor: demonstrations in the
-    /// replay (0, the default: none). Also applies on --resume.
+    /// replay for the critics (--bc-alpha anchors the actor to its own
+    /// transitions only). 0, the default: none. Also applies on --resume.
     #[arg(long)]
     pub demo_prob: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).

@@ -74,7 +74,7 @@ pub struct Td3Config {
     pub episode_s: f64,
     /// Behaviour-cloning weight α of TD3+BC (Fujimoto & Gu 2021): the
     /// actor minimises −λ·Q(s, μ(s)) + (μ(s) − a)² with λ = α / mean|Q|
-    /// and `a` the replay's action. Online it keeps the actor near what it
+    /// and `a` the replay's action (the actor's own transitions only, not demonstrations). Online it keeps the actor near what it
     /// recently did (a trust region), for a fine-tune from an exported
     /// actor whose fresh critics would otherwise pull it off (in our first
     /// such run the deterministic evaluation on the training terrain went
@@ -203,8 +203,9 @@ pub struct ScheduleConfig {
     /// like any other (demonstrations in the replay, as in DDPGfD, Večerík
     /// et al. 2017). Why: on the hard generated terrains the actor finishes
     /// about one in ten, so the critics hardly see what follows a narrow
-    /// diagonal taken well; with `Td3Config::bc_alpha` > 0 the actor is
-    /// also pulled toward those actions. Such episodes never count as
+    /// diagonal taken well. The TD3+BC anchor (`Td3Config::bc_alpha`) keeps
+    /// to the actor's own transitions: pulled toward the baseline's actions
+    /// too, the actor fell apart (README). Such episodes never count as
     /// passes nor enter the averages. 0, the default: the actor only.
     #[serde(default)]
     pub demo_episode_prob: f64,
