@@ -13,7 +13,11 @@ use std::io::{Read, Write};
 
 /// Bytes of one bit-packed grid.
 pub const GRID_BYTES: usize = GRID_LEN.div_ceil(8);
-const MAGIC: &[u8; 8] = b"STTWRB01";
+/// Version 2 marks demonstrations in the end byte; a version-1 file (end
+/// byte 0 / 1 only) reads as all the actor's own. A new header, so that an
+/// older binary refuses a version-2 file rather than read bit 1 as an end.
+const MAGIC: &[u8; 8] = b"STTWRB02";
+const MAGIC_V1: &[u8; 8] = b"STTWRB01";
 
 /// One stored transition, as the caller hands it over.
 pub struct Transition<'a> {
@@ -222,7 +226,7 @@ impl ReplayBuffer {
         let corrupt = |why: &str| TrainError::Checkpoint(format!("replay buffer: {why}"));
         let mut magic = [0u8; 8];
         r.read_exact(&mut magic)?;
-        if &magic != MAGIC {
+        if &magic != MAGIC && &magic != MAGIC_V1 {
             return Err(corrupt("not a replay buffer file"));
         }
         let mut n = [0u64; 3];
@@ -360,6 +364,18 @@ mod tests {
         let back = ReplayBuffer::read_from(&mut bytes.as_slice()).unwrap();
         assert_eq!(back, buf);
         assert!(ReplayBuffer::read_from(&mut &b"garbage!and more"[..]).is_err());
+        // A version-1 file (no demonstrations then) still reads.
+        let mut v1 = ReplayBuffer::new(5);
+        for k in 0..3 {
+            let g = grid_with(k);
+            let s = [k as f32; STATE_LEN];
+            v1.push(&Transition { grid: &g, s_b: &s, action: 0.1, reward: 1.0, next_grid: &g, next_s_b: &s, done: k == 1, demo: false });
+        }
+        let mut bytes = Vec::new();
+        v1.write_to(&mut bytes).unwrap();
+        assert_eq!(&bytes[..8], MAGIC);
+        bytes[..8].copy_from_slice(MAGIC_V1);
+        assert_eq!(ReplayBuffer::read_from(&mut bytes.as_slice()).unwrap(), v1);
     }
 
     #[test]
