@@ -74,9 +74,10 @@ pub struct Td3Config {
     pub episode_s: f64,
     /// Behaviour-cloning weight α of TD3+BC (Fujimoto & Gu 2021): the
     /// actor minimises −λ·Q(s, μ(s)) + (μ(s) − a)² with λ = α / mean|Q|
-    /// and `a` the replay's action (the actor's own transitions only, not demonstrations). Online it keeps the actor near what it
-    /// recently did (a trust region), for a fine-tune from an exported
-    /// actor whose fresh critics would otherwise pull it off (in our first
+    /// and `a` the replay's action (the actor's own transitions only, not
+    /// demonstrations). Online it keeps the actor near what it recently did
+    /// (a trust region), for a fine-tune from an exported actor whose fresh
+    /// critics would otherwise pull it off (in our first
     /// such run the deterministic evaluation on the training terrain went
     /// from passing to falling off within 100 episodes of the actor's
     /// release, and the validation score to 0). 0, the default and the paper's:

@@ -124,7 +124,8 @@ impl Learner for TchTd3 {
                     // anchor is the actor's own actions only: pulled toward a
                     // demonstrator's too, the actor collapsed (README).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    let own_n = t.own.sum(tch::Kind::Float).double_value(&[]).max(1.0);
+                    // On the device: no host read beside λ's.
+                    let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
                     -q.mean(None) * lambda + ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n
                 } else {
                     -q.mean(None)

@@ -436,7 +436,8 @@ impl<L: Learner> Trainer<L> {
         if let Some(d) = demo.as_deref_mut() {
             d.reset();
         }
-        let mut info = first.clone();
+        let start_x_m = first.rear_contact_m.x;
+        let mut info = first;
         let mut ret = 0.0;
         let mut sums = StatSums::default();
         let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
@@ -518,7 +519,7 @@ impl<L: Learner> Trainer<L> {
                     total_steps: self.state.total_steps,
                     noise_std_nm,
                     arena,
-                    start_x_m: first.rear_contact_m.x,
+                    start_x_m,
                     from_start,
                     demo: is_demo,
                 };
