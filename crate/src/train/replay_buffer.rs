@@ -82,7 +82,7 @@ pub struct ReplayBuffer {
     reward: Vec<f32>,
     /// Bit 0: a real end; bit 1: a demonstration (files written before
     /// demonstrations hold 0 / 1, i.e. all the actor's own).
-    done: Vec<u8>,
+    end_flags: Vec<u8>,
 }
 
 const DONE_BIT: u8 = 1;
@@ -116,7 +116,7 @@ impl ReplayBuffer {
             next_s_b: Vec::new(),
             action: Vec::new(),
             reward: Vec::new(),
-            done: Vec::new(),
+            end_flags: Vec::new(),
         }
     }
 
@@ -142,7 +142,7 @@ impl ReplayBuffer {
             self.next_s_b.resize((i + 1) * STATE_LEN, 0.0);
             self.action.push(0.0);
             self.reward.push(0.0);
-            self.done.push(0);
+            self.end_flags.push(0);
             self.len += 1;
         }
         pack(t.grid, &mut self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]);
@@ -151,7 +151,7 @@ impl ReplayBuffer {
         self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.next_s_b);
         self.action[i] = t.action;
         self.reward[i] = t.reward;
-        self.done[i] = if t.done { DONE_BIT } else { 0 } | if t.demo { DEMO_BIT } else { 0 };
+        self.end_flags[i] = if t.done { DONE_BIT } else { 0 } | if t.demo { DEMO_BIT } else { 0 };
         self.next = (i + 1) % self.capacity;
     }
 
@@ -169,7 +169,7 @@ impl ReplayBuffer {
         }
         self.grid = take(&self.grid, GRID_BYTES, &order);
         self.next_grid = take(&self.next_grid, GRID_BYTES, &order);
-        self.done = take(&self.done, 1, &order);
+        self.end_flags = take(&self.end_flags, 1, &order);
         self.s_b = take(&self.s_b, STATE_LEN, &order);
         self.next_s_b = take(&self.next_s_b, STATE_LEN, &order);
         self.action = take(&self.action, 1, &order);
@@ -201,8 +201,8 @@ impl ReplayBuffer {
             out.next_s_b[b * STATE_LEN..(b + 1) * STATE_LEN].copy_from_slice(&self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]);
             out.action[b] = self.action[i];
             out.reward[b] = self.reward[i];
-            out.done[b] = (self.done[i] & DONE_BIT) as f32;
-            out.own[b] = if self.done[i] & DEMO_BIT == 0 { 1.0 } else { 0.0 };
+            out.done[b] = (self.end_flags[i] & DONE_BIT) as f32;
+            out.own[b] = if self.end_flags[i] & DEMO_BIT == 0 { 1.0 } else { 0.0 };
         }
     }
 
@@ -217,7 +217,7 @@ impl ReplayBuffer {
         for part in [&self.s_b, &self.next_s_b, &self.action, &self.reward] {
             write_f32s(w, part)?;
         }
-        w.write_all(&self.done)?;
+        w.write_all(&self.end_flags)?;
         Ok(())
     }
 
@@ -248,7 +248,7 @@ impl ReplayBuffer {
         buf.next_s_b = read_f32s(r, len * STATE_LEN)?;
         buf.action = read_f32s(r, len)?;
         buf.reward = read_f32s(r, len)?;
-        buf.done = read_bytes(r, len)?;
+        buf.end_flags = read_bytes(r, len)?;
         Ok(buf)
     }
 }
