@@ -7,8 +7,10 @@
 # 0.30-0.90, those the Ryou baseline finishes: held out from training, for
 # choosing among checkpoints without looking at the test terrains), and
 # copies the learning curves.
-# Usage: [VALIDATION_LISTS=a.txt,b.txt] scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
-#   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest)
+# Usage: [VALIDATION_LISTS=a.txt,b.txt] [AVERAGE_WITH=ck1,ck2,...] scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
+#   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest.
+#   AVERAGE_WITH: more kept checkpoints of the same run; the model is then the
+#   mean of their actors and CHECKPOINT_DIR's, as `sttw export --average-with`)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run="${1:?usage: scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]}"
@@ -19,7 +21,9 @@ export OMP_NUM_THREADS=1
 bin=target/train/release/sttw
 [ -x "$bin" ] || CARGO_TARGET_DIR=target/train cargo build --release -p sttw --features train
 tmp=$(mktemp -d)
-"$bin" export --checkpoint "$ck" --out "$tmp/actor.onnx"
+average=()
+[ -n "${AVERAGE_WITH:-}" ] && average=(--average-with "$AVERAGE_WITH")
+"$bin" export --checkpoint "$ck" "${average[@]}" --out "$tmp/actor.onnx"
 # VALIDATION_LISTS: comma-separated files, each listing validation terrain
 # files one per line (the sets the checkpoint was chosen on); default: the
 # current generator's set, written afresh.
@@ -42,7 +46,7 @@ for s in ["none", "actuator", "force", "perception", "validation"]:
     runs += json.load(open(f"{d}/{s}.json"))["runs"]
 json.dump({"runs": runs}, open(f"{d}/eval.json", "w"), indent=1)
 PY
-"$bin" export --checkpoint "$ck" --out models/td3_actor.onnx --eval-json "$tmp/eval.json"
+"$bin" export --checkpoint "$ck" "${average[@]}" --out models/td3_actor.onnx --eval-json "$tmp/eval.json"
 # The run's logs up to the packaged checkpoint's episode (a kept checkpoint
 # is older than the logs).
 mkdir -p "$tmp/run" models/td3-training
