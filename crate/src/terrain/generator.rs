@@ -123,6 +123,13 @@ pub struct GeneratorParams {
     pub bank_chance: (f64, f64),
     pub bank_deg: Span,
     pub bank_length_m: Span,
+    /// Chance that a platform without a gate is skewed (easy → hard): a
+    /// parallelogram whose side edges slant with the exit shift, as test 3's
+    /// platform at 50–58 m does, instead of a rectangle; and the share of the
+    /// shift the edges follow. The robot's line keeps the same clearance as
+    /// on a rectangle (less shift is left to cross inside the platform).
+    pub skew_chance: (f64, f64),
+    pub skew_share: Span,
 }
 
 impl Default for GeneratorParams {
@@ -170,6 +177,8 @@ impl Default for GeneratorParams {
             bank_chance: (0.0, 0.5),
             bank_deg: Span::new((2.0, 4.0), (4.0, 8.0)),
             bank_length_m: Span::new((6.0, 10.0), (8.0, 14.0)),
+            skew_chance: (0.0, 0.5),
+            skew_share: Span::new((0.5, 1.0), (0.5, 1.0)),
         }
     }
 }
@@ -372,11 +381,27 @@ impl Builder<'_> {
         let room = width - self.width_m.max(next_width) - 2.0 * self.p.platform_margin_m;
         let max_shift = room.min(self.p.platform_shift_slope * shift_run).max(0.0);
         let shift = self.lateral_sign() * self.rng.random_range(0.0..=1.0) * max_shift;
-        let yc = y0 + 0.5 * shift;
+        let skewed = !gate && shift != 0.0 && {
+            let (easy, hard) = self.p.skew_chance;
+            self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0))
+        };
+        // The far edge sits `skew` to the side of the near one; centred so
+        // that the entry and exit roads keep equal clearance, as on a
+        // rectangle (skew 0).
+        let skew = if skewed { self.draw(self.p.skew_share) * shift } else { 0.0 };
+        let yc = y0 + 0.5 * (shift - skew);
         let (y_lo, y_hi) = (yc - 0.5 * width, yc + 0.5 * width);
         self.close_road(self.p.joint_overlap_m);
+        if skewed {
+            self.log.push("skewed platform");
+        }
         self.pieces.push(PieceSpec::Platform(PlatformSpec {
-            polygon_m: rect(x0, x0 + length, y_lo, y_hi),
+            polygon_m: vec![
+                DVec2::new(x0, y_lo),
+                DVec2::new(x0 + length, y_lo + skew),
+                DVec2::new(x0 + length, y_hi + skew),
+                DVec2::new(x0, y_hi),
+            ],
             z_m: z,
             grade_deg: 0.0,
             bank_deg: 0.0,
@@ -643,6 +668,30 @@ mod tests {
         assert!(hard.len() >= 5, "{hard:?}");
         assert!(hard.iter().any(|b| *b > 0.0) && hard.iter().any(|b| *b < 0.0), "{hard:?}");
         assert!(hard.iter().all(|b| (4.0..=8.0).contains(&b.abs())), "{hard:?}");
+    }
+
+    #[test]
+    fn skewed_platforms_appear_only_toward_the_hard_end_with_slanted_edges() {
+        let params = GeneratorParams::default();
+        // (slant of the long edges, the exit shift) of every skewed platform.
+        let skews = |d: f64| -> Vec<f64> {
+            (0..60)
+                .flat_map(|seed| generate_spec(&params, seed, d).pieces)
+                .filter_map(|p| match p {
+                    PieceSpec::Platform(pl) => {
+                        let v = &pl.polygon_m;
+                        let slant = v[1].y - v[0].y;
+                        assert!((v[2].y - v[3].y - slant).abs() < 1e-9, "a parallelogram: {v:?}");
+                        (slant != 0.0).then_some(slant)
+                    }
+                    _ => None,
+                })
+                .collect()
+        };
+        assert!(skews(0.0).is_empty());
+        let hard = skews(1.0);
+        assert!(hard.len() >= 5, "{hard:?}");
+        assert!(hard.iter().any(|s| *s > 0.0) && hard.iter().any(|s| *s < 0.0), "{hard:?}");
     }
 
     #[test]
