@@ -651,17 +651,20 @@ mod tests {
         }
     }
 
+    /// What `pick` finds in the pieces of the default generator's terrains
+    /// for seeds 0..`seeds` at difficulty `d`.
+    fn found<T>(seeds: u64, d: f64, pick: impl Fn(PieceSpec) -> Option<T>) -> Vec<T> {
+        let params = GeneratorParams::default();
+        (0..seeds).flat_map(|seed| generate_spec(&params, seed, d).pieces).filter_map(pick).collect()
+    }
+
     #[test]
     fn banked_stretches_appear_only_toward_the_hard_end_and_within_range() {
-        let params = GeneratorParams::default();
-        let banks = |d: f64| -> Vec<f64> {
-            (0..50)
-                .flat_map(|seed| generate_spec(&params, seed, d).pieces)
-                .filter_map(|p| match p {
-                    PieceSpec::Road(r) if r.bank_deg != 0.0 => Some(r.bank_deg),
-                    _ => None,
-                })
-                .collect()
+        let banks = |d: f64| {
+            found(50, d, |p| match p {
+                PieceSpec::Road(r) if r.bank_deg != 0.0 => Some(r.bank_deg),
+                _ => None,
+            })
         };
         assert!(banks(0.0).is_empty());
         let hard = banks(1.0);
@@ -672,21 +675,17 @@ mod tests {
 
     #[test]
     fn skewed_platforms_appear_only_toward_the_hard_end_with_slanted_edges() {
-        let params = GeneratorParams::default();
-        // (slant of the long edges, the exit shift) of every skewed platform.
-        let skews = |d: f64| -> Vec<f64> {
-            (0..60)
-                .flat_map(|seed| generate_spec(&params, seed, d).pieces)
-                .filter_map(|p| match p {
-                    PieceSpec::Platform(pl) => {
-                        let v = &pl.polygon_m;
-                        let slant = v[1].y - v[0].y;
-                        assert!((v[2].y - v[3].y - slant).abs() < 1e-9, "a parallelogram: {v:?}");
-                        (slant != 0.0).then_some(slant)
-                    }
-                    _ => None,
-                })
-                .collect()
+        // The sideways slant (m) of every skewed platform's long edges.
+        let skews = |d: f64| {
+            found(60, d, |p| match p {
+                PieceSpec::Platform(pl) => {
+                    let v = &pl.polygon_m;
+                    let slant = v[1].y - v[0].y;
+                    assert!((v[2].y - v[3].y - slant).abs() < 1e-9, "a parallelogram: {v:?}");
+                    (slant != 0.0).then_some(slant)
+                }
+                _ => None,
+            })
         };
         assert!(skews(0.0).is_empty());
         let hard = skews(1.0);
