@@ -124,7 +124,7 @@ pub struct GeneratorParams {
     pub bank_deg: Span,
     pub bank_length_m: Span,
     /// Chance that a platform without a gate is skewed (easy → hard): a
-    /// parallelogram whose side edges slant with the exit shift, as test 3's
+    /// parallelogram whose long edges slant with the exit shift, as test 3's
     /// platform at 50–58 m does, instead of a rectangle; and the share of the
     /// shift the edges follow. The robot's line keeps the same clearance as
     /// on a rectangle (less shift is left to cross inside the platform).
@@ -251,6 +251,12 @@ impl Builder<'_> {
         }
     }
 
+    /// True with a chance that runs from `easy` at difficulty 0 to `hard`
+    /// at 1.
+    fn chance(&mut self, (easy, hard): (f64, f64)) -> bool {
+        self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0))
+    }
+
     fn sign(&mut self) -> f64 {
         if self.rng.random_bool(0.5) {
             1.0
@@ -358,8 +364,7 @@ impl Builder<'_> {
     fn width_change(&mut self) {
         let w = self.draw(self.p.road_width_m);
         self.joint(w);
-        let (easy, hard) = self.p.bank_chance;
-        if self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0)) {
+        if self.chance(self.p.bank_chance) {
             self.bank_deg = self.sign() * self.draw(self.p.bank_deg);
             let l = self.draw(self.p.bank_length_m);
             self.straight(l);
@@ -373,18 +378,12 @@ impl Builder<'_> {
         let length = self.draw(self.p.platform_length_m);
         let width = self.draw(self.p.platform_width_m);
         let next_width = self.draw(self.p.road_width_m);
-        let gate = length >= self.p.gate_min_platform_m && {
-            let (easy, hard) = self.p.gate_chance;
-            self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0))
-        };
+        let gate = length >= self.p.gate_min_platform_m && self.chance(self.p.gate_chance);
         let shift_run = if gate { length - self.p.gate_from_end_m - self.p.gate_post_depth_m } else { length };
         let room = width - self.width_m.max(next_width) - 2.0 * self.p.platform_margin_m;
         let max_shift = room.min(self.p.platform_shift_slope * shift_run).max(0.0);
         let shift = self.lateral_sign() * self.rng.random_range(0.0..=1.0) * max_shift;
-        let skewed = !gate && shift != 0.0 && {
-            let (easy, hard) = self.p.skew_chance;
-            self.rng.random_bool((easy + (hard - easy) * self.d).clamp(0.0, 1.0))
-        };
+        let skewed = !gate && shift != 0.0 && self.chance(self.p.skew_chance);
         // The far edge sits `skew` to the side of the near one; centred so
         // that the entry and exit roads keep equal clearance, as on a
         // rectangle (skew 0).
