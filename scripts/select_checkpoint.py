@@ -33,6 +33,20 @@ def evaluate(policy, terrains, scenario="none", runs=1):
     return json.loads(out)["runs"]
 
 
+def read_lists(spec):
+    """The terrain files listed in the comma-separated list files `spec`
+    (one path per line), in order."""
+    terrains = []
+    for f in spec.split(","):
+        terrains += [l.strip() for l in open(f) if l.strip()]
+    return terrains
+
+
+def cache_key(kind, policy, terrain_key):
+    """The --cache key of one policy's runs of `kind` on a terrain set."""
+    return f"{kind}|{os.path.abspath(policy)}|{terrain_key}"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--val", required=True, help="comma-separated files listing validation terrains")
@@ -41,14 +55,12 @@ def main():
     ap.add_argument("--cache", help="JSON file caching results per checkpoint and terrain set")
     ap.add_argument("policies", nargs="+")
     a = ap.parse_args()
-    terrains = []
-    for f in a.val.split(","):
-        terrains += [l.strip() for l in open(f) if l.strip()]
+    terrains = read_lists(a.val)
     key_set = ",".join(terrains)
     cache = json.load(open(a.cache)) if a.cache and os.path.exists(a.cache) else {}
 
     def cached(kind, policy, fn, terrain_key=key_set):
-        k = f"{kind}|{os.path.abspath(policy)}|{terrain_key}"
+        k = cache_key(kind, policy, terrain_key)
         if k not in cache:
             cache[k] = fn()
             if a.cache:

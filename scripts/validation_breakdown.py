@@ -16,14 +16,15 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from select_checkpoint import evaluate  # noqa: E402
+from select_checkpoint import cache_key, evaluate, read_lists  # noqa: E402
 
 
 GATE_REACH_M = 3.0
 
 
 def features(path):
-    """(difficulty, has a skewed platform, has a gate) of one generated runway."""
+    """(name, difficulty, has a skewed platform, has a gate, the gates' x
+    extents) of one generated runway."""
     t = json.load(open(path))
     difficulty = float(t["name"].rsplit("-", 1)[1])
     # A skewed platform's long edges slant: its corners have more than two y values.
@@ -48,20 +49,15 @@ def main():
     ap.add_argument("--bins", default="0.3,0.5,0.7,0.91", help="difficulty bin edges")
     ap.add_argument("policies", nargs="+")
     a = ap.parse_args()
-    terrains = []
-    for f in a.val.split(","):
-        terrains += [l.strip() for l in open(f) if l.strip()]
-    feat = {}
-    for path in terrains:
-        name, d, skewed, gate, gates = features(path)
-        feat[name] = (d, skewed, gate, gates)
+    terrains = read_lists(a.val)
+    feat = {f[0]: f[1:] for f in map(features, terrains)}
     edges = [float(x) for x in a.bins.split(",")]
     cache = json.load(open(a.cache)) if a.cache and os.path.exists(a.cache) else {}
     n_skew = sum(f[1] for f in feat.values())
     n_gate = sum(f[2] for f in feat.values())
     print(f"{len(terrains)} runways: {n_skew} with a skewed platform, {n_gate} with a gate")
     for p in a.policies:
-        key = f"val|{os.path.abspath(p)}|{','.join(terrains)}"
+        key = cache_key("val", p, ",".join(terrains))
         runs = cache[key] if key in cache else evaluate(p, terrains)
         ends = {}
         for r in runs:
