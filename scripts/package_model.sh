@@ -6,7 +6,7 @@
 # validation terrains (generated, seeds 3000000-3000015 at difficulties
 # 0.30-0.90, those the Ryou baseline finishes: held out from training, for
 # choosing among checkpoints without looking at the test terrains), and
-# copies the learning curves.
+# copies the learning curves and the checkpoint's networks.
 # Usage: [VALIDATION_LISTS=a.txt,b.txt] [AVERAGE_WITH=ck1,ck2,...] scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
 #   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest.
 #   AVERAGE_WITH: more kept checkpoints of the same run; the model is then the
@@ -61,6 +61,14 @@ for name in ["episodes.csv", "eval.csv"]:
     open(os.path.join(out, name), "w").write("\n".join(keep) + "\n")
 PY
 cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
+# The checkpoint's networks (actor, critics, targets; no replay, no
+# optimiser states: ~2.7 MB), so that a later run can train the model on
+# with the critics that learned beside it (`sttw train --init-networks
+# models/td3-training/networks --init-actor models/td3_actor.onnx`): fresh
+# critics wrecked every fine-tune from the actor alone (README).
+ckdir="$ck"; [ -f "$ckdir/state.json" ] || ckdir="$ck/checkpoint"
+rm -rf models/td3-training/networks; mkdir -p models/td3-training/networks
+cp "$ckdir"/{actor,actor_target,critic1,critic2,critic1_target,critic2_target}.ot "$ckdir/state.json" models/td3-training/networks/
 "$bin" plot-training "$tmp/run" --out models/td3-training/learning_curve.png
 rm -rf models/td3-training/eval-plots
 "$bin" eval --policy models/td3_actor.onnx --terrain $terrains --plot-dir models/td3-training/eval-plots > /dev/null

@@ -166,6 +166,17 @@ pub struct TrainArgs {
     /// TD3 wrecked a released actor here (README).
     #[arg(long)]
     pub init_actor: Option<PathBuf>,
+    /// Start a new run (TD3) from every network of a checkpoint directory
+    /// (a run's checkpoint/ or a copy of it, e.g.
+    /// models/td3-training/networks/): the actor and the critics that
+    /// learned beside it, with their targets; not its replay buffer,
+    /// optimiser states or counters. Held and released as with
+    /// --init-actor; the critics need not start from nothing, which is
+    /// what wrecked fine-tunes from an exported actor alone (README).
+    /// With --init-actor too, that actor replaces the checkpoint's (e.g.
+    /// the committed weight average with its last checkpoint's critics).
+    #[arg(long)]
+    pub init_networks: Option<PathBuf>,
     /// The actor is held until the run has done this many updates (default
     /// with --init-actor: 20000; otherwise 0). Also applies on --resume:
     /// 0 releases a held actor (e.g. once the critics' mean Q has settled,
@@ -220,6 +231,7 @@ impl TrainArgs {
             generated_terrain_min_difficulty: None,
             generated_terrain_min_difficulty_prob: None,
             init_actor: None,
+            init_networks: None,
             actor_frozen_updates: None,
             demo_prob: None,
             threads: 1,
@@ -254,8 +266,8 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     let existing = checkpoint::find(&args.out);
     let mut trainer = match (args.resume, existing) {
         (true, Some(ck)) => {
-            if args.init_actor.is_some() {
-                bail!("--init-actor starts a new run; the run in {} has its actor already", args.out.display());
+            if args.init_actor.is_some() || args.init_networks.is_some() {
+                bail!("--init-actor / --init-networks start a new run; the run in {} has its networks already", args.out.display());
             }
             let state = checkpoint::read_state(&ck)?;
             if state.terrain != terrain_name {
@@ -301,12 +313,17 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         }
         (false, Some(_)) => bail!("{} already holds a run; pass --resume to continue it", args.out.display()),
         (_, None) => {
-            if args.init_actor.is_some() && args.algo != AlgoArg::Td3 {
-                bail!("--init-actor: only a TD3 run can start from an exported actor");
+            let starts_from_model = args.init_actor.is_some() || args.init_networks.is_some();
+            if starts_from_model && args.algo != AlgoArg::Td3 {
+                bail!("--init-actor / --init-networks: only a TD3 run can start from a model");
             }
+            let init_networks = match &args.init_networks {
+                Some(dir) => Some(networks_source(dir)?),
+                None => None,
+            };
             let mut cfg = Td3Config::default();
             apply_resumable_args(args, &mut cfg);
-            if args.init_actor.is_some() {
+            if starts_from_model {
                 // The initial actor explores from the first step.
                 cfg.warmup_steps = 0;
             }
@@ -331,7 +348,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 ..Default::default()
             };
             apply_schedule_args(args, &mut schedule);
-            if args.init_actor.is_some() && args.actor_frozen_updates.is_none() {
+            if starts_from_model && args.actor_frozen_updates.is_none() {
                 schedule.actor_frozen_updates = INIT_ACTOR_FROZEN_UPDATES;
             }
             schedule.validate()?;
@@ -340,11 +357,20 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             state.algo = args.algo.algo();
             state.reward = args.reward;
             let mut learner = build_learner(state.algo, cfg, state.algo_config, NetSpec::default(), device);
+            if let (Some(dir), Some(source)) = (&args.init_networks, init_networks) {
+                learner.init_networks(dir).with_context(|| format!("--init-networks {}", dir.display()))?;
+                eprintln!("starting from the networks of {source}; actor held for {} updates", schedule.actor_frozen_updates);
+                state.init_actor = Some(format!("networks of {source}"));
+            }
             if let Some(path) = &args.init_actor {
                 let bytes = std::fs::read(path).with_context(|| format!("--init-actor: reading {}", path.display()))?;
                 let w = actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("--init-actor {}", path.display()))?;
                 learner.init_actor(&w)?;
-                state.init_actor = Some(describe_init_actor(path));
+                let actor = describe_init_actor(path);
+                state.init_actor = Some(match state.init_actor.take() {
+                    Some(networks) => format!("{networks}, with the actor of {actor}"),
+                    None => actor,
+                });
                 eprintln!("starting from the actor of {}; actor held for {} updates", path.display(), schedule.actor_frozen_updates);
             }
             let env = env_for(terrain, state.reward)?;
@@ -422,6 +448,25 @@ fn describe_init_actor(path: &std::path::Path) -> String {
         ),
         None => path.display().to_string(),
     }
+}
+
+/// Checks that `dir` holds a TD3 checkpoint's networks of this build's
+/// structure (its state.json says so) and describes it: an error naming
+/// what is missing or different, before anything is loaded.
+fn networks_source(dir: &std::path::Path) -> Result<String> {
+    let state = checkpoint::read_state(dir).with_context(|| format!("--init-networks: {} is not a checkpoint directory (no readable state.json)", dir.display()))?;
+    if state.algo != Algo::Td3 {
+        bail!("--init-networks: {} holds a {} run; only TD3 networks can start a TD3 run", dir.display(), state.algo.as_str());
+    }
+    if state.net != NetSpec::default() {
+        bail!("--init-networks: the networks in {} have another structure ({:?}) than this build's ({:?})", dir.display(), state.net, NetSpec::default());
+    }
+    for f in crate::train::NETWORK_FILES {
+        if !dir.join(f).is_file() {
+            bail!("--init-networks: {} has no {f}", dir.display());
+        }
+    }
+    Ok(format!("{} (episode {}, seed {})", dir.display(), state.episodes, state.seed))
 }
 
 fn env_for(terrain: crate::terrain::Terrain, reward: RewardKind) -> Result<Env> {
@@ -536,4 +581,54 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("sttw-cli-train-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    fn one_episode(out: PathBuf, seed: u64) -> TrainArgs {
+        TrainArgs { terrain: "straight".into(), episodes: 1, seed, ..TrainArgs::defaults(out) }
+    }
+
+    #[test]
+    fn a_run_starts_from_a_checkpoints_networks_and_refuses_a_directory_that_is_not_one() {
+        let (a, b, bad) = (scratch("nets-a"), scratch("nets-b"), scratch("nets-bad"));
+        train(&one_episode(a.clone(), 3), false).unwrap();
+        let ck = checkpoint::find(&a).unwrap();
+        let st = train(&TrainArgs { init_networks: Some(ck.clone()), ..one_episode(b.clone(), 4) }, false).unwrap();
+        assert!(st.init_actor.as_deref().is_some_and(|s| s.starts_with("networks of")), "{:?}", st.init_actor);
+        assert_eq!(st.schedule.actor_frozen_updates, INIT_ACTOR_FROZEN_UPDATES, "held by default, as with --init-actor");
+        // With an exported actor too: that actor (another seed's) replaces
+        // the checkpoint's; held, it is still the run's actor at its end.
+        use crate::train::td3::load_actor;
+        let other = scratch("nets-other");
+        train(&one_episode(other.clone(), 7), false).unwrap();
+        let other_actor = load_actor(&checkpoint::find(&other).unwrap(), NetSpec::default()).unwrap();
+        assert_ne!(other_actor, load_actor(&ck, NetSpec::default()).unwrap(), "two seeds, two actors");
+        let onnx = other.join("actor.onnx");
+        std::fs::write(&onnx, crate::train::onnx_export::actor_to_onnx(&other_actor)).unwrap();
+        let both = scratch("nets-e");
+        let st = train(&TrainArgs { init_networks: Some(ck.clone()), init_actor: Some(onnx.clone()), ..one_episode(both.clone(), 6) }, false).unwrap();
+        let from = st.init_actor.unwrap_or_default();
+        assert!(from.starts_with("networks of") && from.contains("with the actor of") && from.contains("actor.onnx"), "{from}");
+        let ended = load_actor(&checkpoint::find(&both).unwrap(), NetSpec::default()).unwrap();
+        assert!(ended == other_actor, "the run's actor is not the --init-actor one");
+        // Not a checkpoint: no state.json, then a network file missing.
+        std::fs::create_dir_all(&bad).unwrap();
+        let e = train(&TrainArgs { init_networks: Some(bad.clone()), ..one_episode(scratch("nets-c"), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("not a checkpoint directory"), "{e:#}");
+        std::fs::copy(ck.join("state.json"), bad.join("state.json")).unwrap();
+        let e = train(&TrainArgs { init_networks: Some(bad.clone()), ..one_episode(scratch("nets-d"), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("has no actor.ot"), "{e:#}");
+        for d in [a, b, bad, both, other, scratch("nets-c"), scratch("nets-d")] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
 }

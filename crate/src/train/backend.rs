@@ -90,6 +90,15 @@ pub trait Learner {
         Err(TrainError::Backend("this algorithm cannot start from an exported actor (only TD3 can)".into()))
     }
 
+    /// Sets every network (actor, critics and their targets) to those a
+    /// checkpoint directory `dir` holds (`sttw train --init-networks`): a
+    /// run that starts from a model keeps the critics that learned beside
+    /// it, without its replay buffer; the optimisers start fresh. Only
+    /// TD3 can take it: an error for the others.
+    fn init_networks(&mut self, _dir: &Path) -> Result<(), TrainError> {
+        Err(TrainError::Backend("this algorithm cannot start from a checkpoint's networks (only TD3 can)".into()))
+    }
+
     /// While frozen, updates train the critics and move the targets but
     /// leave the actor as it is: critics learned from scratch under a
     /// given actor must first learn its values before their gradient may
@@ -133,6 +142,9 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
         (**self).init_actor(w)
+    }
+    fn init_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
+        (**self).init_networks(dir)
     }
     fn set_actor_frozen(&mut self, frozen: bool) {
         (**self).set_actor_frozen(frozen)

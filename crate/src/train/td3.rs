@@ -69,13 +69,18 @@ impl TchTd3 {
     }
 }
 
+/// The networks of a checkpoint, without the optimiser states: what
+/// `sttw train --init-networks` reads, and what `scripts/package_model.sh`
+/// keeps of the chosen checkpoint in `models/td3-training/networks/`.
+pub const NETWORK_FILES: [&str; 6] = ["actor.ot", "actor_target.ot", "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+
 const FILES: [&str; 9] = [
-    "actor.ot",
-    "actor_target.ot",
-    "critic1.ot",
-    "critic2.ot",
-    "critic1_target.ot",
-    "critic2_target.ot",
+    NETWORK_FILES[0],
+    NETWORK_FILES[1],
+    NETWORK_FILES[2],
+    NETWORK_FILES[3],
+    NETWORK_FILES[4],
+    NETWORK_FILES[5],
     "adam_actor.ot",
     "adam_critic1.ot",
     "adam_critic2.ot",
@@ -196,6 +201,21 @@ impl Learner for TchTd3 {
         // θ_μ' = θ_μ again (§3.5), as for fresh networks.
         self.actor_sync = Target::of(&self.actor_target.vs, &self.actor.vs);
         Ok(())
+    }
+
+    fn init_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
+        let [c1, c2] = &mut self.critics;
+        let [t1, t2] = &mut self.critic_targets;
+        let mut stores = [
+            (&mut self.actor.vs, NETWORK_FILES[0]),
+            (&mut self.actor_target.vs, NETWORK_FILES[1]),
+            (&mut c1.vs, NETWORK_FILES[2]),
+            (&mut c2.vs, NETWORK_FILES[3]),
+            (&mut t1.vs, NETWORK_FILES[4]),
+            (&mut t2.vs, NETWORK_FILES[5]),
+        ];
+        // In place: the soft-update pairs still point at the same tensors.
+        load_stores(dir, &mut stores, &mut [])
     }
 
     fn set_actor_frozen(&mut self, frozen: bool) {

@@ -503,6 +503,58 @@ fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
 }
 
 #[test]
+fn a_learner_takes_every_network_of_a_checkpoint_and_trains_on_from_them() {
+    use super::NETWORK_FILES;
+    let (da, db, dc) = (scratch("nets-a"), scratch("nets-b"), scratch("nets-c"));
+    let mut a = trainer(&da, 51);
+    while a.state.updates < 40 {
+        a.train_episode().unwrap();
+    }
+    std::fs::create_dir_all(&dc).unwrap();
+    a.learner.save(&dc).unwrap();
+    let mut b = trainer(&db, 52);
+    let states = random_observations(8, 11);
+    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
+    b.learner.init_networks(&dc).unwrap();
+    for (g, s) in &states {
+        assert_eq!(a.learner.act(g, s), b.learner.act(g, s));
+    }
+    // Critics and all four targets too: B saved now writes A's networks.
+    let db2 = scratch("nets-b2");
+    std::fs::create_dir_all(&db2).unwrap();
+    b.learner.save(&db2).unwrap();
+    // (The files' bytes differ between saves of equal tensors: compare values.)
+    let same = |f: &str| {
+        let load = |d: &PathBuf| {
+            let mut v = tch::Tensor::load_multi(d.join(f)).unwrap();
+            v.sort_by(|x, y| x.0.cmp(&y.0));
+            v
+        };
+        let (x, y) = (load(&dc), load(&db2));
+        x.len() == y.len() && x.iter().zip(&y).all(|((n1, t1), (n2, t2))| n1 == n2 && t1.equal(t2))
+    };
+    for f in NETWORK_FILES {
+        assert!(same(f), "{f} differs after init_networks");
+    }
+    // It trains on, and the targets still follow their networks.
+    let before = b.learner.actor_weights().unwrap();
+    let updates = b.state.updates;
+    while b.state.updates < updates + 20 {
+        let rec = b.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite));
+    }
+    assert_ne!(b.learner.actor_weights().unwrap(), before, "the actor never trained");
+    b.learner.save(&db2).unwrap();
+    assert!(!same("critic1_target.ot"), "a critic target stood still");
+    // Not a checkpoint directory: an error naming the file, nothing half-loaded silently.
+    let e = b.learner.init_networks(&db.join("nowhere")).unwrap_err().to_string();
+    assert!(e.contains("actor.ot"), "{e}");
+    for d in [da, db, dc, db2] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
 fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
     use super::onnx_export::actor_to_onnx;
     use super::onnx_import::actor_from_onnx;

@@ -96,8 +96,10 @@ pub struct TrainState {
     /// the schedule asks for it.
     #[serde(default)]
     pub terrain_failure: Vec<f64>,
-    /// The exported actor the run started from (`--init-actor`), if any:
-    /// its path and what its metadata says it is.
+    /// The model the run started from, if any: the exported actor
+    /// (`--init-actor`; its path and what its metadata says it is) and/or
+    /// the checkpoint whose networks it took (`--init-networks`). The
+    /// field keeps its name so that older checkpoints still read.
     #[serde(default)]
     pub init_actor: Option<String>,
 }
