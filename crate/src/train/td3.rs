@@ -178,18 +178,10 @@ impl Learner for TchTd3 {
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
-        let [c1, c2] = &mut self.critics;
-        let [t1, t2] = &mut self.critic_targets;
+        // The networks as `init_networks` reads them, then the optimisers.
+        self.init_networks(dir)?;
         let [o1, o2] = &mut self.critic_opts;
-        let mut stores = [
-            (&mut self.actor.vs, FILES[0]),
-            (&mut self.actor_target.vs, FILES[1]),
-            (&mut c1.vs, FILES[2]),
-            (&mut c2.vs, FILES[3]),
-            (&mut t1.vs, FILES[4]),
-            (&mut t2.vs, FILES[5]),
-        ];
-        load_stores(dir, &mut stores, &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8])])
+        load_stores(dir, &mut [], &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8])])
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
