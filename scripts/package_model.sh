@@ -65,7 +65,7 @@ cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
 # optimiser states: ~2.7 MB), so that a later run can train the model on
 # with the critics that learned beside it (`sttw train --init-networks
 # models/td3-training/networks --init-actor models/td3_actor.onnx`): fresh
-# critics wrecked every fine-tune from the actor alone (README).
+# critics wrecked every fine-tune from the committed actor alone (README).
 ckdir="$ck"; [ -f "$ckdir/state.json" ] || ckdir="$ck/checkpoint"
 rm -rf models/td3-training/networks; mkdir -p models/td3-training/networks
 cp "$ckdir"/{actor,actor_target,critic1,critic2,critic1_target,critic2_target}.ot "$ckdir/state.json" models/td3-training/networks/
