@@ -15,6 +15,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 run="${1:?usage: scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]}"
 ck="${2:-$run}"
+# The directory holding the checkpoint's state.json and networks (a run
+# directory keeps them in checkpoint/, a kept checkpoint directly).
+ckdir="$ck"; [ -f "$ckdir/state.json" ] || ckdir="$ck/checkpoint"
 source scripts/lib.sh
 ensure_torch
 export OMP_NUM_THREADS=1
@@ -50,11 +53,10 @@ PY
 # The run's logs up to the packaged checkpoint's episode (a kept checkpoint
 # is older than the logs).
 mkdir -p "$tmp/run" models/td3-training
-python3 - "$ck" "$run" "$tmp/run" <<'PY'
+python3 - "$ckdir" "$run" "$tmp/run" <<'PY'
 import json, os, sys
-ck, run, out = sys.argv[1:]
-state = os.path.join(ck, "state.json") if os.path.isfile(os.path.join(ck, "state.json")) else os.path.join(ck, "checkpoint", "state.json")
-n = json.load(open(state))["episodes"]
+ckdir, run, out = sys.argv[1:]
+n = json.load(open(os.path.join(ckdir, "state.json")))["episodes"]
 for name in ["episodes.csv", "eval.csv"]:
     lines = open(os.path.join(run, name)).read().splitlines()
     keep = [lines[0]] + [l for l in lines[1:] if int(l.split(",")[0]) <= n]
@@ -66,7 +68,6 @@ cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
 # with the critics that learned beside it (`sttw train --init-networks
 # models/td3-training/networks --init-actor models/td3_actor.onnx`): fresh
 # critics wrecked every fine-tune from the committed actor alone (README).
-ckdir="$ck"; [ -f "$ckdir/state.json" ] || ckdir="$ck/checkpoint"
 rm -rf models/td3-training/networks; mkdir -p models/td3-training/networks
 cp "$ckdir"/{actor,actor_target,critic1,critic2,critic1_target,critic2_target}.ot "$ckdir/state.json" models/td3-training/networks/
 "$bin" plot-training "$tmp/run" --out models/td3-training/learning_curve.png
