@@ -104,6 +104,13 @@ pub struct TrainArgs {
     /// exported actor. Also applies on --resume.
     #[arg(long)]
     pub bc_alpha: Option<f64>,
+    /// Anchor the TD3+BC term to this fixed actor (an exported ONNX, e.g.
+    /// models/td3_actor.onnx) on every sampled state instead of to the
+    /// replay's actions, which follow a drifting actor. Needs --bc-alpha;
+    /// kept in the checkpoint, so a resumed run keeps it; given on
+    /// --resume, it replaces the run's.
+    #[arg(long)]
+    pub bc_reference: Option<PathBuf>,
     /// Multiply all three learning rates by this (paper: 1).
     #[arg(long)]
     pub lr_scale: Option<f64>,
@@ -217,6 +224,7 @@ impl TrainArgs {
             replay_capacity: None,
             actor_lr: None,
             bc_alpha: None,
+            bc_reference: None,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -301,6 +309,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             apply_schedule_args(args, &mut t.state.schedule);
             t.state.config.validate()?;
             t.state.schedule.validate()?;
+            if let Some(path) = &args.bc_reference {
+                t.state.bc_reference = Some(set_bc_reference(&mut t.learner, path, t.state.config.bc_alpha)?);
+            }
             eprintln!(
                 "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
                 args.out.display(),
@@ -373,6 +384,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 });
                 eprintln!("starting from the actor of {}; actor held for {} updates", path.display(), schedule.actor_frozen_updates);
             }
+            if let Some(path) = &args.bc_reference {
+                state.bc_reference = Some(set_bc_reference(&mut learner, path, cfg.bc_alpha)?);
+            }
             let env = env_for(terrain, state.reward)?;
             Trainer::new(learner, env, state, &args.out)?
         }
@@ -433,6 +447,20 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
 /// was not enough for plain TD3, which wrecked the released actor within
 /// 150 episodes; released with `--bc-alpha` it held.
 const INIT_ACTOR_FROZEN_UPDATES: u64 = 20_000;
+
+/// Gives the learner the exported actor at `path` as its fixed TD3+BC
+/// anchor (`--bc-reference`); returns what it is, for the run's state.
+fn set_bc_reference<L: Learner + ?Sized>(learner: &mut L, path: &std::path::Path, bc_alpha: f64) -> Result<String> {
+    if bc_alpha <= 0.0 {
+        bail!("--bc-reference {}: the anchor needs --bc-alpha > 0 (the run's is {bc_alpha})", path.display());
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("--bc-reference: reading {}", path.display()))?;
+    let w = actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("--bc-reference {}", path.display()))?;
+    learner.set_bc_reference(&w).with_context(|| format!("--bc-reference {}", path.display()))?;
+    let what = describe_init_actor(path);
+    eprintln!("TD3+BC anchored to the actor of {what}");
+    Ok(what)
+}
 
 /// The initial actor's path and, from the metadata `sttw export` writes
 /// beside it, what it is.
@@ -628,6 +656,27 @@ mod tests {
         let e = train(&TrainArgs { init_networks: Some(bad.clone()), ..one_episode(scratch("nets-d"), 5) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("has no actor.ot"), "{e:#}");
         for d in [a, b, bad, both, other, scratch("nets-c"), scratch("nets-d")] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+
+    #[test]
+    fn a_bc_reference_is_kept_by_a_resumed_run_and_refused_without_bc_alpha() {
+        use crate::train::td3::{load_actor, BC_REFERENCE_FILE};
+        let (src, run, bad) = (scratch("bcref-src"), scratch("bcref-run"), scratch("bcref-bad"));
+        train(&one_episode(src.clone(), 3), false).unwrap();
+        let onnx = src.join("actor.onnx");
+        std::fs::write(&onnx, crate::train::onnx_export::actor_to_onnx(&load_actor(&checkpoint::find(&src).unwrap(), NetSpec::default()).unwrap())).unwrap();
+        let e = train(&TrainArgs { bc_reference: Some(onnx.clone()), ..one_episode(bad.clone(), 4) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("needs --bc-alpha"), "{e:#}");
+        let st = train(&TrainArgs { bc_reference: Some(onnx.clone()), bc_alpha: Some(0.1), ..one_episode(run.clone(), 4) }, false).unwrap();
+        assert!(st.bc_reference.as_deref().is_some_and(|s| s.contains("actor.onnx")), "{:?}", st.bc_reference);
+        assert!(checkpoint::find(&run).unwrap().join(BC_REFERENCE_FILE).is_file());
+        // Resumed without the flag, the run keeps its reference.
+        let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(run.clone(), 4) }, false).unwrap();
+        assert!(st.bc_reference.is_some());
+        assert!(checkpoint::find(&run).unwrap().join(BC_REFERENCE_FILE).is_file(), "the resumed run dropped its reference");
+        for d in [src, run, bad] {
             let _ = std::fs::remove_dir_all(d);
         }
     }

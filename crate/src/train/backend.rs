@@ -104,6 +104,20 @@ pub trait Learner {
     /// given actor must first learn its values before their gradient may
     /// change it. Algorithms without the option ignore it.
     fn set_actor_frozen(&mut self, _frozen: bool) {}
+
+    /// Makes the TD3+BC term pull the actor toward this fixed actor's
+    /// actions on the sampled states instead of the replay's actions
+    /// (`sttw train --bc-reference`): a released fine-tune then stays near
+    /// the model it started from however far the replay's actions drift.
+    /// Only TD3 can take it: an error for the others.
+    fn set_bc_reference(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
+        Err(TrainError::Backend("only TD3 can take a BC reference actor".into()))
+    }
+
+    /// The BC reference actor's weights, if the learner has one.
+    fn bc_reference_weights(&self) -> Option<ActorWeights> {
+        None
+    }
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -148,5 +162,11 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn set_actor_frozen(&mut self, frozen: bool) {
         (**self).set_actor_frozen(frozen)
+    }
+    fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
+        (**self).set_bc_reference(w)
+    }
+    fn bc_reference_weights(&self) -> Option<ActorWeights> {
+        (**self).bc_reference_weights()
     }
 }

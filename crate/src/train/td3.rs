@@ -40,6 +40,11 @@ pub struct TchTd3 {
     /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
     /// sets it before every update from the schedule).
     actor_frozen: bool,
+    /// The fixed actor the TD3+BC term pulls toward instead of the
+    /// replay's actions ([`Learner::set_bc_reference`]); checkpointed as
+    /// [`BC_REFERENCE_FILE`] so that a resumed run keeps it.
+    bc_reference: Option<Owned<ActorNet>>,
+    spec: NetSpec,
 }
 
 impl TchTd3 {
@@ -56,7 +61,7 @@ impl TchTd3 {
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, max_torque_nm: spec.max_torque_nm, actor_frozen: false }
+        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, max_torque_nm: spec.max_torque_nm, actor_frozen: false, bc_reference: None, spec }
     }
 
     pub fn device(&self) -> Device {
@@ -73,6 +78,9 @@ impl TchTd3 {
 /// `sttw train --init-networks` reads, and what `scripts/package_model.sh`
 /// keeps of the chosen checkpoint in `models/td3-training/networks/`.
 pub const NETWORK_FILES: [&str; 6] = ["actor.ot", "actor_target.ot", "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+
+/// The BC reference actor's file in a checkpoint (only where the run has one).
+pub const BC_REFERENCE_FILE: &str = "bc_reference.ot";
 
 const FILES: [&str; 9] = [
     NETWORK_FILES[0],
@@ -121,10 +129,18 @@ impl Learner for TchTd3 {
             let (c0, c1) = (&self.critics[0], &self.critics[1]);
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
             let bc_alpha = self.cfg.bc_alpha;
+            // The reference's actions on the batch's states (no gradient).
+            let reference = self.bc_reference.as_ref().map(|r| tch::no_grad(|| r.net.forward(&t.s_a, &t.s_b)));
             let loss = with_frozen(&[&c0.vs, &c1.vs], || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
-                let loss = if bc_alpha > 0.0 {
+                let loss = if let (true, Some(mu_ref)) = (bc_alpha > 0.0, &reference) {
+                    // Anchored to a fixed actor on every sampled state: the
+                    // pull cannot follow the actor as the replay's own
+                    // actions do (README, 2026-12-17).
+                    let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
+                    -q.mean(None) * lambda + (&mu - mu_ref).square().mean(None)
+                } else if bc_alpha > 0.0 {
                     // TD3+BC: λ = α / mean|Q| (no gradient through λ); the
                     // anchor is the actor's own actions only: pulled toward a
                     // demonstrator's too, the actor collapsed (README).
@@ -174,14 +190,26 @@ impl Learner for TchTd3 {
             (&self.critic_targets[0].vs, FILES[4]),
             (&self.critic_targets[1].vs, FILES[5]),
         ];
-        save_stores(dir, &stores, &[(&self.actor_opt, FILES[6]), (&self.critic_opts[0], FILES[7]), (&self.critic_opts[1], FILES[8])])
+        save_stores(dir, &stores, &[(&self.actor_opt, FILES[6]), (&self.critic_opts[0], FILES[7]), (&self.critic_opts[1], FILES[8])])?;
+        match &self.bc_reference {
+            Some(r) => save_stores(dir, &[(&r.vs, BC_REFERENCE_FILE)], &[]),
+            None => Ok(()),
+        }
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
         // The networks as `init_networks` reads them, then the optimisers.
         self.init_networks(dir)?;
         let [o1, o2] = &mut self.critic_opts;
-        load_stores(dir, &mut [], &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8])])
+        load_stores(dir, &mut [], &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8])])?;
+        self.bc_reference = if dir.join(BC_REFERENCE_FILE).is_file() {
+            let mut r = actor(self.device, self.spec);
+            load_stores(dir, &mut [(&mut r.vs, BC_REFERENCE_FILE)], &mut [])?;
+            Some(r)
+        } else {
+            None
+        };
+        Ok(())
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
@@ -212,6 +240,17 @@ impl Learner for TchTd3 {
 
     fn set_actor_frozen(&mut self, frozen: bool) {
         self.actor_frozen = frozen;
+    }
+
+    fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
+        let mut r = actor(self.device, self.spec);
+        r.net.set_weights(w).map_err(|e| TrainError::Backend(format!("BC reference actor: {e}")))?;
+        self.bc_reference = Some(r);
+        Ok(())
+    }
+
+    fn bc_reference_weights(&self) -> Option<ActorWeights> {
+        self.bc_reference.as_ref().map(|r| r.net.weights())
     }
 }
 

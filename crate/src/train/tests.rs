@@ -624,6 +624,56 @@ fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plai
 }
 
 #[test]
+fn a_bc_reference_pulls_the_actor_to_the_references_actions_not_the_replays_and_survives_a_checkpoint() {
+    use super::replay_buffer::{Batch, ReplayBuffer, Transition};
+    tch::set_num_threads(1);
+    let mut buf = ReplayBuffer::new(64);
+    let states = random_observations(64, 13);
+    // The replay's actions are 0.6 everywhere; the reference is another
+    // seed's fresh actor, whose actions are near 0 and vary by state.
+    for (g, s) in &states {
+        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: false });
+    }
+    tch::manual_seed(9);
+    let reference = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    let ref_w = reference.actor_weights().unwrap();
+    let gap = |l: &TchTd3, to: &dyn Fn(&[f32; GRID_LEN], &[f32; 10]) -> f32| {
+        states.iter().map(|(g, s)| (l.act(g, s) - to(g, s)).abs()).sum::<f32>() / states.len() as f32
+    };
+    tch::manual_seed(5);
+    let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha: 1e-3, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+    l.set_bc_reference(&ref_w).unwrap();
+    let to_ref = |g: &[f32; GRID_LEN], s: &[f32; 10]| reference.act(g, s);
+    let before = gap(&l, &to_ref);
+    let mut batch = Batch::default();
+    let mut r = ChaCha8Rng::seed_from_u64(4);
+    for _ in 0..150 {
+        buf.sample(64, &mut r, &mut batch);
+        l.update(&batch, &vec![0.0; 64], true);
+    }
+    let (after, to_replay) = (gap(&l, &to_ref), gap(&l, &|_, _| 0.6));
+    assert!(after < 0.1 * before && after < 0.02, "the gap to the reference went from {before} to {after}");
+    assert!(to_replay > 0.4, "the actor ended {to_replay} from the replay's 0.6: the reference, not the replay, anchors it");
+    // Kept through a checkpoint; a learner without one writes no file and loads none.
+    let (d, e) = (scratch("bcref-a"), scratch("bcref-b"));
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::create_dir_all(&e).unwrap();
+    l.save(&d).unwrap();
+    let mut back = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    assert!(back.bc_reference_weights().is_none());
+    back.load(&d).unwrap();
+    assert!(back.bc_reference_weights() == Some(ref_w), "the reference changed through a checkpoint");
+    let plain = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    plain.save(&e).unwrap();
+    assert!(!e.join(super::td3::BC_REFERENCE_FILE).exists());
+    back.load(&e).unwrap();
+    assert!(back.bc_reference_weights().is_none(), "a reference from the earlier load lingered");
+    for x in [d, e] {
+        let _ = std::fs::remove_dir_all(x);
+    }
+}
+
+#[test]
 fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_actors() {
     let dir = scratch("demo");
     let mut t = trainer(&dir, 29);

@@ -102,6 +102,10 @@ pub struct TrainState {
     /// field keeps its name so that older checkpoints still read.
     #[serde(default)]
     pub init_actor: Option<String>,
+    /// The fixed actor the TD3+BC term is anchored to, if any
+    /// (`--bc-reference`; its path and what its metadata says it is).
+    #[serde(default)]
+    pub bc_reference: Option<String>,
 }
 
 impl TrainState {
@@ -129,6 +133,7 @@ impl TrainState {
             rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
             terrain_failure: Vec::new(),
             init_actor: None,
+            bc_reference: None,
         }
     }
 
