@@ -594,27 +594,40 @@ fn the_actor_learning_rate_can_change_mid_run() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A replay of one-step episodes (done, reward 1 whatever the action):
+/// on every state, one transition per (action, demonstration?) pair.
+fn one_step_replay(states: &[([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])], actions: &[(f32, bool)]) -> super::replay_buffer::ReplayBuffer {
+    use super::replay_buffer::{ReplayBuffer, Transition};
+    let mut buf = ReplayBuffer::new(states.len() * actions.len());
+    for (g, s) in states {
+        for &(action, demo) in actions {
+            buf.push(&Transition { grid: g, s_b: s, action, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo });
+        }
+    }
+    buf
+}
+
+/// 150 TD3 updates (actor every time) on batches of 64 from `buf`, seeded.
+fn update_150_times(l: &mut TchTd3, buf: &super::replay_buffer::ReplayBuffer) {
+    let mut batch = super::replay_buffer::Batch::default();
+    let mut r = ChaCha8Rng::seed_from_u64(4);
+    for _ in 0..150 {
+        buf.sample(64, &mut r, &mut batch);
+        l.update(&batch, &vec![0.0; 64], true);
+    }
+}
+
 #[test]
 fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plain_td3_does_not() {
-    use super::replay_buffer::{Batch, ReplayBuffer, Transition};
     tch::set_num_threads(1);
-    let mut buf = ReplayBuffer::new(128);
     let states = random_observations(64, 3);
     // The actor's own stored action is 0.6 everywhere, a demonstrator's -0.9
     // on the same states, and the reward does not depend on it.
-    for (g, s) in &states {
-        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: false });
-        buf.push(&Transition { grid: g, s_b: s, action: -0.9, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: true });
-    }
+    let buf = one_step_replay(&states, &[(0.6, false), (-0.9, true)]);
     let mean_action_after = |bc_alpha: f64| {
         tch::manual_seed(5);
         let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
-        let mut batch = Batch::default();
-        let mut r = ChaCha8Rng::seed_from_u64(4);
-        for _ in 0..150 {
-            buf.sample(64, &mut r, &mut batch);
-            l.update(&batch, &vec![0.0; 64], true);
-        }
+        update_150_times(&mut l, &buf);
         states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
     };
     let with_bc = mean_action_after(1e-3);
@@ -625,15 +638,11 @@ fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plai
 
 #[test]
 fn a_bc_reference_pulls_the_actor_to_the_references_actions_not_the_replays_and_survives_a_checkpoint() {
-    use super::replay_buffer::{Batch, ReplayBuffer, Transition};
     tch::set_num_threads(1);
-    let mut buf = ReplayBuffer::new(64);
     let states = random_observations(64, 13);
     // The replay's actions are 0.6 everywhere; the reference is another
     // seed's fresh actor, whose actions are near 0 and vary by state.
-    for (g, s) in &states {
-        buf.push(&Transition { grid: g, s_b: s, action: 0.6, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo: false });
-    }
+    let buf = one_step_replay(&states, &[(0.6, false)]);
     tch::manual_seed(9);
     let reference = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
     let ref_w = reference.actor_weights().unwrap();
@@ -645,12 +654,7 @@ fn a_bc_reference_pulls_the_actor_to_the_references_actions_not_the_replays_and_
     l.set_bc_reference(&ref_w).unwrap();
     let to_ref = |g: &[f32; GRID_LEN], s: &[f32; 10]| reference.act(g, s);
     let before = gap(&l, &to_ref);
-    let mut batch = Batch::default();
-    let mut r = ChaCha8Rng::seed_from_u64(4);
-    for _ in 0..150 {
-        buf.sample(64, &mut r, &mut batch);
-        l.update(&batch, &vec![0.0; 64], true);
-    }
+    update_150_times(&mut l, &buf);
     let (after, to_replay) = (gap(&l, &to_ref), gap(&l, &|_, _| 0.6));
     assert!(after < 0.1 * before && after < 0.02, "the gap to the reference went from {before} to {after}");
     assert!(to_replay > 0.4, "the actor ended {to_replay} from the replay's 0.6: the reference, not the replay, anchors it");
