@@ -134,20 +134,23 @@ impl Learner for TchTd3 {
             let loss = with_frozen(&[&c0.vs, &c1.vs], || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
-                let loss = if let (true, Some(mu_ref)) = (bc_alpha > 0.0, &reference) {
-                    // Anchored to a fixed actor on every sampled state: the
-                    // pull cannot follow the actor as the replay's own
-                    // actions do (README, 2026-12-17).
+                let loss = if bc_alpha > 0.0 {
+                    // TD3+BC: λ = α / mean|Q| (no gradient through λ).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    -q.mean(None) * lambda + (&mu - mu_ref).square().mean(None)
-                } else if bc_alpha > 0.0 {
-                    // TD3+BC: λ = α / mean|Q| (no gradient through λ); the
-                    // anchor is the actor's own actions only: pulled toward a
-                    // demonstrator's too, the actor collapsed (README).
-                    let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    // On the device: no host read beside λ's.
-                    let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
-                    -q.mean(None) * lambda + ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n
+                    let anchor = match &reference {
+                        // A fixed actor on every sampled state: the pull
+                        // cannot follow the actor as the replay's own
+                        // actions do (README, 2026-12-17).
+                        Some(mu_ref) => (&mu - mu_ref).square().mean(None),
+                        // The actor's own actions only: pulled toward a
+                        // demonstrator's too, the actor collapsed (README).
+                        // On the device: no host read beside λ's.
+                        None => {
+                            let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
+                            ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n
+                        }
+                    };
+                    -q.mean(None) * lambda + anchor
                 } else {
                     -q.mean(None)
                 };
