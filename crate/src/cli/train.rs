@@ -374,9 +374,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 state.init_actor = Some(format!("networks of {source}"));
             }
             if let Some(path) = &args.init_actor {
-                let bytes = std::fs::read(path).with_context(|| format!("--init-actor: reading {}", path.display()))?;
-                let w = actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("--init-actor {}", path.display()))?;
-                learner.init_actor(&w)?;
+                learner.init_actor(&read_exported_actor("--init-actor", path)?)?;
                 let actor = describe_init_actor(path);
                 state.init_actor = Some(match state.init_actor.take() {
                     Some(networks) => format!("{networks}, with the actor of {actor}"),
@@ -454,12 +452,18 @@ fn set_bc_reference<L: Learner + ?Sized>(learner: &mut L, path: &std::path::Path
     if bc_alpha <= 0.0 {
         bail!("--bc-reference {}: the anchor needs --bc-alpha > 0 (the run's is {bc_alpha})", path.display());
     }
-    let bytes = std::fs::read(path).with_context(|| format!("--bc-reference: reading {}", path.display()))?;
-    let w = actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("--bc-reference {}", path.display()))?;
+    let w = read_exported_actor("--bc-reference", path)?;
     learner.set_bc_reference(&w).with_context(|| format!("--bc-reference {}", path.display()))?;
     let what = describe_init_actor(path);
     eprintln!("TD3+BC anchored to the actor of {what}");
     Ok(what)
+}
+
+/// The actor of an exported ONNX file of this build's net, for the
+/// command-line `flag` that named it (in its errors).
+fn read_exported_actor(flag: &str, path: &std::path::Path) -> Result<crate::train::ActorWeights> {
+    let bytes = std::fs::read(path).with_context(|| format!("{flag}: reading {}", path.display()))?;
+    actor_from_onnx(&bytes, NetSpec::default()).with_context(|| format!("{flag} {}", path.display()))
 }
 
 /// The initial actor's path and, from the metadata `sttw export` writes

@@ -113,11 +113,6 @@ pub trait Learner {
     fn set_bc_reference(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
         Err(TrainError::Backend("only TD3 can take a BC reference actor".into()))
     }
-
-    /// The BC reference actor's weights, if the learner has one.
-    fn bc_reference_weights(&self) -> Option<ActorWeights> {
-        None
-    }
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -165,8 +160,5 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
         (**self).set_bc_reference(w)
-    }
-    fn bc_reference_weights(&self) -> Option<ActorWeights> {
-        (**self).bc_reference_weights()
     }
 }

@@ -35,8 +35,6 @@ pub struct TchTd3 {
     critic_opts: [Adam; 2],
     actor_sync: Target,
     critic_sync: [Target; 2],
-    /// The action bound, N m (normalised action 1 ≡ this).
-    max_torque_nm: f64,
     /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
     /// sets it before every update from the schedule).
     actor_frozen: bool,
@@ -61,11 +59,17 @@ impl TchTd3 {
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, max_torque_nm: spec.max_torque_nm, actor_frozen: false, bc_reference: None, spec }
+        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, actor_frozen: false, bc_reference: None, spec }
     }
 
     pub fn device(&self) -> Device {
         self.device
+    }
+
+    /// The BC reference actor's weights, if it has one
+    /// ([`Learner::set_bc_reference`]).
+    pub fn bc_reference_weights(&self) -> Option<ActorWeights> {
+        self.bc_reference.as_ref().map(|r| r.net.weights())
     }
 
     /// μ(s) for a batch (no gradient), normalised.
@@ -107,9 +111,9 @@ impl Learner for TchTd3 {
 
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
         let t = BatchTensors::of(batch, self.device);
-        let sigma = self.cfg.target_noise_std_nm / self.max_torque_nm;
+        let sigma = self.cfg.target_noise_std_nm / self.spec.max_torque_nm;
         let eps = rows_tensor(noise, 1, self.device) * sigma;
-        let (gamma, c) = (self.cfg.gamma, self.cfg.target_noise_clip_nm / self.max_torque_nm);
+        let (gamma, c) = (self.cfg.gamma, self.cfg.target_noise_clip_nm / self.spec.max_torque_nm);
 
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {
@@ -129,8 +133,7 @@ impl Learner for TchTd3 {
             let (c0, c1) = (&self.critics[0], &self.critics[1]);
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
             let bc_alpha = self.cfg.bc_alpha;
-            // The reference's actions on the batch's states (no gradient).
-            let reference = self.bc_reference.as_ref().map(|r| tch::no_grad(|| r.net.forward(&t.s_a, &t.s_b)));
+            let reference = &self.bc_reference;
             let loss = with_frozen(&[&c0.vs, &c1.vs], || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
@@ -141,7 +144,8 @@ impl Learner for TchTd3 {
                         // A fixed actor on every sampled state: the pull
                         // cannot follow the actor as the replay's own
                         // actions do (README, 2026-12-17).
-                        Some(mu_ref) => (&mu - mu_ref).square().mean(None),
+                        // (Its actions need no gradient.)
+                        Some(r) => (&mu - tch::no_grad(|| r.net.forward(&t.s_a, &t.s_b))).square().mean(None),
                         // The actor's own actions only: pulled toward a
                         // demonstrator's too, the actor collapsed (README).
                         // On the device: no host read beside λ's.
@@ -252,9 +256,6 @@ impl Learner for TchTd3 {
         Ok(())
     }
 
-    fn bc_reference_weights(&self) -> Option<ActorWeights> {
-        self.bc_reference.as_ref().map(|r| r.net.weights())
-    }
 }
 
 /// Loads only the actor of a checkpoint directory (for export).
