@@ -111,6 +111,10 @@ pub struct TrainArgs {
     /// --resume, it replaces the run's.
     #[arg(long)]
     pub bc_reference: Option<PathBuf>,
+    /// On --resume: anchor the TD3+BC term back to the replay's actions,
+    /// dropping the run's --bc-reference (its checkpoint then holds none).
+    #[arg(long, conflicts_with = "bc_reference")]
+    pub drop_bc_reference: bool,
     /// Multiply all three learning rates by this (paper: 1).
     #[arg(long)]
     pub lr_scale: Option<f64>,
@@ -225,6 +229,7 @@ impl TrainArgs {
             actor_lr: None,
             bc_alpha: None,
             bc_reference: None,
+            drop_bc_reference: false,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -312,6 +317,13 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(path) = &args.bc_reference {
                 t.state.bc_reference = Some(set_bc_reference(&mut t.learner, path, t.state.config.bc_alpha)?);
             }
+            if args.drop_bc_reference {
+                match t.state.bc_reference.take() {
+                    Some(what) => eprintln!("TD3+BC anchor moved from the actor of {what} back to the replay's actions"),
+                    None => eprintln!("--drop-bc-reference: the run has no BC reference; its anchor stays the replay's actions"),
+                }
+                t.learner.clear_bc_reference();
+            }
             eprintln!(
                 "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
                 args.out.display(),
@@ -324,6 +336,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         }
         (false, Some(_)) => bail!("{} already holds a run; pass --resume to continue it", args.out.display()),
         (_, None) => {
+            if args.drop_bc_reference {
+                bail!("--drop-bc-reference: only a resumed run (--resume) has a BC reference to drop");
+            }
             let starts_from_model = args.init_actor.is_some() || args.init_networks.is_some();
             if starts_from_model && args.algo != AlgoArg::Td3 {
                 bail!("--init-actor / --init-networks: only a TD3 run can start from a model");
@@ -680,6 +695,15 @@ mod tests {
         let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(run.clone(), 4) }, false).unwrap();
         assert!(st.bc_reference.is_some());
         assert!(checkpoint::find(&run).unwrap().join(BC_REFERENCE_FILE).is_file(), "the resumed run dropped its reference");
+        // Dropped on a resume, it is gone from the state and the checkpoint, and stays gone.
+        let st = train(&TrainArgs { resume: true, episodes: 3, drop_bc_reference: true, ..one_episode(run.clone(), 4) }, false).unwrap();
+        assert_eq!(st.bc_reference, None);
+        assert!(!checkpoint::find(&run).unwrap().join(BC_REFERENCE_FILE).exists(), "the dropped reference is still in the checkpoint");
+        let st = train(&TrainArgs { resume: true, episodes: 4, ..one_episode(run.clone(), 4) }, false).unwrap();
+        assert_eq!(st.bc_reference, None);
+        assert!(!checkpoint::find(&run).unwrap().join(BC_REFERENCE_FILE).exists());
+        let e = train(&TrainArgs { drop_bc_reference: true, ..one_episode(bad.clone(), 4) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("only a resumed run"), "{e:#}");
         for d in [src, run, bad] {
             let _ = std::fs::remove_dir_all(d);
         }

@@ -113,6 +113,12 @@ pub trait Learner {
     fn set_bc_reference(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
         Err(TrainError::Backend("only TD3 can take a BC reference actor".into()))
     }
+
+    /// Moves the TD3+BC anchor back to the replay's actions
+    /// (`sttw train --resume --drop-bc-reference`): for a run whose critics
+    /// have trained beside the reference long enough to be trusted with an
+    /// actor that may move. Without a reference it changes nothing.
+    fn clear_bc_reference(&mut self) {}
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -160,5 +166,8 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
         (**self).set_bc_reference(w)
+    }
+    fn clear_bc_reference(&mut self) {
+        (**self).clear_bc_reference()
     }
 }

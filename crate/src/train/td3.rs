@@ -256,6 +256,10 @@ impl Learner for TchTd3 {
         Ok(())
     }
 
+    fn clear_bc_reference(&mut self) {
+        self.bc_reference = None;
+    }
+
 }
 
 /// Loads only the actor of a checkpoint directory (for export).
