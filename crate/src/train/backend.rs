@@ -115,9 +115,10 @@ pub trait Learner {
     }
 
     /// Moves the TD3+BC anchor back to the replay's actions
-    /// (`sttw train --resume --drop-bc-reference`): for a run whose critics
-    /// have trained beside the reference long enough to be trusted with an
-    /// actor that may move. Without a reference it changes nothing.
+    /// (`sttw train --resume --drop-bc-reference`), so that the actor may
+    /// move again once its critics have trained beside the reference (that
+    /// they then keep it near the reference's passes is not so: README,
+    /// third session of 2026-12-17). Without a reference it changes nothing.
     fn clear_bc_reference(&mut self) {}
 }
 
