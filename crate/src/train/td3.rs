@@ -133,18 +133,16 @@ impl Learner for TchTd3 {
             let (c0, c1) = (&self.critics[0], &self.critics[1]);
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
             let bc_alpha = self.cfg.bc_alpha;
-            let reference = &self.bc_reference;
             let loss = with_frozen(&[&c0.vs, &c1.vs], || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
                 let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
                 let loss = if bc_alpha > 0.0 {
                     // TD3+BC: λ = α / mean|Q| (no gradient through λ).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    let anchor = match &reference {
-                        // A fixed actor on every sampled state: the pull
-                        // cannot follow the actor as the replay's own
-                        // actions do (README, 2026-12-17).
-                        // (Its actions need no gradient.)
+                    let anchor = match &self.bc_reference {
+                        // A fixed actor on every sampled state (its actions
+                        // need no gradient): the pull cannot follow the actor
+                        // as the replay's own actions do (README, 2026-12-17).
                         Some(r) => (&mu - tch::no_grad(|| r.net.forward(&t.s_a, &t.s_b))).square().mean(None),
                         // The actor's own actions only: pulled toward a
                         // demonstrator's too, the actor collapsed (README).
@@ -259,7 +257,6 @@ impl Learner for TchTd3 {
     fn clear_bc_reference(&mut self) {
         self.bc_reference = None;
     }
-
 }
 
 /// Loads only the actor of a checkpoint directory (for export).
