@@ -33,6 +33,9 @@ enum Command {
     /// Export a run's actor as ONNX (needs the `train` feature).
     #[cfg(feature = "train")]
     Export(cli::export::ExportArgs),
+    /// Several exported actors as one whose torque is their mean (needs the `train` feature).
+    #[cfg(feature = "train")]
+    Ensemble(cli::ensemble::EnsembleArgs),
     /// Evaluate an exported actor on terrains and scenarios.
     Eval(cli::eval::EvalArgs),
     /// Draw a run's learning curves (Fig. 16 style).
@@ -67,6 +70,8 @@ fn main() {
         Command::Train(a) => cli::train::run(a),
         #[cfg(feature = "train")]
         Command::Export(a) => cli::export::run(a),
+        #[cfg(feature = "train")]
+        Command::Ensemble(a) => cli::ensemble::run(a),
         Command::Eval(a) => cli::eval::run(a),
         Command::PlotTraining(a) => cli::plot_training::run(a),
         Command::Study(a) => cli::study::run(a),

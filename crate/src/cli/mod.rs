@@ -11,6 +11,8 @@ pub mod eval;
 pub mod plot_training;
 pub mod study;
 #[cfg(feature = "train")]
+pub mod ensemble;
+#[cfg(feature = "train")]
 pub mod export;
 #[cfg(feature = "train")]
 pub mod train;

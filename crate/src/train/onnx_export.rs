@@ -7,7 +7,8 @@
 //! scaling and the ×10 N m are inside the graph. Ops: Conv, Relu, the
 //! cross-channel normalisation of eq. (3) written as Mul, a 1×1 Conv, Add,
 //! Log, Mul, Exp and Div (see [`lrn_window_weights`]), Flatten, Gemm, Div,
-//! Concat, Tanh, Mul (opset 13).
+//! Concat, Tanh, Mul (opset 13); an ensemble ([`ensemble_to_onnx`]) adds
+//! Sum and Div.
 
 use super::net_spec::{ActorWeights, Dense, NetSpec, GRID_SIDE, STATE_LEN, STATE_SCALE};
 use prost::Message;
@@ -101,61 +102,122 @@ pub fn graph_constants(s: &NetSpec) -> [(&'static str, Dense); 5] {
 
 /// The ONNX model bytes of the actor `w`.
 pub fn actor_to_onnx(w: &ActorWeights) -> Vec<u8> {
+    let (node, initializer) = actor_graph_parts(w, "", OUTPUT_TORQUE);
+    model_bytes(node, initializer, "TD3 actor (sttw): raw s_A and s_B in, steering torque in N m out")
+}
+
+/// Prefix of the `i`-th member's node and initializer names in an
+/// ensemble graph ([`ensemble_to_onnx`]): `m0.`, `m1.`, …
+pub fn member_prefix(i: usize) -> String {
+    format!("m{i}.")
+}
+
+/// Initializer holding an ensemble's member count (the divisor of the mean).
+pub const ENSEMBLE_SIZE: &str = "ensemble.size";
+
+/// The ONNX model bytes of the output average of `members`: one graph in
+/// which every member's actor reads the same `grid` and `state`, and
+/// `torque_nm` is the mean of their torques (Sum, then Div by the count),
+/// so it stays inside ±10 N m and loads wherever one actor does (tract,
+/// the page). One member gives exactly [`actor_to_onnx`]'s bytes.
+///
+/// Why an output average and not a weight average (`sttw export
+/// --average-with`): the members may come from different runs or far-apart
+/// checkpoints, whose weights do not average into a working net.
+pub fn ensemble_to_onnx(members: &[ActorWeights]) -> Result<Vec<u8>, super::TrainError> {
+    match members {
+        [] => Err(super::TrainError::Backend("an ensemble needs at least one member".into())),
+        [one] => Ok(actor_to_onnx(one)),
+        _ => {
+            let (mut nodes, mut initializer) = (Vec::new(), Vec::new());
+            let mut outputs = Vec::new();
+            for (i, w) in members.iter().enumerate() {
+                let out = format!("{}{OUTPUT_TORQUE}", member_prefix(i));
+                let (n, t) = actor_graph_parts(w, &member_prefix(i), &out);
+                nodes.extend(n);
+                initializer.extend(t);
+                outputs.push(out);
+            }
+            let refs: Vec<&str> = outputs.iter().map(String::as_str).collect();
+            nodes.push(node("Sum", &refs, "ensemble.sum", vec![]));
+            nodes.push(node("Div", &["ensemble.sum", ENSEMBLE_SIZE], OUTPUT_TORQUE, vec![]));
+            initializer.push(tensor(ENSEMBLE_SIZE, &Dense { shape: vec![1], values: vec![members.len() as f32] }));
+            let doc = format!("ensemble of {} TD3 actors (sttw): the mean of their steering torques, N m", members.len());
+            Ok(model_bytes(nodes, initializer, &doc))
+        }
+    }
+}
+
+/// The nodes and initializers of the actor `w`, every name but the two
+/// inputs prefixed with `prefix`, its torque written to `output`.
+fn actor_graph_parts(w: &ActorWeights, prefix: &str, output: &str) -> (Vec<pb::NodeProto>, Vec<pb::TensorProto>) {
     let s = &w.spec;
     let k = s.conv_kernel as i64;
     let st = s.conv_stride as i64;
-    let gemm = |x: &str, name: &str, out: &str| node("Gemm", &[x, &format!("{name}.weight"), &format!("{name}.bias")], out, vec![int("transB", 1)]);
+    let p = |name: &str| if name == INPUT_GRID || name == INPUT_STATE || name == output { name.to_string() } else { format!("{prefix}{name}") };
+    let op = |op: &str, inputs: &[&str], out: &str, attribute: Vec<pb::AttributeProto>| {
+        let inputs: Vec<String> = inputs.iter().map(|i| p(i)).collect();
+        let refs: Vec<&str> = inputs.iter().map(String::as_str).collect();
+        node(op, &refs, &p(out), attribute)
+    };
+    let gemm = |x: &str, name: &str, out: &str| op("Gemm", &[x, &format!("{name}.weight"), &format!("{name}.bias")], out, vec![int("transB", 1)]);
     let nodes = vec![
-        node("Conv", &[INPUT_GRID, "conv.weight", "conv.bias"], "conv", vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])]),
-        node("Relu", &["conv"], "conv_relu", vec![]),
+        op("Conv", &[INPUT_GRID, "conv.weight", "conv.bias"], "conv", vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])]),
+        op("Relu", &["conv"], "conv_relu", vec![]),
         // Eq. (3) as primitive ops (see `lrn_window_weights`).
-        node("Mul", &["conv_relu", "conv_relu"], "lrn_sq", vec![]),
-        node("Conv", &["lrn_sq", "lrn.window"], "lrn_sum", vec![ints("kernel_shape", &[1, 1])]),
-        node("Add", &["lrn_sum", "lrn.k"], "lrn_base", vec![]),
+        op("Mul", &["conv_relu", "conv_relu"], "lrn_sq", vec![]),
+        op("Conv", &["lrn_sq", "lrn.window"], "lrn_sum", vec![ints("kernel_shape", &[1, 1])]),
+        op("Add", &["lrn_sum", "lrn.k"], "lrn_base", vec![]),
         // base^β as exp(β·ln base) (base ≥ K > 0): tract's Pow is slow.
-        node("Log", &["lrn_base"], "lrn_log", vec![]),
-        node("Mul", &["lrn_log", "lrn.beta"], "lrn_scaled_log", vec![]),
-        node("Exp", &["lrn_scaled_log"], "lrn_denom", vec![]),
-        node("Div", &["conv_relu", "lrn_denom"], "lrn", vec![]),
-        node("Flatten", &["lrn"], "flat", vec![int("axis", 1)]),
+        op("Log", &["lrn_base"], "lrn_log", vec![]),
+        op("Mul", &["lrn_log", "lrn.beta"], "lrn_scaled_log", vec![]),
+        op("Exp", &["lrn_scaled_log"], "lrn_denom", vec![]),
+        op("Div", &["conv_relu", "lrn_denom"], "lrn", vec![]),
+        op("Flatten", &["lrn"], "flat", vec![int("axis", 1)]),
         gemm("flat", "fc1", "fc1"),
-        node("Div", &[INPUT_STATE, "state_scale"], "state_scaled", vec![]),
+        op("Div", &[INPUT_STATE, "state_scale"], "state_scaled", vec![]),
         gemm("state_scaled", "fc2", "fc2"),
-        node("Concat", &["fc1", "fc2"], "concat", vec![int("axis", 1)]),
-        node("Relu", &["concat"], "concat_relu", vec![]),
+        op("Concat", &["fc1", "fc2"], "concat", vec![int("axis", 1)]),
+        op("Relu", &["concat"], "concat_relu", vec![]),
         gemm("concat_relu", "fc3", "fc3"),
-        node("Relu", &["fc3"], "fc3_relu", vec![]),
+        op("Relu", &["fc3"], "fc3_relu", vec![]),
         gemm("fc3_relu", "fc4", "fc4"),
-        node("Tanh", &["fc4"], "tanh", vec![]),
-        node("Mul", &["tanh", "max_torque_nm"], OUTPUT_TORQUE, vec![]),
+        op("Tanh", &["fc4"], "tanh", vec![]),
+        op("Mul", &["tanh", "max_torque_nm"], output, vec![]),
     ];
-    let constant = |(name, d): &(&str, Dense)| tensor(name, d);
+    let t = |name: &str, d: &Dense| tensor(&p(name), d);
     let [lrn_window, lrn_k, lrn_beta, state_scale, max_torque] = graph_constants(s);
+    let constant = |(name, d): &(&str, Dense)| t(name, d);
     let initializer = vec![
-        tensor("conv.weight", &w.conv_w),
-        tensor("conv.bias", &w.conv_b),
+        t("conv.weight", &w.conv_w),
+        t("conv.bias", &w.conv_b),
         constant(&lrn_window),
         constant(&lrn_k),
         constant(&lrn_beta),
-        tensor("fc1.weight", &w.fc1_w),
-        tensor("fc1.bias", &w.fc1_b),
+        t("fc1.weight", &w.fc1_w),
+        t("fc1.bias", &w.fc1_b),
         constant(&state_scale),
-        tensor("fc2.weight", &w.fc2_w),
-        tensor("fc2.bias", &w.fc2_b),
-        tensor("fc3.weight", &w.fc3_w),
-        tensor("fc3.bias", &w.fc3_b),
-        tensor("fc4.weight", &w.fc4_w),
-        tensor("fc4.bias", &w.fc4_b),
+        t("fc2.weight", &w.fc2_w),
+        t("fc2.bias", &w.fc2_b),
+        t("fc3.weight", &w.fc3_w),
+        t("fc3.bias", &w.fc3_b),
+        t("fc4.weight", &w.fc4_w),
+        t("fc4.bias", &w.fc4_b),
         constant(&max_torque),
     ];
+    (nodes, initializer)
+}
+
+/// A model of the graph `node`/`initializer` with our fixed inputs and output.
+fn model_bytes(node: Vec<pb::NodeProto>, initializer: Vec<pb::TensorProto>, doc: &str) -> Vec<u8> {
     let side = GRID_SIDE as i64;
     let graph = pb::GraphProto {
         name: "td3_actor".into(),
-        node: nodes,
+        node,
         initializer,
         input: vec![value_info(INPUT_GRID, &[1, 1, side, side]), value_info(INPUT_STATE, &[1, STATE_LEN as i64])],
         output: vec![value_info(OUTPUT_TORQUE, &[1, 1])],
-        doc_string: "TD3 actor (sttw): raw s_A and s_B in, steering torque in N m out".into(),
+        doc_string: doc.into(),
         ..Default::default()
     };
     let model = pb::ModelProto {

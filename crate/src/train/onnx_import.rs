@@ -28,6 +28,9 @@ pub fn actor_from_onnx(bytes: &[u8], spec: NetSpec) -> Result<ActorWeights, Trai
     let model = pb::ModelProto::decode(bytes).map_err(|e| refuse(format!("not an ONNX model ({e})")))?;
     let graph = model.graph.ok_or_else(|| refuse("the model has no graph".into()))?;
     let mut by_name: HashMap<String, pb::TensorProto> = graph.initializer.into_iter().map(|t| (t.name.clone(), t)).collect();
+    if let Some(n) = by_name.get(super::onnx_export::ENSEMBLE_SIZE).and_then(|t| t.float_data.first()) {
+        return Err(refuse(format!("the model is an ensemble of {n} actors (`sttw ensemble`), not one actor: give one of its members")));
+    }
     let mut take = |name: &str, shape: &[usize]| -> Result<Dense, TrainError> {
         let t = by_name.remove(name).ok_or_else(|| refuse(format!("no initializer `{name}` (not a graph of `sttw export`)")))?;
         let got: Vec<usize> = t.dims.iter().map(|d| *d as usize).collect();

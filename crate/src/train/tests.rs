@@ -717,3 +717,36 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
     assert!(bad.validate().is_err());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
+    use super::onnx_export::{actor_to_onnx, ensemble_to_onnx};
+    use super::onnx_import::actor_from_onnx;
+    tch::set_num_threads(1);
+    let members: Vec<_> = (0..3)
+        .map(|seed| {
+            tch::manual_seed(100 + seed);
+            TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap()
+        })
+        .collect();
+    let mut parts: Vec<OnnxActor> = members.iter().map(|w| OnnxActor::from_bytes(&actor_to_onnx(w)).unwrap()).collect();
+    let bytes = ensemble_to_onnx(&members).unwrap();
+    let mut whole = OnnxActor::from_bytes(&bytes).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut largest_spread = 0.0f32;
+    for _ in 0..10 {
+        let (g, s) = random_obs(&mut rng);
+        let torques: Vec<f32> = parts.iter_mut().map(|p| p.torque_nm(&g, &s).unwrap()).collect();
+        let mean = torques.iter().sum::<f32>() / 3.0;
+        let got = whole.torque_nm(&g, &s).unwrap();
+        assert!((got - mean).abs() <= 1e-5, "ensemble {got} N m, mean of members {mean} N m");
+        largest_spread = largest_spread.max(torques.iter().map(|t| (t - got).abs()).fold(0.0, f32::max));
+    }
+    // The members differ, so a graph that ran only one of them would fail above.
+    assert!(largest_spread > 1e-3, "the members agree to {largest_spread} N m: the test cannot tell them apart");
+    assert_eq!(ensemble_to_onnx(&members[..1]).unwrap(), actor_to_onnx(&members[0]));
+    assert!(ensemble_to_onnx(&[]).unwrap_err().to_string().contains("at least one member"));
+    // An ensemble cannot start a run as one actor.
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("ensemble of 3 actors"), "{e}");
+}
