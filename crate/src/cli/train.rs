@@ -111,6 +111,11 @@ pub struct TrainArgs {
     /// --resume, it replaces the run's.
     #[arg(long)]
     pub bc_reference: Option<PathBuf>,
+    /// Layer normalisation in the critics (after the concatenation and
+    /// after FC3; not the paper's). A new run only: a run keeps the
+    /// critics it started with, so on --resume it must match the run's.
+    #[arg(long)]
+    pub critic_layer_norm: bool,
     /// On --resume: anchor the TD3+BC term back to the replay's actions,
     /// dropping the run's --bc-reference (its checkpoint then holds none).
     #[arg(long, conflicts_with = "bc_reference")]
@@ -230,6 +235,7 @@ impl TrainArgs {
             bc_alpha: None,
             bc_reference: None,
             drop_bc_reference: false,
+            critic_layer_norm: false,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -283,6 +289,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 bail!("--init-actor / --init-networks start a new run; the run in {} has its networks already", args.out.display());
             }
             let state = checkpoint::read_state(&ck)?;
+            if args.critic_layer_norm && !state.config.critic_layer_norm {
+                bail!("--critic-layer-norm: the run in {} has critics without layer norms, and a run keeps its critics' structure", args.out.display());
+            }
             if state.terrain != terrain_name {
                 bail!("the run in {} trains on `{}`, not `{terrain_name}`", args.out.display(), state.terrain);
             }
@@ -347,7 +356,19 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 Some(dir) => Some(networks_source(dir)?),
                 None => None,
             };
-            let mut cfg = Td3Config::default();
+            let mut cfg = Td3Config { critic_layer_norm: args.critic_layer_norm, ..Td3Config::default() };
+            if let Some(dir) = &args.init_networks {
+                let source = checkpoint::read_state(dir)?.config.critic_layer_norm;
+                if source != cfg.critic_layer_norm {
+                    let has = |b: bool| if b { "with" } else { "without" };
+                    bail!(
+                        "--init-networks: the critics in {} are {} layer norms; this run's would be {} (--critic-layer-norm)",
+                        dir.display(),
+                        has(source),
+                        has(cfg.critic_layer_norm)
+                    );
+                }
+            }
             apply_resumable_args(args, &mut cfg);
             if starts_from_model {
                 // The initial actor explores from the first step.
@@ -705,6 +726,27 @@ mod tests {
         let e = train(&TrainArgs { drop_bc_reference: true, ..one_episode(bad.clone(), 4) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("only a resumed run"), "{e:#}");
         for d in [src, run, bad] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+
+    #[test]
+    fn critic_layer_norms_stay_with_their_run_and_a_mismatch_is_refused() {
+        let (run, plain, other) = (scratch("ln-run"), scratch("ln-plain"), scratch("ln-other"));
+        let st = train(&TrainArgs { critic_layer_norm: true, ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert!(st.config.critic_layer_norm);
+        // Resumed without the flag, the run keeps its critics (and loads them).
+        let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert!(st.config.critic_layer_norm);
+        train(&one_episode(plain.clone(), 6), false).unwrap();
+        let e = train(&TrainArgs { resume: true, episodes: 2, critic_layer_norm: true, ..one_episode(plain.clone(), 6) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("without layer norms"), "{e:#}");
+        let ck = checkpoint::find(&run).unwrap();
+        let e = train(&TrainArgs { init_networks: Some(ck.clone()), ..one_episode(other.clone(), 7) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("are with layer norms"), "{e:#}");
+        let st = train(&TrainArgs { init_networks: Some(ck), critic_layer_norm: true, ..one_episode(other.clone(), 7) }, false).unwrap();
+        assert!(st.config.critic_layer_norm);
+        for d in [run, plain, other] {
             let _ = std::fs::remove_dir_all(d);
         }
     }

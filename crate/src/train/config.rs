@@ -84,6 +84,15 @@ pub struct Td3Config {
     /// plain TD3.
     #[serde(default)]
     pub bc_alpha: f64,
+    /// Layer normalisation in the critics, after the concatenation and
+    /// after FC3 (before each ReLU), as in RLPD (Ball et al. 2023), where
+    /// it bounds the Q of actions far from the replay's. Why: every
+    /// fine-tune from the committed actor fell as its Q rose and its
+    /// return fell (README, fourth session of 2026-12-17): the actor
+    /// climbed critic error. Not the paper's (false, the default); fixed
+    /// for a run (the critics' parameters differ).
+    #[serde(default)]
+    pub critic_layer_norm: bool,
 }
 
 impl Default for Td3Config {
@@ -108,6 +117,7 @@ impl Default for Td3Config {
             control_hz: 25.0,
             episode_s: 11.0,
             bc_alpha: 0.0,
+            critic_layer_norm: false,
         }
     }
 }

@@ -51,8 +51,8 @@ impl TchTd3 {
     pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
         let actor_src = actor(device, spec);
         let actor_target = actor(device, spec);
-        let critics = [critic(device, spec), critic(device, spec)];
-        let critic_targets = [critic(device, spec), critic(device, spec)];
+        let critics = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
+        let critic_targets = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
         let adam = AdamConfig::default();
         let actor_opt = Adam::new(&actor_src.vs, cfg.actor_lr, adam);
         let critic_opts = [Adam::new(&critics[0].vs, cfg.critic1_lr, adam), Adam::new(&critics[1].vs, cfg.critic2_lr, adam)];

@@ -303,7 +303,7 @@ fn profile_update_pieces() {
     eprintln!("LRN (definition) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm_sliced(&x, &spec)));
     eprintln!("no LRN (identity) fwd+bwd: {:.3} ms", time(&|| &x * 1.0));
     let vs = tch::nn::VarStore::new(Device::Cpu);
-    let critic = tch_nets::CriticNet::new(&vs.root(), spec);
+    let critic = tch_nets::CriticNet::new(&vs.root(), spec, false);
     let batch = update_timing::synthetic_batch(250, 1);
     let g = tch_nets::grid_tensor(&batch.grid, Device::Cpu);
     let sb = tch_nets::rows_tensor(&batch.s_b, 10, Device::Cpu);
@@ -749,4 +749,38 @@ fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     // An ensemble cannot start a run as one actor.
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("ensemble of 3 actors"), "{e}");
+}
+
+#[test]
+fn a_critic_with_layer_norms_ignores_the_scale_of_its_concatenation() {
+    // With a layer norm right after the concatenation, scaling FC1 and FC2
+    // (weights and biases) by a positive factor leaves Q unchanged; without
+    // it, Q changes. So the norm is where it is said to be, and it is used.
+    tch::set_num_threads(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (g, s) = random_obs(&mut rng);
+    let grid = tch_nets::grid_tensor(&g[..], tch::Device::Cpu);
+    let s_b = tch_nets::rows_tensor(&s, 10, tch::Device::Cpu);
+    let action = tch::Tensor::from_slice(&[0.3f32]).view([1, 1]);
+    for layer_norm in [true, false] {
+        tch::manual_seed(21);
+        let vs = tch::nn::VarStore::new(tch::Device::Cpu);
+        let critic = tch_nets::CriticNet::new(&vs.root(), NetSpec::default(), layer_norm);
+        let names: Vec<String> = vs.variables().into_keys().collect();
+        assert_eq!(names.iter().any(|n| n.starts_with("ln_")), layer_norm, "{names:?}");
+        let before = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
+        tch::no_grad(|| {
+            for (name, mut t) in vs.variables() {
+                if name.starts_with("fc1.") || name.starts_with("fc2.") {
+                    let _ = t.g_mul_scalar_(3.0);
+                }
+            }
+        });
+        let after = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
+        if layer_norm {
+            assert!((after - before).abs() <= 1e-5 * before.abs().max(1e-3), "Q {before} → {after} with the norm");
+        } else {
+            assert!((after - before).abs() > 1e-4, "Q {before} → {after} without the norm: the test cannot tell");
+        }
+    }
 }
