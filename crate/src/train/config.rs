@@ -89,8 +89,9 @@ pub struct Td3Config {
     /// it bounds the Q of actions far from the replay's. Why: every
     /// fine-tune from the committed actor fell as its Q rose and its
     /// return fell (README, fourth session of 2026-12-17): the actor
-    /// climbed critic error. Not the paper's (false, the default); fixed
-    /// for a run (the critics' parameters differ).
+    /// climbed critic error. It did not stop that fall (the same README
+    /// section). Not the paper's (false, the default); fixed for a run
+    /// (the critics' parameters differ).
     #[serde(default)]
     pub critic_layer_norm: bool,
 }
