@@ -10,7 +10,7 @@ cargo test --workspace
 
 echo "== training: TD3 smoke run with exact resume, ONNX export checked in tract (libtorch from torch==2.13.0)"
 ensure_torch
-OMP_NUM_THREADS=1 cargo test -p sttw --features train --lib -- train:: control::onnx_actor
+OMP_NUM_THREADS=1 cargo test -p sttw --features train --lib -- train:: control::onnx_actor cli::ensemble
 
 echo "== the core builds for wasm32-unknown-unknown (no CLI, no I/O)"
 cargo build -p sttw --lib --no-default-features --target wasm32-unknown-unknown
