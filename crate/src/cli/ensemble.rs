@@ -97,8 +97,7 @@ mod tests {
     use crate::train::{Learner, TchTd3, Td3Config};
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("sttw-ensemble-test-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
+        let d = crate::train::tests::scratch(&format!("ensemble-{name}"));
         std::fs::create_dir_all(&d).unwrap();
         d
     }

@@ -656,9 +656,7 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("sttw-cli-train-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        d
+        crate::train::tests::scratch(&format!("cli-{name}"))
     }
 
     fn one_episode(out: PathBuf, seed: u64) -> TrainArgs {

@@ -39,4 +39,4 @@ pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
 pub use trainer::{Arena, EpisodeRecord, EvalRecord, TrainState, Trainer};
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

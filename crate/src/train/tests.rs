@@ -10,7 +10,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
 
-fn scratch(name: &str) -> PathBuf {
+/// A fresh (removed, not created) scratch directory for one test, unique
+/// to this process; the command-line tests use it too.
+pub(crate) fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sttw-train-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
