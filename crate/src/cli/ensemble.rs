@@ -3,8 +3,6 @@
 //! loading it in tract and comparing with the members run one by one.
 
 use crate::control::OnnxActor;
-use crate::env::observation::GRID_LEN;
-use crate::env::S_B_LEN;
 use crate::train::net_spec::NetSpec;
 use crate::train::onnx_export::ensemble_to_onnx;
 use crate::train::onnx_import::actor_from_onnx;
@@ -33,13 +31,10 @@ const CHECK_INPUTS: usize = 32;
 
 /// Max |ensemble − mean of `members`| over `n` random inputs, N m.
 pub fn max_ensemble_error_nm(ensemble: &[u8], members: &[Vec<u8>], n: usize) -> Result<f32> {
-    let (grid, s_b) = super::export::random_inputs(n, 11);
     let mut whole = OnnxActor::from_bytes(ensemble)?;
     let mut parts = members.iter().map(|b| OnnxActor::from_bytes(b)).collect::<Result<Vec<_>, _>>()?;
     let mut worst = 0.0f32;
-    for i in 0..n {
-        let g: &[f32; GRID_LEN] = grid[i * GRID_LEN..(i + 1) * GRID_LEN].try_into()?;
-        let s: &[f32; S_B_LEN] = s_b[i * S_B_LEN..(i + 1) * S_B_LEN].try_into()?;
+    for (g, s) in &super::export::random_inputs(n, 11) {
         let mut sum = 0.0f32;
         for p in &mut parts {
             sum += p.torque_nm(g, s)?;

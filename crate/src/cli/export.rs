@@ -40,22 +40,28 @@ pub struct ExportArgs {
 /// 1e-5 N m.)
 pub const EXPORT_TOLERANCE_NM: f32 = 1e-4;
 
-/// Random raw observations: ±1 grids, `s_B` at up to 1.5× the scales.
-pub fn random_inputs(n: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
+/// `n` random raw observations (grid, `s_B`): ±1 grids, `s_B` at up to
+/// 1.5× the scales (all grids are drawn first, then all states).
+pub fn random_inputs(n: usize, seed: u64) -> Vec<(Box<[f32; GRID_LEN]>, [f32; S_B_LEN])> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let grid = (0..n * GRID_LEN).map(|_| if rng.random_bool(0.5) { 1.0 } else { -1.0 }).collect();
-    let s_b = (0..n * S_B_LEN).map(|i| rng.random_range(-1.5f32..1.5) * STATE_SCALE[i % S_B_LEN]).collect();
-    (grid, s_b)
+    let grid: Vec<f32> = (0..n * GRID_LEN).map(|_| if rng.random_bool(0.5) { 1.0 } else { -1.0 }).collect();
+    let s_b: Vec<f32> = (0..n * S_B_LEN).map(|i| rng.random_range(-1.5f32..1.5) * STATE_SCALE[i % S_B_LEN]).collect();
+    grid.chunks_exact(GRID_LEN)
+        .zip(s_b.chunks_exact(S_B_LEN))
+        .map(|(g, s)| {
+            let (mut grid, mut state) = (Box::new([0.0f32; GRID_LEN]), [0.0f32; S_B_LEN]);
+            grid.copy_from_slice(g);
+            state.copy_from_slice(s);
+            (grid, state)
+        })
+        .collect()
 }
 
 /// Max |tract − libtorch| over `n` random inputs for `learner`'s actor.
 pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8], n: usize) -> Result<f32> {
-    let (grid, s_b) = random_inputs(n, 7);
     let mut actor = OnnxActor::from_bytes(onnx)?;
     let mut worst = 0.0f32;
-    for i in 0..n {
-        let g: &[f32; GRID_LEN] = grid[i * GRID_LEN..(i + 1) * GRID_LEN].try_into()?;
-        let s: &[f32; S_B_LEN] = s_b[i * S_B_LEN..(i + 1) * S_B_LEN].try_into()?;
+    for (g, s) in &random_inputs(n, 7) {
         let reference = learner.act(g, s) * max_torque_nm as f32;
         worst = worst.max((actor.torque_nm(g, s)? - reference).abs());
     }

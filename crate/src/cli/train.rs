@@ -353,22 +353,10 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 bail!("--init-actor / --init-networks: only a TD3 run can start from a model");
             }
             let init_networks = match &args.init_networks {
-                Some(dir) => Some(networks_source(dir)?),
+                Some(dir) => Some(networks_source(dir, args.critic_layer_norm)?),
                 None => None,
             };
             let mut cfg = Td3Config { critic_layer_norm: args.critic_layer_norm, ..Td3Config::default() };
-            if let Some(dir) = &args.init_networks {
-                let source = checkpoint::read_state(dir)?.config.critic_layer_norm;
-                if source != cfg.critic_layer_norm {
-                    let has = |b: bool| if b { "with" } else { "without" };
-                    bail!(
-                        "--init-networks: the critics in {} are {} layer norms; this run's would be {} (--critic-layer-norm)",
-                        dir.display(),
-                        has(source),
-                        has(cfg.critic_layer_norm)
-                    );
-                }
-            }
             apply_resumable_args(args, &mut cfg);
             if starts_from_model {
                 // The initial actor explores from the first step.
@@ -520,14 +508,24 @@ fn describe_init_actor(path: &std::path::Path) -> String {
 
 /// Checks that `dir` holds a TD3 checkpoint's networks of this build's
 /// structure (its state.json says so) and describes it: an error naming
-/// what is missing or different, before anything is loaded.
-fn networks_source(dir: &std::path::Path) -> Result<String> {
+/// what is missing or different, before anything is loaded. `layer_norm`:
+/// whether the new run's critics have layer norms (theirs must match).
+fn networks_source(dir: &std::path::Path, layer_norm: bool) -> Result<String> {
     let state = checkpoint::read_state(dir).with_context(|| format!("--init-networks: {} is not a checkpoint directory (no readable state.json)", dir.display()))?;
     if state.algo != Algo::Td3 {
         bail!("--init-networks: {} holds a {} run; only TD3 networks can start a TD3 run", dir.display(), state.algo.as_str());
     }
     if state.net != NetSpec::default() {
         bail!("--init-networks: the networks in {} have another structure ({:?}) than this build's ({:?})", dir.display(), state.net, NetSpec::default());
+    }
+    if state.config.critic_layer_norm != layer_norm {
+        let has = |b: bool| if b { "with" } else { "without" };
+        bail!(
+            "--init-networks: the critics in {} are {} layer norms; this run's would be {} (--critic-layer-norm)",
+            dir.display(),
+            has(state.config.critic_layer_norm),
+            has(layer_norm)
+        );
     }
     for f in crate::train::NETWORK_FILES {
         if !dir.join(f).is_file() {
