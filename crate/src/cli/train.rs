@@ -206,6 +206,14 @@ pub struct TrainArgs {
     /// transitions only). 0, the default: none. Also applies on --resume.
     #[arg(long)]
     pub demo_prob: Option<f64>,
+    /// Start a new run's replay with other runs' experience: comma-separated
+    /// run or checkpoint directories (their replay.bin) or replay files, appended
+    /// in the order given and marked foreign, so that --bc-alpha never
+    /// anchors the actor to them. What it is for: critics that have seen
+    /// what other actors did near this one, falls included (README). A new
+    /// run only; they must fit in --replay-capacity together.
+    #[arg(long, value_delimiter = ',')]
+    pub seed_replay: Vec<PathBuf>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -253,9 +261,34 @@ impl TrainArgs {
             init_networks: None,
             actor_frozen_updates: None,
             demo_prob: None,
+            seed_replay: Vec::new(),
             threads: 1,
         }
     }
+}
+
+/// Reads `--seed-replay`'s files (a run or checkpoint directory means its
+/// replay.bin), each named with its transition count, refusing a set that
+/// does not fit in `capacity` (the oldest would be overwritten unseen).
+fn read_seed_replays(paths: &[PathBuf], capacity: usize) -> Result<Vec<(String, crate::train::ReplayBuffer)>> {
+    let mut out = Vec::new();
+    let mut total = 0usize;
+    for path in paths {
+        // A run's directory means its newest checkpoint's.
+        let file = match (path.is_dir(), checkpoint::find(path)) {
+            (true, Some(ck)) if !path.join(checkpoint::REPLAY_BIN).is_file() => ck.join(checkpoint::REPLAY_BIN),
+            (true, _) => path.join(checkpoint::REPLAY_BIN),
+            (false, _) => path.clone(),
+        };
+        let f = std::fs::File::open(&file).with_context(|| format!("--seed-replay {}", file.display()))?;
+        let buffer = crate::train::ReplayBuffer::read_from(&mut std::io::BufReader::new(f)).with_context(|| format!("--seed-replay {}", file.display()))?;
+        total += buffer.len();
+        out.push((format!("{} ({} transitions)", file.display(), buffer.len()), buffer));
+    }
+    if total > capacity {
+        bail!("--seed-replay: {total} transitions do not fit in a replay of {capacity}; raise --replay-capacity");
+    }
+    Ok(out)
 }
 
 /// Episodes finished by the run in `dir` as of its checkpoint (0: none).
@@ -287,6 +320,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         (true, Some(ck)) => {
             if args.init_actor.is_some() || args.init_networks.is_some() {
                 bail!("--init-actor / --init-networks start a new run; the run in {} has its networks already", args.out.display());
+            }
+            if !args.seed_replay.is_empty() {
+                bail!("--seed-replay starts a new run's replay; the run in {} has its replay already", args.out.display());
             }
             let state = checkpoint::read_state(&ck)?;
             if args.critic_layer_norm && !state.config.critic_layer_norm {
@@ -409,8 +445,15 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(path) = &args.bc_reference {
                 state.bc_reference = Some(set_bc_reference(&mut learner, path, cfg.bc_alpha)?);
             }
+            let seeds = read_seed_replays(&args.seed_replay, cfg.replay_capacity)?;
+            state.seed_replay = seeds.iter().map(|(what, _)| what.clone()).collect();
             let env = env_for(terrain, state.reward)?;
-            Trainer::new(learner, env, state, &args.out)?
+            let mut t = Trainer::new(learner, env, state, &args.out)?;
+            for (what, buffer) in &seeds {
+                t.seed_replay(buffer);
+                eprintln!("replay seeded with {what}");
+            }
+            t
         }
     };
 
@@ -743,6 +786,35 @@ mod tests {
         let st = train(&TrainArgs { init_networks: Some(ck), critic_layer_norm: true, ..one_episode(other.clone(), 7) }, false).unwrap();
         assert!(st.config.critic_layer_norm);
         for d in [run, plain, other] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+
+    #[test]
+    fn a_new_run_starts_from_other_runs_replays_and_refuses_them_on_resume_or_past_capacity() {
+        use crate::train::ReplayBuffer;
+        let read = |dir: &PathBuf| ReplayBuffer::read_from(&mut std::io::BufReader::new(std::fs::File::open(checkpoint::find(dir).unwrap().join(checkpoint::REPLAY_BIN)).unwrap())).unwrap();
+        let (a, b, run) = (scratch("seed-a"), scratch("seed-b"), scratch("seed-run"));
+        // Enough transitions between them to refuse a capacity that still
+        // holds a mini-batch.
+        train(&TrainArgs { episodes: 6, ..one_episode(a.clone(), 3) }, false).unwrap();
+        train(&TrainArgs { episodes: 6, ..one_episode(b.clone(), 4) }, false).unwrap();
+        let (na, nb) = (read(&a).len(), read(&b).len());
+        assert!(na > 0 && nb > 0 && na + nb > 260, "{na} + {nb}");
+        // A checkpoint directory and a replay file alike.
+        let b_file = checkpoint::find(&b).unwrap().join(checkpoint::REPLAY_BIN);
+        let st = train(&TrainArgs { seed_replay: vec![checkpoint::find(&a).unwrap(), b_file], ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert_eq!(st.seed_replay.len(), 2);
+        assert!(st.seed_replay[0].contains(&format!("({na} transitions)")), "{:?}", st.seed_replay);
+        assert_eq!(read(&run).len() as u64, (na + nb) as u64 + st.total_steps, "the seeded transitions and the run's own");
+        let e = train(&TrainArgs { resume: true, episodes: 2, seed_replay: vec![a.clone()], ..one_episode(run.clone(), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("has its replay already"), "{e:#}");
+        let small = scratch("seed-small");
+        let e = train(&TrainArgs { seed_replay: vec![a.clone(), b.clone()], replay_capacity: Some(na + nb - 1), ..one_episode(small.clone(), 6) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("do not fit"), "{e:#}");
+        let e = train(&TrainArgs { seed_replay: vec![small.join("nothing.bin")], ..one_episode(small.clone(), 6) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("nothing.bin"), "{e:#}");
+        for d in [a, b, run, small] {
             let _ = std::fs::remove_dir_all(d);
         }
     }

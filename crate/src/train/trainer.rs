@@ -106,6 +106,11 @@ pub struct TrainState {
     /// (`--bc-reference`; its path and what its metadata says it is).
     #[serde(default)]
     pub bc_reference: Option<String>,
+    /// Other runs' replay files this run's replay started with
+    /// (`--seed-replay`; their transitions are marked foreign), each with
+    /// its transition count.
+    #[serde(default)]
+    pub seed_replay: Vec<String>,
 }
 
 impl TrainState {
@@ -134,6 +139,7 @@ impl TrainState {
             terrain_failure: Vec::new(),
             init_actor: None,
             bc_reference: None,
+            seed_replay: Vec::new(),
         }
     }
 
@@ -304,6 +310,16 @@ impl<L: Learner> Trainer<L> {
     pub fn set_replay_capacity(&mut self, capacity: usize) {
         self.buffer.set_capacity_keep_newest(capacity);
         self.state.config.replay_capacity = self.buffer.capacity();
+    }
+
+    /// Appends another run's replay, marked foreign (see
+    /// [`ReplayBuffer::append_as_foreign`]).
+    pub fn seed_replay(&mut self, other: &ReplayBuffer) {
+        self.buffer.append_as_foreign(other);
+    }
+
+    pub fn replay_capacity(&self) -> usize {
+        self.buffer.capacity()
     }
 
     pub fn replay_len(&self) -> usize {
