@@ -214,6 +214,13 @@ pub struct TrainArgs {
     /// run only; they must fit in --replay-capacity together.
     #[arg(long, value_delimiter = ',')]
     pub seed_replay: Vec<PathBuf>,
+    /// With --seed-replay: draw this share of every mini-batch from the
+    /// seeded transitions, held apart from the run's own ring (which they
+    /// then need not fit in) and kept in each checkpoint; the rest from the
+    /// run's own (RLPD's symmetric sampling at 0.5). Without it they go
+    /// into the ring and are drawn uniformly with the run's own.
+    #[arg(long, requires = "seed_replay")]
+    pub seed_replay_share: Option<f64>,
     /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
     #[arg(long, default_value_t = 1)]
     pub threads: i32,
@@ -262,6 +269,7 @@ impl TrainArgs {
             actor_frozen_updates: None,
             demo_prob: None,
             seed_replay: Vec::new(),
+            seed_replay_share: None,
             threads: 1,
         }
     }
@@ -321,7 +329,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if args.init_actor.is_some() || args.init_networks.is_some() {
                 bail!("--init-actor / --init-networks start a new run; the run in {} has its networks already", args.out.display());
             }
-            if !args.seed_replay.is_empty() {
+            if !args.seed_replay.is_empty() || args.seed_replay_share.is_some() {
                 bail!("--seed-replay starts a new run's replay; the run in {} has its replay already", args.out.display());
             }
             let state = checkpoint::read_state(&ck)?;
@@ -407,6 +415,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(g) = args.gamma {
                 cfg.gamma = g;
             }
+            if let Some(f) = args.seed_replay_share {
+                cfg.foreign_share = f;
+            }
             if let Some(s) = args.lr_scale {
                 cfg.actor_lr *= s;
                 cfg.critic1_lr *= s;
@@ -445,13 +456,23 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(path) = &args.bc_reference {
                 state.bc_reference = Some(set_bc_reference(&mut learner, path, cfg.bc_alpha)?);
             }
-            let seeds = read_seed_replays(&args.seed_replay, cfg.replay_capacity)?;
+            // Held apart, the seeded transitions need not fit in the ring.
+            let room = if cfg.foreign_share > 0.0 { usize::MAX } else { cfg.replay_capacity };
+            let seeds = read_seed_replays(&args.seed_replay, room)?;
             state.seed_replay = seeds.iter().map(|(what, _)| what.clone()).collect();
             let env = env_for(terrain, state.reward)?;
             let mut t = Trainer::new(learner, env, state, &args.out)?;
-            for (what, buffer) in &seeds {
-                t.seed_replay(buffer);
-                eprintln!("replay seeded with {what}");
+            if !seeds.is_empty() {
+                // One buffer of them all, in the order given, handed over once.
+                let mut all = crate::train::ReplayBuffer::new(seeds.iter().map(|(_, b)| b.len()).sum());
+                for (what, buffer) in &seeds {
+                    all.append_as_foreign(buffer);
+                    eprintln!("replay seeded with {what}");
+                }
+                t.seed_replay(&all);
+                if cfg.foreign_share > 0.0 {
+                    eprintln!("{} seeded transitions held apart, drawn as {} of each mini-batch", all.len(), cfg.foreign_share);
+                }
             }
             t
         }
@@ -815,6 +836,35 @@ mod tests {
         let e = train(&TrainArgs { seed_replay: vec![small.join("nothing.bin")], ..one_episode(small.clone(), 6) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("nothing.bin"), "{e:#}");
         for d in [a, b, run, small] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+
+    #[test]
+    fn seeded_transitions_held_apart_stay_with_their_run_and_a_bad_share_is_refused() {
+        use crate::train::ReplayBuffer;
+        let read = |file: PathBuf| ReplayBuffer::read_from(&mut std::io::BufReader::new(std::fs::File::open(file).unwrap())).unwrap();
+        let (a, run) = (scratch("share-a"), scratch("share-run"));
+        train(&TrainArgs { episodes: 6, ..one_episode(a.clone(), 3) }, false).unwrap();
+        let na = read(checkpoint::find(&a).unwrap().join(checkpoint::REPLAY_BIN)).len();
+        // Apart from the ring, they need not fit in it.
+        let args = TrainArgs { seed_replay: vec![a.clone()], seed_replay_share: Some(0.5), replay_capacity: Some(250), ..one_episode(run.clone(), 5) };
+        let st = train(&args, false).unwrap();
+        assert_eq!(st.config.foreign_share, 0.5);
+        let ck = checkpoint::find(&run).unwrap();
+        assert_eq!(read(ck.join(checkpoint::FOREIGN_BIN)).len(), na);
+        assert_eq!(read(ck.join(checkpoint::REPLAY_BIN)).len() as u64, st.total_steps.min(250), "the ring holds the run's own only");
+        // Resumed, the run keeps them; without them it refuses to go on.
+        let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert_eq!(st.config.foreign_share, 0.5);
+        assert_eq!(read(checkpoint::find(&run).unwrap().join(checkpoint::FOREIGN_BIN)).len(), na);
+        std::fs::remove_file(checkpoint::find(&run).unwrap().join(checkpoint::FOREIGN_BIN)).unwrap();
+        let e = train(&TrainArgs { resume: true, episodes: 3, ..one_episode(run.clone(), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("foreign.bin is missing"), "{e:#}");
+        let bad = scratch("share-bad");
+        let e = train(&TrainArgs { seed_replay: vec![a.clone()], seed_replay_share: Some(1.0), ..one_episode(bad.clone(), 6) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("foreign_share"), "{e:#}");
+        for d in [a, run, bad] {
             let _ = std::fs::remove_dir_all(d);
         }
     }

@@ -13,6 +13,9 @@ const TMP: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 pub const STATE_JSON: &str = "state.json";
 pub const REPLAY_BIN: &str = "replay.bin";
+/// Other runs' transitions a run draws a fixed share of its mini-batches
+/// from (`--seed-replay-share`), apart from its own ring.
+pub const FOREIGN_BIN: &str = "foreign.bin";
 
 /// Writes a checkpoint of `run` through `write`, which fills the directory
 /// it is given (the state file is written after it).

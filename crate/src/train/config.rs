@@ -94,6 +94,13 @@ pub struct Td3Config {
     /// (the critics' parameters differ).
     #[serde(default)]
     pub critic_layer_norm: bool,
+    /// Share of each mini-batch drawn from the seeded transitions of other
+    /// runs (`--seed-replay`), kept apart from the run's own ring and never
+    /// overwritten; the rest from the ring (RLPD's symmetric sampling, Ball
+    /// et al. 2023, at 0.5). 0, the default: the seeded transitions go into
+    /// the ring and are drawn uniformly with the run's own.
+    #[serde(default)]
+    pub foreign_share: f64,
 }
 
 impl Default for Td3Config {
@@ -119,6 +126,7 @@ impl Default for Td3Config {
             episode_s: 11.0,
             bc_alpha: 0.0,
             critic_layer_norm: false,
+            foreign_share: 0.0,
         }
     }
 }
@@ -353,6 +361,9 @@ impl Td3Config {
         }
         if !(self.noise_decay_per_step.is_finite() && (0.0..1.0).contains(&self.noise_decay_per_step)) {
             return bad("noise_decay_per_step", self.noise_decay_per_step, "must be in [0, 1)");
+        }
+        if !(self.foreign_share.is_finite() && (0.0..1.0).contains(&self.foreign_share)) {
+            return bad("foreign_share", self.foreign_share, "must be in [0, 1)");
         }
         if self.replay_capacity < self.batch_size {
             return bad("replay_capacity", self.replay_capacity as f64, "must hold at least one mini-batch");

@@ -211,19 +211,18 @@ impl ReplayBuffer {
 
     /// `k` transitions drawn uniformly with replacement (§3.5 step 4).
     pub fn sample(&self, k: usize, rng: &mut impl Rng, out: &mut Batch) {
-        out.len = k;
-        out.grid.resize(k * GRID_LEN, 0.0);
-        out.next_grid.resize(k * GRID_LEN, 0.0);
-        out.s_b.resize(k * STATE_LEN, 0.0);
-        out.next_s_b.resize(k * STATE_LEN, 0.0);
-        out.action.resize(k, 0.0);
-        out.reward.resize(k, 0.0);
-        out.done.resize(k, 0.0);
-        out.own.resize(k, 1.0);
+        out.resize(k);
+        self.sample_rows(0..k, rng, out);
+    }
+
+    /// Fills rows `rows` of `out` (already [`Batch::resize`]d) with
+    /// transitions drawn uniformly with replacement: a mini-batch drawn
+    /// from two buffers in fixed shares.
+    pub fn sample_rows(&self, rows: std::ops::Range<usize>, rng: &mut impl Rng, out: &mut Batch) {
         if self.len == 0 {
             return;
         }
-        for b in 0..k {
+        for b in rows {
             let i = rng.random_range(0..self.len);
             unpack(&self.grid[i * GRID_BYTES..], &mut out.grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
             unpack(&self.next_grid[i * GRID_BYTES..], &mut out.next_grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
@@ -235,6 +234,25 @@ impl ReplayBuffer {
             out.own[b] = if self.end_flags[i] & DEMO_BIT == 0 { 1.0 } else { 0.0 };
         }
     }
+}
+
+impl Batch {
+    /// Sizes every array for `k` samples.
+    pub fn resize(&mut self, k: usize) {
+        let out = self;
+        out.len = k;
+        out.grid.resize(k * GRID_LEN, 0.0);
+        out.next_grid.resize(k * GRID_LEN, 0.0);
+        out.s_b.resize(k * STATE_LEN, 0.0);
+        out.next_s_b.resize(k * STATE_LEN, 0.0);
+        out.action.resize(k, 0.0);
+        out.reward.resize(k, 0.0);
+        out.done.resize(k, 0.0);
+        out.own.resize(k, 1.0);
+    }
+}
+
+impl ReplayBuffer {
 
     /// Writes the buffer (little-endian, with a header).
     pub fn write_to(&self, w: &mut impl Write) -> Result<(), TrainError> {

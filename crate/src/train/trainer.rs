@@ -10,7 +10,7 @@
 
 use super::algo::{Algo, AlgoConfig};
 use super::backend::{ExploreDraw, Learner, UpdateStats};
-use super::checkpoint::{self, REPLAY_BIN};
+use super::checkpoint::{self, FOREIGN_BIN, REPLAY_BIN};
 use super::config::{ScheduleConfig, Td3Config};
 use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
@@ -243,6 +243,9 @@ pub struct Trainer<L: Learner> {
     /// `None` only while its episode runs.
     arenas: Vec<Option<Arena>>,
     buffer: ReplayBuffer,
+    /// Other runs' transitions drawn in a fixed share of each mini-batch
+    /// (`Td3Config::foreign_share` > 0); empty otherwise.
+    foreign: ReplayBuffer,
     rng: ChaCha8Rng,
     batch: Batch,
     noise: Vec<f32>,
@@ -263,7 +266,7 @@ impl<L: Learner> Trainer<L> {
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
-        Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        Ok(Self { learner, state, arenas, buffer, foreign: ReplayBuffer::new(1), rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
     /// Continues the run in `dir` from its newest checkpoint; `learner` must
@@ -274,11 +277,18 @@ impl<L: Learner> Trainer<L> {
         let state = checkpoint::read_state(&ck)?;
         learner.load(&ck)?;
         let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
+        let foreign = if ck.join(FOREIGN_BIN).is_file() {
+            ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(FOREIGN_BIN))?))?
+        } else if state.config.foreign_share > 0.0 {
+            return Err(TrainError::Checkpoint(format!("{} draws a share of its mini-batches from seeded transitions, and its {FOREIGN_BIN} is missing", ck.display())));
+        } else {
+            ReplayBuffer::new(1)
+        };
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
-        Ok(Self { learner, state, arenas, buffer, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        Ok(Self { learner, state, arenas, buffer, foreign, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
     /// The states the main terrain's exploring starts are drawn from.
@@ -313,9 +323,23 @@ impl<L: Learner> Trainer<L> {
     }
 
     /// Appends another run's replay, marked foreign (see
-    /// [`ReplayBuffer::append_as_foreign`]).
+    /// [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
+    /// foreign share, into the buffer that share is drawn from (grown to
+    /// hold it: it is never overwritten).
     pub fn seed_replay(&mut self, other: &ReplayBuffer) {
-        self.buffer.append_as_foreign(other);
+        if self.state.config.foreign_share > 0.0 {
+            let mut grown = ReplayBuffer::new(self.foreign.len() + other.len());
+            grown.append_as_foreign(&self.foreign);
+            grown.append_as_foreign(other);
+            self.foreign = grown;
+        } else {
+            self.buffer.append_as_foreign(other);
+        }
+    }
+
+    /// Seeded transitions held apart from the ring (a foreign share's).
+    pub fn foreign_len(&self) -> usize {
+        self.foreign.len()
     }
 
     pub fn replay_capacity(&self) -> usize {
@@ -333,7 +357,13 @@ impl<L: Learner> Trainer<L> {
     /// One gradient update from a fresh mini-batch.
     fn update(&mut self) -> UpdateStats {
         let cfg = self.state.config;
-        self.buffer.sample(cfg.batch_size, &mut self.rng, &mut self.batch);
+        // A fixed share from other runs' transitions (all of it while the
+        // ring is empty), the rest from the run's own.
+        let k = cfg.batch_size;
+        let from_foreign = foreign_rows(k, cfg.foreign_share, self.foreign.len(), self.buffer.len());
+        self.batch.resize(k);
+        self.foreign.sample_rows(0..from_foreign, &mut self.rng, &mut self.batch);
+        self.buffer.sample_rows(from_foreign..k, &mut self.rng, &mut self.batch);
         let mirror_prob = self.state.schedule.mirror_prob;
         if mirror_prob > 0.0 {
             for b in 0..self.batch.len {
@@ -504,7 +534,7 @@ impl<L: Learner> Trainer<L> {
             self.state.total_steps += 1;
             ret += step.reward;
             // Steps 4–7.
-            if self.state.total_steps > cfg.warmup_steps && self.buffer.len() >= cfg.batch_size {
+            if self.state.total_steps > cfg.warmup_steps && self.buffer.len() + self.foreign.len() >= cfg.batch_size {
                 self.state.update_credit += cfg.updates_per_step;
                 while self.state.update_credit >= 1.0 {
                     self.state.update_credit -= 1.0;
@@ -592,12 +622,17 @@ impl<L: Learner> Trainer<L> {
     pub fn checkpoint(&mut self) -> Result<(), TrainError> {
         self.state.wall_time_s = self.wall_time_s();
         self.state.rng = RngState::of(&self.rng);
-        let (learner, buffer) = (&self.learner, &self.buffer);
+        let (learner, buffer, foreign) = (&self.learner, &self.buffer, &self.foreign);
         checkpoint::write_atomically(&self.dir, &self.state, |d| {
             learner.save(d)?;
             let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
             buffer.write_to(&mut w)?;
             w.flush()?;
+            if !foreign.is_empty() {
+                let mut w = BufWriter::new(std::fs::File::create(d.join(FOREIGN_BIN))?);
+                foreign.write_to(&mut w)?;
+                w.flush()?;
+            }
             Ok(())
         })
     }
@@ -624,9 +659,34 @@ impl<L: Learner> Trainer<L> {
     }
 }
 
+/// How many of a mini-batch's `k` rows come from the seeded transitions:
+/// `share` of them, all while the run has none of its own, none without
+/// seeded ones.
+fn foreign_rows(k: usize, share: f64, foreign_len: usize, own_len: usize) -> usize {
+    match (foreign_len, own_len) {
+        (0, _) => 0,
+        (_, 0) => k,
+        _ => ((k as f64 * share).round() as usize).min(k),
+    }
+}
+
 fn push_window(v: &mut VecDeque<f64>, x: f64, window: usize) {
     v.push_back(x);
     while v.len() > window {
         v.pop_front();
+    }
+}
+
+#[cfg(test)]
+mod foreign_share_tests {
+    use super::foreign_rows;
+
+    #[test]
+    fn a_mini_batch_takes_its_share_of_seeded_rows_and_all_or_none_at_the_edges() {
+        assert_eq!(foreign_rows(250, 0.5, 1000, 10), 125);
+        assert_eq!(foreign_rows(250, 0.25, 1000, 10), 63, "rounded");
+        assert_eq!(foreign_rows(250, 0.5, 1000, 0), 250, "the run has none of its own yet");
+        assert_eq!(foreign_rows(250, 0.5, 0, 10), 0, "nothing seeded");
+        assert_eq!(foreign_rows(250, 0.0, 1000, 10), 0);
     }
 }
