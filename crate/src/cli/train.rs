@@ -211,7 +211,8 @@ pub struct TrainArgs {
     /// in the order given and marked foreign, so that --bc-alpha never
     /// anchors the actor to them. What it is for: critics that have seen
     /// what other actors did near this one, falls included (README). A new
-    /// run only; they must fit in --replay-capacity together.
+    /// run only; without --seed-replay-share they must fit in
+    /// --replay-capacity together.
     #[arg(long, value_delimiter = ',')]
     pub seed_replay: Vec<PathBuf>,
     /// With --seed-replay: draw this share of every mini-batch from the
@@ -378,12 +379,16 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                 t.learner.clear_bc_reference();
             }
             eprintln!(
-                "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay)",
+                "resuming {} at episode {} ({} steps, {} updates, {} transitions in replay{})",
                 args.out.display(),
                 t.state.episodes,
                 t.state.total_steps,
                 t.state.updates,
-                t.replay_len()
+                t.replay_len(),
+                match t.foreign_len() {
+                    0 => String::new(),
+                    n => format!(", {n} seeded held apart"),
+                }
             );
             t
         }
@@ -465,13 +470,13 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if !seeds.is_empty() {
                 // One buffer of them all, in the order given, handed over once.
                 let mut all = crate::train::ReplayBuffer::new(seeds.iter().map(|(_, b)| b.len()).sum());
-                for (what, buffer) in &seeds {
-                    all.append_as_foreign(buffer);
+                for (what, buffer) in seeds {
+                    all.append_as_foreign(&buffer);
                     eprintln!("replay seeded with {what}");
                 }
-                t.seed_replay(&all);
+                t.seed_replay(all);
                 if cfg.foreign_share > 0.0 {
-                    eprintln!("{} seeded transitions held apart, drawn as {} of each mini-batch", all.len(), cfg.foreign_share);
+                    eprintln!("{} seeded transitions held apart, drawn as {} of each mini-batch", t.foreign_len(), cfg.foreign_share);
                 }
             }
             t

@@ -322,28 +322,24 @@ impl<L: Learner> Trainer<L> {
         self.state.config.replay_capacity = self.buffer.capacity();
     }
 
-    /// Appends another run's replay, marked foreign (see
+    /// Adds other runs' transitions, marked foreign (see
     /// [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
-    /// foreign share, into the buffer that share is drawn from (grown to
-    /// hold it: it is never overwritten).
-    pub fn seed_replay(&mut self, other: &ReplayBuffer) {
-        if self.state.config.foreign_share > 0.0 {
+    /// foreign share, to the buffer that share is drawn from (grown to hold
+    /// them: it is never overwritten).
+    pub fn seed_replay(&mut self, other: ReplayBuffer) {
+        if self.state.config.foreign_share == 0.0 {
+            self.buffer.append_as_foreign(&other);
+        } else {
             let mut grown = ReplayBuffer::new(self.foreign.len() + other.len());
             grown.append_as_foreign(&self.foreign);
-            grown.append_as_foreign(other);
+            grown.append_as_foreign(&other);
             self.foreign = grown;
-        } else {
-            self.buffer.append_as_foreign(other);
         }
     }
 
     /// Seeded transitions held apart from the ring (a foreign share's).
     pub fn foreign_len(&self) -> usize {
         self.foreign.len()
-    }
-
-    pub fn replay_capacity(&self) -> usize {
-        self.buffer.capacity()
     }
 
     pub fn replay_len(&self) -> usize {
