@@ -134,6 +134,19 @@ impl ReplayBuffer {
 
     /// Stores `t`, overwriting the oldest transition once full.
     pub fn push(&mut self, t: &Transition) {
+        let i = self.take_slot();
+        pack(t.grid, &mut self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]);
+        pack(t.next_grid, &mut self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]);
+        self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.s_b);
+        self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.next_s_b);
+        self.action[i] = t.action;
+        self.reward[i] = t.reward;
+        self.end_flags[i] = if t.done { DONE_BIT } else { 0 } | if t.demo { DEMO_BIT } else { 0 };
+    }
+
+    /// The index the next transition goes to (grown into while the ring
+    /// is not yet full, else the oldest's), with `next` moved past it.
+    fn take_slot(&mut self) -> usize {
         let i = self.next;
         if self.len < self.capacity && i == self.len {
             self.grid.resize((i + 1) * GRID_BYTES, 0);
@@ -145,14 +158,8 @@ impl ReplayBuffer {
             self.end_flags.push(0);
             self.len += 1;
         }
-        pack(t.grid, &mut self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]);
-        pack(t.next_grid, &mut self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]);
-        self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.s_b);
-        self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(t.next_s_b);
-        self.action[i] = t.action;
-        self.reward[i] = t.reward;
-        self.end_flags[i] = if t.done { DONE_BIT } else { 0 } | if t.demo { DEMO_BIT } else { 0 };
         self.next = (i + 1) % self.capacity;
+        i
     }
 
     /// Changes the capacity, keeping the newest transitions that fit, in
@@ -187,17 +194,7 @@ impl ReplayBuffer {
         let oldest = if other.len == other.capacity { other.next } else { 0 };
         for k in 0..other.len {
             let j = (oldest + k) % other.len;
-            let i = self.next;
-            if self.len < self.capacity && i == self.len {
-                self.grid.resize((i + 1) * GRID_BYTES, 0);
-                self.next_grid.resize((i + 1) * GRID_BYTES, 0);
-                self.s_b.resize((i + 1) * STATE_LEN, 0.0);
-                self.next_s_b.resize((i + 1) * STATE_LEN, 0.0);
-                self.action.push(0.0);
-                self.reward.push(0.0);
-                self.end_flags.push(0);
-                self.len += 1;
-            }
+            let i = self.take_slot();
             self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES].copy_from_slice(&other.grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
             self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES].copy_from_slice(&other.next_grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
             self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(&other.s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
@@ -205,7 +202,6 @@ impl ReplayBuffer {
             self.action[i] = other.action[j];
             self.reward[i] = other.reward[j];
             self.end_flags[i] = other.end_flags[j] | DEMO_BIT;
-            self.next = (i + 1) % self.capacity;
         }
     }
 
