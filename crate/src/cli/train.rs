@@ -463,18 +463,15 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             }
             // Held apart, the seeded transitions need not fit in the ring.
             let room = if cfg.foreign_share > 0.0 { usize::MAX } else { cfg.replay_capacity };
-            let seeds = read_seed_replays(&args.seed_replay, room)?;
-            state.seed_replay = seeds.iter().map(|(what, _)| what.clone()).collect();
+            let (names, seeds): (Vec<String>, Vec<_>) = read_seed_replays(&args.seed_replay, room)?.into_iter().unzip();
+            state.seed_replay = names;
             let env = env_for(terrain, state.reward)?;
             let mut t = Trainer::new(learner, env, state, &args.out)?;
             if !seeds.is_empty() {
-                // One buffer of them all, in the order given, handed over once.
-                let mut all = crate::train::ReplayBuffer::new(seeds.iter().map(|(_, b)| b.len()).sum());
-                for (what, buffer) in seeds {
-                    all.append_as_foreign(&buffer);
+                t.seed_replay(&seeds);
+                for what in &t.state.seed_replay {
                     eprintln!("replay seeded with {what}");
                 }
-                t.seed_replay(all);
                 if cfg.foreign_share > 0.0 {
                     eprintln!("{} seeded transitions held apart, drawn as {} of each mini-batch", t.foreign_len(), cfg.foreign_share);
                 }

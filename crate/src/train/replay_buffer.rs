@@ -56,6 +56,19 @@ pub struct Batch {
 }
 
 impl Batch {
+    /// Sizes every array for `k` samples.
+    pub fn resize(&mut self, k: usize) {
+        self.len = k;
+        self.grid.resize(k * GRID_LEN, 0.0);
+        self.next_grid.resize(k * GRID_LEN, 0.0);
+        self.s_b.resize(k * STATE_LEN, 0.0);
+        self.next_s_b.resize(k * STATE_LEN, 0.0);
+        self.action.resize(k, 0.0);
+        self.reward.resize(k, 0.0);
+        self.done.resize(k, 0.0);
+        self.own.resize(k, 1.0);
+    }
+
     /// Replaces sample `b` by its left ↔ right mirror (grids, `s_B`s and
     /// action; reward and end are symmetric).
     pub fn mirror_sample(&mut self, b: usize) {
@@ -230,25 +243,6 @@ impl ReplayBuffer {
             out.own[b] = if self.end_flags[i] & DEMO_BIT == 0 { 1.0 } else { 0.0 };
         }
     }
-}
-
-impl Batch {
-    /// Sizes every array for `k` samples.
-    pub fn resize(&mut self, k: usize) {
-        let out = self;
-        out.len = k;
-        out.grid.resize(k * GRID_LEN, 0.0);
-        out.next_grid.resize(k * GRID_LEN, 0.0);
-        out.s_b.resize(k * STATE_LEN, 0.0);
-        out.next_s_b.resize(k * STATE_LEN, 0.0);
-        out.action.resize(k, 0.0);
-        out.reward.resize(k, 0.0);
-        out.done.resize(k, 0.0);
-        out.own.resize(k, 1.0);
-    }
-}
-
-impl ReplayBuffer {
 
     /// Writes the buffer (little-endian, with a header).
     pub fn write_to(&self, w: &mut impl Write) -> Result<(), TrainError> {

@@ -322,18 +322,21 @@ impl<L: Learner> Trainer<L> {
         self.state.config.replay_capacity = self.buffer.capacity();
     }
 
-    /// Adds other runs' transitions, marked foreign (see
-    /// [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
-    /// foreign share, to the buffer that share is drawn from (grown to hold
+    /// Adds other runs' transitions, in the order given, marked foreign
+    /// (see [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
+    /// foreign share, to the buffer that share is drawn from (sized to hold
     /// them: it is never overwritten).
-    pub fn seed_replay(&mut self, other: ReplayBuffer) {
-        if self.state.config.foreign_share == 0.0 {
-            self.buffer.append_as_foreign(&other);
+    pub fn seed_replay(&mut self, sources: &[ReplayBuffer]) {
+        let into = if self.state.config.foreign_share == 0.0 {
+            &mut self.buffer
         } else {
-            let mut grown = ReplayBuffer::new(self.foreign.len() + other.len());
+            let mut grown = ReplayBuffer::new(self.foreign.len() + sources.iter().map(ReplayBuffer::len).sum::<usize>());
             grown.append_as_foreign(&self.foreign);
-            grown.append_as_foreign(&other);
             self.foreign = grown;
+            &mut self.foreign
+        };
+        for s in sources {
+            into.append_as_foreign(s);
         }
     }
 
@@ -619,12 +622,17 @@ impl<L: Learner> Trainer<L> {
         self.state.wall_time_s = self.wall_time_s();
         self.state.rng = RngState::of(&self.rng);
         let (learner, buffer, foreign) = (&self.learner, &self.buffer, &self.foreign);
+        // The seeded transitions never change: the last checkpoint's copy
+        // is linked rather than written again (hundreds of MB), where it
+        // exists and the file system allows.
+        let last_foreign = checkpoint::find(&self.dir).map(|ck| ck.join(FOREIGN_BIN)).filter(|f| f.is_file());
         checkpoint::write_atomically(&self.dir, &self.state, |d| {
             learner.save(d)?;
             let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
             buffer.write_to(&mut w)?;
             w.flush()?;
-            if !foreign.is_empty() {
+            let linked = || last_foreign.as_ref().is_some_and(|f| std::fs::hard_link(f, d.join(FOREIGN_BIN)).is_ok());
+            if !foreign.is_empty() && !linked() {
                 let mut w = BufWriter::new(std::fs::File::create(d.join(FOREIGN_BIN))?);
                 foreign.write_to(&mut w)?;
                 w.flush()?;
