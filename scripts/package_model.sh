@@ -69,7 +69,9 @@ cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
 # models/td3-training/networks --init-actor models/td3_actor.onnx`): fresh
 # critics wrecked every fine-tune from the committed actor alone (README).
 rm -rf models/td3-training/networks; mkdir -p models/td3-training/networks
-cp "$ckdir"/{actor,actor_target,critic1,critic2,critic1_target,critic2_target}.ot "$ckdir/state.json" models/td3-training/networks/
+# Every critic and its target (critic1.ot, critic1_target.ot, ...: two, or
+# as many as the run's --critics), not the optimisers (adam_*).
+cp "$ckdir"/{actor,actor_target}.ot "$ckdir"/critic[0-9]*.ot "$ckdir/state.json" models/td3-training/networks/
 "$bin" plot-training "$tmp/run" --out models/td3-training/learning_curve.png
 rm -rf models/td3-training/eval-plots
 "$bin" eval --policy models/td3_actor.onnx --terrain $terrains --plot-dir models/td3-training/eval-plots > /dev/null

@@ -116,6 +116,12 @@ pub struct TrainArgs {
     /// critics it started with, so on --resume it must match the run's.
     #[arg(long)]
     pub critic_layer_norm: bool,
+    /// Number of TD3 critics (the paper: 2); with more, the target and the
+    /// actor's objective take the minimum over all of them (more
+    /// pessimistic; not the paper's). A new run only: on --resume it must
+    /// match the run's.
+    #[arg(long, value_name = "N")]
+    pub critics: Option<usize>,
     /// On --resume: anchor the TD3+BC term back to the replay's actions,
     /// dropping the run's --bc-reference (its checkpoint then holds none).
     #[arg(long, conflicts_with = "bc_reference")]
@@ -252,6 +258,7 @@ impl TrainArgs {
             bc_reference: None,
             drop_bc_reference: false,
             critic_layer_norm: false,
+            critics: None,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -337,6 +344,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if args.critic_layer_norm && !state.config.critic_layer_norm {
                 bail!("--critic-layer-norm: the run in {} has critics without layer norms, and a run keeps its critics' structure", args.out.display());
             }
+            if args.critics.is_some_and(|n| n != state.config.critic_count) {
+                bail!("--critics: the run in {} has {} critics, and a run keeps its critics", args.out.display(), state.config.critic_count);
+            }
             if state.terrain != terrain_name {
                 bail!("the run in {} trains on `{}`, not `{terrain_name}`", args.out.display(), state.terrain);
             }
@@ -401,11 +411,17 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if starts_from_model && args.algo != AlgoArg::Td3 {
                 bail!("--init-actor / --init-networks: only a TD3 run can start from a model");
             }
+            if args.critics.is_some() && args.algo != AlgoArg::Td3 {
+                bail!("--critics: only a TD3 run has a choice of critics");
+            }
+            let mut cfg = Td3Config { critic_layer_norm: args.critic_layer_norm, ..Td3Config::default() };
+            if let Some(n) = args.critics {
+                cfg.critic_count = n;
+            }
             let init_networks = match &args.init_networks {
-                Some(dir) => Some(networks_source(dir, args.critic_layer_norm)?),
+                Some(dir) => Some(networks_source(dir, cfg.critic_layer_norm, cfg.critic_count)?),
                 None => None,
             };
-            let mut cfg = Td3Config { critic_layer_norm: args.critic_layer_norm, ..Td3Config::default() };
             apply_resumable_args(args, &mut cfg);
             if starts_from_model {
                 // The initial actor explores from the first step.
@@ -575,8 +591,9 @@ fn describe_init_actor(path: &std::path::Path) -> String {
 /// Checks that `dir` holds a TD3 checkpoint's networks of this build's
 /// structure (its state.json says so) and describes it: an error naming
 /// what is missing or different, before anything is loaded. `layer_norm`:
-/// whether the new run's critics have layer norms (theirs must match).
-fn networks_source(dir: &std::path::Path, layer_norm: bool) -> Result<String> {
+/// whether the new run's critics have layer norms, and `critic_count` how
+/// many it has (theirs must match).
+fn networks_source(dir: &std::path::Path, layer_norm: bool, critic_count: usize) -> Result<String> {
     let state = checkpoint::read_state(dir).with_context(|| format!("--init-networks: {} is not a checkpoint directory (no readable state.json)", dir.display()))?;
     if state.algo != Algo::Td3 {
         bail!("--init-networks: {} holds a {} run; only TD3 networks can start a TD3 run", dir.display(), state.algo.as_str());
@@ -593,8 +610,11 @@ fn networks_source(dir: &std::path::Path, layer_norm: bool) -> Result<String> {
             has(layer_norm)
         );
     }
-    for f in crate::train::NETWORK_FILES {
-        if !dir.join(f).is_file() {
+    if state.config.critic_count != critic_count {
+        bail!("--init-networks: {} has {} critics; this run would have {critic_count} (--critics)", dir.display(), state.config.critic_count);
+    }
+    for f in crate::train::network_files(critic_count) {
+        if !dir.join(&f).is_file() {
             bail!("--init-networks: {} has no {f}", dir.display());
         }
     }
@@ -788,6 +808,29 @@ mod tests {
         let e = train(&TrainArgs { drop_bc_reference: true, ..one_episode(bad.clone(), 4) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("only a resumed run"), "{e:#}");
         for d in [src, run, bad] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+
+    #[test]
+    fn a_run_keeps_its_number_of_critics_and_a_mismatch_is_refused() {
+        let (run, other) = (scratch("n-critics-run"), scratch("n-critics-other"));
+        let st = train(&TrainArgs { critics: Some(3), ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert_eq!(st.config.critic_count, 3);
+        let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(run.clone(), 5) }, false).unwrap();
+        assert_eq!(st.config.critic_count, 3, "resumed without the flag, the run keeps its critics");
+        let e = train(&TrainArgs { resume: true, episodes: 3, critics: Some(2), ..one_episode(run.clone(), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("has 3 critics"), "{e:#}");
+        let ck = checkpoint::find(&run).unwrap();
+        let e = train(&TrainArgs { init_networks: Some(ck.clone()), ..one_episode(other.clone(), 7) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("has 3 critics; this run would have 2"), "{e:#}");
+        let st = train(&TrainArgs { init_networks: Some(ck), critics: Some(3), ..one_episode(other.clone(), 7) }, false).unwrap();
+        assert_eq!(st.config.critic_count, 3);
+        let e = train(&TrainArgs { critics: Some(1), ..one_episode(scratch("n-critics-one"), 8) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("critic_count"), "{e:#}");
+        let e = train(&TrainArgs { critics: Some(3), algo: AlgoArg::Sac, ..one_episode(scratch("n-critics-sac"), 8) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("only a TD3 run"), "{e:#}");
+        for d in [run, other] {
             let _ = std::fs::remove_dir_all(d);
         }
     }

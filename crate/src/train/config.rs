@@ -101,7 +101,25 @@ pub struct Td3Config {
     /// the ring and are drawn uniformly with the run's own.
     #[serde(default)]
     pub foreign_share: f64,
+    /// Number of critics N (the paper's TD3: 2). With N > 2 the target and
+    /// the actor's objective take the minimum over all N (clipped double Q
+    /// made N-fold, as in Maxmin Q-learning, Lan et al. 2020): the more
+    /// critics, the more pessimistic, so that an actor can less easily
+    /// climb one critic's error. Why: every fine-tune from the committed
+    /// actor fell as its Q rose and its return fell (README, fourth
+    /// session of 2026-12-17). Critic k (from 1) learns at `critic1_lr` for
+    /// odd k and `critic2_lr` for even k. Fixed for a run.
+    #[serde(default = "two_critics")]
+    pub critic_count: usize,
 }
+
+fn two_critics() -> usize {
+    2
+}
+
+/// The most critics a run may have (each costs about a third of a
+/// two-critic update).
+pub const MAX_CRITICS: usize = 10;
 
 impl Default for Td3Config {
     fn default() -> Self {
@@ -127,6 +145,7 @@ impl Default for Td3Config {
             bc_alpha: 0.0,
             critic_layer_norm: false,
             foreign_share: 0.0,
+            critic_count: two_critics(),
         }
     }
 }
@@ -365,6 +384,9 @@ impl Td3Config {
         if !(self.foreign_share.is_finite() && (0.0..1.0).contains(&self.foreign_share)) {
             return bad("foreign_share", self.foreign_share, "must be in [0, 1)");
         }
+        if !(2..=MAX_CRITICS).contains(&self.critic_count) {
+            return bad("critic_count", self.critic_count as f64, "must be 2 to 10 (clipped double Q needs two)");
+        }
         if self.replay_capacity < self.batch_size {
             return bad("replay_capacity", self.replay_capacity as f64, "must hold at least one mini-batch");
         }
@@ -372,6 +394,12 @@ impl Td3Config {
             return bad("updates_per_step", self.updates_per_step, "must be in (0, 64]");
         }
         Ok(())
+    }
+
+    /// The learning rate of critic `k` (from 0): `critic1_lr` for the
+    /// first, third, …, `critic2_lr` for the second, fourth, ….
+    pub fn critic_lr(&self, k: usize) -> f64 {
+        if k % 2 == 0 { self.critic1_lr } else { self.critic2_lr }
     }
 
     /// Exploration std after `steps` env steps, N m.
@@ -400,6 +428,24 @@ mod tests {
         let after = c.noise_std_after(1_000_000);
         assert!((after - 0.35 * (-1.0f64).exp()).abs() < 1e-6, "{after}");
         assert_eq!(c.noise_std_after(100_000_000), c.noise_std_min_nm);
+    }
+
+    #[test]
+    fn two_critics_unless_told_and_a_state_from_before_the_field_reads_as_two() {
+        let c = Td3Config::default();
+        assert_eq!(c.critic_count, 2);
+        let mut v = serde_json::to_value(&c).unwrap();
+        v.as_object_mut().unwrap().remove("critic_count");
+        let back: Td3Config = serde_json::from_value(v).unwrap();
+        assert_eq!(back.critic_count, 2);
+        let five = Td3Config { critic_count: 5, ..c };
+        assert!(five.validate().is_ok());
+        let lrs: Vec<f64> = (0..5).map(|k| five.critic_lr(k)).collect();
+        assert_eq!(lrs, [1e-3, 1.5e-3, 1e-3, 1.5e-3, 1e-3]);
+        for n in [0, 1, MAX_CRITICS + 1] {
+            let e = Td3Config { critic_count: n, ..c }.validate().unwrap_err().to_string();
+            assert!(e.contains("critic_count"), "{e}");
+        }
     }
 
     #[test]

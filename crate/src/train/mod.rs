@@ -34,7 +34,7 @@ pub use config::{AdamConfig, ScheduleConfig, Td3Config};
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
-pub use td3::{TchTd3, NETWORK_FILES};
+pub use td3::{network_files, TchTd3, NETWORK_FILES};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
 pub use trainer::{Arena, EpisodeRecord, EvalRecord, TrainState, Trainer};
 

@@ -1,7 +1,9 @@
 //! TD3 (§3.5) in libtorch: the update reads like eqs. (4)–(8), in order.
 //!
 //! Six networks: critics Q_1, Q_2, actor μ and their targets Q'_1, Q'_2,
-//! μ' (initialised equal to their sources). Per update:
+//! μ' (initialised equal to their sources); with
+//! [`Td3Config::critic_count`] N > 2, N critics and their targets, every
+//! `min_k` below over all N (not the paper's: see that field). Per update:
 //! * eq. (5): y = r + γ·(1 − done)·min_k Q'_k(s', clip(μ'(s') + clip(ε), a_min, a_max));
 //!   `done` is 1 only for a real end (fell off, collided, capsized,
 //!   finished), so a time-limit end is bootstrapped through;
@@ -29,12 +31,12 @@ pub struct TchTd3 {
     device: Device,
     actor: Owned<ActorNet>,
     actor_target: Owned<ActorNet>,
-    critics: [Owned<CriticNet>; 2],
-    critic_targets: [Owned<CriticNet>; 2],
+    critics: Vec<Owned<CriticNet>>,
+    critic_targets: Vec<Owned<CriticNet>>,
     actor_opt: Adam,
-    critic_opts: [Adam; 2],
+    critic_opts: Vec<Adam>,
     actor_sync: Target,
-    critic_sync: [Target; 2],
+    critic_sync: Vec<Target>,
     /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
     /// sets it before every update from the schedule).
     actor_frozen: bool,
@@ -51,14 +53,17 @@ impl TchTd3 {
     pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
         let actor_src = actor(device, spec);
         let actor_target = actor(device, spec);
-        let critics = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
-        let critic_targets = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
+        // All critics, then all their targets: for two, the order (and so
+        // the initial weights from one seed) of the two-critic build.
+        let n = cfg.critic_count;
+        let critics: Vec<_> = (0..n).map(|_| critic(device, spec, cfg.critic_layer_norm)).collect();
+        let critic_targets: Vec<_> = (0..n).map(|_| critic(device, spec, cfg.critic_layer_norm)).collect();
         let adam = AdamConfig::default();
         let actor_opt = Adam::new(&actor_src.vs, cfg.actor_lr, adam);
-        let critic_opts = [Adam::new(&critics[0].vs, cfg.critic1_lr, adam), Adam::new(&critics[1].vs, cfg.critic2_lr, adam)];
+        let critic_opts = critics.iter().enumerate().map(|(k, c)| Adam::new(&c.vs, cfg.critic_lr(k), adam)).collect();
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
-        let critic_sync = [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
+        let critic_sync = critic_targets.iter().zip(&critics).map(|(t, c)| Target::of(&t.vs, &c.vs)).collect();
         Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, actor_frozen: false, bc_reference: None, spec }
     }
 
@@ -78,25 +83,39 @@ impl TchTd3 {
     }
 }
 
-/// The networks of a checkpoint, without the optimiser states: what
-/// `sttw train --init-networks` reads, and what `scripts/package_model.sh`
-/// keeps of the chosen checkpoint in `models/td3-training/networks/`.
+/// The networks of a two-critic checkpoint, without the optimiser states:
+/// what `sttw train --init-networks` reads, and what
+/// `scripts/package_model.sh` keeps of the chosen checkpoint in
+/// `models/td3-training/networks/`. [`network_files`] for N critics.
 pub const NETWORK_FILES: [&str; 6] = ["actor.ot", "actor_target.ot", "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+
+const ACTOR_FILE: &str = NETWORK_FILES[0];
+const ACTOR_TARGET_FILE: &str = NETWORK_FILES[1];
+const ADAM_ACTOR_FILE: &str = "adam_actor.ot";
+
+fn critic_file(k: usize) -> String {
+    format!("critic{}.ot", k + 1)
+}
+
+fn critic_target_file(k: usize) -> String {
+    format!("critic{}_target.ot", k + 1)
+}
+
+fn adam_critic_file(k: usize) -> String {
+    format!("adam_critic{}.ot", k + 1)
+}
+
+/// The networks of a checkpoint with `critic_count` critics: the actor and
+/// its target, the critics, then their targets ([`NETWORK_FILES`] for two).
+pub fn network_files(critic_count: usize) -> Vec<String> {
+    let mut files = vec![ACTOR_FILE.to_string(), ACTOR_TARGET_FILE.to_string()];
+    files.extend((0..critic_count).map(critic_file));
+    files.extend((0..critic_count).map(critic_target_file));
+    files
+}
 
 /// The BC reference actor's file in a checkpoint (only where the run has one).
 pub const BC_REFERENCE_FILE: &str = "bc_reference.ot";
-
-const FILES: [&str; 9] = [
-    NETWORK_FILES[0],
-    NETWORK_FILES[1],
-    NETWORK_FILES[2],
-    NETWORK_FILES[3],
-    NETWORK_FILES[4],
-    NETWORK_FILES[5],
-    "adam_actor.ot",
-    "adam_critic1.ot",
-    "adam_critic2.ot",
-];
 
 impl Learner for TchTd3 {
     fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32 {
@@ -118,9 +137,7 @@ impl Learner for TchTd3 {
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {
             let a2 = (self.actor_target.net.forward(&t.s2_a, &t.s2_b) + eps.clamp(-c, c)).clamp(-1.0, 1.0);
-            let q1 = self.critic_targets[0].net.forward(&t.s2_a, &t.s2_b, &a2);
-            let q2 = self.critic_targets[1].net.forward(&t.s2_a, &t.s2_b, &a2);
-            &t.r + (1.0 - &t.done) * gamma * q1.minimum(&q2)
+            &t.r + (1.0 - &t.done) * gamma * min_q(&self.critic_targets, &t.s2_a, &t.s2_b, &a2)
         });
 
         // Eq. (4): each critic regresses onto y.
@@ -130,12 +147,13 @@ impl Learner for TchTd3 {
         if update_actor && !self.actor_frozen {
             // Eq. (6): ∇_θμ J ≈ (1/K) Σ ∇_a min_k Q_k(s, a)|_{a=μ(s)} ∇_θμ μ(s).
             // The critics' weights are held fixed: only the actor gets gradients.
-            let (c0, c1) = (&self.critics[0], &self.critics[1]);
+            let critics = &self.critics;
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
             let bc_alpha = self.cfg.bc_alpha;
-            let loss = with_frozen(&[&c0.vs, &c1.vs], || {
+            let frozen: Vec<_> = critics.iter().map(|c| &c.vs).collect();
+            let loss = with_frozen(&frozen, || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
-                let q = c0.net.forward(&t.s_a, &t.s_b, &mu).minimum(&c1.net.forward(&t.s_a, &t.s_b, &mu));
+                let q = min_q(critics, &t.s_a, &t.s_b, &mu);
                 let loss = if bc_alpha > 0.0 {
                     // TD3+BC: λ = α / mean|Q| (no gradient through λ).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
@@ -187,15 +205,13 @@ impl Learner for TchTd3 {
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let stores = [
-            (&self.actor.vs, FILES[0]),
-            (&self.actor_target.vs, FILES[1]),
-            (&self.critics[0].vs, FILES[2]),
-            (&self.critics[1].vs, FILES[3]),
-            (&self.critic_targets[0].vs, FILES[4]),
-            (&self.critic_targets[1].vs, FILES[5]),
-        ];
-        save_stores(dir, &stores, &[(&self.actor_opt, FILES[6]), (&self.critic_opts[0], FILES[7]), (&self.critic_opts[1], FILES[8])])?;
+        let files = network_files(self.critics.len());
+        let nets = [&self.actor, &self.actor_target].into_iter().map(|a| &a.vs).chain(self.critics.iter().chain(&self.critic_targets).map(|c| &c.vs));
+        let stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
+        let opt_files: Vec<_> = (0..self.critics.len()).map(adam_critic_file).collect();
+        let mut opts = vec![(&self.actor_opt, ADAM_ACTOR_FILE)];
+        opts.extend(self.critic_opts.iter().zip(opt_files.iter().map(String::as_str)));
+        save_stores(dir, &stores, &opts)?;
         match &self.bc_reference {
             Some(r) => save_stores(dir, &[(&r.vs, BC_REFERENCE_FILE)], &[]),
             None => Ok(()),
@@ -205,8 +221,10 @@ impl Learner for TchTd3 {
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
         // The networks as `init_networks` reads them, then the optimisers.
         self.init_networks(dir)?;
-        let [o1, o2] = &mut self.critic_opts;
-        load_stores(dir, &mut [], &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8])])?;
+        let opt_files: Vec<_> = (0..self.critic_opts.len()).map(adam_critic_file).collect();
+        let mut opts = vec![(&mut self.actor_opt, ADAM_ACTOR_FILE)];
+        opts.extend(self.critic_opts.iter_mut().zip(opt_files.iter().map(String::as_str)));
+        load_stores(dir, &mut [], &mut opts)?;
         self.bc_reference = if dir.join(BC_REFERENCE_FILE).is_file() {
             let mut r = actor(self.device, self.spec);
             load_stores(dir, &mut [(&mut r.vs, BC_REFERENCE_FILE)], &mut [])?;
@@ -229,16 +247,9 @@ impl Learner for TchTd3 {
     }
 
     fn init_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
-        let [c1, c2] = &mut self.critics;
-        let [t1, t2] = &mut self.critic_targets;
-        let mut stores = [
-            (&mut self.actor.vs, NETWORK_FILES[0]),
-            (&mut self.actor_target.vs, NETWORK_FILES[1]),
-            (&mut c1.vs, NETWORK_FILES[2]),
-            (&mut c2.vs, NETWORK_FILES[3]),
-            (&mut t1.vs, NETWORK_FILES[4]),
-            (&mut t2.vs, NETWORK_FILES[5]),
-        ];
+        let files = network_files(self.critics.len());
+        let nets = [&mut self.actor, &mut self.actor_target].into_iter().map(|a| &mut a.vs).chain(self.critics.iter_mut().chain(self.critic_targets.iter_mut()).map(|c| &mut c.vs));
+        let mut stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
         // In place: the soft-update pairs still point at the same tensors.
         load_stores(dir, &mut stores, &mut [])
     }
@@ -259,10 +270,19 @@ impl Learner for TchTd3 {
     }
 }
 
+/// min_k Q_k(s, a) over all `critics` (clipped double Q for two).
+fn min_q(critics: &[Owned<CriticNet>], s_a: &Tensor, s_b: &Tensor, a: &Tensor) -> Tensor {
+    let mut q = critics[0].net.forward(s_a, s_b, a);
+    for c in &critics[1..] {
+        q = q.minimum(&c.net.forward(s_a, s_b, a));
+    }
+    q
+}
+
 /// Loads only the actor of a checkpoint directory (for export).
 pub fn load_actor(dir: &Path, spec: NetSpec) -> Result<ActorWeights, TrainError> {
     let mut a = actor(Device::Cpu, spec);
-    let path = dir.join(FILES[0]);
+    let path = dir.join(ACTOR_FILE);
     a.vs.load(&path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
     Ok(a.net.weights())
 }
@@ -271,8 +291,32 @@ pub fn load_actor(dir: &Path, spec: NetSpec) -> Result<ActorWeights, TrainError>
 /// (tanh × max torque), for checking an export.
 pub fn actor_torque_nm(weights_dir: &Path, spec: NetSpec, grid: &[f32], s_b: &[f32]) -> Result<Vec<f32>, TrainError> {
     let mut a = actor(Device::Cpu, spec);
-    let path = weights_dir.join(FILES[0]);
+    let path = weights_dir.join(ACTOR_FILE);
     a.vs.load(&path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
     let out = tch::no_grad(|| a.net.forward(&grid_tensor(grid, Device::Cpu), &rows_tensor(s_b, STATE_LEN, Device::Cpu))) * spec.max_torque_nm;
     Vec::<f32>::try_from(&out.flatten(0, -1)).map_err(|e| TrainError::Backend(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::train::Td3Config;
+
+    #[test]
+    fn the_minimum_is_taken_over_every_critic() {
+        tch::manual_seed(4);
+        let spec = NetSpec::default();
+        let l = TchTd3::new(Td3Config { critic_count: 4, ..Td3Config::default() }, spec, Device::Cpu);
+        let g = Tensor::rand([16, 1, 41, 41], (tch::Kind::Float, Device::Cpu));
+        let s = Tensor::randn([16, STATE_LEN as i64], (tch::Kind::Float, Device::Cpu));
+        let a = Tensor::rand([16, 1], (tch::Kind::Float, Device::Cpu)) * 2.0 - 1.0;
+        let each: Vec<Tensor> = l.critics.iter().map(|c| c.net.forward(&g, &s, &a)).collect();
+        let m = min_q(&l.critics, &g, &s, &a);
+        let stacked = Tensor::stack(&each, 0);
+        assert!(m.equal(&stacked.amin([0].as_slice(), false)), "not the elementwise minimum of all four");
+        // Four fresh critics disagree, and the minimum is strictly below
+        // the first two's somewhere (the other two are not ignored).
+        let two = each[0].minimum(&each[1]);
+        assert!(bool::try_from(m.lt_tensor(&two).any()).unwrap(), "critics 3 and 4 never lowered the minimum");
+    }
 }

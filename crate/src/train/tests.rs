@@ -23,9 +23,12 @@ fn small_config() -> Td3Config {
 }
 
 fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
+    trainer_with(dir, seed, small_config())
+}
+
+fn trainer_with(dir: &std::path::Path, seed: u64, cfg: Td3Config) -> Trainer<TchTd3> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
-    let cfg = small_config();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
     let learner = TchTd3::new(cfg, NetSpec::default(), tch::Device::Cpu);
     let state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
@@ -72,6 +75,41 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     // The log keeps only the checkpoint's rows plus what the resumed run added.
     let log = std::fs::read_to_string(dir.join(run_log::EPISODES_CSV)).unwrap();
     assert_eq!(log.lines().count() as u64, 1 + r.state.episodes);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn three_critics_train_keep_all_their_files_and_resume_exactly() {
+    let dir = scratch("three-critics");
+    let mut t = trainer_with(&dir, 6, Td3Config { critic_count: 3, ..small_config() });
+    while t.state.total_steps < 250 {
+        let rec = t.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite) && rec.mean_q.is_none_or(f32::is_finite), "{rec:?}");
+    }
+    assert!(t.state.updates > 0, "no update ran");
+    t.checkpoint().unwrap();
+    let ck = checkpoint::find(&dir).unwrap();
+    let files = network_files(3);
+    assert_eq!(files.len(), 8);
+    assert_eq!(&network_files(2)[..], &NETWORK_FILES.map(String::from)[..], "two critics: the files of the two-critic build");
+    for f in files.iter().map(String::as_str).chain(["adam_critic3.ot"]) {
+        assert!(ck.join(f).is_file(), "no {f} in the checkpoint");
+    }
+    let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+    let mut r = resumed(&dir);
+    assert_eq!(r.state.config.critic_count, 3);
+    let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.episode_return, x.critic_loss, x.mean_q), (y.episode_return, y.critic_loss, y.mean_q), "the resumed run differs");
+    }
+    // Networks are read by name: a two-critic learner takes the actor and
+    // the first two critics (the command line refuses that mismatch before
+    // loading: cli::train), and a four-critic one finds no fourth critic.
+    let mut two = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    two.init_networks(&ck).unwrap();
+    let mut four = TchTd3::new(Td3Config { critic_count: 4, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+    let e = four.init_networks(&ck).unwrap_err().to_string();
+    assert!(e.contains("critic4.ot"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -5,7 +5,7 @@
 //! apart); the mean of their weights is one more candidate, often flatter
 //! and steadier than any of them, chosen or not by the same validation rule.
 
-use super::checkpoint::{self, REPLAY_BIN, STATE_JSON};
+use super::checkpoint::{self, FOREIGN_BIN, REPLAY_BIN, STATE_JSON};
 use super::TrainError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -61,9 +61,9 @@ pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainEr
     for entry in std::fs::read_dir(&checkpoints[0])? {
         let entry = entry?;
         let name = entry.file_name();
-        // No replay buffer (training resumes from the run's own checkpoints,
+        // No replay buffers (training resumes from the run's own checkpoints,
         // never from an average); the actor and the state are written below.
-        let skip = [REPLAY_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
+        let skip = [REPLAY_BIN, FOREIGN_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
         if entry.file_type()?.is_file() && !skip {
             std::fs::copy(entry.path(), out.join(&name))?;
         }
