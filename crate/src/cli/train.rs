@@ -122,6 +122,12 @@ pub struct TrainArgs {
     /// match the run's.
     #[arg(long, value_name = "N")]
     pub critics: Option<usize>,
+    /// How --critics N combine into the target's and the actor's Q: `all`,
+    /// the minimum over all N; `halves`, the minimum of the odd and the
+    /// even critics' means (N even). Two critics: both are TD3's. A new
+    /// run only, like --critics.
+    #[arg(long, value_enum)]
+    pub critic_min: Option<crate::train::CriticMin>,
     /// On --resume: anchor the TD3+BC term back to the replay's actions,
     /// dropping the run's --bc-reference (its checkpoint then holds none).
     #[arg(long, conflicts_with = "bc_reference")]
@@ -259,6 +265,7 @@ impl TrainArgs {
             drop_bc_reference: false,
             critic_layer_norm: false,
             critics: None,
+            critic_min: None,
             lr_scale: None,
             eval_every: 25,
             checkpoint_every: 50,
@@ -347,6 +354,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if args.critics.is_some_and(|n| n != state.config.critic_count) {
                 bail!("--critics: the run in {} has {} critics, and a run keeps its critics", args.out.display(), state.config.critic_count);
             }
+            if args.critic_min.is_some_and(|m| m != state.config.critic_min) {
+                bail!("--critic-min: the run in {} combines its critics as {:?}, and a run keeps that", args.out.display(), state.config.critic_min);
+            }
             if state.terrain != terrain_name {
                 bail!("the run in {} trains on `{}`, not `{terrain_name}`", args.out.display(), state.terrain);
             }
@@ -411,12 +421,15 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if starts_from_model && args.algo != AlgoArg::Td3 {
                 bail!("--init-actor / --init-networks: only a TD3 run can start from a model");
             }
-            if args.critics.is_some() && args.algo != AlgoArg::Td3 {
-                bail!("--critics: only a TD3 run has a choice of critics");
+            if (args.critics.is_some() || args.critic_min.is_some()) && args.algo != AlgoArg::Td3 {
+                bail!("--critics / --critic-min: only a TD3 run has a choice of critics");
             }
             let mut cfg = Td3Config { critic_layer_norm: args.critic_layer_norm, ..Td3Config::default() };
             if let Some(n) = args.critics {
                 cfg.critic_count = n;
+            }
+            if let Some(m) = args.critic_min {
+                cfg.critic_min = m;
             }
             let init_networks = match &args.init_networks {
                 Some(dir) => Some(networks_source(dir, cfg.critic_layer_norm, cfg.critic_count)?),
@@ -738,6 +751,7 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::train::CriticMin;
 
     fn scratch(name: &str) -> PathBuf {
         crate::train::tests::scratch(&format!("cli-{name}"))
@@ -830,6 +844,16 @@ mod tests {
         assert!(format!("{e:#}").contains("critic_count"), "{e:#}");
         let e = train(&TrainArgs { critics: Some(3), algo: AlgoArg::Sac, ..one_episode(scratch("n-critics-sac"), 8) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("only a TD3 run"), "{e:#}");
+        let e = train(&TrainArgs { critics: Some(3), critic_min: Some(CriticMin::Halves), ..one_episode(scratch("n-critics-odd"), 8) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("must be even"), "{e:#}");
+        let e = train(&TrainArgs { resume: true, episodes: 3, critic_min: Some(CriticMin::Halves), ..one_episode(run.clone(), 5) }, false).unwrap_err();
+        assert!(format!("{e:#}").contains("combines its critics as All"), "{e:#}");
+        let halves = scratch("n-critics-halves");
+        let st = train(&TrainArgs { critics: Some(4), critic_min: Some(CriticMin::Halves), ..one_episode(halves.clone(), 9) }, false).unwrap();
+        assert_eq!((st.config.critic_count, st.config.critic_min), (4, CriticMin::Halves));
+        let st = train(&TrainArgs { resume: true, episodes: 2, ..one_episode(halves.clone(), 9) }, false).unwrap();
+        assert_eq!(st.config.critic_min, CriticMin::Halves, "kept on --resume");
+        let _ = std::fs::remove_dir_all(halves);
         for d in [run, other] {
             let _ = std::fs::remove_dir_all(d);
         }

@@ -111,6 +111,28 @@ pub struct Td3Config {
     /// odd k and `critic2_lr` for even k. Fixed for a run.
     #[serde(default = "two_critics")]
     pub critic_count: usize,
+    /// How the N critics combine into the one Q of the target and of the
+    /// actor's objective. With two critics both kinds are TD3's min(Q1, Q2).
+    #[serde(default)]
+    pub critic_min: CriticMin,
+}
+
+/// How [`Td3Config::critic_count`] critics combine (in the target and in the
+/// actor's objective alike).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum CriticMin {
+    /// The minimum over all N (Maxmin Q-learning): more pessimistic the
+    /// more critics. With four, the critics' Q ran away downward (README,
+    /// sixth session of 2026-12-17).
+    #[default]
+    All,
+    /// The minimum of two means, of the odd critics (Q1, Q3, …) and of the
+    /// even ones (Q2, Q4, …): clipped double Q whose two estimates are
+    /// each an ensemble average, so that the actor climbs less of any one
+    /// critic's error without the four-fold minimum's pessimism. Needs an
+    /// even count.
+    Halves,
 }
 
 fn two_critics() -> usize {
@@ -146,6 +168,7 @@ impl Default for Td3Config {
             critic_layer_norm: false,
             foreign_share: 0.0,
             critic_count: two_critics(),
+            critic_min: CriticMin::All,
         }
     }
 }
@@ -387,6 +410,9 @@ impl Td3Config {
         if !(2..=MAX_CRITICS).contains(&self.critic_count) {
             return bad("critic_count", self.critic_count as f64, "must be 2 to 10 (clipped double Q needs two)");
         }
+        if self.critic_min == CriticMin::Halves && self.critic_count % 2 != 0 {
+            return bad("critic_count", self.critic_count as f64, "must be even for critic_min halves (two equal halves)");
+        }
         if self.replay_capacity < self.batch_size {
             return bad("replay_capacity", self.replay_capacity as f64, "must hold at least one mini-batch");
         }
@@ -436,8 +462,9 @@ mod tests {
         assert_eq!(c.critic_count, 2);
         let mut v = serde_json::to_value(&c).unwrap();
         v.as_object_mut().unwrap().remove("critic_count");
+        v.as_object_mut().unwrap().remove("critic_min");
         let back: Td3Config = serde_json::from_value(v).unwrap();
-        assert_eq!(back.critic_count, 2);
+        assert_eq!((back.critic_count, back.critic_min), (2, CriticMin::All));
         let five = Td3Config { critic_count: 5, ..c };
         assert!(five.validate().is_ok());
         let lrs: Vec<f64> = (0..5).map(|k| five.critic_lr(k)).collect();

@@ -30,7 +30,7 @@ pub mod weight_average;
 
 pub use algo::{build_learner, Algo, AlgoConfig};
 pub use backend::{ExploreDraw, Learner, UpdateStats};
-pub use config::{AdamConfig, ScheduleConfig, Td3Config};
+pub use config::{AdamConfig, CriticMin, ScheduleConfig, Td3Config};
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};

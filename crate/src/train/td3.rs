@@ -3,7 +3,8 @@
 //! Six networks: critics Q_1, Q_2, actor μ and their targets Q'_1, Q'_2,
 //! μ' (initialised equal to their sources); with
 //! [`Td3Config::critic_count`] N > 2, N critics and their targets, every
-//! `min_k` below over all N (not the paper's: see that field). Per update:
+//! `min_k` below over all N or of the two halves' means
+//! ([`Td3Config::critic_min`]; not the paper's). Per update:
 //! * eq. (5): y = r + γ·(1 − done)·min_k Q'_k(s', clip(μ'(s') + clip(ε), a_min, a_max));
 //!   `done` is 1 only for a real end (fell off, collided, capsized,
 //!   finished), so a time-limit end is bootstrapped through;
@@ -15,7 +16,7 @@
 use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
-use super::config::{AdamConfig, Td3Config};
+use super::config::{AdamConfig, CriticMin, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
@@ -137,7 +138,7 @@ impl Learner for TchTd3 {
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {
             let a2 = (self.actor_target.net.forward(&t.s2_a, &t.s2_b) + eps.clamp(-c, c)).clamp(-1.0, 1.0);
-            &t.r + (1.0 - &t.done) * gamma * min_q(&self.critic_targets, &t.s2_a, &t.s2_b, &a2)
+            &t.r + (1.0 - &t.done) * gamma * min_q(&self.critic_targets, self.cfg.critic_min, &t.s2_a, &t.s2_b, &a2)
         });
 
         // Eq. (4): each critic regresses onto y.
@@ -149,11 +150,11 @@ impl Learner for TchTd3 {
             // The critics' weights are held fixed: only the actor gets gradients.
             let critics = &self.critics;
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
-            let bc_alpha = self.cfg.bc_alpha;
+            let (bc_alpha, how) = (self.cfg.bc_alpha, self.cfg.critic_min);
             let frozen: Vec<_> = critics.iter().map(|c| &c.vs).collect();
             let loss = with_frozen(&frozen, || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
-                let q = min_q(critics, &t.s_a, &t.s_b, &mu);
+                let q = min_q(critics, how, &t.s_a, &t.s_b, &mu);
                 let loss = if bc_alpha > 0.0 {
                     // TD3+BC: λ = α / mean|Q| (no gradient through λ).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
@@ -270,13 +271,27 @@ impl Learner for TchTd3 {
     }
 }
 
-/// min_k Q_k(s, a) over all `critics` (clipped double Q for two).
-fn min_q(critics: &[Owned<CriticNet>], s_a: &Tensor, s_b: &Tensor, a: &Tensor) -> Tensor {
-    let mut q = critics[0].net.forward(s_a, s_b, a);
-    for c in &critics[1..] {
-        q = q.minimum(&c.net.forward(s_a, s_b, a));
+/// The critics' Q(s, a) combined as `how` says: min_k Q_k over all, or
+/// the minimum of the odd and the even critics' means (both clipped double
+/// Q for two).
+fn min_q(critics: &[Owned<CriticNet>], how: CriticMin, s_a: &Tensor, s_b: &Tensor, a: &Tensor) -> Tensor {
+    match how {
+        CriticMin::All => {
+            let mut q = critics[0].net.forward(s_a, s_b, a);
+            for c in &critics[1..] {
+                q = q.minimum(&c.net.forward(s_a, s_b, a));
+            }
+            q
+        }
+        CriticMin::Halves if critics.len() == 2 => critics[0].net.forward(s_a, s_b, a).minimum(&critics[1].net.forward(s_a, s_b, a)),
+        CriticMin::Halves => {
+            let half = |first: usize| {
+                let qs: Vec<Tensor> = critics.iter().skip(first).step_by(2).map(|c| c.net.forward(s_a, s_b, a)).collect();
+                Tensor::stack(&qs, 0).mean_dim([0].as_slice(), false, tch::Kind::Float)
+            };
+            half(0).minimum(&half(1))
+        }
     }
-    q
 }
 
 /// Loads only the actor of a checkpoint directory (for export).
@@ -311,12 +326,20 @@ mod tests {
         let s = Tensor::randn([16, STATE_LEN as i64], (tch::Kind::Float, Device::Cpu));
         let a = Tensor::rand([16, 1], (tch::Kind::Float, Device::Cpu)) * 2.0 - 1.0;
         let each: Vec<Tensor> = l.critics.iter().map(|c| c.net.forward(&g, &s, &a)).collect();
-        let m = min_q(&l.critics, &g, &s, &a);
+        let m = min_q(&l.critics, CriticMin::All, &g, &s, &a);
         let stacked = Tensor::stack(&each, 0);
         assert!(m.equal(&stacked.amin([0].as_slice(), false)), "not the elementwise minimum of all four");
         // Four fresh critics disagree, and the minimum is strictly below
         // the first two's somewhere (the other two are not ignored).
         let two = each[0].minimum(&each[1]);
         assert!(bool::try_from(m.lt_tensor(&two).any()).unwrap(), "critics 3 and 4 never lowered the minimum");
+        // Halves: the minimum of (Q1 + Q3)/2 and (Q2 + Q4)/2.
+        let h = min_q(&l.critics, CriticMin::Halves, &g, &s, &a);
+        let want = ((&each[0] + &each[2]) / 2.0).minimum(&((&each[1] + &each[3]) / 2.0));
+        assert!(f64::try_from((&h - &want).abs().max()).unwrap() < 1e-6, "not the minimum of the two halves' means");
+        assert!(bool::try_from(h.gt_tensor(&m).any()).unwrap(), "halves never above the four-fold minimum");
+        // Two critics: both kinds are TD3's min(Q1, Q2), bit for bit.
+        let l2 = TchTd3::new(Td3Config::default(), spec, Device::Cpu);
+        assert!(min_q(&l2.critics, CriticMin::All, &g, &s, &a).equal(&min_q(&l2.critics, CriticMin::Halves, &g, &s, &a)));
     }
 }
