@@ -117,9 +117,8 @@ pub struct TrainArgs {
     #[arg(long)]
     pub critic_layer_norm: bool,
     /// Number of TD3 critics (the paper: 2); with more, the target and the
-    /// actor's objective take the minimum over all of them (more
-    /// pessimistic; not the paper's). A new run only: on --resume it must
-    /// match the run's.
+    /// actor's objective combine them as --critic-min says (not the
+    /// paper's). A new run only: on --resume it must match the run's.
     #[arg(long, value_name = "N")]
     pub critics: Option<usize>,
     /// How --critics N combine into the target's and the actor's Q: `all`,

@@ -102,10 +102,9 @@ pub struct Td3Config {
     #[serde(default)]
     pub foreign_share: f64,
     /// Number of critics N (the paper's TD3: 2). With N > 2 the target and
-    /// the actor's objective take the minimum over all N (clipped double Q
-    /// made N-fold, as in Maxmin Q-learning, Lan et al. 2020): the more
-    /// critics, the more pessimistic, so that an actor can less easily
-    /// climb one critic's error. Why: every fine-tune from the committed
+    /// the actor's objective take one Q of them all, combined as
+    /// [`Self::critic_min`] says, so that an actor can less easily climb
+    /// one critic's error. Why: every fine-tune from the committed
     /// actor fell as its Q rose and its return fell (README, fourth
     /// session of 2026-12-17). Critic k (from 1) learns at `critic1_lr` for
     /// odd k and `critic2_lr` for even k. Fixed for a run.
@@ -139,8 +138,8 @@ fn two_critics() -> usize {
     2
 }
 
-/// The most critics a run may have (each costs about a third of a
-/// two-critic update).
+/// The most critics a run may have (each beyond two costs about 0.4 of a
+/// two-critic training step: four took 1.8× the time per step of two).
 pub const MAX_CRITICS: usize = 10;
 
 impl Default for Td3Config {

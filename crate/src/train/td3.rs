@@ -20,6 +20,7 @@ use super::config::{AdamConfig, CriticMin, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
+use super::weight_average::ACTOR_FILE;
 use super::TrainError;
 use crate::env::observation::GRID_LEN;
 use std::path::Path;
@@ -88,10 +89,9 @@ impl TchTd3 {
 /// what `sttw train --init-networks` reads, and what
 /// `scripts/package_model.sh` keeps of the chosen checkpoint in
 /// `models/td3-training/networks/`. [`network_files`] for N critics.
-pub const NETWORK_FILES: [&str; 6] = ["actor.ot", "actor_target.ot", "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+pub const NETWORK_FILES: [&str; 6] = [ACTOR_FILE, ACTOR_TARGET_FILE, "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
 
-const ACTOR_FILE: &str = NETWORK_FILES[0];
-const ACTOR_TARGET_FILE: &str = NETWORK_FILES[1];
+const ACTOR_TARGET_FILE: &str = "actor_target.ot";
 const ADAM_ACTOR_FILE: &str = "adam_actor.ot";
 
 fn critic_file(k: usize) -> String {
@@ -283,7 +283,6 @@ fn min_q(critics: &[Owned<CriticNet>], how: CriticMin, s_a: &Tensor, s_b: &Tenso
             }
             q
         }
-        CriticMin::Halves if critics.len() == 2 => critics[0].net.forward(s_a, s_b, a).minimum(&critics[1].net.forward(s_a, s_b, a)),
         CriticMin::Halves => {
             let half = |first: usize| {
                 let qs: Vec<Tensor> = critics.iter().skip(first).step_by(2).map(|c| c.net.forward(s_a, s_b, a)).collect();
