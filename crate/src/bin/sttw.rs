@@ -40,6 +40,8 @@ enum Command {
     Eval(cli::eval::EvalArgs),
     /// Draw a run's learning curves (Fig. 16 style).
     PlotTraining(cli::plot_training::PlotTrainingArgs),
+    /// Named (x, y) series from a CSV (series,x,y) as lines on one PNG.
+    PlotSeries(cli::plot_series::PlotSeriesArgs),
     /// The paper's comparisons (§5.4–5.6): train a grid of runs, or --report it.
     Study(cli::study::StudyArgs),
 }
@@ -74,6 +76,7 @@ fn main() {
         Command::Ensemble(a) => cli::ensemble::run(a),
         Command::Eval(a) => cli::eval::run(a),
         Command::PlotTraining(a) => cli::plot_training::run(a),
+        Command::PlotSeries(a) => cli::plot_series::run(a),
         Command::Study(a) => cli::study::run(a),
     };
     if let Err(e) = result {

@@ -9,6 +9,7 @@ pub mod terrain_arg;
 pub mod bike;
 pub mod eval;
 pub mod plot_training;
+pub mod plot_series;
 pub mod study;
 #[cfg(feature = "train")]
 pub mod ensemble;

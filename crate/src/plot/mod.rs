@@ -3,6 +3,7 @@
 pub mod episode;
 pub mod font;
 pub mod root_locus;
+pub mod series;
 pub mod terrain_map;
 
 pub use font::ensure_font;
