@@ -6,12 +6,38 @@ Usage: serve.py [--port N] [--quiet]. Binds 127.0.0.1 only and prints the URL.
 import argparse
 import functools
 import http.server
+import json
 import os
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WEB = os.path.join(ROOT, "web")
 MODELS = os.path.join(ROOT, "models")
+
+
+# Actors kept for the record beside the committed one (not chosen by the
+# selection rule, but worth watching: e.g. one that passes all five terrains).
+RECORDS = os.path.join("td3-training", "record")
+
+
+def model_names():
+    """The committed actors at the top of models/, then the record actors,
+    as paths relative to models/ (what /models/PATH serves)."""
+    if not os.path.isdir(MODELS):
+        return []
+    names = sorted(n for n in os.listdir(MODELS) if n.endswith(".onnx"))
+    rec = os.path.join(MODELS, RECORDS)
+    if os.path.isdir(rec):
+        names += [f"{RECORDS}/{n}".replace(os.sep, "/") for n in sorted(os.listdir(rec)) if n.endswith(".onnx")]
+    return names
+
+
+def model_path(rel):
+    """models/REL, or a path that does not exist when REL would leave models/."""
+    target = os.path.realpath(os.path.join(MODELS, rel))
+    if os.path.commonpath([target, os.path.realpath(MODELS)]) != os.path.realpath(MODELS):
+        return os.path.join(MODELS, "__outside_models__")
+    return target
 
 
 class Handler(http.server.SimpleHTTPRequestHandler):
@@ -21,16 +47,14 @@ class Handler(http.server.SimpleHTTPRequestHandler):
     def translate_path(self, path):
         clean = path.split("?", 1)[0].split("#", 1)[0]
         if clean.startswith("/models/"):
-            name = os.path.basename(clean)
-            return os.path.join(MODELS, name)
+            return model_path(clean[len("/models/"):])
         return super().translate_path(path)
 
     def do_GET(self):
         # The page asks which models exist instead of probing (a 404 would
         # be a console error in the browser).
         if self.path.split("?", 1)[0] == "/models/index.json":
-            names = sorted(n for n in os.listdir(MODELS) if n.endswith(".onnx")) if os.path.isdir(MODELS) else []
-            body = ("[" + ",".join('"%s"' % n for n in names) + "]").encode()
+            body = json.dumps(model_names()).encode()
             self.send_response(200)
             self.send_header("Content-Type", "application/json")
             self.send_header("Content-Length", str(len(body)))

@@ -128,11 +128,15 @@ function setController(name) {
   }
 }
 
-async function loadActorBytes(bytes, label) {
+/** `served`: the path under models/ when the bytes are one of the served
+ * actors; otherwise (a dropped file) the menu says so. */
+async function loadActorBytes(bytes, label, served = null) {
   try {
     pg.load_actor(bytes);
     showError('controller-error', '');
-    $('controller-note').textContent = `TD3 actor: ${label}`;
+    const record = served && served !== COMMITTED_ACTOR ? ' (kept for the record, not the committed model)' : '';
+    $('controller-note').textContent = `TD3 actor: ${label}${record}`;
+    markActor(served, label);
     populateControllers();
     $('controller').value = 'td3';
     traceRows = [];
@@ -142,6 +146,19 @@ async function loadActorBytes(bytes, label) {
     showError('controller-error', `${label} is not a usable actor: ${e}`);
     return false;
   }
+}
+
+/** Shows in the actor menu which actor drives: a served one, or a file. */
+function markActor(served, label) {
+  const sel = $('actor');
+  for (const o of [...sel.options]) if (o.value === '') o.remove();
+  if (served) {
+    sel.value = served;
+  } else {
+    sel.add(new Option(`file: ${label}`, ''));
+    sel.value = '';
+  }
+  $('actor-row').hidden = sel.options.length < 2;
 }
 
 // ---------- episode ----------
@@ -470,6 +487,7 @@ function bindControls() {
   $('turbo').onclick = () => turbo();
   $('speed').onchange = (e) => setSpeed(Number(e.target.value));
   $('controller').onchange = (e) => setController(e.target.value);
+  $('actor').onchange = (e) => { if (e.target.value) selectActor(e.target.value); };
   $('scenario').onchange = (e) => {
     try { pg.set_scenario(e.target.value); pg.reset(seed()); traceRows = []; readState(); showError('controller-error', ''); }
     catch (err) { showError('controller-error', err); }
@@ -545,14 +563,58 @@ async function makeRenderer() {
   throw new Error(`no graphics backend works here (${notes.join('; ')})`);
 }
 
+// ---------- the served actors: the committed one and those kept for the record ----------
+const COMMITTED_ACTOR = 'td3_actor.onnx';
+let servedActors = [];
+
+function actorLabel(path) {
+  return path === COMMITTED_ACTOR ? 'committed model' : `record: ${path.split('/').pop().replace(/\.onnx$/, '')}`;
+}
+
+/** Fills the actor menu (shown when there is more than one), with each
+ * record's own JSON note as its tooltip. */
+async function populateActors(list) {
+  servedActors = list.filter((p) => p.endsWith('.onnx'));
+  const sel = $('actor');
+  sel.innerHTML = '';
+  for (const path of servedActors) {
+    const o = new Option(actorLabel(path), path);
+    if (path !== COMMITTED_ACTOR) {
+      const meta = await fetch(`models/${path.replace(/\.onnx$/, '.json')}`).then((r) => (r.ok ? r.json() : null), () => null);
+      if (meta && meta.record_only) o.title = meta.record_only;
+    }
+    sel.add(o);
+  }
+  $('actor-row').hidden = sel.options.length < 2;
+}
+
+/** Loads one of the served actors (a path under models/) and drives with it from the start. */
+async function selectActor(path) {
+  if (!servedActors.includes(path)) {
+    showError('controller-error', `no served actor ${path}`);
+    return false;
+  }
+  try {
+    const res = await fetch(`models/${path}`);
+    if (!res.ok) throw new Error(`HTTP ${res.status}`);
+    const ok = await loadActorBytes(new Uint8Array(await res.arrayBuffer()), `models/${path}`, path);
+    if (ok) { setController('td3'); reset(); }
+    return ok;
+  } catch (e) {
+    showError('controller-error', `models/${path} could not be fetched: ${e}`);
+    return false;
+  }
+}
+
 async function loadDefaultActor() {
   try {
     const list = await fetch('models/index.json').then((r) => (r.ok ? r.json() : []), () => []);
-    if (!list.includes('td3_actor.onnx')) throw new Error('not trained yet');
-    const res = await fetch('models/td3_actor.onnx');
+    if (!list.includes(COMMITTED_ACTOR)) throw new Error('not trained yet');
+    await populateActors(list);
+    const res = await fetch(`models/${COMMITTED_ACTOR}`);
     if (!res.ok) throw new Error(`HTTP ${res.status}`);
     const bytes = new Uint8Array(await res.arrayBuffer());
-    if (await loadActorBytes(bytes, 'models/td3_actor.onnx')) return true;
+    if (await loadActorBytes(bytes, `models/${COMMITTED_ACTOR}`, COMMITTED_ACTOR)) return true;
   } catch (_) { /* not trained yet */ }
   $('controller-note').textContent = 'TD3 actor not trained yet (models/td3_actor.onnx is missing): the PID drives. Drop an .onnx file to use your own.';
   return false;
@@ -575,6 +637,8 @@ function installHook() {
     describe: () => JSON.parse(pg.describe_terrain()),
     terrainJson: () => pg.terrain_json(),
     loadActor: (bytes, label = 'actor.onnx') => loadActorBytes(bytes, label),
+    actors: () => [...servedActors],
+    selectActor: (path) => selectActor(path),
     actorInferUs: (n = 200) => pg.actor_infer_us(n),
     select: (kind, index) => select(kind ? { kind, index } : null),
     setLayout: (v) => { $('layout').value = v; setLayout(v); },
