@@ -114,14 +114,7 @@ pub fn run(args: &PlotTrainingArgs) -> Result<()> {
                     .label("deterministic evaluation")
                     .legend(|(x, y)| Circle::new((x + 10, y), 3, RED.filled()));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .draw()
-                .map_err(|e| err(&e))?;
+            crate::plot::draw_legend(&mut chart, Some(SeriesLabelPosition::LowerRight), 13).map_err(|e| err(&e))?;
         }
     }
     root.present().map_err(|e| err(&e))?;

@@ -367,14 +367,7 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
                 .label(b.0.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| err(&e))?;
+        crate::plot::draw_legend(&mut chart, Some(SeriesLabelPosition::UpperLeft), 13).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

@@ -67,13 +67,7 @@ pub fn draw_root_locus(
         .map_err(|e| err(&e))?
         .label("|imaginary part|")
         .legend(|(x, y)| Circle::new((x + 7, y), 2, RGBColor(120, 120, 120).filled()));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(&e))?;
+    super::draw_legend(&mut chart, None, 15).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }

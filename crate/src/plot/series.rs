@@ -183,13 +183,7 @@ fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, s
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         c.draw_series(s.points.iter().map(|p| Circle::new(*p, 3, colour.filled()))).map_err(|e| err(&e))?;
     }
-    c.configure_series_labels()
-        .position(chart.legend.position())
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| err(&e))?;
+    super::draw_legend(&mut c, Some(chart.legend.position()), 13).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }

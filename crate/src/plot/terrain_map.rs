@@ -211,14 +211,7 @@ pub fn draw_map_on<DB: DrawingBackend>(
             .label(t.label.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|x| e(&x))?;
+    super::draw_legend(&mut chart, Some(SeriesLabelPosition::UpperLeft), 14).map_err(|x| e(&x))?;
     Ok(())
 }
 
