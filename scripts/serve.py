@@ -34,8 +34,9 @@ def model_names():
 
 def model_path(rel):
     """models/REL, or a path that does not exist when REL would leave models/."""
-    target = os.path.realpath(os.path.join(MODELS, rel))
-    if os.path.commonpath([target, os.path.realpath(MODELS)]) != os.path.realpath(MODELS):
+    root = os.path.realpath(MODELS)
+    target = os.path.realpath(os.path.join(root, rel))
+    if os.path.commonpath([target, root]) != root:
         return os.path.join(MODELS, "__outside_models__")
     return target
 

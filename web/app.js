@@ -573,31 +573,39 @@ function actorLabel(path) {
 
 /** Fills the actor menu (shown when there is more than one), with each
  * record's own JSON note as its tooltip. */
-async function populateActors(list) {
+function populateActors(list) {
   servedActors = list.filter((p) => p.endsWith('.onnx'));
   const sel = $('actor');
   sel.innerHTML = '';
   for (const path of servedActors) {
     const o = new Option(actorLabel(path), path);
+    // Tooltips arrive in the background: the committed actor does not wait for them.
     if (path !== COMMITTED_ACTOR) {
-      const meta = await fetch(`models/${path.replace(/\.onnx$/, '.json')}`).then((r) => (r.ok ? r.json() : null), () => null);
-      if (meta && meta.record_only) o.title = meta.record_only;
+      fetch(`models/${path.replace(/\.onnx$/, '.json')}`).then((r) => (r.ok ? r.json() : null)).then(
+        (meta) => { if (meta && meta.record_only) o.title = meta.record_only; },
+        () => {},
+      );
     }
     sel.add(o);
   }
   $('actor-row').hidden = sel.options.length < 2;
 }
 
-/** Loads one of the served actors (a path under models/) and drives with it from the start. */
+/** Fetches one of the served actors (a path under models/) and loads it. */
+async function loadServedActor(path) {
+  const res = await fetch(`models/${path}`);
+  if (!res.ok) throw new Error(`HTTP ${res.status}`);
+  return loadActorBytes(new Uint8Array(await res.arrayBuffer()), `models/${path}`, path);
+}
+
+/** The actor menu's choice: loads it and drives with it from the start. */
 async function selectActor(path) {
   if (!servedActors.includes(path)) {
     showError('controller-error', `no served actor ${path}`);
     return false;
   }
   try {
-    const res = await fetch(`models/${path}`);
-    if (!res.ok) throw new Error(`HTTP ${res.status}`);
-    const ok = await loadActorBytes(new Uint8Array(await res.arrayBuffer()), `models/${path}`, path);
+    const ok = await loadServedActor(path);
     if (ok) { setController('td3'); reset(); }
     return ok;
   } catch (e) {
@@ -610,11 +618,8 @@ async function loadDefaultActor() {
   try {
     const list = await fetch('models/index.json').then((r) => (r.ok ? r.json() : []), () => []);
     if (!list.includes(COMMITTED_ACTOR)) throw new Error('not trained yet');
-    await populateActors(list);
-    const res = await fetch(`models/${COMMITTED_ACTOR}`);
-    if (!res.ok) throw new Error(`HTTP ${res.status}`);
-    const bytes = new Uint8Array(await res.arrayBuffer());
-    if (await loadActorBytes(bytes, `models/${COMMITTED_ACTOR}`, COMMITTED_ACTOR)) return true;
+    populateActors(list);
+    if (await loadServedActor(COMMITTED_ACTOR)) return true;
   } catch (_) { /* not trained yet */ }
   $('controller-note').textContent = 'TD3 actor not trained yet (models/td3_actor.onnx is missing): the PID drives. Drop an .onnx file to use your own.';
   return false;
