@@ -6,6 +6,7 @@ use super::terrain_arg::load_terrain;
 use crate::control::LaneKeeper;
 use crate::env::{Env, EnvParams, Scenario, Termination};
 use crate::train::checkpoint;
+use crate::terrain::generator::{generate_counting_gates, GeneratorParams};
 use crate::train::config::generated_terrain_seed;
 use crate::train::onnx_import::actor_from_onnx;
 use crate::env::RewardKind;
@@ -185,6 +186,10 @@ pub struct TrainArgs {
     /// the default). Also applies on --resume.
     #[arg(long)]
     pub generated_terrain_min_difficulty_prob: Option<f64>,
+    /// Probability that a generated draw keeps to the runways with a gate
+    /// (0, the default: none). Also applies on --resume.
+    #[arg(long)]
+    pub generated_terrain_gate_prob: Option<f64>,
     /// Start a new run (TD3) from this exported actor (`sttw export`'s
     /// ONNX, e.g. models/td3_actor.onnx) with fresh critics: the actor is
     /// held for --actor-frozen-updates while the critics learn its values,
@@ -278,6 +283,7 @@ impl TrainArgs {
             generated_terrain_priority: None,
             generated_terrain_min_difficulty: None,
             generated_terrain_min_difficulty_prob: None,
+            generated_terrain_gate_prob: None,
             init_actor: None,
             init_networks: None,
             actor_frozen_updates: None,
@@ -691,6 +697,9 @@ fn apply_schedule_args(args: &TrainArgs, schedule: &mut ScheduleConfig) {
     if let Some(p) = args.generated_terrain_min_difficulty_prob {
         schedule.generated_terrain_min_difficulty_prob = p;
     }
+    if let Some(p) = args.generated_terrain_gate_prob {
+        schedule.generated_terrain_gate_prob = p;
+    }
     if let Some(n) = args.actor_frozen_updates {
         schedule.actor_frozen_updates = n;
     }
@@ -734,15 +743,25 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
     if let Some(d) = main_demo {
         trainer.set_demonstrator(0, d);
     }
+    let mut gated = 0;
     for i in 0..sched.generated_terrains {
         let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains);
-        let terrain = crate::terrain::generate(seed, difficulty);
+        let (terrain, gates) = generate_counting_gates(&GeneratorParams::default(), seed, difficulty);
         let mut env = env_for(terrain, trainer.state.reward).with_context(|| format!("generated terrain {i}"))?;
         let (pool, demo) = pool_for(&mut env)?;
         trainer.add_arena(env, pool);
+        trainer.set_gates(trainer.arenas() - 1, gates);
+        gated += usize::from(gates > 0);
         if let Some(d) = demo {
             trainer.set_demonstrator(trainer.arenas() - 1, d);
         }
+    }
+    if sched.generated_terrain_gate_prob > 0.0 {
+        eprintln!(
+            "  {gated} of {} generated terrains have a gate; {:.0} % of generated draws keep to them",
+            sched.generated_terrains,
+            100.0 * sched.generated_terrain_gate_prob
+        );
     }
     Ok(())
 }

@@ -191,15 +191,26 @@ pub fn generate(seed: u64, difficulty: f64) -> Terrain {
 
 /// [`generate`] with explicit ranges.
 pub fn generate_with(params: &GeneratorParams, seed: u64, difficulty: f64) -> Terrain {
+    generate_counting_gates(params, seed, difficulty).0
+}
+
+/// [`generate_with`] and the number of gates on the terrain it returns:
+/// training can then draw the runways with a gate more often (gates are the
+/// trained controller's most common failure on held-out runways).
+pub fn generate_counting_gates(params: &GeneratorParams, seed: u64, difficulty: f64) -> (Terrain, usize) {
     const ATTEMPTS: u64 = 8;
     for attempt in 0..ATTEMPTS {
-        let spec = generate_spec(params, seed.wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15)), difficulty);
+        let (spec, _, sections) =
+            generate_spec_line_sections(params, seed.wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15)), difficulty);
         if let Ok(t) = Terrain::from_spec(spec) {
-            return t;
+            return (t, sections.iter().filter(|&&s| s == GATE_SECTION).count());
         }
     }
-    builtin("straight").expect("the built-in straight terrain is valid")
+    (builtin("straight").expect("the built-in straight terrain is valid"), 0)
 }
+
+/// The section log's name for a gate (also in the terrain's notes).
+const GATE_SECTION: &str = "gate";
 
 #[derive(Clone, Copy)]
 enum Section {
@@ -418,7 +429,7 @@ impl Builder<'_> {
                     occludes: true,
                 });
             }
-            self.log.push("gate");
+            self.log.push(GATE_SECTION);
         }
         // The design line shifts before the gate, then meets the next road.
         self.advance(DVec3::new(x0 + shift_run, y0 + shift, z));
@@ -466,6 +477,12 @@ pub fn generate_spec(params: &GeneratorParams, seed: u64, difficulty: f64) -> Te
 /// The spec and its design line (the polyline through road centres and
 /// platform shifts that a robot would follow).
 fn generate_spec_and_line(params: &GeneratorParams, seed: u64, difficulty: f64) -> (TerrainSpec, Vec<DVec2>) {
+    let (spec, line, _) = generate_spec_line_sections(params, seed, difficulty);
+    (spec, line)
+}
+
+/// The spec, its design line and the log of its sections, in order.
+fn generate_spec_line_sections(params: &GeneratorParams, seed: u64, difficulty: f64) -> (TerrainSpec, Vec<DVec2>, Vec<&'static str>) {
     let d = if difficulty.is_nan() { 0.0 } else { difficulty.clamp(0.0, 1.0) };
     let mut b = Builder {
         p: params,
@@ -567,12 +584,28 @@ fn generate_spec_and_line(params: &GeneratorParams, seed: u64, difficulty: f64) 
         time_limit_s,
         reward: None,
     };
-    (spec, b.line)
+    (spec, b.line, b.log)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_gate_count_is_the_number_of_gates_the_notes_list() {
+        let params = GeneratorParams::default();
+        let (mut with, mut without) = (0, 0);
+        for seed in 0..40 {
+            let (t, gates) = generate_counting_gates(&params, seed, 0.8);
+            let sections = t.notes().split("Sections: ").nth(1).and_then(|r| r.split(". Time limit").next()).unwrap_or_default();
+            let listed = sections.split(", ").filter(|&s| s == GATE_SECTION).count();
+            assert_eq!(gates, listed, "seed {seed}: {}", t.notes());
+            // Each gate is two posts.
+            assert!(t.spec().obstacles.len() >= 2 * gates, "seed {seed}");
+            if gates > 0 { with += 1 } else { without += 1 }
+        }
+        assert!(with > 0 && without > 0, "both kinds at difficulty 0.8: {with} with a gate, {without} without");
+    }
 
     #[test]
     fn every_seed_and_difficulty_validates() {

@@ -252,6 +252,13 @@ pub struct ScheduleConfig {
     /// alone partly forgot). 1, the default: every draw keeps to it.
     #[serde(default = "default_hard_prob")]
     pub generated_terrain_min_difficulty_prob: f64,
+    /// Probability that a generated draw keeps to the runways with a gate
+    /// (within the difficulty drawn for): on held-out runways the trained
+    /// controller fails those most (README). 0, the default: no such draw,
+    /// the earlier runs' stream, unchanged. Where no generated runway has
+    /// a gate, the draw takes any.
+    #[serde(default)]
+    pub generated_terrain_gate_prob: f64,
     /// The actor stays as it is for the first this many updates of the run
     /// while the critics learn (see `Learner::set_actor_frozen`): for a run
     /// started from an exported actor with fresh critics. 0: never frozen.
@@ -297,6 +304,7 @@ impl Default for ScheduleConfig {
             terrain_failure_ema: default_failure_ema(),
             generated_terrain_min_difficulty: 0.0,
             generated_terrain_min_difficulty_prob: default_hard_prob(),
+            generated_terrain_gate_prob: 0.0,
             actor_frozen_updates: 0,
             demo_episode_prob: 0.0,
         }
@@ -312,6 +320,7 @@ impl ScheduleConfig {
             ("mirror_prob", self.mirror_prob),
             ("terrain_failure_ema", self.terrain_failure_ema),
             ("generated_terrain_min_difficulty_prob", self.generated_terrain_min_difficulty_prob),
+            ("generated_terrain_gate_prob", self.generated_terrain_gate_prob),
             ("demo_episode_prob", self.demo_episode_prob),
         ] {
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {

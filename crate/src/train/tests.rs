@@ -400,6 +400,39 @@ fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume
 }
 
 #[test]
+fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_resume() {
+    let dir = scratch("gate-share");
+    let mut t = trainer(&dir, 23);
+    for _ in 0..8 {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    // Arenas 3 and 6 (generated terrains 2 and 5) have a gate.
+    t.set_gates(3, 1);
+    t.set_gates(6, 2);
+    let draws = |t: &mut Trainer<_>| (0..400).map(|_| t.draw_generated()).collect::<std::collections::BTreeSet<usize>>();
+    t.state.schedule.generated_terrain_gate_prob = 1.0;
+    assert_eq!(draws(&mut t), [3, 6].into(), "every draw keeps to the gated runways");
+    t.state.schedule.generated_terrain_gate_prob = 0.5;
+    assert_eq!(draws(&mut t), (1..=8).collect(), "half of them: the rest take any");
+    // Within the minimum difficulty (arenas 5–8), only arena 6; prioritised too.
+    t.state.schedule.generated_terrain_gate_prob = 1.0;
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    assert_eq!(draws(&mut t), [6].into());
+    t.state.schedule.generated_terrain_priority_floor = 0.1;
+    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0];
+    assert_eq!(draws(&mut t), [6].into(), "a failing runway without a gate is not drawn");
+    // No gated runway at that difficulty: the draw takes any rather than none.
+    t.set_gates(6, 0);
+    assert_eq!(draws(&mut t), [5, 6, 7, 8].into());
+    t.checkpoint().unwrap();
+    assert_eq!(resumed(&dir).state.schedule.generated_terrain_gate_prob, 1.0);
+    let mut bad = t.state.schedule;
+    bad.generated_terrain_gate_prob = 1.5;
+    assert!(format!("{}", bad.validate().unwrap_err()).contains("generated_terrain_gate_prob"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_resume() {
     use super::config::{first_generated_at_difficulty, generated_terrain_seed};
     // 8 terrains over 0.2–0.9: 0.2, 0.3, …, 0.9; 0.6 and up are indices 4–7.

@@ -233,6 +233,8 @@ pub struct Arena {
     /// The classical controller that drives demonstration episodes here
     /// (set only where it finishes the terrain).
     pub demonstrator: Option<LaneKeeper>,
+    /// Gates on the terrain (for `ScheduleConfig::generated_terrain_gate_prob`).
+    pub gates: usize,
 }
 
 /// The loop.
@@ -265,7 +267,7 @@ impl<L: Learner> Trainer<L> {
         let buffer = ReplayBuffer::new(state.config.replay_capacity);
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
-        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
         Ok(Self { learner, state, arenas, buffer, foreign: ReplayBuffer::new(1), rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
@@ -287,7 +289,7 @@ impl<L: Learner> Trainer<L> {
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
-        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None })];
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
         Ok(Self { learner, state, arenas, buffer, foreign, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
     }
 
@@ -300,7 +302,15 @@ impl<L: Learner> Trainer<L> {
 
     /// Adds a terrain to train on (generated terrain `arenas() − 1`).
     pub fn add_arena(&mut self, env: Env, starts: Vec<BikeState>) {
-        self.arenas.push(Some(Arena { env, starts, demonstrator: None }));
+        self.arenas.push(Some(Arena { env, starts, demonstrator: None, gates: 0 }));
+    }
+
+    /// Records how many gates arena `index` has (0 unless set); out-of-range
+    /// indices are ignored.
+    pub fn set_gates(&mut self, index: usize, gates: usize) {
+        if let Some(Some(a)) = self.arenas.get_mut(index) {
+            a.gates = gates;
+        }
     }
 
     /// The controller that drives demonstration episodes on arena `index`
@@ -422,17 +432,41 @@ impl<L: Learner> Trainer<L> {
         if lo > 0 && sched.generated_terrain_min_difficulty_prob < 1.0 && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob {
             lo = 0;
         }
+        // No draw unless asked for, so runs without it keep their stream.
+        let gated = sched.generated_terrain_gate_prob > 0.0
+            && self.rng.random::<f64>() < sched.generated_terrain_gate_prob
+            && self.arenas.iter().skip(1 + lo).any(|a| a.as_ref().is_some_and(|a| a.gates > 0));
+        if gated {
+            let gates: Vec<usize> = self.arenas.iter().map(|a| a.as_ref().map_or(0, |a| a.gates)).collect();
+            return self.draw_generated_among(lo, |i| gates[i] > 0);
+        }
+        self.draw_generated_among(lo, |_| true)
+    }
+
+    /// A generated terrain's arena index at or above `1 + lo` where `keep`
+    /// holds: uniform, or weighted by the schedule's priority floor +
+    /// failure rate.
+    fn draw_generated_among(&mut self, lo: usize, keep: impl Fn(usize) -> bool) -> usize {
+        let sched = self.state.schedule;
+        let n = self.arenas.len() - 1;
         let floor = sched.generated_terrain_priority_floor;
-        if floor <= 0.0 {
+        if floor <= 0.0 && (1 + lo..self.arenas.len()).all(&keep) {
             // With no minimum, `1 + 0..`: the earlier runs' stream.
             return self.rng.random_range(1 + lo..self.arenas.len());
         }
-        self.state.terrain_failure.resize(n, 1.0);
-        let weights =
-            self.state.terrain_failure.iter().enumerate().map(|(i, f)| if i < lo { 0.0 } else { floor + f.clamp(0.0, 1.0) });
+        if floor > 0.0 {
+            self.state.terrain_failure.resize(n, 1.0);
+        }
+        let failure = &self.state.terrain_failure;
+        let weights = (0..n).map(|i| match (i < lo || !keep(1 + i), floor > 0.0) {
+            (true, _) => 0.0,
+            (false, false) => 1.0,
+            (false, true) => floor + failure[i].clamp(0.0, 1.0),
+        });
         match WeightedIndex::new(weights) {
             Ok(w) => 1 + w.sample(&mut self.rng),
-            // Unreachable with a positive floor; uniform rather than a panic.
+            // Unreachable (a positive floor, and gated draws only where a
+            // runway has a gate); uniform rather than a panic.
             Err(_) => self.rng.random_range(1 + lo..self.arenas.len()),
         }
     }
