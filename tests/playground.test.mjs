@@ -239,8 +239,8 @@ test('the TD3 actor completes the training terrain', async (t) => {
   await page.close();
 });
 
-test('an actor kept for the record is picked in the page and passes test 3, where the committed model falls as natively', async (t) => {
-  const record = 'td3-training/record/ft-C-swa600.onnx';
+test('an actor kept for the record is picked in the page and falls on test 3, where the committed model finishes, as natively', async (t) => {
+  const record = 'td3-training/record/ft-k2-3300.onnx';
   if (!existsSync('models/td3_actor.onnx') || !existsSync(`models/${record}`)) {
     t.skip(`models/td3_actor.onnx or models/${record} does not exist: skipped`);
     return;
@@ -253,18 +253,18 @@ test('an actor kept for the record is picked in the page and passes test 3, wher
   assert.equal(await page.inputValue('#actor'), 'td3_actor.onnx');
   await loadBuiltin(page, 'test3');
   const run = () => page.evaluate(() => { const p = window.playground; p.setController('td3'); p.reset(0); p.run(); return p.state(); });
-  // Natively (sttw eval, no noise): the committed model falls off at 56.57 m,
-  // the record finishes at 100.02 m.
+  // Natively (sttw eval, no noise): the committed model finishes at 100.06 m;
+  // the model it replaced (ft-k2 3300, kept for the record) falls off at 56.57 m.
   const committed = await run();
-  assert.equal(committed.termination, 'fell_off', JSON.stringify(committed));
-  assert.ok(Math.abs(committed.distance_m - 56.565) < 0.01, JSON.stringify(committed));
+  assert.equal(committed.termination, 'finished', JSON.stringify(committed));
+  assert.ok(Math.abs(committed.distance_m - 100.059) < 0.01, JSON.stringify(committed));
   await page.selectOption('#actor', record);
-  await page.waitForFunction(() => /ft-C-swa600/.test(document.querySelector('#controller-note').textContent));
+  await page.waitForFunction(() => /ft-k2-3300/.test(document.querySelector('#controller-note').textContent));
   assert.match(await page.textContent('#controller-note'), /kept for the record/);
   assert.match(await page.getAttribute(`#actor option[value="${record}"]`, 'title'), /Not the committed model/);
   const kept = await run();
-  assert.equal(kept.termination, 'finished', JSON.stringify(kept));
-  assert.ok(Math.abs(kept.distance_m - 100.021) < 0.01, JSON.stringify(kept));
+  assert.equal(kept.termination, 'fell_off', JSON.stringify(kept));
+  assert.ok(Math.abs(kept.distance_m - 56.565) < 0.01, JSON.stringify(kept));
   // A dropped file shows in the menu as a file, and the committed model is one pick away.
   const b64 = readFileSync('crate/tests/fixtures/actor_fixture.onnx').toString('base64');
   await page.evaluate((s) => window.playground.loadActor(Uint8Array.from(atob(s), (c) => c.charCodeAt(0)), 'actor_fixture.onnx'), b64);
@@ -272,7 +272,7 @@ test('an actor kept for the record is picked in the page and passes test 3, wher
   assert.match(await page.textContent('#actor option[value=""]'), /file: actor_fixture\.onnx/);
   await page.selectOption('#actor', 'td3_actor.onnx');
   await page.waitForFunction(() => /models\/td3_actor\.onnx$/.test(document.querySelector('#controller-note').textContent));
-  assert.equal((await run()).termination, 'fell_off');
+  assert.equal((await run()).termination, 'finished');
   assert.equal(await page.locator('#actor option[value=""]').count(), 0, 'the file entry goes once a served actor drives');
   assert.deepEqual(errors, []);
   await page.close();
