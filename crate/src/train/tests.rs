@@ -26,6 +26,16 @@ fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
     trainer_with(dir, seed, small_config())
 }
 
+/// A trainer with `generated` more arenas (the straight terrain each) besides
+/// the main one, for the tests of how generated terrains are drawn.
+fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Trainer<TchTd3> {
+    let mut t = trainer(dir, seed);
+    for _ in 0..generated {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    t
+}
+
 fn trainer_with(dir: &std::path::Path, seed: u64, cfg: Td3Config) -> Trainer<TchTd3> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
@@ -365,10 +375,7 @@ fn profile_update_pieces() {
 #[test]
 fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume() {
     let dir = scratch("priority");
-    let mut t = trainer(&dir, 21);
-    for _ in 0..2 {
-        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
-    }
+    let mut t = trainer_with_arenas(&dir, 21, 2);
     // Uniform by default: no failure rates are kept.
     assert_eq!(t.state.schedule.generated_terrain_priority_floor, 0.0);
     let uniform: Vec<usize> = (0..400).map(|_| t.draw_generated()).collect();
@@ -402,10 +409,7 @@ fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume
 #[test]
 fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_resume() {
     let dir = scratch("gate-share");
-    let mut t = trainer(&dir, 23);
-    for _ in 0..8 {
-        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
-    }
+    let mut t = trainer_with_arenas(&dir, 23, 8);
     // Arenas 3 and 6 (generated terrains 2 and 5) have a gate.
     t.set_gates(3, 1);
     t.set_gates(6, 2);
@@ -442,10 +446,7 @@ fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_re
     assert_eq!(first_generated_at_difficulty(8, 0.95), 7, "above the top: the hardest one, not none");
 
     let dir = scratch("min-difficulty");
-    let mut t = trainer(&dir, 22);
-    for _ in 0..8 {
-        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
-    }
+    let mut t = trainer_with_arenas(&dir, 22, 8);
     let all: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
     assert_eq!(all, (1..=8).collect(), "without a minimum every terrain is drawn");
     t.state.schedule.generated_terrain_min_difficulty = 0.6;
@@ -518,10 +519,7 @@ fn random_observations(n: usize, seed: u64) -> Vec<([f32; GRID_LEN], [f32; super
 #[test]
 fn a_mixed_curriculum_draws_the_hard_end_that_often_and_the_rest_otherwise() {
     let dir = scratch("mixed-curriculum");
-    let mut t = trainer(&dir, 23);
-    for _ in 0..8 {
-        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
-    }
+    let mut t = trainer_with_arenas(&dir, 23, 8);
     t.state.schedule.generated_terrain_min_difficulty = 0.6;
     t.state.schedule.generated_terrain_min_difficulty_prob = 0.5;
     let draws: Vec<usize> = (0..2000).map(|_| t.draw_generated()).collect();
