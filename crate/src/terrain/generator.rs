@@ -200,10 +200,9 @@ pub fn generate_with(params: &GeneratorParams, seed: u64, difficulty: f64) -> Te
 pub fn generate_counting_gates(params: &GeneratorParams, seed: u64, difficulty: f64) -> (Terrain, usize) {
     const ATTEMPTS: u64 = 8;
     for attempt in 0..ATTEMPTS {
-        let (spec, _, sections) =
-            generate_spec_line_sections(params, seed.wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15)), difficulty);
-        if let Ok(t) = Terrain::from_spec(spec) {
-            return (t, sections.iter().filter(|&&s| s == GATE_SECTION).count());
+        let g = build(params, seed.wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15)), difficulty);
+        if let Ok(t) = Terrain::from_spec(g.spec) {
+            return (t, g.sections.iter().filter(|&&s| s == GATE_SECTION).count());
         }
     }
     (builtin("straight").expect("the built-in straight terrain is valid"), 0)
@@ -471,18 +470,21 @@ fn rect(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<DVec2> {
 
 /// The spec [`generate_with`] validates (its first attempt).
 pub fn generate_spec(params: &GeneratorParams, seed: u64, difficulty: f64) -> TerrainSpec {
-    generate_spec_and_line(params, seed, difficulty).0
+    build(params, seed, difficulty).spec
 }
 
-/// The spec and its design line (the polyline through road centres and
-/// platform shifts that a robot would follow).
-fn generate_spec_and_line(params: &GeneratorParams, seed: u64, difficulty: f64) -> (TerrainSpec, Vec<DVec2>) {
-    let (spec, line, _) = generate_spec_line_sections(params, seed, difficulty);
-    (spec, line)
+/// What one draw of the generator makes.
+struct Generated {
+    spec: TerrainSpec,
+    /// The design line: the polyline through road centres and platform
+    /// shifts that a robot would follow (the tests check it keeps clear).
+    #[cfg_attr(not(test), allow(dead_code))]
+    line: Vec<DVec2>,
+    /// The sections in order, as the notes list them.
+    sections: Vec<&'static str>,
 }
 
-/// The spec, its design line and the log of its sections, in order.
-fn generate_spec_line_sections(params: &GeneratorParams, seed: u64, difficulty: f64) -> (TerrainSpec, Vec<DVec2>, Vec<&'static str>) {
+fn build(params: &GeneratorParams, seed: u64, difficulty: f64) -> Generated {
     let d = if difficulty.is_nan() { 0.0 } else { difficulty.clamp(0.0, 1.0) };
     let mut b = Builder {
         p: params,
@@ -584,7 +586,7 @@ fn generate_spec_line_sections(params: &GeneratorParams, seed: u64, difficulty: 
         time_limit_s,
         reward: None,
     };
-    (spec, b.line, b.log)
+    Generated { spec, line: b.line, sections: b.log }
 }
 
 #[cfg(test)]
@@ -626,7 +628,7 @@ mod tests {
         let params = GeneratorParams::default();
         for seed in 0..40 {
             for d in [0.0, 1.0] {
-                let (spec, line) = generate_spec_and_line(&params, seed, d);
+                let Generated { spec, line, .. } = build(&params, seed, d);
                 let t = Terrain::from_spec(spec).unwrap();
                 for w in line.windows(2) {
                     let (a, b) = (w[0], w[1]);

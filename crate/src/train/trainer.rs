@@ -433,12 +433,11 @@ impl<L: Learner> Trainer<L> {
             lo = 0;
         }
         // No draw unless asked for, so runs without it keep their stream.
-        let gated = sched.generated_terrain_gate_prob > 0.0
-            && self.rng.random::<f64>() < sched.generated_terrain_gate_prob
-            && self.arenas.iter().skip(1 + lo).any(|a| a.as_ref().is_some_and(|a| a.gates > 0));
-        if gated {
-            let gates: Vec<usize> = self.arenas.iter().map(|a| a.as_ref().map_or(0, |a| a.gates)).collect();
-            return self.draw_generated_among(lo, |i| gates[i] > 0);
+        if sched.generated_terrain_gate_prob > 0.0 && self.rng.random::<f64>() < sched.generated_terrain_gate_prob {
+            let gated: Vec<bool> = self.arenas.iter().map(|a| a.as_ref().is_some_and(|a| a.gates > 0)).collect();
+            if gated[1 + lo..].contains(&true) {
+                return self.draw_generated_among(lo, |i| gated[i]);
+            }
         }
         self.draw_generated_among(lo, |_| true)
     }
