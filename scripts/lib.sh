@@ -42,6 +42,36 @@ ensure_wasm_bindgen() {
   fi
 }
 
+# wasm-pack, pinned: builds the playground (wasm-pack build --target web)
+# and runs the wasm-bindgen tests (wasm-pack test --node / --headless
+# --chrome). It finds wasm-bindgen-cli of Cargo.lock's version on PATH
+# (ensure_wasm_bindgen) instead of downloading one; ~4 min to build.
+WASM_PACK_VERSION="0.15.1"
+ensure_wasm_pack() {
+  ensure_wasm_target
+  ensure_wasm_bindgen
+  local have
+  have="$(wasm-pack --version 2>/dev/null | awk '{print $2}' || true)"
+  if [ "$have" != "$WASM_PACK_VERSION" ]; then
+    echo "== installing wasm-pack $WASM_PACK_VERSION (found '${have:-none}'; ~4 min)"
+    cargo install wasm-pack --version "$WASM_PACK_VERSION"
+  fi
+}
+
+# The playground's wasm32 build settings, as cargo --config overrides of the
+# release profile that wasm-pack --release uses (a wasm32 build has its own
+# target directory, so native release builds keep tract at opt-level 3):
+# the dependencies optimised for size (tract, ndarray, rustfft, naga, wgpu
+# are most of the .wasm), our crates for speed, one codegen unit, no debug
+# info (wasm-bindgen drops it anyway). Measured: .wasm 19.2 -> 12.3 MB raw,
+# 2.86 -> 2.22 MB brotli, with no measurable change in the page's step or
+# actor inference time. No LTO: it made the test links take ~10 min.
+WASM_CARGO_CONFIG=(
+  --config 'profile.release.package."*".opt-level="s"'
+  --config 'profile.release.codegen-units=1'
+  --config 'profile.release.debug=false'
+)
+
 # Debian's Chromium and chromedriver for the browser tests (never a
 # downloaded browser).
 ensure_chromium() {
@@ -70,18 +100,14 @@ ensure_node_modules() {
 # and no level runs measurably faster in V8.
 WASM_OPT="${STTW_WASM_OPT:--O1}"
 
-# The playground's .wasm and its JS glue in web/pkg: the served build, in
-# the wasm-release profile (Cargo.toml: dependencies optimised for size, no
-# LTO), then through wasm-opt (the wasm-bindgen tests share the profile but
-# not wasm-opt).
+# The playground's .wasm and its JS glue in web/pkg: wasm-pack's release
+# build (WASM_CARGO_CONFIG), then through npm's wasm-opt (wasm-pack's own
+# wasm-opt download is off in crate/wasm/Cargo.toml).
 build_wasm() {
-  ensure_wasm_target
-  ensure_wasm_bindgen
-  echo "== building the playground (wasm32, profile wasm-release)"
-  # The lib is an rlib for native users: `cargo rustc` links it as a cdylib.
-  cargo rustc -q -p sttw --lib --profile wasm-release --no-default-features --features wasm --target wasm32-unknown-unknown --crate-type cdylib
-  local stage=target/wasm-bindgen
-  wasm-bindgen --target web --out-dir "$stage" --no-typescript target/wasm32-unknown-unknown/wasm-release/sttw.wasm
+  ensure_wasm_pack
+  echo "== building the playground (wasm-pack build --target web, wasm32 release)"
+  local stage=target/wasm-pack
+  wasm-pack --quiet build crate/wasm --target web --release --no-typescript --no-pack --out-dir "$PWD/$stage" -- "${WASM_CARGO_CONFIG[@]}"
   mkdir -p web/pkg
   cp "$stage/sttw.js" web/pkg/sttw.js
   optimise_wasm "$stage/sttw_bg.wasm" web/pkg/sttw_bg.wasm
@@ -90,7 +116,7 @@ build_wasm() {
 # wasm-opt $WASM_OPT from $1 to $2, unless $2 is what the same input and
 # flags gave last time (wasm-opt takes a minute or more on 2 cores).
 optimise_wasm() {
-  local src="$1" dst="$2" stamp="target/wasm-bindgen/served.stamp" key
+  local src="$1" dst="$2" stamp="target/wasm-pack/served.stamp" key
   key="$(sha256sum "$src" | cut -d' ' -f1) $WASM_OPT"
   if [ -f "$dst" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$key $(sha256sum "$dst" | cut -d' ' -f1)" ]; then
     echo "== $dst is already this build through wasm-opt $WASM_OPT"

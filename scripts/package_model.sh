@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Packages a training run's actor as the committed model: exports
-# models/td3_actor.onnx (+ .json with the run's config, first pass and the
-# evaluation table), evaluates it on the five terrains with no noise and
+# models/td3_actor.onnx (+ .json with the run's recipe and first pass, and
+# .eval.json with the evaluation table), evaluates it on the five terrains with no noise and
 # under scenarios I-III (5 seeded runs each) and, with no noise, on the
 # validation terrains (generated, seeds 3000000-3000015 at difficulties
 # 0.30-0.90, those the Ryou baseline finishes: held out from training, for
 # choosing among checkpoints without looking at the test terrains), and
-# copies the learning curves and the checkpoint's networks.
+# copies the learning curves. Networks (.ot), per-checkpoint plots and
+# selection records stay in the run directory (runs/, not in git).
 # Usage: [VALIDATION_LISTS=a.txt,b.txt] [AVERAGE_WITH=ck1,ck2,...] scripts/package_model.sh runs/NAME [CHECKPOINT_DIR]
 #   (CHECKPOINT_DIR: a kept checkpoint of that run; default its latest.
 #   AVERAGE_WITH: more kept checkpoints of the same run; the model is then the
@@ -21,8 +22,8 @@ ckdir="$ck"; [ -f "$ckdir/state.json" ] || ckdir="$ck/checkpoint"
 source scripts/lib.sh
 ensure_torch
 export OMP_NUM_THREADS=1
-bin=target/train/release/sttw
-[ -x "$bin" ] || CARGO_TARGET_DIR=target/train cargo build --release -p sttw --features train
+bin=target/release/sttw
+cargo build -q --release -p sttw-cli --features train
 tmp=$(mktemp -d)
 average=()
 [ -n "${AVERAGE_WITH:-}" ] && average=(--average-with "$AVERAGE_WITH")
@@ -63,18 +64,7 @@ for name in ["episodes.csv", "eval.csv"]:
     open(os.path.join(out, name), "w").write("\n".join(keep) + "\n")
 PY
 cp "$tmp/run/episodes.csv" "$tmp/run/eval.csv" models/td3-training/
-# The checkpoint's networks (actor, critics, targets; no replay, no
-# optimiser states: ~2.7 MB), so that a later run can train the model on
-# with the critics that learned beside it (`sttw train --init-networks
-# models/td3-training/networks --init-actor models/td3_actor.onnx`): fresh
-# critics wrecked every fine-tune from the committed actor alone (README).
-rm -rf models/td3-training/networks; mkdir -p models/td3-training/networks
-# Every critic and its target (critic1.ot, critic1_target.ot, ...: two, or
-# as many as the run's --critics), not the optimisers (adam_*).
-cp "$ckdir"/{actor,actor_target}.ot "$ckdir"/critic[0-9]*.ot "$ckdir/state.json" models/td3-training/networks/
 "$bin" plot-training "$tmp/run" --out models/td3-training/learning_curve.png
-rm -rf models/td3-training/eval-plots
-"$bin" eval --policy models/td3_actor.onnx --terrain $terrains --plot-dir models/td3-training/eval-plots > /dev/null
 python3 - "$tmp/eval.json" <<'PY'
 import json, sys, collections
 runs = json.load(open(sys.argv[1]))["runs"]

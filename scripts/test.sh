@@ -5,32 +5,28 @@ cd "$(dirname "$0")/.."
 source scripts/lib.sh
 ensure_wasm_target
 
-echo "== native tests (unit, integration, doc)"
-cargo test --workspace
+echo "== native tests (sttw-core, sttw-render, sttw-wasm natively: unit, integration, doc)"
+cargo test -p sttw-core -p sttw-render -p sttw-wasm
 
-echo "== training: TD3 smoke run with exact resume, ONNX export checked in tract (libtorch from torch==2.13.0)"
+echo "== training and the CLI: sttw-train (TD3 smoke run with exact resume, ONNX export checked in tract), sttw-cli with its train commands (libtorch from torch==2.13.0)"
 ensure_torch
-OMP_NUM_THREADS=1 cargo test -p sttw --features train --lib -- train:: control::onnx_actor cli::ensemble
+OMP_NUM_THREADS=1 cargo test -p sttw-train -p sttw-cli --features sttw-cli/train
 
-echo "== the core builds for wasm32-unknown-unknown (no CLI, no I/O)"
-cargo build -p sttw --lib --no-default-features --target wasm32-unknown-unknown
-
-echo "== the playground: the wasm build (profile wasm-release, wasm-opt) into web/pkg"
+echo "== the playground: wasm-pack build into web/pkg (wasm-opt from npm)"
 build_wasm
 
-echo "== wasm-bindgen tests: WASM episodes, sensor grids and ONNX actor outputs equal the native fixtures (node, then headless Chromium)"
+echo "== wasm-bindgen tests: WASM episodes, sensor grids and ONNX actor outputs equal the native fixtures (wasm-pack test: node, then headless Chromium)"
 ensure_chromium
 (
-  cd crate
-  export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
-  wasm_test() { cargo test -p sttw --profile wasm-release --no-default-features --features wasm --target wasm32-unknown-unknown --test wasm_parity --test actor_parity -- --nocapture; }
-  wasm_test
-  WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json" wasm_test
+  cd crate/wasm
+  export WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json"
+  wasm-pack test --node --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
+  wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
 )
 
 echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 ensure_node_modules
 node --test --test-concurrency=1 tests/playground.test.mjs
 
-echo "== the model against the published benchmark"
-cargo run -q -p sttw -- validate
+echo "== the CLI without libtorch, and the model against the published benchmark"
+cargo run -q -p sttw-cli -- validate

@@ -14,7 +14,7 @@ case "$base$count" in *[!0-9]*) echo "SEED_BASE and COUNT must be whole numbers"
 [ "$count" -ge 2 ] || { echo "COUNT must be at least 2" >&2; exit 2; }
 [ "$base" -ge 2000000 ] || { echo "SEED_BASE below 2000000 would meet the training seeds (1000000+)" >&2; exit 2; }
 bin=target/release/sttw
-[ -x "$bin" ] || cargo build --release -p sttw >&2
+[ -x "$bin" ] || cargo build --release -p sttw-cli >&2
 mkdir -p "$dir"
 kept=()
 for i in $(seq 0 $((count - 1))); do

@@ -6,7 +6,7 @@
 // with the ONNX actor in the loop; then the .wasm size raw and brotli.
 //
 // The actor is models/td3_actor.onnx when it exists, else the test fixture
-// crate/tests/fixtures/actor_fixture.onnx (same network, partly trained:
+// crate/wasm/tests/fixtures/actor_fixture.onnx (same network, partly trained:
 // the cost per inference is the same). It goes in through the page's own
 // loader (what a dropped file goes through). Headless Chromium draws in
 // software (SwiftShader): its frame rate is a lower bound for a real GPU.
@@ -17,7 +17,7 @@ import { existsSync, readFileSync, statSync } from 'node:fs';
 import { brotliCompressSync, constants } from 'node:zlib';
 import { startServer, launch, openPage } from './lib.mjs';
 
-const ACTOR = existsSync('models/td3_actor.onnx') ? 'models/td3_actor.onnx' : 'crate/tests/fixtures/actor_fixture.onnx';
+const ACTOR = existsSync('models/td3_actor.onnx') ? 'models/td3_actor.onnx' : 'crate/wasm/tests/fixtures/actor_fixture.onnx';
 const REALTIME_MS = 1000 * Number(process.env.BENCH_REALTIME_S || 8);
 
 /** Loads the actor through the page's own loader (the drop's code path). */

@@ -212,9 +212,9 @@ test('the planners drive as in `sttw table2`, re-plan on an edit and say why a p
 test('an ONNX actor loaded through the page drives with the native torques', async () => {
   const { page, errors } = await fresh();
   // The fixture actor and its native torque on the training terrain's first
-  // observation (crate/tests/fixtures/actor_parity.json, seed 0).
-  const b64 = readFileSync('crate/tests/fixtures/actor_fixture.onnx').toString('base64');
-  const native = JSON.parse(readFileSync('crate/tests/fixtures/actor_parity.json', 'utf8')).find((c) => c.source === 'training pid step 0');
+  // observation (crate/wasm/tests/fixtures/actor_parity.json, seed 0).
+  const b64 = readFileSync('crate/wasm/tests/fixtures/actor_fixture.onnx').toString('base64');
+  const native = JSON.parse(readFileSync('crate/wasm/tests/fixtures/actor_parity.json', 'utf8')).find((c) => c.source === 'training pid step 0');
   const ok = await page.evaluate((s) => window.playground.loadActor(Uint8Array.from(atob(s), (c) => c.charCodeAt(0)), 'actor_fixture.onnx'), b64);
   assert.equal(ok, true);
   assert.match(await page.textContent('#controller-note'), /actor_fixture\.onnx/);
@@ -226,11 +226,9 @@ test('an ONNX actor loaded through the page drives with the native torques', asy
   await page.close();
 });
 
-test('the TD3 actor completes the training terrain', async (t) => {
-  if (!existsSync('models/td3_actor.onnx')) {
-    t.skip('models/td3_actor.onnx does not exist yet (TD3 not trained): skipped');
-    return;
-  }
+test('the TD3 actor completes the training terrain', async () => {
+  // The committed model is part of the product: missing, the test fails.
+  assert.ok(existsSync('models/td3_actor.onnx'), 'models/td3_actor.onnx is missing');
   const { page, errors } = await fresh();
   const s = await page.evaluate(() => { const p = window.playground; p.setController('td3'); p.reset(0); p.run(); return p.state(); });
   assert.equal(s.controller, 'td3');
@@ -239,12 +237,9 @@ test('the TD3 actor completes the training terrain', async (t) => {
   await page.close();
 });
 
-test('an actor kept for the record is picked in the page and falls on test 3, where the committed model finishes, as natively', async (t) => {
+test('an actor kept for the record is picked in the page and falls on test 3, where the committed model finishes, as natively', async () => {
   const record = 'td3-training/record/ft-k2-3300.onnx';
-  if (!existsSync('models/td3_actor.onnx') || !existsSync(`models/${record}`)) {
-    t.skip(`models/td3_actor.onnx or models/${record} does not exist: skipped`);
-    return;
-  }
+  for (const f of ['models/td3_actor.onnx', `models/${record}`]) assert.ok(existsSync(f), `${f} is missing`);
   const { page, errors } = await fresh();
   assert.ok(await page.isVisible('#actor'), 'the actor menu shows when records are served');
   const actors = await page.evaluate(() => window.playground.actors());
@@ -266,7 +261,7 @@ test('an actor kept for the record is picked in the page and falls on test 3, wh
   assert.equal(kept.termination, 'fell_off', JSON.stringify(kept));
   assert.ok(Math.abs(kept.distance_m - 56.565) < 0.01, JSON.stringify(kept));
   // A dropped file shows in the menu as a file, and the committed model is one pick away.
-  const b64 = readFileSync('crate/tests/fixtures/actor_fixture.onnx').toString('base64');
+  const b64 = readFileSync('crate/wasm/tests/fixtures/actor_fixture.onnx').toString('base64');
   await page.evaluate((s) => window.playground.loadActor(Uint8Array.from(atob(s), (c) => c.charCodeAt(0)), 'actor_fixture.onnx'), b64);
   assert.equal(await page.inputValue('#actor'), '');
   assert.match(await page.textContent('#actor option[value=""]'), /file: actor_fixture\.onnx/);

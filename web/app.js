@@ -19,7 +19,7 @@ let speed = 1;
 let acc = 0;
 let lastFrame = 0;
 let state = {};
-let traceRows = [];     // [t, steer, roll, yaw, torque]
+let traceRows = [];     // TraceSample objects (crate/wasm: t_s, steer_rad, roll_rad, yaw_rad, torque_nm)
 let selection = null;   // {kind, index}
 let lastMapPoint = null;
 let firstFrameMs = null;
@@ -95,19 +95,13 @@ function pickTerrain(name) {
 }
 
 // ---------- controllers ----------
-const CONTROLLER_LABELS = {
-  td3: 'TD3 actor (ONNX)',
-  apf: 'APF: potential field + pure pursuit',
-  ryou: 'Ryou: polygon decomposition + pure pursuit',
-  rrt: 'RRT* + pure pursuit',
-  pid: 'PID (lean PID + lane keeping)',
-};
+// The core's registry (sttw_core::controllers): names, labels, which needs an actor.
 function populateControllers() {
   const sel = $('controller');
   sel.innerHTML = '';
-  for (const name of JSON.parse(Playground.controller_names())) {
-    const o = new Option(CONTROLLER_LABELS[name] || name, name);
-    if (name === 'td3' && !pg.has_actor()) o.disabled = true;
+  for (const c of JSON.parse(Playground.controllers())) {
+    const o = new Option(c.label, c.name);
+    if (c.needs_actor && !pg.has_actor()) o.disabled = true;
     sel.add(o);
   }
   sel.value = JSON.parse(pg.state()).controller;
@@ -172,8 +166,7 @@ function reset() {
 }
 
 function pullTrace() {
-  const flat = pg.trace_since(traceRows.length);
-  for (let i = 0; i + 4 < flat.length; i += 5) traceRows.push([flat[i], flat[i + 1], flat[i + 2], flat[i + 3], flat[i + 4]]);
+  for (const r of JSON.parse(pg.trace_since(traceRows.length))) traceRows.push(r);
 }
 
 function readState() {
@@ -184,15 +177,24 @@ function readState() {
   return state;
 }
 
+// A step the core refuses (an environment error) stops the run and says
+// why, instead of being dropped.
+function stepFailed(e) {
+  playing = false;
+  showError('controller-error', `the simulation stopped: ${e}`);
+}
+
 function stepN(n) {
-  const k = pg.step(n);
+  let k = 0;
+  try { k = pg.step(n); } catch (e) { stepFailed(e); }
   readState();
   return k;
 }
 
 function turbo() {
   const t = performance.now();
-  const steps = pg.run();
+  let steps = 0;
+  try { steps = pg.run(); } catch (e) { stepFailed(e); }
   const wall = (performance.now() - t) / 1000;
   readState();
   lastTurbo = { steps, wall_s: wall, sim_s: state.t_s, realtime_factor: wall > 0 ? (steps * pg.control_dt_s()) / wall : Infinity };
@@ -228,10 +230,10 @@ function updateReadout() {
 
 // ---------- plots (Fig. 8 panels) ----------
 const PLOTS = [
-  { title: 'steer angle (°)', col: 1, scale: 180 / Math.PI, colour: '#f99b1c' },
-  { title: 'roll (°)', col: 2, scale: 180 / Math.PI, colour: '#5ab0ff' },
-  { title: 'yaw (°)', col: 3, scale: 180 / Math.PI, colour: '#3ddc84' },
-  { title: 'steer torque (N·m)', col: 4, scale: 1, colour: '#ff6b61' },
+  { title: 'steer angle (°)', key: 'steer_rad', scale: 180 / Math.PI, colour: '#f99b1c' },
+  { title: 'roll (°)', key: 'roll_rad', scale: 180 / Math.PI, colour: '#5ab0ff' },
+  { title: 'yaw (°)', key: 'yaw_rad', scale: 180 / Math.PI, colour: '#3ddc84' },
+  { title: 'steer torque (N·m)', key: 'torque_nm', scale: 1, colour: '#ff6b61' },
 ];
 function drawPlots() {
   const c = $('plots');
@@ -248,7 +250,7 @@ function drawPlots() {
   PLOTS.forEach((p, k) => {
     const x0 = k * pw + 38, x1 = (k + 1) * pw - 10, y0 = 18, y1 = H - 20;
     let lo = -0.05, hi = 0.05;
-    for (const r of traceRows) { const v = r[p.col] * p.scale; if (v < lo) lo = v; if (v > hi) hi = v; }
+    for (const r of traceRows) { const v = r[p.key] * p.scale; if (v < lo) lo = v; if (v > hi) hi = v; }
     const pad = (hi - lo) * 0.1; lo -= pad; hi += pad;
     const X = (t) => x0 + (t / tMax) * (x1 - x0);
     const Y = (v) => y1 - ((v - lo) / (hi - lo)) * (y1 - y0);
@@ -259,7 +261,7 @@ function drawPlots() {
     g.fillText(hi.toPrecision(2), x0 - 34, y0 + 8); g.fillText(lo.toPrecision(2), x0 - 34, y1);
     g.fillText('0', x0 - 4, y1 + 13); g.fillText(`${tMax.toFixed(0)} s`, x1 - 22, y1 + 13);
     g.strokeStyle = p.colour; g.lineWidth = 1.6; g.beginPath();
-    traceRows.forEach((r, i) => { const px = X(r[0]), py = Y(r[p.col] * p.scale); if (i) g.lineTo(px, py); else g.moveTo(px, py); });
+    traceRows.forEach((r, i) => { const px = X(r.t_s), py = Y(r[p.key] * p.scale); if (i) g.lineTo(px, py); else g.moveTo(px, py); });
     g.stroke();
   });
 }
@@ -356,11 +358,12 @@ function select(sel) {
   refreshEditor();
 }
 
-const FIELD_LABELS = {
-  width_m: 'width (m)', length_m: 'length (m)', z_m: 'height z (m)', grade_pct: 'slope (%)', grade_deg: 'slope along x (°)',
-  bank_deg: 'bank (°)', height_m: 'obstacle height (m)', occludes: 'blocks sight (1/0)', finish_x_m: 'finish line x (m)',
-  time_limit_s: 'time limit (s)', start_x_m: 'start x (m)', start_y_m: 'start y (m)', start_yaw_deg: 'start heading (°)',
-};
+// Labels and units of the editable fields: the core's table (terrain::edit::EDIT_FIELDS).
+let FIELD_LABELS = null;
+function fieldLabel(field) {
+  if (!FIELD_LABELS) FIELD_LABELS = Object.fromEntries(JSON.parse(Playground.edit_fields()).map((f) => [f.name, `${f.label} (${f.unit})`]));
+  return FIELD_LABELS[field] || field;
+}
 function refreshEditor() {
   const d = JSON.parse(pg.describe_terrain());
   const box = $('fields');
@@ -375,7 +378,7 @@ function refreshEditor() {
   for (const [field, value] of Object.entries(item.fields)) {
     const row = document.createElement('label');
     row.className = 'row';
-    row.innerHTML = `<span>${FIELD_LABELS[field] || field}</span>`;
+    row.innerHTML = `<span>${fieldLabel(field)}</span>`;
     const input = document.createElement('input');
     input.type = 'number'; input.step = 'any'; input.value = value; input.dataset.field = field;
     input.addEventListener('change', () => applyEdit({ op: 'set', kind, index: item.index, field, value: Number(input.value) }, true));

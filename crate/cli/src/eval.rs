@@ -1,0 +1,117 @@
+//! `sttw eval`: an exported actor on terrains under a robustness scenario
+//! (§5.1–5.2), with per-run plots (Fig. 8) and, for several runs, all
+//! trajectories of a terrain on one map (Figs. 12–14).
+
+use super::terrain_arg::load_terrain;
+use sttw_core::control::OnnxActor;
+use sttw_core::env::{run_episode, Env, EnvParams, Scenario};
+use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// The exported actor (`sttw export`).
+    #[arg(long, default_value = "models/td3_actor.onnx")]
+    pub policy: PathBuf,
+    /// Comma-separated built-in terrain names or files.
+    #[arg(long, default_value = "training,test1,test2,test3,test4", value_delimiter = ',')]
+    pub terrain: Vec<String>,
+    #[arg(long, default_value = "none")]
+    pub scenario: Scenario,
+    /// Runs per terrain (seeds S, S+1, …).
+    #[arg(long, default_value_t = 1)]
+    pub runs: u64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write one Fig. 8-style PNG per run here.
+    #[arg(long)]
+    pub plot_dir: Option<PathBuf>,
+}
+
+/// One evaluation episode.
+#[derive(Debug, Serialize)]
+pub struct EvalRun {
+    pub terrain: String,
+    pub scenario: &'static str,
+    pub seed: u64,
+    pub completed: bool,
+    pub termination: &'static str,
+    pub distance_m: f64,
+    pub sim_time_s: f64,
+    pub wall_time_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    runs: Vec<EvalRun>,
+}
+
+pub fn run(args: &EvalArgs) -> Result<()> {
+    let bytes = super::files::read_policy(&args.policy)?;
+    let mut actor = OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?;
+    if let Some(d) = &args.plot_dir {
+        std::fs::create_dir_all(d)?;
+    }
+    let mut runs = Vec::new();
+    for name in &args.terrain {
+        let terrain = load_terrain(name)?;
+        let tname = terrain.name().to_string();
+        let mut env = Env::new(terrain, EnvParams::default(), args.scenario).with_context(|| format!("environment on {name}"))?;
+        let mut overlays = Vec::new();
+        for k in 0..args.runs.max(1) {
+            let seed = args.seed + k;
+            let t0 = Instant::now();
+            let out = run_episode(&mut env, &mut actor, seed, args.plot_dir.is_some())?;
+            let wall = t0.elapsed().as_secs_f64();
+            if let Some(d) = &args.plot_dir {
+                let path = d.join(format!("{tname}_{}_{seed}.png", args.scenario.as_str()));
+                let title = format!("td3 on {tname}, scenario {}, seed {seed}: {}", args.scenario.as_str(), out.termination.as_str());
+                crate::plot::episode::draw_episode(env.terrain(), &out.trace, &title, &path)?;
+                overlays.push(Trajectory {
+                    label: format!("seed {seed}: {}", out.termination.as_str()),
+                    points: out.trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
+                });
+            }
+            runs.push(EvalRun {
+                terrain: tname.clone(),
+                scenario: args.scenario.as_str(),
+                seed,
+                completed: out.completed,
+                termination: out.termination.as_str(),
+                distance_m: out.distance_m,
+                sim_time_s: out.sim_time_s,
+                wall_time_s: wall,
+            });
+        }
+        // Figs. 12–14: every run's front-wheel trajectory on one map.
+        if let (Some(d), true) = (&args.plot_dir, overlays.len() > 1) {
+            let path = d.join(format!("{tname}_{}_all.png", args.scenario.as_str()));
+            draw_terrain_map(env.terrain(), &path, &overlays)?;
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&Report { runs })?);
+    } else {
+        for r in &runs {
+            println!(
+                "{:<10} {:<10} seed {:<3} {:<10} x = {:6.1} m after {:5.2} s ({:.0} ms wall)",
+                r.terrain,
+                r.scenario,
+                r.seed,
+                r.termination,
+                r.distance_m,
+                r.sim_time_s,
+                r.wall_time_s * 1e3
+            );
+        }
+        let passed = runs.iter().filter(|r| r.completed).count();
+        println!("passed {passed} of {}", runs.len());
+    }
+    Ok(())
+}

@@ -1,0 +1,150 @@
+//! `sttw run`: one episode of a controller on a terrain.
+
+use super::terrain_arg::load_terrain;
+use sttw_core::control::Controller;
+use sttw_core::controllers::{build_controller, controller_info, ControllerError, ControllerOptions};
+use sttw_core::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Built-in terrain name or a terrain JSON file.
+    #[arg(long, default_value = "training")]
+    pub terrain: String,
+    /// A controller of the registry: pid, td3 (needs --policy), apf, ryou, rrt.
+    #[arg(long, default_value = "pid", value_parser = controller_name)]
+    pub controller: String,
+    /// The exported actor `td3` drives with (an ONNX file).
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
+    #[arg(long, default_value = "none")]
+    pub scenario: Scenario,
+    #[arg(long, default_value = "r0")]
+    pub reward: RewardKind,
+    /// Seed of the episode's random draws (scenario noise).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// K_rid of the lean PID (eq. 11), degrees of lean per metre of error.
+    #[arg(long, default_value_t = 9.0)]
+    pub k_rid: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write every step to this CSV.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Draw the Fig. 8 panels to this PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct RunReport<'a> {
+    terrain: &'a str,
+    controller: &'a str,
+    scenario: &'static str,
+    seed: u64,
+    completed: bool,
+    termination: &'static str,
+    distance_m: f64,
+    max_distance_m: f64,
+    sim_time_s: f64,
+    wall_time_s: f64,
+    episode_return: f64,
+    steps: u64,
+}
+
+pub fn run(args: &RunArgs) -> Result<()> {
+    let terrain = load_terrain(&args.terrain)?;
+    let name = terrain.name().to_string();
+    let params = EnvParams { reward: args.reward, ..Default::default() };
+    let mut env = Env::new(terrain, params, args.scenario).context("setting up the environment")?;
+    let mut controller = make_controller(args, &env)?;
+    let keep = args.trace.is_some() || args.plot.is_some();
+    let t0 = Instant::now();
+    let out = run_episode(&mut env, controller.as_mut(), args.seed, keep)?;
+    let wall = t0.elapsed().as_secs_f64();
+    if let Some(path) = &args.trace {
+        write_trace(path, &out.trace)?;
+    }
+    if let Some(path) = &args.plot {
+        crate::plot::episode::draw_episode(env.terrain(), &out.trace, &format!("{name}: {}", args.controller), path)?;
+    }
+    let report = RunReport {
+        terrain: &name,
+        controller: &args.controller,
+        scenario: args.scenario.as_str(),
+        seed: args.seed,
+        completed: out.completed,
+        termination: out.termination.as_str(),
+        distance_m: out.distance_m,
+        max_distance_m: out.max_distance_m,
+        sim_time_s: out.sim_time_s,
+        wall_time_s: wall,
+        episode_return: out.episode_return,
+        steps: out.steps,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!(
+            "{name} / {} / scenario {}: {} after {:.2} s at x = {:.2} m (return {:.1}; {:.1} ms wall, {:.0}× real time)",
+            args.controller,
+            report.scenario,
+            report.termination,
+            report.sim_time_s,
+            report.distance_m,
+            report.episode_return,
+            wall * 1e3,
+            report.sim_time_s / wall.max(1e-9)
+        );
+        if let Some(p) = &args.trace {
+            println!("trace written to {}", p.display());
+        }
+        if let Some(p) = &args.plot {
+            println!("plot written to {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// A name of the controller registry (for clap: the error lists the known).
+fn controller_name(name: &str) -> Result<String, String> {
+    controller_info(name).map(|c| c.name.to_string()).map_err(|e| e.to_string())
+}
+
+fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
+    let actor = match (&args.policy, args.controller.as_str()) {
+        (Some(p), "td3") => Some(super::files::read_policy(p)?),
+        (Some(_), other) => anyhow::bail!("--policy: the {other} controller takes no actor (only td3 does)"),
+        (None, _) => None,
+    };
+    let options = ControllerOptions { k_rid_deg_per_m: Some(args.k_rid), rrt_seed: args.seed, actor_onnx: actor.as_deref() };
+    let built = build_controller(&args.controller, env, env.info(), &options).map_err(|e| match e {
+        ControllerError::NoActor => anyhow::anyhow!("--controller td3 needs --policy FILE.onnx (e.g. models/td3_actor.onnx)"),
+        e => e.into(),
+    })?;
+    if let Some(Err(e)) = built.plan.as_ref().map(|p| &p.result) {
+        eprintln!("{}: no path ({e}); following {}", args.controller, if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" });
+    }
+    Ok(built.controller)
+}
+
+/// Writes the trace as CSV (a header of the field names, one row a step).
+pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?);
+    writeln!(f, "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward")?;
+    for r in rows {
+        writeln!(
+            f,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.t_s, r.x_m, r.y_m, r.front_x_m, r.front_y_m, r.heading_rad, r.speed_mps, r.steer_rad, r.roll_rad, r.yaw_rad, r.steer_torque_nm, r.reward
+        )?;
+    }
+    f.flush()?;
+    Ok(())
+}

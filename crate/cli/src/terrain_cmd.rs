@@ -1,0 +1,93 @@
+//! `sttw terrain show|gen|list`: look at terrains, make new ones.
+
+use super::terrain_arg::load_terrain;
+use crate::plot::terrain_map::draw_terrain_map;
+use sttw_core::terrain::{generate, BUILTIN_NAMES};
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Subcommand)]
+pub enum TerrainCommand {
+    /// Draw a terrain's map (and print a summary).
+    Show {
+        /// Built-in name or terrain JSON file.
+        terrain: String,
+        /// Write the map to this PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// Print the terrain as JSON (the format `--terrain FILE` reads).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Generate a random runway of the paper's kinds (deterministic per seed).
+    Gen {
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// 0 (easy: wide roads, gentle offsets) … 1 (hard: narrow, gates, occluders).
+        #[arg(long, default_value_t = 0.5)]
+        difficulty: f64,
+        /// Write the JSON here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also draw its map to this PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+    /// List the built-in terrains.
+    List,
+}
+
+pub fn run(cmd: &TerrainCommand) -> Result<()> {
+    match cmd {
+        TerrainCommand::Show { terrain, png, json } => {
+            let t = load_terrain(terrain)?;
+            if *json {
+                println!("{}", t.to_json());
+            } else {
+                let s = t.spec();
+                println!(
+                    "{}: {} runway pieces, {} obstacles, start ({:.2}, {:.2}) m, finish at x = {:.1} m, time limit {:.1} s",
+                    s.name,
+                    s.pieces.len(),
+                    s.obstacles.len(),
+                    s.start.x_m,
+                    s.start.y_m,
+                    s.finish_x_m,
+                    s.time_limit_s
+                );
+                if !s.notes.is_empty() {
+                    println!("notes: {}", s.notes);
+                }
+            }
+            if let Some(p) = png {
+                draw_terrain_map(&t, p, &[])?;
+                if !*json {
+                    println!("map written to {}", p.display());
+                }
+            }
+        }
+        TerrainCommand::Gen { seed, difficulty, out, png } => {
+            if !(0.0..=1.0).contains(difficulty) {
+                bail!("--difficulty must lie in [0, 1], got {difficulty}");
+            }
+            let t = generate(*seed, *difficulty);
+            match out {
+                Some(p) => {
+                    std::fs::write(p, t.to_json()).with_context(|| format!("writing {}", p.display()))?;
+                    println!("terrain written to {}", p.display());
+                }
+                None => println!("{}", t.to_json()),
+            }
+            if let Some(p) = png {
+                draw_terrain_map(&t, p, &[])?;
+            }
+        }
+        TerrainCommand::List => {
+            for name in BUILTIN_NAMES {
+                let t = load_terrain(name)?;
+                println!("{name:10} finish {:6.1} m, limit {:5.1} s", t.finish_x_m(), t.time_limit_s());
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,31 @@
+//! Terrain: the runway format, built-in terrains, generator, occlusion sensor.
+
+pub mod builtins;
+pub mod edit;
+mod compile;
+pub mod error;
+pub mod generator;
+pub mod geometry;
+mod grid_index;
+pub mod limits;
+mod model;
+mod parts;
+mod reach;
+#[cfg(test)]
+pub(crate) mod test_terrains;
+pub mod reward;
+pub mod sensor;
+pub mod spec;
+pub mod surface;
+mod validate;
+
+pub use builtins::{builtin, BUILTIN_NAMES};
+pub use error::TerrainError;
+pub use generator::generate;
+pub use geometry::Aabb;
+pub use limits::{TerrainLimits, TERRAIN_LIMITS};
+pub use model::Terrain;
+pub use reward::{RewardSpec, RewardStep};
+pub use sensor::{sensor_to_ascii, SensorError, SensorParams, SensorPose, PAPER_GRID_CELLS, PAPER_GRID_SIDE};
+pub use spec::{ObstacleSpec, PieceSpec, PlatformSpec, RoadSpec, StartPose, TerrainSpec, FORMAT_VERSION};
+pub use surface::Surface;

@@ -1,0 +1,214 @@
+//! What the renderer reads: a plain copy of the scene at one instant, in
+//! the map frame (x along the runway, y left, z up, metres, f32).
+//!
+//! The environment does not know about it; [`Snapshot::capture`] reads the
+//! environment's public state (its info, the bike's configuration) and the
+//! grid the agent saw.
+
+use sttw_core::dynamics::Whipple;
+use sttw_core::env::observation::GRID_LEN;
+use sttw_core::env::{surface_plane_axes, Env};
+use sttw_core::terrain::{SensorPose, Terrain};
+use glam::{DVec3, Vec3};
+
+/// How a sensor cell is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellClass {
+    /// +1: runway, free.
+    Passable,
+    /// −1: off the runway or on an obstacle.
+    Blocked,
+    /// −1 only because an occluder hides it (+1 without occluders).
+    Hidden,
+}
+
+/// One sensor cell: where it is and what the agent made of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Centre, map frame (z: the surface there, or the sensor's ground).
+    pub centre: Vec3,
+    pub class: CellClass,
+}
+
+/// The bike's bodies, map frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BikePose {
+    pub rear_contact: Vec3,
+    pub front_contact: Vec3,
+    pub rear_wheel_centre: Vec3,
+    pub front_wheel_centre: Vec3,
+    pub steer_axis_point: Vec3,
+    pub rear_frame_com: Vec3,
+    pub front_frame_com: Vec3,
+    /// Roll frame axes (x forward, y the rear axle, z): the rear wheel's plane is x–z.
+    pub rear_axes: [Vec3; 3],
+    /// Rear frame axes (z along the steer axis).
+    pub frame_axes: [Vec3; 3],
+    /// Front frame axes (y the front axle): the front wheel's plane is x–z.
+    pub front_axes: [Vec3; 3],
+    pub rear_radius_m: f32,
+    pub front_radius_m: f32,
+}
+
+/// The scene at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub t_s: f64,
+    pub heading_rad: f32,
+    pub bike: BikePose,
+    /// The 41 × 41 cells, row-major as in `s_A`.
+    pub cells: Vec<Cell>,
+    /// Cell size on the ground (ahead, across), m.
+    pub cell_size_m: (f32, f32),
+}
+
+/// The bike model's frame (x forward, y right, z down from the plane it
+/// rolls on) placed in the map frame (x, y left, z up): the plane is the
+/// road surface under the rear contact, tilted by its grade and bank, and
+/// passes through that contact. On level ground this is (x, −y, z − model z).
+struct ModelToMap {
+    contact_model: DVec3,
+    contact_map: DVec3,
+    axes: [DVec3; 3],
+}
+
+impl ModelToMap {
+    fn dir(&self, v: DVec3) -> DVec3 {
+        let [x, left, n] = self.axes;
+        x * v.x - left * v.y - n * v.z
+    }
+
+    fn point(&self, p: DVec3) -> Vec3 {
+        (self.contact_map + self.dir(p - self.contact_model)).as_vec3()
+    }
+}
+
+impl Snapshot {
+    /// The scene of `env` with the grid `grid` the agent saw; `unoccluded`
+    /// is the same terrain with no obstacle blocking sight, to tell hidden
+    /// cells from blocked ones.
+    pub fn capture(env: &Env, grid: &[f32; GRID_LEN], unoccluded: &Terrain) -> Self {
+        let info = env.info();
+        let terrain = env.terrain();
+        let z = info.surface_z_m;
+        let b = &info.bike;
+        let q = &env.state().q;
+        let frames = Whipple::frames(q);
+        let params = env.params();
+        let origin = DVec3::new(q[0], q[1], 0.0);
+        let (grade, bank) = terrain.surface_at(q[0], -q[1]).map_or((0.0, 0.0), |s| (s.grade_rad, s.bank_rad));
+        let to_map = ModelToMap { contact_model: origin, contact_map: DVec3::new(q[0], -q[1], z), axes: surface_plane_axes(grade, bank) };
+        let model_dir = |v: DVec3| to_map.dir(v).as_vec3();
+        let front_rel = env.bike().positions(q).front_contact;
+        let bike = BikePose {
+            rear_contact: to_map.point(origin),
+            front_contact: to_map.point(origin + front_rel),
+            rear_wheel_centre: to_map.point(b.rear_wheel_centre_m),
+            front_wheel_centre: to_map.point(b.front_wheel_centre_m),
+            steer_axis_point: to_map.point(b.steer_axis_point_m),
+            rear_frame_com: to_map.point(b.rear_frame_com_m),
+            front_frame_com: to_map.point(b.front_frame_com_m),
+            rear_axes: frames.b.map(model_dir),
+            frame_axes: frames.c.map(model_dir),
+            front_axes: frames.e.map(model_dir),
+            rear_radius_m: params.bike.rear_radius_m as f32,
+            front_radius_m: params.bike.front_radius_m as f32,
+        };
+
+        // The sensor as the environment mounts it: at the front contact,
+        // looking along the heading.
+        let sensor = &params.sensor;
+        let front = info.front_contact_m;
+        let heading = info.heading_rad;
+        let pose = SensorPose::above_surface(terrain, front.x, front.y, heading, sensor);
+        let mut clear = vec![-1.0f32; sensor.cells()];
+        if unoccluded.sense(sensor, pose, &mut clear).is_err() {
+            clear.fill(-1.0);
+        }
+        let ground_z = pose.eye_z_m - sensor.mount_height_m;
+        let (s, c) = heading.sin_cos();
+        let mut cells = Vec::with_capacity(sensor.cells());
+        for row in 0..sensor.rows {
+            for col in 0..sensor.cols {
+                let k = row * sensor.cols + col;
+                let off = sensor.cell_offset_m(row, col);
+                let x = front.x + c * off.x - s * off.y;
+                let y = front.y + s * off.x + c * off.y;
+                let cz = terrain.surface_at(x, y).map_or(ground_z, |su| su.z_m);
+                let class = if grid[k] > 0.0 {
+                    CellClass::Passable
+                } else if clear[k] > 0.0 {
+                    CellClass::Hidden
+                } else {
+                    CellClass::Blocked
+                };
+                cells.push(Cell { centre: Vec3::new(x as f32, y as f32, cz as f32), class });
+            }
+        }
+        Snapshot {
+            t_s: info.t_s,
+            heading_rad: heading as f32,
+            bike,
+            cells,
+            cell_size_m: (sensor.row_spacing_m() as f32, sensor.col_spacing_m() as f32),
+        }
+    }
+}
+
+/// The terrain with every obstacle transparent to the sensor (same
+/// runway, same obstacles for collisions).
+pub fn unoccluded(terrain: &Terrain) -> Terrain {
+    let mut spec = terrain.spec().clone();
+    for o in &mut spec.obstacles {
+        o.occludes = false;
+    }
+    Terrain::from_spec(spec).unwrap_or_else(|_| terrain.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sttw_core::env::{EnvParams, Scenario};
+    use sttw_core::terrain::builtin;
+
+    #[test]
+    fn snapshot_puts_the_upright_bike_on_the_runway_and_marks_hidden_cells() {
+        let terrain = builtin("training").unwrap();
+        let clear = unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), Scenario::None).unwrap();
+        let (obs, _) = env.reset(0);
+        let snap = Snapshot::capture(&env, &obs.grid, &clear);
+        assert_eq!(snap.cells.len(), GRID_LEN);
+        let b = snap.bike;
+        // Wheels above the contacts by their radii, upright.
+        assert!((b.rear_wheel_centre.z - b.rear_contact.z - b.rear_radius_m).abs() < 1e-3);
+        assert!(b.front_wheel_centre.x > b.rear_wheel_centre.x);
+        assert!(snap.cells.iter().any(|c| c.class == CellClass::Passable));
+    }
+
+    #[test]
+    fn on_a_bank_the_bike_is_drawn_on_the_tilted_road_and_upright_from_the_vertical() {
+        let spec = r#"{"version": 1, "name": "bank", "pieces": [
+            {"kind": "road", "centerline_m": [[-3, 0, 3], [103, 0, 3]], "width_m": 2.0, "bank_deg": 6.0}],
+          "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 100, "time_limit_s": 20}"#;
+        let terrain = Terrain::from_json(spec).unwrap();
+        let clear = unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), Scenario::None).unwrap();
+        let (obs, _) = env.reset(0);
+        // Started upright on the surface: its wheel centre sits on the
+        // surface normal, 6° right of the vertical (map −y).
+        let b = Snapshot::capture(&env, &obs.grid, &clear).bike;
+        let up = b.rear_wheel_centre - b.rear_contact;
+        let lean_deg = (-up.y).atan2(up.z).to_degrees();
+        assert!((lean_deg - 6.0).abs() < 0.01, "drawn {lean_deg}° from the vertical");
+        // Leaning 6° uphill off the surface (upright from the vertical, as
+        // the roll it measures says), it is drawn vertical.
+        let mut s = *env.state();
+        s = s.with_lean_steer(env.bike(), -6f64.to_radians(), 0.0, 0.0, 0.0).unwrap();
+        env.reset_to(0, s);
+        assert!(env.info().roll_from_vertical_rad.abs() < 1e-9);
+        let b = Snapshot::capture(&env, &obs.grid, &clear).bike;
+        let up = b.rear_wheel_centre - b.rear_contact;
+        assert!(up.y.abs() < 1e-4 * up.z, "drawn leaning: {up:?}");
+    }
+}

@@ -1,0 +1,764 @@
+//! End-to-end checks of training, checkpoints and export, sized to run in
+//! seconds on two shared cores (one libtorch thread).
+
+use super::*;
+use sttw_core::control::OnnxActor;
+use sttw_core::env::observation::GRID_LEN;
+use sttw_core::env::{Env, EnvParams, Scenario};
+use sttw_core::terrain::builtin;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
+
+/// A fresh (removed, not created) scratch directory for one test, unique
+/// to this process; the command-line tests use it too.
+pub(crate) fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sttw-train-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn small_config() -> Td3Config {
+    Td3Config { batch_size: 32, warmup_steps: 100, replay_capacity: 5_000, ..Default::default() }
+}
+
+fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
+    trainer_with(dir, seed, small_config())
+}
+
+/// A trainer with `generated` more arenas (the straight terrain each) besides
+/// the main one, for the tests of how generated terrains are drawn.
+fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Trainer<TchTd3> {
+    let mut t = trainer(dir, seed);
+    for _ in 0..generated {
+        t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
+    }
+    t
+}
+
+fn trainer_with(dir: &std::path::Path, seed: u64, cfg: Td3Config) -> Trainer<TchTd3> {
+    tch::set_num_threads(1);
+    tch::manual_seed(seed as i64);
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let learner = TchTd3::new(cfg, NetSpec::default(), tch::Device::Cpu);
+    let state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
+    Trainer::new(learner, env, state, dir).unwrap()
+}
+
+fn resumed(dir: &std::path::Path) -> Trainer<TchTd3> {
+    let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    Trainer::resume(TchTd3::new(state.config, state.net, tch::Device::Cpu), env, dir).unwrap()
+}
+
+#[test]
+fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
+    let dir = scratch("resume");
+    let mut t = trainer(&dir, 5);
+    // Mirrored samples too, so that their draws are part of the exact resume.
+    t.state.schedule.mirror_prob = 0.5;
+    let mut last = None;
+    while t.state.total_steps < 250 {
+        last = Some(t.train_episode().unwrap());
+    }
+    let rec = last.unwrap();
+    assert!(t.state.updates > 0, "no update ran");
+    for v in [rec.critic_loss, rec.actor_loss, rec.mean_q].into_iter().flatten() {
+        assert!(v.is_finite(), "{rec:?}");
+    }
+    assert!(rec.critic_loss.is_some());
+    t.checkpoint().unwrap();
+    assert!(dir.join("checkpoint/state.json").is_file() && dir.join("checkpoint/replay.bin").is_file());
+    let before = t.state.clone();
+    let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+
+    let mut r = resumed(&dir);
+    assert_eq!((r.state.episodes, r.state.total_steps, r.state.updates), (before.episodes, before.total_steps, before.updates));
+    let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.episode, x.length, x.total_steps), (y.episode, y.length, y.total_steps));
+        assert_eq!(x.episode_return, y.episode_return);
+        assert_eq!(x.critic_loss, y.critic_loss, "the resumed run drew different numbers");
+    }
+    assert_eq!(r.state.updates, t.state.updates);
+    assert_eq!(r.state.schedule.mirror_prob, 0.5, "the schedule is part of the checkpoint");
+    // The log keeps only the checkpoint's rows plus what the resumed run added.
+    let log = std::fs::read_to_string(dir.join(run_log::EPISODES_CSV)).unwrap();
+    assert_eq!(log.lines().count() as u64, 1 + r.state.episodes);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn three_critics_train_keep_all_their_files_and_resume_exactly() {
+    let dir = scratch("three-critics");
+    let mut t = trainer_with(&dir, 6, Td3Config { critic_count: 3, ..small_config() });
+    while t.state.total_steps < 250 {
+        let rec = t.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite) && rec.mean_q.is_none_or(f32::is_finite), "{rec:?}");
+    }
+    assert!(t.state.updates > 0, "no update ran");
+    t.checkpoint().unwrap();
+    let ck = checkpoint::find(&dir).unwrap();
+    let files = network_files(3);
+    assert_eq!(files.len(), 8);
+    assert_eq!(&network_files(2)[..], &NETWORK_FILES.map(String::from)[..], "two critics: the files of the two-critic build");
+    for f in files.iter().map(String::as_str).chain(["adam_critic3.ot"]) {
+        assert!(ck.join(f).is_file(), "no {f} in the checkpoint");
+    }
+    let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+    let mut r = resumed(&dir);
+    assert_eq!(r.state.config.critic_count, 3);
+    let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.episode_return, x.critic_loss, x.mean_q), (y.episode_return, y.critic_loss, y.mean_q), "the resumed run differs");
+    }
+    // Networks are read by name: a two-critic learner takes the actor and
+    // the first two critics (the command line refuses that mismatch before
+    // loading: cli::train), and a four-critic one finds no fourth critic.
+    let mut two = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    two.init_networks(&ck).unwrap();
+    let mut four = TchTd3::new(Td3Config { critic_count: 4, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+    let e = four.init_networks(&ck).unwrap_err().to_string();
+    assert!(e.contains("critic4.ot"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
+    tch::set_num_threads(1);
+    tch::manual_seed(seed as i64);
+    let cfg = small_config();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let mut state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
+    state.algo = algo;
+    let learner = build_learner(algo, cfg, state.algo_config, NetSpec::default(), tch::Device::Cpu);
+    Trainer::new(learner, env, state, dir).unwrap()
+}
+
+fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
+    let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let learner = build_learner(state.algo, state.config, state.algo_config, state.net, tch::Device::Cpu);
+    Trainer::resume(learner, env, dir).unwrap()
+}
+
+#[test]
+fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
+    for algo in [Algo::Ddpg, Algo::Sac, Algo::Ddqn] {
+        let dir = scratch(algo.as_str());
+        let mut t = algo_trainer(&dir, algo, 3);
+        let mut last = None;
+        while t.state.total_steps < 200 {
+            last = Some(t.train_episode().unwrap());
+        }
+        let rec = last.unwrap();
+        assert!(t.state.updates > 0, "{algo:?}: no update ran");
+        assert!(rec.critic_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        if algo != Algo::Ddqn {
+            assert!(rec.actor_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        }
+        t.checkpoint().unwrap();
+        let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+        let mut r = algo_resumed(&dir);
+        assert_eq!(r.state.algo, algo);
+        let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((x.length, x.episode_return, x.critic_loss), (y.length, y.episode_return, y.critic_loss), "{algo:?} resumed differently");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn ddqn_acts_only_with_its_eleven_torques() {
+    tch::manual_seed(0);
+    let l = ddqn::TchDdqn::new(small_config(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let allowed: Vec<f32> = (0..11).map(|i| -1.0 + 0.2 * i as f32).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for k in 0..40 {
+        let (g, s) = random_obs(&mut rng);
+        let draw = ExploreDraw { z: 0.0, u: rng.random(), noise_std: 0.0, total_steps: k * 1000 };
+        for a in [l.act(&g, &s), l.explore(&g, &s, &draw), l.project(rng.random_range(-1.0..1.0))] {
+            assert!(allowed.iter().any(|x| (x - a).abs() < 1e-6), "{a} is not one of the 11 actions");
+        }
+    }
+    assert!(l.actor_weights().is_err(), "a value-based agent has no actor to export");
+    assert!((l.epsilon(0) - 0.3).abs() < 1e-12 && (l.epsilon(10_000_000) - 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn a_sac_actor_exports_its_deterministic_action() {
+    tch::set_num_threads(1);
+    tch::manual_seed(12);
+    let learner = sac::TchSac::new(Td3Config::default(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..10 {
+        let (g, s) = random_obs(&mut rng);
+        let reference = learner.act(&g, &s) * 10.0;
+        assert!((actor.torque_nm(&g, &s).unwrap() - reference).abs() <= 1e-5);
+        // Exploration samples around it (z = 0 is the mean).
+        let draw = ExploreDraw { z: 0.0, u: 0.5, noise_std: 0.0, total_steps: 0 };
+        assert!((learner.explore(&g, &s, &draw) - learner.act(&g, &s)).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn exploring_starts_begin_on_the_baseline_line_and_do_not_count_as_passes() {
+    let dir = scratch("explore");
+    let mut t = trainer(&dir, 9);
+    let mut env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let pool = baseline_start_pool(&mut env, &StartPoolParams::default()).unwrap();
+    assert_eq!(pool.baseline_end, sttw_core::env::Termination::Finished, "the baseline passes the training terrain");
+    assert!(pool.states.len() > 50);
+    let xs: Vec<f64> = pool.states.iter().map(|s| s.q[0]).collect();
+    assert!(xs.iter().any(|x| *x > 55.0) && xs.iter().all(|x| *x < 73.0 - 2.9), "pool spans the runway up to the finish");
+    // Train on the straight road with starts drawn from a pool placed on it.
+    let mut straight = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let (_, start) = straight.reset(0);
+    let mut s = *straight.state();
+    s.q[0] = start.rear_contact_m.x + 20.0;
+    t.set_main_starts(vec![s]);
+    t.state.schedule.explore_start_prob = 0.5;
+    let recs: Vec<_> = (0..12).map(|_| t.train_episode().unwrap()).collect();
+    assert!(recs.iter().any(|r| !r.from_start && (r.start_x_m - s.q[0]).abs() < 1e-9));
+    assert!(recs.iter().any(|r| r.from_start && (r.start_x_m - start.rear_contact_m.x).abs() < 1e-9));
+    let from_start = recs.iter().filter(|r| r.from_start).count();
+    assert_eq!(t.state.recent_returns.len(), from_start.min(30), "only episodes from the start enter the averages");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn random_obs(rng: &mut ChaCha8Rng) -> (Box<[f32; GRID_LEN]>, [f32; 10]) {
+    let mut g = Box::new([0.0f32; GRID_LEN]);
+    for v in g.iter_mut() {
+        *v = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    }
+    let mut s = [0.0f32; 10];
+    for (v, scale) in s.iter_mut().zip(net_spec::STATE_SCALE) {
+        *v = rng.random_range(-1.5f32..1.5) * scale;
+    }
+    (g, s)
+}
+
+fn export_matches(spec: NetSpec) {
+    tch::set_num_threads(1);
+    tch::manual_seed(11);
+    let learner = TchTd3::new(Td3Config::default(), spec, tch::Device::Cpu);
+    let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut worst = 0.0f32;
+    for _ in 0..20 {
+        let (g, s) = random_obs(&mut rng);
+        let reference = learner.act(&g, &s) * spec.max_torque_nm as f32;
+        worst = worst.max((actor.torque_nm(&g, &s).unwrap() - reference).abs());
+    }
+    assert!(worst <= 1e-5, "tract differs from libtorch by {worst} N m");
+}
+
+#[test]
+fn exported_actor_runs_in_tract_and_matches_libtorch() {
+    export_matches(NetSpec::default());
+}
+
+#[test]
+fn exported_lrn_matches_libtorch_when_it_normalises_strongly() {
+    // With MATLAB's α = 1e-4 the LRN is nearly a constant factor; a large α
+    // makes a wrong window or exponent visible.
+    export_matches(NetSpec { lrn_alpha: 2.0, lrn_size: 3, ..Default::default() });
+}
+
+#[test]
+fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
+    // A valid ONNX file whose grid input is 1×1×20×20: FC1 no longer fits.
+    tch::manual_seed(1);
+    let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
+    let mut w = learner.actor_weights().unwrap();
+    w.fc1_w.shape = vec![128, 10];
+    w.fc1_w.values.truncate(1280);
+    let bytes = onnx_export::actor_to_onnx(&w);
+    assert!(OnnxActor::from_bytes(&bytes).is_err());
+    assert!(OnnxActor::from_bytes(&bytes[..bytes.len() / 2]).is_err());
+}
+
+#[test]
+fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume() {
+    let dir = scratch("priority");
+    let mut t = trainer_with_arenas(&dir, 21, 2);
+    // Uniform by default: no failure rates are kept.
+    assert_eq!(t.state.schedule.generated_terrain_priority_floor, 0.0);
+    let uniform: Vec<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert!(t.terrain_failure().is_empty());
+    let ones = uniform.iter().filter(|&&i| i == 1).count();
+    assert!((150..=250).contains(&ones), "uniform draw gave arena 1 {ones} of 400 times");
+
+    // Weight floor + rate: 0.05 + 1 against 0.05 + 0, so arena 1 about 95 %.
+    t.state.schedule.generated_terrain_priority_floor = 0.05;
+    t.state.terrain_failure = vec![1.0, 0.0];
+    let ones = (0..2000).filter(|_| t.draw_generated() == 1).count();
+    assert!(ones > 1800 && ones < 2000, "arena 1 drawn {ones} of 2000 times");
+
+    // An episode moves its terrain's rate toward 1 (failed) or 0 (finished).
+    t.state.schedule.generated_terrain_prob = 1.0;
+    t.state.terrain_failure = vec![0.5, 0.5];
+    let rec = t.train_episode().unwrap();
+    assert!(rec.arena >= 1);
+    let a = t.state.schedule.terrain_failure_ema;
+    let target = if rec.termination == sttw_core::env::Termination::Finished { 0.0 } else { 1.0 };
+    let expect = (1.0 - a) * 0.5 + a * target;
+    assert!((t.terrain_failure()[rec.arena - 1] - expect).abs() < 1e-12);
+    assert_eq!(t.terrain_failure()[2 - rec.arena], 0.5, "the other terrain's rate moved");
+    t.checkpoint().unwrap();
+    let r = resumed(&dir);
+    assert_eq!(r.terrain_failure(), t.terrain_failure());
+    assert_eq!(r.state.schedule.generated_terrain_priority_floor, 0.05);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_resume() {
+    let dir = scratch("gate-share");
+    let mut t = trainer_with_arenas(&dir, 23, 8);
+    // Arenas 3 and 6 (generated terrains 2 and 5) have a gate.
+    t.set_gates(3, 1);
+    t.set_gates(6, 2);
+    let draws = |t: &mut Trainer<_>| (0..400).map(|_| t.draw_generated()).collect::<std::collections::BTreeSet<usize>>();
+    t.state.schedule.generated_terrain_gate_prob = 1.0;
+    assert_eq!(draws(&mut t), [3, 6].into(), "every draw keeps to the gated runways");
+    t.state.schedule.generated_terrain_gate_prob = 0.5;
+    assert_eq!(draws(&mut t), (1..=8).collect(), "half of them: the rest take any");
+    // Within the minimum difficulty (arenas 5–8), only arena 6; prioritised too.
+    t.state.schedule.generated_terrain_gate_prob = 1.0;
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    assert_eq!(draws(&mut t), [6].into());
+    t.state.schedule.generated_terrain_priority_floor = 0.1;
+    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0];
+    assert_eq!(draws(&mut t), [6].into(), "a failing runway without a gate is not drawn");
+    // No gated runway at that difficulty: the draw takes any rather than none.
+    t.set_gates(6, 0);
+    assert_eq!(draws(&mut t), [5, 6, 7, 8].into());
+    t.checkpoint().unwrap();
+    assert_eq!(resumed(&dir).state.schedule.generated_terrain_gate_prob, 1.0);
+    let mut bad = t.state.schedule;
+    bad.generated_terrain_gate_prob = 1.5;
+    assert!(format!("{}", bad.validate().unwrap_err()).contains("generated_terrain_gate_prob"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_resume() {
+    use super::config::{first_generated_at_difficulty, generated_terrain_seed};
+    // 8 terrains over 0.2–0.9: 0.2, 0.3, …, 0.9; 0.6 and up are indices 4–7.
+    assert_eq!(first_generated_at_difficulty(8, 0.0), 0);
+    assert_eq!(first_generated_at_difficulty(8, 0.6), 4);
+    assert!(generated_terrain_seed(4, 8).1 >= 0.6 - 1e-12 && generated_terrain_seed(3, 8).1 < 0.6);
+    assert_eq!(first_generated_at_difficulty(8, 0.95), 7, "above the top: the hardest one, not none");
+
+    let dir = scratch("min-difficulty");
+    let mut t = trainer_with_arenas(&dir, 22, 8);
+    let all: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert_eq!(all, (1..=8).collect(), "without a minimum every terrain is drawn");
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    let hard: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
+    assert_eq!(hard, (5..=8).collect(), "arenas 5–8 hold generated terrains 4–7");
+    // Prioritised draws keep the minimum too, even where an easy terrain fails most.
+    t.state.schedule.generated_terrain_priority_floor = 0.1;
+    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+    assert!((0..400).all(|_| t.draw_generated() >= 5));
+    t.checkpoint().unwrap();
+    assert_eq!(resumed(&dir).state.schedule.generated_terrain_min_difficulty, 0.6);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
+    use super::weight_average::average_actors;
+    let (da, db, out) = (scratch("avg-a"), scratch("avg-b"), scratch("avg-out"));
+    let mut a = trainer(&da, 31);
+    let mut b = trainer(&db, 32);
+    a.checkpoint().unwrap();
+    b.checkpoint().unwrap();
+    let (ca, cb) = (checkpoint::find(&da).unwrap(), checkpoint::find(&db).unwrap());
+    average_actors(&[ca.clone(), cb.clone()], &out).unwrap();
+    assert!(!out.join("replay.bin").exists(), "an average is not a checkpoint to resume");
+    let state = checkpoint::read_state(&out).unwrap();
+    let mut avg = TchTd3::new(state.config, state.net, tch::Device::Cpu);
+    avg.load(&out).unwrap();
+    let (wa, wb, wm) = (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
+    assert_ne!(wa.fc1_w.values, wb.fc1_w.values, "two seeds, two nets");
+    for (x, y, m) in [(&wa.conv_w, &wb.conv_w, &wm.conv_w), (&wa.fc1_w, &wb.fc1_w, &wm.fc1_w), (&wa.fc4_b, &wb.fc4_b, &wm.fc4_b)] {
+        for ((x, y), m) in x.values.iter().zip(&y.values).zip(&m.values) {
+            assert!((0.5 * (x + y) - m).abs() < 1e-6, "{m} is not the mean of {x} and {y}");
+        }
+    }
+    // The critics are the first checkpoint's, untouched.
+    assert_eq!(std::fs::read(ca.join("critic1.ot")).unwrap(), std::fs::read(out.join("critic1.ot")).unwrap());
+
+    // Another net (a wider FC1) or a single checkpoint: an error, nothing written.
+    let dc = scratch("avg-c");
+    let spec = NetSpec { fc1: NetSpec::default().fc1 * 2, ..NetSpec::default() };
+    let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let state = TrainState::new(small_config(), spec, ScheduleConfig::default(), 33, "straight");
+    let mut c = Trainer::new(TchTd3::new(small_config(), spec, tch::Device::Cpu), env, state, &dc).unwrap();
+    c.checkpoint().unwrap();
+    let refused = scratch("avg-refused");
+    let err = average_actors(&[ca.clone(), checkpoint::find(&dc).unwrap()], &refused).unwrap_err();
+    assert!(err.to_string().contains("fc1") || err.to_string().contains("is ["), "{err}");
+    assert!(!refused.exists());
+    assert!(average_actors(&[ca], &refused).is_err());
+    for d in [da, db, dc, out] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+/// `n` random observations: ±1 grids and `s_B` entries in ±1.
+fn random_observations(n: usize, seed: u64) -> Vec<([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let mut g = [0f32; GRID_LEN];
+            g.iter_mut().for_each(|v| *v = if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let mut s = [0f32; super::net_spec::STATE_LEN];
+            s.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
+            (g, s)
+        })
+        .collect()
+}
+
+#[test]
+fn a_mixed_curriculum_draws_the_hard_end_that_often_and_the_rest_otherwise() {
+    let dir = scratch("mixed-curriculum");
+    let mut t = trainer_with_arenas(&dir, 23, 8);
+    t.state.schedule.generated_terrain_min_difficulty = 0.6;
+    t.state.schedule.generated_terrain_min_difficulty_prob = 0.5;
+    let draws: Vec<usize> = (0..2000).map(|_| t.draw_generated()).collect();
+    let all: std::collections::BTreeSet<usize> = draws.iter().copied().collect();
+    assert_eq!(all, (1..=8).collect(), "the draws that do not keep to the minimum reach the easy terrains");
+    // Half keep to arenas 5–8, half are uniform over 1–8: 3/4 land on 5–8.
+    let hard = draws.iter().filter(|&&a| a >= 5).count() as f64 / draws.len() as f64;
+    assert!((hard - 0.75).abs() < 0.04, "share of the hard end {hard}");
+    let mut bad = t.state.schedule;
+    bad.generated_terrain_min_difficulty_prob = 1.5;
+    assert!(bad.validate().is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
+    use super::onnx_export::actor_to_onnx;
+    use super::onnx_import::actor_from_onnx;
+    let (da, db) = (scratch("init-a"), scratch("init-b"));
+    let mut a = trainer(&da, 41);
+    // Move A's actor off its initialisation so that a copy is not trivially close.
+    while a.state.updates < 40 {
+        a.train_episode().unwrap();
+    }
+    let exported = actor_to_onnx(&a.learner.actor_weights().unwrap());
+    let mut b = trainer(&db, 42);
+    let states = random_observations(8, 9);
+    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
+    b.learner.init_actor(&actor_from_onnx(&exported, NetSpec::default()).unwrap()).unwrap();
+    for (g, s) in &states {
+        assert!((a.learner.act(g, s) - b.learner.act(g, s)).abs() <= 1e-6);
+    }
+    // Held: the critics learn, the actor does not move.
+    let held = b.learner.actor_weights().unwrap();
+    b.state.schedule.actor_frozen_updates = u64::MAX;
+    let mut actor_losses = 0;
+    while b.state.updates < 60 {
+        let rec = b.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite));
+        actor_losses += rec.actor_loss.is_some() as u32;
+    }
+    assert_eq!(b.learner.actor_weights().unwrap(), held, "the actor moved while held");
+    assert_eq!(actor_losses, 0, "no actor loss while held");
+    // Released (the hold counts updates from the run's start): it trains.
+    b.state.schedule.actor_frozen_updates = b.state.updates;
+    let before = b.state.updates;
+    while b.state.updates < before + 20 {
+        b.train_episode().unwrap();
+    }
+    assert_ne!(b.learner.actor_weights().unwrap(), held, "the actor never trained after its release");
+    let _ = (std::fs::remove_dir_all(&da), std::fs::remove_dir_all(&db));
+}
+
+#[test]
+fn a_learner_takes_every_network_of_a_checkpoint_and_trains_on_from_them() {
+    use super::NETWORK_FILES;
+    let (da, db, dc) = (scratch("nets-a"), scratch("nets-b"), scratch("nets-c"));
+    let mut a = trainer(&da, 51);
+    while a.state.updates < 40 {
+        a.train_episode().unwrap();
+    }
+    std::fs::create_dir_all(&dc).unwrap();
+    a.learner.save(&dc).unwrap();
+    let mut b = trainer(&db, 52);
+    let states = random_observations(8, 11);
+    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
+    b.learner.init_networks(&dc).unwrap();
+    for (g, s) in &states {
+        assert_eq!(a.learner.act(g, s), b.learner.act(g, s));
+    }
+    // Critics and all four targets too: B saved now writes A's networks.
+    let db2 = scratch("nets-b2");
+    std::fs::create_dir_all(&db2).unwrap();
+    b.learner.save(&db2).unwrap();
+    // (The files' bytes differ between saves of equal tensors: compare values.)
+    let same = |f: &str| {
+        let load = |d: &PathBuf| {
+            let mut v = tch::Tensor::load_multi(d.join(f)).unwrap();
+            v.sort_by(|x, y| x.0.cmp(&y.0));
+            v
+        };
+        let (x, y) = (load(&dc), load(&db2));
+        x.len() == y.len() && x.iter().zip(&y).all(|((n1, t1), (n2, t2))| n1 == n2 && t1.equal(t2))
+    };
+    for f in NETWORK_FILES {
+        assert!(same(f), "{f} differs after init_networks");
+    }
+    // It trains on, and the targets still follow their networks.
+    let before = b.learner.actor_weights().unwrap();
+    let updates = b.state.updates;
+    while b.state.updates < updates + 20 {
+        let rec = b.train_episode().unwrap();
+        assert!(rec.critic_loss.is_none_or(f32::is_finite));
+    }
+    assert_ne!(b.learner.actor_weights().unwrap(), before, "the actor never trained");
+    b.learner.save(&db2).unwrap();
+    assert!(!same("critic1_target.ot"), "a critic target stood still");
+    // Not a checkpoint directory: an error naming the file, nothing half-loaded silently.
+    let e = b.learner.init_networks(&db.join("nowhere")).unwrap_err().to_string();
+    assert!(e.contains("actor.ot"), "{e}");
+    for d in [da, db, dc, db2] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
+    use super::onnx_export::actor_to_onnx;
+    use super::onnx_import::actor_from_onnx;
+    tch::set_num_threads(1);
+    let other = NetSpec { fc1: 64, ..NetSpec::default() };
+    let bytes = actor_to_onnx(&TchTd3::new(small_config(), other, tch::Device::Cpu).actor_weights().unwrap());
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("fc1.weight"), "{e}");
+    let e = actor_from_onnx(b"not a model", NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("initial actor"), "{e}");
+    let lrn = NetSpec { lrn_k: 1.0, ..NetSpec::default() };
+    let bytes = actor_to_onnx(&TchTd3::new(small_config(), lrn, tch::Device::Cpu).actor_weights().unwrap());
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("lrn.k"), "{e}");
+}
+
+#[test]
+fn the_actor_learning_rate_can_change_mid_run() {
+    let dir = scratch("actor-lr");
+    let mut t = trainer(&dir, 43);
+    t.learner.set_actor_lr(0.0);
+    while t.state.updates < 40 {
+        t.train_episode().unwrap();
+    }
+    let still = t.learner.actor_weights().unwrap();
+    let before = t.state.updates;
+    while t.state.updates < before + 20 {
+        t.train_episode().unwrap();
+    }
+    assert_eq!(t.learner.actor_weights().unwrap(), still, "a zero learning rate moved the actor");
+    t.learner.set_actor_lr(1e-3);
+    let before = t.state.updates;
+    while t.state.updates < before + 20 {
+        t.train_episode().unwrap();
+    }
+    assert_ne!(t.learner.actor_weights().unwrap(), still, "the new learning rate did not take");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A replay of one-step episodes (done, reward 1 whatever the action):
+/// on every state, one transition per (action, demonstration?) pair.
+fn one_step_replay(states: &[([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])], actions: &[(f32, bool)]) -> super::replay_buffer::ReplayBuffer {
+    use super::replay_buffer::{ReplayBuffer, Transition};
+    let mut buf = ReplayBuffer::new(states.len() * actions.len());
+    for (g, s) in states {
+        for &(action, demo) in actions {
+            buf.push(&Transition { grid: g, s_b: s, action, reward: 1.0, next_grid: g, next_s_b: s, done: true, demo });
+        }
+    }
+    buf
+}
+
+/// 150 TD3 updates (actor every time) on batches of 64 from `buf`, seeded.
+fn update_150_times(l: &mut TchTd3, buf: &super::replay_buffer::ReplayBuffer) {
+    let mut batch = super::replay_buffer::Batch::default();
+    let mut r = ChaCha8Rng::seed_from_u64(4);
+    for _ in 0..150 {
+        buf.sample(64, &mut r, &mut batch);
+        l.update(&batch, &vec![0.0; 64], true);
+    }
+}
+
+#[test]
+fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plain_td3_does_not() {
+    tch::set_num_threads(1);
+    let states = random_observations(64, 3);
+    // The actor's own stored action is 0.6 everywhere, a demonstrator's -0.9
+    // on the same states, and the reward does not depend on it.
+    let buf = one_step_replay(&states, &[(0.6, false), (-0.9, true)]);
+    let mean_action_after = |bc_alpha: f64| {
+        tch::manual_seed(5);
+        let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+        update_150_times(&mut l, &buf);
+        states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
+    };
+    let with_bc = mean_action_after(1e-3);
+    let plain = mean_action_after(0.0);
+    assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the actor's own replay action is 0.6 (the mix's mean -0.15)");
+    assert!((plain - 0.6).abs() > 0.2, "plain TD3 ends at {plain}: nothing pulls it to 0.6");
+}
+
+#[test]
+fn a_bc_reference_pulls_the_actor_to_the_references_actions_not_the_replays_and_survives_a_checkpoint() {
+    tch::set_num_threads(1);
+    let states = random_observations(64, 13);
+    // The replay's actions are 0.6 everywhere; the reference is another
+    // seed's fresh actor, whose actions are near 0 and vary by state.
+    let buf = one_step_replay(&states, &[(0.6, false)]);
+    tch::manual_seed(9);
+    let reference = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    let ref_w = reference.actor_weights().unwrap();
+    let gap = |l: &TchTd3, to: &dyn Fn(&[f32; GRID_LEN], &[f32; 10]) -> f32| {
+        states.iter().map(|(g, s)| (l.act(g, s) - to(g, s)).abs()).sum::<f32>() / states.len() as f32
+    };
+    tch::manual_seed(5);
+    let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha: 1e-3, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+    l.set_bc_reference(&ref_w).unwrap();
+    let to_ref = |g: &[f32; GRID_LEN], s: &[f32; 10]| reference.act(g, s);
+    let before = gap(&l, &to_ref);
+    update_150_times(&mut l, &buf);
+    let (after, to_replay) = (gap(&l, &to_ref), gap(&l, &|_, _| 0.6));
+    assert!(after < 0.1 * before && after < 0.02, "the gap to the reference went from {before} to {after}");
+    assert!(to_replay > 0.4, "the actor ended {to_replay} from the replay's 0.6: the reference, not the replay, anchors it");
+    // Kept through a checkpoint; a learner without one writes no file and loads none.
+    let (d, e) = (scratch("bcref-a"), scratch("bcref-b"));
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::create_dir_all(&e).unwrap();
+    l.save(&d).unwrap();
+    let mut back = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    assert!(back.bc_reference_weights().is_none());
+    back.load(&d).unwrap();
+    assert!(back.bc_reference_weights() == Some(ref_w), "the reference changed through a checkpoint");
+    let plain = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
+    plain.save(&e).unwrap();
+    assert!(!e.join(super::td3::BC_REFERENCE_FILE).exists());
+    back.load(&e).unwrap();
+    assert!(back.bc_reference_weights().is_none(), "a reference from the earlier load lingered");
+    for x in [d, e] {
+        let _ = std::fs::remove_dir_all(x);
+    }
+}
+
+#[test]
+fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_actors() {
+    let dir = scratch("demo");
+    let mut t = trainer(&dir, 29);
+    // Noise-free, so the episode must be exactly the baseline's own run.
+    t.state.config.noise_std_nm = 0.0;
+    t.state.config.noise_std_min_nm = 0.0;
+    let mut env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+    let pool = baseline_start_pool(&mut env, &StartPoolParams::default()).unwrap();
+    assert_eq!(pool.baseline_end, sttw_core::env::Termination::Finished);
+    let mut direct = pool.controller.clone();
+    let (mut obs, mut info) = env.reset(0);
+    let mut direct_steps = 0u64;
+    while info.termination.is_none() {
+        let step = env.step(sttw_core::control::Controller::act(&mut direct, &obs, &info)).unwrap();
+        (obs, info) = (step.obs, step.info);
+        direct_steps += 1;
+    }
+    t.set_demonstrator(0, pool.controller);
+    // Off: no episode is a demonstration (and none is drawn for).
+    let off = t.train_episode().unwrap();
+    assert!(!off.demo && off.from_start);
+    t.state.schedule.demo_episode_prob = 1.0;
+    let averaged = t.state.recent_returns.len();
+    let recs: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+    for r in &recs {
+        assert!(r.demo && !r.from_start, "{r:?}");
+        assert_eq!(r.termination, sttw_core::env::Termination::Finished);
+        assert_eq!(r.length, direct_steps, "the stored episode is the baseline's run");
+        assert!((r.max_distance_m - info.max_distance_m).abs() < 1e-9);
+    }
+    assert_eq!(t.state.recent_returns.len(), averaged, "demonstrations do not enter the actor's averages");
+    assert!(t.state.first_pass_episode.is_none() || t.state.first_pass_episode <= Some(off.episode));
+    let log = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    assert!(log.lines().next().unwrap().ends_with(",from_start,demo") && log.lines().last().unwrap().ends_with(",false,true"));
+    let mut bad = t.state.schedule;
+    bad.demo_episode_prob = -0.1;
+    assert!(bad.validate().is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
+    use super::onnx_export::{actor_to_onnx, ensemble_to_onnx};
+    use super::onnx_import::actor_from_onnx;
+    tch::set_num_threads(1);
+    let members: Vec<_> = (0..3)
+        .map(|seed| {
+            tch::manual_seed(100 + seed);
+            TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap()
+        })
+        .collect();
+    let mut parts: Vec<OnnxActor> = members.iter().map(|w| OnnxActor::from_bytes(&actor_to_onnx(w)).unwrap()).collect();
+    let bytes = ensemble_to_onnx(&members).unwrap();
+    let mut whole = OnnxActor::from_bytes(&bytes).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut largest_spread = 0.0f32;
+    for _ in 0..10 {
+        let (g, s) = random_obs(&mut rng);
+        let torques: Vec<f32> = parts.iter_mut().map(|p| p.torque_nm(&g, &s).unwrap()).collect();
+        let mean = torques.iter().sum::<f32>() / 3.0;
+        let got = whole.torque_nm(&g, &s).unwrap();
+        assert!((got - mean).abs() <= 1e-5, "ensemble {got} N m, mean of members {mean} N m");
+        largest_spread = largest_spread.max(torques.iter().map(|t| (t - got).abs()).fold(0.0, f32::max));
+    }
+    // The members differ, so a graph that ran only one of them would fail above.
+    assert!(largest_spread > 1e-3, "the members agree to {largest_spread} N m: the test cannot tell them apart");
+    assert_eq!(ensemble_to_onnx(&members[..1]).unwrap(), actor_to_onnx(&members[0]));
+    assert!(ensemble_to_onnx(&[]).unwrap_err().to_string().contains("at least one member"));
+    // An ensemble cannot start a run as one actor.
+    let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
+    assert!(e.contains("ensemble of 3 actors"), "{e}");
+}
+
+#[test]
+fn a_critic_with_layer_norms_ignores_the_scale_of_its_concatenation() {
+    // With a layer norm right after the concatenation, scaling FC1 and FC2
+    // (weights and biases) by a positive factor leaves Q unchanged; without
+    // it, Q changes. So the norm is where it is said to be, and it is used.
+    tch::set_num_threads(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (g, s) = random_obs(&mut rng);
+    let grid = tch_nets::grid_tensor(&g[..], tch::Device::Cpu);
+    let s_b = tch_nets::rows_tensor(&s, 10, tch::Device::Cpu);
+    let action = tch::Tensor::from_slice(&[0.3f32]).view([1, 1]);
+    for layer_norm in [true, false] {
+        tch::manual_seed(21);
+        let vs = tch::nn::VarStore::new(tch::Device::Cpu);
+        let critic = tch_nets::CriticNet::new(&vs.root(), NetSpec::default(), layer_norm);
+        let names: Vec<String> = vs.variables().into_keys().collect();
+        assert_eq!(names.iter().any(|n| n.starts_with("ln_")), layer_norm, "{names:?}");
+        let before = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
+        tch::no_grad(|| {
+            for (name, mut t) in vs.variables() {
+                if name.starts_with("fc1.") || name.starts_with("fc2.") {
+                    let _ = t.g_mul_scalar_(3.0);
+                }
+            }
+        });
+        let after = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
+        if layer_norm {
+            assert!((after - before).abs() <= 1e-5 * before.abs().max(1e-3), "Q {before} → {after} with the norm");
+        } else {
+            assert!((after - before).abs() > 1e-4, "Q {before} → {after} without the norm: the test cannot tell");
+        }
+    }
+}

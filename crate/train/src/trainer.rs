@@ -1,0 +1,726 @@
+//! The training loop of §3.5, steps 1–7, around any [`Learner`]:
+//! act with decaying Gaussian noise, step the environment, store the
+//! transition, update from random mini-batches; log every episode,
+//! evaluate deterministically every few episodes, checkpoint atomically.
+//!
+//! All randomness after the networks' initialisation (warm-up actions,
+//! exploration noise, mini-batch indices, target smoothing noise, episode
+//! seeds) comes from one ChaCha8 stream whose position is checkpointed, so
+//! a resumed run continues with exactly the numbers it would have drawn.
+
+use super::algo::{Algo, AlgoConfig};
+use super::backend::{ExploreDraw, Learner, UpdateStats};
+use super::checkpoint::{self, FOREIGN_BIN, REPLAY_BIN};
+use super::config::{ScheduleConfig, Td3Config};
+use super::net_spec::NetSpec;
+use super::replay_buffer::{Batch, ReplayBuffer, Transition};
+use super::run_log::RunLog;
+use super::TrainError;
+use sttw_core::control::{Controller, LaneKeeper};
+use sttw_core::dynamics::{idx, BikeState};
+use sttw_core::env::{Env, Episode, RewardKind, Termination};
+use rand::distr::weighted::WeightedIndex;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::io::{BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Seed of every deterministic evaluation episode (no scenario noise is
+/// used in training, so it only fixes the episode's identity).
+const EVAL_SEED: u64 = 0;
+
+/// A ChaCha8 stream's exact position.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RngState {
+    pub seed: Vec<u8>,
+    pub stream: u64,
+    /// u128 as a decimal string (JSON numbers are not that wide).
+    pub word_pos: String,
+}
+
+impl RngState {
+    pub fn of(rng: &ChaCha8Rng) -> Self {
+        Self { seed: rng.get_seed().to_vec(), stream: rng.get_stream(), word_pos: rng.get_word_pos().to_string() }
+    }
+
+    pub fn restore(&self) -> Result<ChaCha8Rng, TrainError> {
+        let seed: [u8; 32] = self.seed.as_slice().try_into().map_err(|_| TrainError::Checkpoint("rng seed is not 32 bytes".into()))?;
+        let pos: u128 = self.word_pos.parse().map_err(|_| TrainError::Checkpoint("rng word position is not a number".into()))?;
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(pos);
+        Ok(rng)
+    }
+}
+
+/// Everything about a run that is not a tensor or the replay buffer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainState {
+    pub config: Td3Config,
+    pub net: NetSpec,
+    pub schedule: ScheduleConfig,
+    pub seed: u64,
+    pub terrain: String,
+    /// The algorithm (runs from before §5.4's comparison were TD3).
+    #[serde(default)]
+    pub algo: Algo,
+    #[serde(default)]
+    pub algo_config: AlgoConfig,
+    /// The reward the environment pays (§5.5; the paper's r0 by default).
+    #[serde(default)]
+    pub reward: RewardKind,
+    /// Training episodes finished.
+    pub episodes: u64,
+    pub total_steps: u64,
+    /// Critic updates done.
+    pub updates: u64,
+    /// Fractional updates owed (for `updates_per_step` < 1).
+    pub update_credit: f64,
+    /// Wall time spent in training so far, over all resumed sessions, s.
+    pub wall_time_s: f64,
+    /// First training episode that reached the finish line.
+    pub first_pass_episode: Option<u64>,
+    pub first_pass_wall_time_s: Option<f64>,
+    /// First deterministic evaluation that reached the finish line (the
+    /// training episode count when it ran).
+    pub first_eval_pass_episode: Option<u64>,
+    pub recent_returns: VecDeque<f64>,
+    pub recent_max_distance_m: VecDeque<f64>,
+    pub rng: RngState,
+    /// Failure rate of each generated terrain (index i − 1 for arena i), an
+    /// exponential moving average kept for prioritised drawing; empty until
+    /// the schedule asks for it.
+    #[serde(default)]
+    pub terrain_failure: Vec<f64>,
+    /// The model the run started from, if any: the exported actor
+    /// (`--init-actor`; its path and what its metadata says it is) and/or
+    /// the checkpoint whose networks it took (`--init-networks`). The
+    /// field keeps its name so that older checkpoints still read.
+    #[serde(default)]
+    pub init_actor: Option<String>,
+    /// The fixed actor the TD3+BC term is anchored to, if any
+    /// (`--bc-reference`; its path and what its metadata says it is).
+    #[serde(default)]
+    pub bc_reference: Option<String>,
+    /// Other runs' replay files this run's replay started with
+    /// (`--seed-replay`; their transitions are marked foreign), each with
+    /// its transition count.
+    #[serde(default)]
+    pub seed_replay: Vec<String>,
+}
+
+impl TrainState {
+    /// A fresh run.
+    pub fn new(config: Td3Config, net: NetSpec, schedule: ScheduleConfig, seed: u64, terrain: &str) -> Self {
+        Self {
+            config,
+            net,
+            schedule,
+            seed,
+            terrain: terrain.into(),
+            algo: Algo::Td3,
+            algo_config: AlgoConfig::default(),
+            reward: RewardKind::R0,
+            episodes: 0,
+            total_steps: 0,
+            updates: 0,
+            update_credit: 0.0,
+            wall_time_s: 0.0,
+            first_pass_episode: None,
+            first_pass_wall_time_s: None,
+            first_eval_pass_episode: None,
+            recent_returns: VecDeque::new(),
+            recent_max_distance_m: VecDeque::new(),
+            rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
+            terrain_failure: Vec::new(),
+            init_actor: None,
+            bc_reference: None,
+            seed_replay: Vec::new(),
+        }
+    }
+
+    /// Mean return of the last `average_window` episodes.
+    pub fn avg_return(&self) -> f64 {
+        mean(&self.recent_returns)
+    }
+
+    /// Mean max distance of the last `average_window` episodes, m.
+    pub fn avg_max_distance_m(&self) -> f64 {
+        mean(&self.recent_max_distance_m)
+    }
+}
+
+fn mean(v: &VecDeque<f64>) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// One training episode, as logged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRecord {
+    pub episode: u64,
+    pub episode_return: f64,
+    pub length: u64,
+    pub max_distance_m: f64,
+    pub termination: Termination,
+    /// Means over the episode's updates (none before learning starts).
+    pub critic_loss: Option<f32>,
+    pub actor_loss: Option<f32>,
+    pub mean_q: Option<f32>,
+    pub wall_time_s: f64,
+    pub total_steps: u64,
+    /// Exploration std at the episode's start, N m.
+    pub noise_std_nm: f64,
+    /// Which terrain: 0 the main one, i ≥ 1 generated terrain i − 1.
+    pub arena: usize,
+    /// x of the rear contact at the start, m (the terrain's start unless an
+    /// exploring start was drawn).
+    pub start_x_m: f64,
+    /// Started at the main terrain's start pose: the episodes that count
+    /// as passes and enter the moving averages.
+    pub from_start: bool,
+    /// Driven by the arena's demonstrator, not the actor
+    /// (`ScheduleConfig::demo_episode_prob`).
+    pub demo: bool,
+}
+
+/// One deterministic evaluation episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalRecord {
+    pub episode: u64,
+    pub total_steps: u64,
+    pub episode_return: f64,
+    pub length: u64,
+    pub max_distance_m: f64,
+    pub termination: Termination,
+    pub completed: bool,
+    pub wall_time_s: f64,
+}
+
+/// Running means of the update statistics within an episode.
+#[derive(Default)]
+struct StatSums {
+    critic: (f64, u32),
+    actor: (f64, u32),
+    q: (f64, u32),
+}
+
+impl StatSums {
+    fn add(&mut self, s: &UpdateStats) {
+        self.critic = (self.critic.0 + s.critic_loss as f64, self.critic.1 + 1);
+        self.q = (self.q.0 + s.mean_q as f64, self.q.1 + 1);
+        if let Some(a) = s.actor_loss {
+            self.actor = (self.actor.0 + a as f64, self.actor.1 + 1);
+        }
+    }
+
+    fn mean(v: (f64, u32)) -> Option<f32> {
+        (v.1 > 0).then(|| (v.0 / v.1 as f64) as f32)
+    }
+}
+
+/// A terrain to train on and the states its episodes may start from.
+pub struct Arena {
+    pub env: Env,
+    pub starts: Vec<BikeState>,
+    /// The classical controller that drives demonstration episodes here
+    /// (set only where it finishes the terrain).
+    pub demonstrator: Option<LaneKeeper>,
+    /// Gates on the terrain (for `ScheduleConfig::generated_terrain_gate_prob`).
+    pub gates: usize,
+}
+
+/// The loop.
+pub struct Trainer<L: Learner> {
+    pub learner: L,
+    pub state: TrainState,
+    /// `[0]` is the main terrain (evaluation runs there); each slot is
+    /// `None` only while its episode runs.
+    arenas: Vec<Option<Arena>>,
+    buffer: ReplayBuffer,
+    /// Other runs' transitions drawn in a fixed share of each mini-batch
+    /// (`Td3Config::foreign_share` > 0); empty otherwise.
+    foreign: ReplayBuffer,
+    rng: ChaCha8Rng,
+    batch: Batch,
+    noise: Vec<f32>,
+    dir: PathBuf,
+    log: RunLog,
+    started: Instant,
+    wall_at_start_s: f64,
+}
+
+impl<L: Learner> Trainer<L> {
+    /// A fresh run in `dir` (its logs are started anew).
+    pub fn new(learner: L, env: Env, state: TrainState, dir: &Path) -> Result<Self, TrainError> {
+        state.config.validate()?;
+        state.schedule.validate()?;
+        std::fs::create_dir_all(dir)?;
+        let rng = state.rng.restore()?;
+        let buffer = ReplayBuffer::new(state.config.replay_capacity);
+        let log = RunLog::open(dir, 0)?;
+        let wall = state.wall_time_s;
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
+        Ok(Self { learner, state, arenas, buffer, foreign: ReplayBuffer::new(1), rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+    }
+
+    /// Continues the run in `dir` from its newest checkpoint; `learner` must
+    /// have been built with the checkpoint's config and net (see
+    /// [`checkpoint::read_state`]).
+    pub fn resume(mut learner: L, env: Env, dir: &Path) -> Result<Self, TrainError> {
+        let ck = checkpoint::find(dir).ok_or_else(|| TrainError::Checkpoint(format!("no checkpoint in {}", dir.display())))?;
+        let state = checkpoint::read_state(&ck)?;
+        learner.load(&ck)?;
+        let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
+        let foreign = if ck.join(FOREIGN_BIN).is_file() {
+            ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(FOREIGN_BIN))?))?
+        } else if state.config.foreign_share > 0.0 {
+            return Err(TrainError::Checkpoint(format!("{} draws a share of its mini-batches from seeded transitions, and its {FOREIGN_BIN} is missing", ck.display())));
+        } else {
+            ReplayBuffer::new(1)
+        };
+        let rng = state.rng.restore()?;
+        let log = RunLog::open(dir, state.episodes)?;
+        let wall = state.wall_time_s;
+        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
+        Ok(Self { learner, state, arenas, buffer, foreign, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+    }
+
+    /// The states the main terrain's exploring starts are drawn from.
+    pub fn set_main_starts(&mut self, starts: Vec<BikeState>) {
+        if let Some(a) = self.arenas[0].as_mut() {
+            a.starts = starts;
+        }
+    }
+
+    /// Adds a terrain to train on (generated terrain `arenas() − 1`).
+    pub fn add_arena(&mut self, env: Env, starts: Vec<BikeState>) {
+        self.arenas.push(Some(Arena { env, starts, demonstrator: None, gates: 0 }));
+    }
+
+    /// Records how many gates arena `index` has (0 unless set); out-of-range
+    /// indices are ignored.
+    pub fn set_gates(&mut self, index: usize, gates: usize) {
+        if let Some(Some(a)) = self.arenas.get_mut(index) {
+            a.gates = gates;
+        }
+    }
+
+    /// The controller that drives demonstration episodes on arena `index`
+    /// (0 the main terrain); out-of-range indices are ignored.
+    pub fn set_demonstrator(&mut self, index: usize, controller: LaneKeeper) {
+        if let Some(Some(a)) = self.arenas.get_mut(index) {
+            a.demonstrator = Some(controller);
+        }
+    }
+
+    /// Terrains trained on, the main one included.
+    pub fn arenas(&self) -> usize {
+        self.arenas.len()
+    }
+
+    /// Shrinks (or grows) the replay buffer, keeping the newest transitions.
+    pub fn set_replay_capacity(&mut self, capacity: usize) {
+        self.buffer.set_capacity_keep_newest(capacity);
+        self.state.config.replay_capacity = self.buffer.capacity();
+    }
+
+    /// Adds other runs' transitions, in the order given, marked foreign
+    /// (see [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
+    /// foreign share, to the buffer that share is drawn from (sized to hold
+    /// them: it is never overwritten).
+    pub fn seed_replay(&mut self, sources: &[ReplayBuffer]) {
+        let into = if self.state.config.foreign_share == 0.0 {
+            &mut self.buffer
+        } else {
+            let mut grown = ReplayBuffer::new(self.foreign.len() + sources.iter().map(ReplayBuffer::len).sum::<usize>());
+            grown.append_as_foreign(&self.foreign);
+            self.foreign = grown;
+            &mut self.foreign
+        };
+        for s in sources {
+            into.append_as_foreign(s);
+        }
+    }
+
+    /// Seeded transitions held apart from the ring (a foreign share's).
+    pub fn foreign_len(&self) -> usize {
+        self.foreign.len()
+    }
+
+    pub fn replay_len(&self) -> usize {
+        self.buffer.len()
+    }
+
+    fn wall_time_s(&self) -> f64 {
+        self.wall_at_start_s + self.started.elapsed().as_secs_f64()
+    }
+
+    /// One gradient update from a fresh mini-batch.
+    fn update(&mut self) -> UpdateStats {
+        let cfg = self.state.config;
+        // A fixed share from other runs' transitions (all of it while the
+        // ring is empty), the rest from the run's own.
+        let k = cfg.batch_size;
+        let from_foreign = foreign_rows(k, cfg.foreign_share, self.foreign.len(), self.buffer.len());
+        self.batch.resize(k);
+        self.foreign.sample_rows(0..from_foreign, &mut self.rng, &mut self.batch);
+        self.buffer.sample_rows(from_foreign..k, &mut self.rng, &mut self.batch);
+        let mirror_prob = self.state.schedule.mirror_prob;
+        if mirror_prob > 0.0 {
+            for b in 0..self.batch.len {
+                if self.rng.random::<f64>() < mirror_prob {
+                    self.batch.mirror_sample(b);
+                }
+            }
+        }
+        self.noise.clear();
+        for _ in 0..cfg.batch_size * self.learner.noise_per_sample() {
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            self.noise.push(z as f32);
+        }
+        let delay = self.state.algo.policy_delay(&cfg).max(1);
+        let update_actor = self.state.updates % delay == delay - 1;
+        self.learner.set_actor_frozen(self.state.updates < self.state.schedule.actor_frozen_updates);
+        self.state.updates += 1;
+        self.learner.update(&self.batch, &self.noise, update_actor)
+    }
+
+    /// Runs one training episode (§3.5 steps 1–7 at every control step):
+    /// on the main terrain from its start unless the schedule draws a
+    /// generated terrain or an exploring start (no draw is made for a
+    /// probability of 0, so runs without them keep their random stream).
+    pub fn train_episode(&mut self) -> Result<EpisodeRecord, TrainError> {
+        let sched = self.state.schedule;
+        let mut index = 0;
+        if sched.generated_terrain_prob > 0.0 && self.arenas.len() > 1 && self.rng.random::<f64>() < sched.generated_terrain_prob {
+            index = self.draw_generated();
+        }
+        let rec = self.in_arena(index, |t, arena| {
+            let start = t.draw_start(&arena.starts);
+            // No draw without demonstrations, so runs without them keep their stream.
+            let demo = match arena.demonstrator.as_mut() {
+                Some(d) if sched.demo_episode_prob > 0.0 && t.rng.random::<f64>() < sched.demo_episode_prob => Some(d),
+                _ => None,
+            };
+            t.episode_in(&mut arena.env, index, start, demo)
+        })?;
+        if index > 0 && sched.generated_terrain_priority_floor > 0.0 && !rec.demo {
+            let a = sched.terrain_failure_ema;
+            let failed = if rec.termination == Termination::Finished { 0.0 } else { 1.0 };
+            let f = &mut self.state.terrain_failure[index - 1];
+            *f = (1.0 - a) * *f + a * failed;
+        }
+        Ok(rec)
+    }
+
+    /// A generated terrain's arena index: uniform, or with the schedule's
+    /// priority floor > 0, weighted by floor + failure rate; either way
+    /// only from those at or above the schedule's minimum difficulty.
+    pub(super) fn draw_generated(&mut self) -> usize {
+        let n = self.arenas.len() - 1;
+        let sched = self.state.schedule;
+        let mut lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty) as usize;
+        // No draw unless mixing, so runs without it keep their stream.
+        if lo > 0 && sched.generated_terrain_min_difficulty_prob < 1.0 && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob {
+            lo = 0;
+        }
+        // No draw unless asked for, so runs without it keep their stream.
+        if sched.generated_terrain_gate_prob > 0.0 && self.rng.random::<f64>() < sched.generated_terrain_gate_prob {
+            let gated: Vec<bool> = self.arenas.iter().map(|a| a.as_ref().is_some_and(|a| a.gates > 0)).collect();
+            if gated[1 + lo..].contains(&true) {
+                return self.draw_generated_among(lo, |i| gated[i]);
+            }
+        }
+        self.draw_generated_among(lo, |_| true)
+    }
+
+    /// A generated terrain's arena index at or above `1 + lo` where `keep`
+    /// holds: uniform, or weighted by the schedule's priority floor +
+    /// failure rate.
+    fn draw_generated_among(&mut self, lo: usize, keep: impl Fn(usize) -> bool) -> usize {
+        let sched = self.state.schedule;
+        let n = self.arenas.len() - 1;
+        let floor = sched.generated_terrain_priority_floor;
+        if floor <= 0.0 && (1 + lo..self.arenas.len()).all(&keep) {
+            // With no minimum, `1 + 0..`: the earlier runs' stream.
+            return self.rng.random_range(1 + lo..self.arenas.len());
+        }
+        if floor > 0.0 {
+            self.state.terrain_failure.resize(n, 1.0);
+        }
+        let failure = &self.state.terrain_failure;
+        let weights = (0..n).map(|i| match (i < lo || !keep(1 + i), floor > 0.0) {
+            (true, _) => 0.0,
+            (false, false) => 1.0,
+            (false, true) => floor + failure[i].clamp(0.0, 1.0),
+        });
+        match WeightedIndex::new(weights) {
+            Ok(w) => 1 + w.sample(&mut self.rng),
+            // Unreachable (a positive floor, and gated draws only where a
+            // runway has a gate); uniform rather than a panic.
+            Err(_) => self.rng.random_range(1 + lo..self.arenas.len()),
+        }
+    }
+
+    /// The generated terrains' failure rates (empty unless prioritised).
+    pub fn terrain_failure(&self) -> &[f64] {
+        &self.state.terrain_failure
+    }
+
+    /// Runs `f` on arena `index`, taken out of its slot for the time (so
+    /// `f` may use the rest of the trainer) and put back whatever `f` returns.
+    fn in_arena<T>(&mut self, index: usize, f: impl FnOnce(&mut Self, &mut Arena) -> Result<T, TrainError>) -> Result<T, TrainError> {
+        let mut arena = self.arenas[index].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
+        let result = f(self, &mut arena);
+        self.arenas[index] = Some(arena);
+        result
+    }
+
+    /// An exploring start from `starts`, if the schedule draws one.
+    fn draw_start(&mut self, starts: &[BikeState]) -> Option<BikeState> {
+        let sched = self.state.schedule;
+        if !(sched.explore_start_prob > 0.0 && !starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob) {
+            return None;
+        }
+        let mut s = starts[self.rng.random_range(0..starts.len())];
+        if sched.explore_start_offset_m > 0.0 {
+            s.q[idx::Y] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_offset_m;
+        }
+        if sched.explore_start_yaw_rad > 0.0 {
+            s.q[idx::YAW] += self.rng.random_range(-1.0..=1.0) * sched.explore_start_yaw_rad;
+        }
+        Some(s)
+    }
+
+    /// One episode on `env`, driven by the actor or, given one, by the
+    /// demonstrator; both with the schedule's exploration noise.
+    fn episode_in(
+        &mut self,
+        env: &mut Env,
+        arena: usize,
+        start: Option<BikeState>,
+        mut demo: Option<&mut LaneKeeper>,
+    ) -> Result<EpisodeRecord, TrainError> {
+        let cfg = self.state.config;
+        let max_torque = env.params().max_steer_torque_nm;
+        let seed: u64 = self.rng.random();
+        let (mut obs, first) = match start {
+            Some(s) => env.reset_to(seed, s),
+            None => env.reset(seed),
+        };
+        let from_start = arena == 0 && start.is_none() && demo.is_none();
+        let is_demo = demo.is_some();
+        if let Some(d) = demo.as_deref_mut() {
+            d.reset();
+        }
+        let start_x_m = first.rear_contact_m.x;
+        let mut info = first;
+        let mut ret = 0.0;
+        let mut sums = StatSums::default();
+        let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
+        let theta = cfg.noise_ou_theta.clamp(0.0, 1.0);
+        let mut ou = 0.0f64;
+        loop {
+            // Step 1: a = μ(s) + N (uniform random during the warm-up),
+            // or the demonstrator's torque + N.
+            let action = if demo.is_none() && self.state.total_steps < cfg.warmup_steps {
+                self.learner.project(self.rng.random_range(-1.0f32..=1.0))
+            } else {
+                let mut z: f64 = StandardNormal.sample(&mut self.rng);
+                if theta > 0.0 {
+                    // Unit stationary variance, like the white draw it replaces.
+                    ou = (1.0 - theta) * ou + (2.0 * theta - theta * theta).sqrt() * z;
+                    z = ou;
+                }
+                let u: f64 = self.rng.random();
+                let noise_std = cfg.noise_std_after(self.state.total_steps) / max_torque;
+                match demo.as_deref_mut() {
+                    Some(d) => ((d.act(&obs, &info) / max_torque) as f32 + (noise_std * z) as f32).clamp(-1.0, 1.0),
+                    None => {
+                        let draw = ExploreDraw { z, u, noise_std, total_steps: self.state.total_steps };
+                        self.learner.explore(&obs.grid, &obs.s_b, &draw)
+                    }
+                }
+            };
+            // Step 2: the environment.
+            let step = env.step(action as f64 * max_torque)?;
+            // Step 3: store; a time-limit end is not a real end.
+            self.buffer.push(&Transition {
+                grid: &obs.grid,
+                s_b: &obs.s_b,
+                action,
+                reward: step.reward as f32,
+                next_grid: &step.obs.grid,
+                next_s_b: &step.obs.s_b,
+                done: step.terminated,
+                demo: is_demo,
+            });
+            self.state.total_steps += 1;
+            ret += step.reward;
+            // Steps 4–7.
+            if self.state.total_steps > cfg.warmup_steps && self.buffer.len() + self.foreign.len() >= cfg.batch_size {
+                self.state.update_credit += cfg.updates_per_step;
+                while self.state.update_credit >= 1.0 {
+                    self.state.update_credit -= 1.0;
+                    let s = self.update();
+                    sums.add(&s);
+                }
+            }
+            obs = step.obs;
+            info = step.info;
+            if let Some(end) = info.termination {
+                self.state.episodes += 1;
+                let ep = self.state.episodes;
+                let wall = self.wall_time_s();
+                self.state.wall_time_s = wall;
+                if from_start && end == Termination::Finished && self.state.first_pass_episode.is_none() {
+                    self.state.first_pass_episode = Some(ep);
+                    self.state.first_pass_wall_time_s = Some(wall);
+                }
+                if from_start {
+                    let window = self.state.schedule.average_window.max(1);
+                    push_window(&mut self.state.recent_returns, ret, window);
+                    push_window(&mut self.state.recent_max_distance_m, info.max_distance_m, window);
+                }
+                self.state.rng = RngState::of(&self.rng);
+                let rec = EpisodeRecord {
+                    episode: ep,
+                    episode_return: ret,
+                    length: info.steps,
+                    max_distance_m: info.max_distance_m,
+                    termination: end,
+                    critic_loss: StatSums::mean(sums.critic),
+                    actor_loss: StatSums::mean(sums.actor),
+                    mean_q: StatSums::mean(sums.q),
+                    wall_time_s: wall,
+                    total_steps: self.state.total_steps,
+                    noise_std_nm,
+                    arena,
+                    start_x_m,
+                    from_start,
+                    demo: is_demo,
+                };
+                self.log.episode(&rec)?;
+                return Ok(rec);
+            }
+        }
+    }
+
+    /// One deterministic (noise-free) episode on the training terrain.
+    pub fn evaluate(&mut self) -> Result<EvalRecord, TrainError> {
+        self.in_arena(0, |t, arena| t.evaluate_in(&mut arena.env))
+    }
+
+    fn evaluate_in(&mut self, env: &mut Env) -> Result<EvalRecord, TrainError> {
+        let max_torque = env.params().max_steer_torque_nm;
+        let mut ep = Episode::start(env, None, EVAL_SEED);
+        loop {
+            let a = self.learner.act(&ep.obs.grid, &ep.obs.s_b);
+            ep.step_with(env, a as f64 * max_torque)?;
+            if let Some(end) = ep.end {
+                let completed = end == Termination::Finished;
+                if completed && self.state.first_eval_pass_episode.is_none() {
+                    self.state.first_eval_pass_episode = Some(self.state.episodes);
+                }
+                let rec = EvalRecord {
+                    episode: self.state.episodes,
+                    total_steps: self.state.total_steps,
+                    episode_return: ep.episode_return,
+                    length: ep.info.steps,
+                    max_distance_m: ep.info.max_distance_m,
+                    termination: end,
+                    completed,
+                    wall_time_s: self.wall_time_s(),
+                };
+                self.log.eval(&rec)?;
+                return Ok(rec);
+            }
+        }
+    }
+
+    /// Writes a checkpoint (networks, optimisers, replay buffer, RNG,
+    /// counters) atomically.
+    pub fn checkpoint(&mut self) -> Result<(), TrainError> {
+        self.state.wall_time_s = self.wall_time_s();
+        self.state.rng = RngState::of(&self.rng);
+        let (learner, buffer, foreign) = (&self.learner, &self.buffer, &self.foreign);
+        // The seeded transitions never change: the last checkpoint's copy
+        // is linked rather than written again (hundreds of MB), where it
+        // exists and the file system allows.
+        let last_foreign = checkpoint::find(&self.dir).map(|ck| ck.join(FOREIGN_BIN)).filter(|f| f.is_file());
+        checkpoint::write_atomically(&self.dir, &self.state, |d| {
+            learner.save(d)?;
+            let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
+            buffer.write_to(&mut w)?;
+            w.flush()?;
+            let linked = || last_foreign.as_ref().is_some_and(|f| std::fs::hard_link(f, d.join(FOREIGN_BIN)).is_ok());
+            if !foreign.is_empty() && !linked() {
+                let mut w = BufWriter::new(std::fs::File::create(d.join(FOREIGN_BIN))?);
+                foreign.write_to(&mut w)?;
+                w.flush()?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Trains until `until_episode` episodes are done, evaluating and
+    /// checkpointing on the schedule (and checkpointing at the end);
+    /// `on_episode` sees every episode and every evaluation.
+    pub fn run(
+        &mut self,
+        until_episode: u64,
+        on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState),
+    ) -> Result<(), TrainError> {
+        let sched = self.state.schedule;
+        while self.state.episodes < until_episode {
+            let rec = self.train_episode()?;
+            let ep = self.state.episodes;
+            let eval = if sched.eval_every_episodes > 0 && ep.is_multiple_of(sched.eval_every_episodes) { Some(self.evaluate()?) } else { None };
+            if sched.checkpoint_every_episodes > 0 && ep.is_multiple_of(sched.checkpoint_every_episodes) {
+                self.checkpoint()?;
+            }
+            on_episode(&rec, eval.as_ref(), &self.state);
+        }
+        self.checkpoint()
+    }
+}
+
+/// How many of a mini-batch's `k` rows come from the seeded transitions:
+/// `share` of them, all while the run has none of its own, none without
+/// seeded ones.
+fn foreign_rows(k: usize, share: f64, foreign_len: usize, own_len: usize) -> usize {
+    match (foreign_len, own_len) {
+        (0, _) => 0,
+        (_, 0) => k,
+        _ => ((k as f64 * share).round() as usize).min(k),
+    }
+}
+
+fn push_window(v: &mut VecDeque<f64>, x: f64, window: usize) {
+    v.push_back(x);
+    while v.len() > window {
+        v.pop_front();
+    }
+}
+
+#[cfg(test)]
+mod foreign_share_tests {
+    use super::foreign_rows;
+
+    #[test]
+    fn a_mini_batch_takes_its_share_of_seeded_rows_and_all_or_none_at_the_edges() {
+        assert_eq!(foreign_rows(250, 0.5, 1000, 10), 125);
+        assert_eq!(foreign_rows(250, 0.25, 1000, 10), 63, "rounded");
+        assert_eq!(foreign_rows(250, 0.5, 1000, 0), 250, "the run has none of its own yet");
+        assert_eq!(foreign_rows(250, 0.5, 0, 10), 0, "nothing seeded");
+        assert_eq!(foreign_rows(250, 0.0, 1000, 10), 0);
+    }
+}

@@ -1,0 +1,74 @@
+//! The cost of one TD3 update (both critics + half an actor update, as the
+//! policy delay of 2 averages out) on a synthetic full mini-batch: what
+//! `sttw bench` reports as `td3_update_ms` and the criterion bench runs.
+
+use super::backend::Learner;
+use super::config::Td3Config;
+use super::net_spec::{NetSpec, STATE_LEN};
+use super::replay_buffer::Batch;
+use super::td3::TchTd3;
+use sttw_core::env::observation::GRID_LEN;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// A random mini-batch of `k` transitions (±1 grids, small states).
+pub fn synthetic_batch(k: usize, seed: u64) -> Batch {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut grid = || (0..k * GRID_LEN).map(|_| if rng.random_bool(0.6) { 1.0 } else { -1.0 }).collect::<Vec<f32>>();
+    let (g1, g2) = (grid(), grid());
+    let mut rng = ChaCha8Rng::seed_from_u64(seed + 1);
+    let mut vals = |n: usize, s: f32| (0..n).map(|_| rng.random_range(-s..s)).collect::<Vec<f32>>();
+    Batch {
+        len: k,
+        grid: g1,
+        next_grid: g2,
+        s_b: vals(k * STATE_LEN, 1.0),
+        next_s_b: vals(k * STATE_LEN, 1.0),
+        action: vals(k, 1.0),
+        reward: vals(k, 2.0),
+        done: vec![0.0; k],
+        own: vec![1.0; k],
+    }
+}
+
+/// A learner with `spec` and a batch of `cfg.batch_size` to time.
+pub struct UpdateWorkload {
+    pub learner: TchTd3,
+    pub batch: Batch,
+    pub noise: Vec<f32>,
+    n: u64,
+}
+
+impl UpdateWorkload {
+    pub fn new(cfg: Td3Config, spec: NetSpec) -> Self {
+        tch::manual_seed(0);
+        let learner = TchTd3::new(cfg, spec, tch::Device::Cpu);
+        let batch = synthetic_batch(cfg.batch_size, 3);
+        Self { learner, noise: vec![0.25; cfg.batch_size], batch, n: 0 }
+    }
+
+    /// One update, the actor's every second time.
+    pub fn step(&mut self) {
+        self.n += 1;
+        self.learner.update(&self.batch, &self.noise, self.n.is_multiple_of(2));
+    }
+}
+
+/// Median milliseconds per update over `batches` batches of 2 updates.
+pub fn median_update_ms(cfg: Td3Config, spec: NetSpec, batches: usize) -> f64 {
+    let mut w = UpdateWorkload::new(cfg, spec);
+    for _ in 0..4 {
+        w.step();
+    }
+    let mut t: Vec<f64> = (0..batches.max(1))
+        .map(|_| {
+            let t0 = Instant::now();
+            w.step();
+            w.step();
+            t0.elapsed().as_secs_f64() * 1e3 / 2.0
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}

@@ -1,0 +1,470 @@
+//! `Playground`: the environment, a controller and the episode's record,
+//! bound for JavaScript. Every rule lives in the core; this file only
+//! converts arguments and results.
+
+use sttw_core::terrain::edit::{self, Edit};
+use sttw_core::control::{Controller, OnnxActor};
+use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions, CONTROLLERS};
+use sttw_core::env::{Env, EnvParams, Episode, Scenario, StepInfo};
+use sttw_render::snapshot::{self, CellClass, Snapshot};
+use sttw_core::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
+use glam::Vec3;
+use serde_json::json;
+use wasm_bindgen::prelude::*;
+
+/// Most trail points kept (one per control step).
+const TRAIL_MAX: usize = 20_000;
+/// `run()` stops after this many steps even if the episode goes on.
+const RUN_MAX_STEPS: u32 = 1_000_000;
+
+/// What a baseline's planner gave, for the readout and the views.
+#[derive(Debug, Clone)]
+struct PlanNote {
+    /// Table 2's gain for this terrain and planner, deg/m.
+    k_rid_deg_per_m: f64,
+    /// Why the planner found no path (the robot then drives the partial
+    /// path, or the line ahead): the planner's own message.
+    error: Option<String>,
+    /// The path followed, on the surface (map frame), without the run-out.
+    path: Vec<Vec3>,
+}
+
+/// A picked controller, with its plan when it is a baseline.
+struct Picked {
+    controller: Box<dyn Controller>,
+    plan: Option<PlanNote>,
+}
+
+fn js_err(msg: impl std::fmt::Display) -> JsValue {
+    JsValue::from_str(&msg.to_string())
+}
+
+/// Builds `name` from the core's registry (a baseline plans on the whole
+/// map with RRT* seed 0 and Table 2's K_rid, as `sttw table2`), with what
+/// the page draws of its plan.
+fn make_controller(name: &str, env: &Env, start: &StepInfo, actor_onnx: Option<&[u8]>) -> Result<Picked, String> {
+    let options = ControllerOptions { actor_onnx, ..Default::default() };
+    let built = build_controller(name, env, start, &options).map_err(|e| match e {
+        ControllerError::NoActor => "no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page".to_string(),
+        e => e.to_string(),
+    })?;
+    let plan = built.plan.map(|plan| {
+        let terrain = env.terrain();
+        // The last point is the straight run-out past the path's end: not drawn.
+        let planned = &plan.followed[..plan.followed.len().saturating_sub(1)];
+        let mut z_m = terrain.surface_at(terrain.start().x_m, terrain.start().y_m).map_or(0.0, |s| s.z_m);
+        let path = planned
+            .iter()
+            .map(|p| {
+                z_m = terrain.surface_at(p.x, p.y).map_or(z_m, |s| s.z_m);
+                Vec3::new(p.x as f32, p.y as f32, z_m as f32)
+            })
+            .collect();
+        let error = plan.result.as_ref().err().map(|e| {
+            let follows = if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" };
+            format!("{}: no path ({e}); following {follows}", plan.planner.as_str())
+        });
+        PlanNote { k_rid_deg_per_m: built.k_rid_deg_per_m.unwrap_or_default(), error, path }
+    });
+    Ok(Picked { controller: built.controller, plan })
+}
+
+/// One step of the page's plots (the Fig. 8 panels), as the page reads it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TraceSample {
+    pub t_s: f64,
+    pub steer_rad: f64,
+    /// Roll from the vertical (the bike's convention: positive to the right).
+    pub roll_rad: f64,
+    pub yaw_rad: f64,
+    /// The applied steering torque (scenario I's noise included).
+    pub torque_nm: f64,
+}
+
+/// What the page's readout shows of the episode now ([`Playground::state`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PageState {
+    pub t_s: f64,
+    pub steps: u64,
+    pub distance_m: f64,
+    pub max_distance_m: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+    /// How the episode ended (`None` while it runs).
+    pub termination: Option<&'static str>,
+    pub done: bool,
+    pub completed: bool,
+    pub lean_rad: f64,
+    pub steer_rad: f64,
+    pub yaw_rad: f64,
+    pub speed_mps: f64,
+    pub torque_nm: f64,
+    /// Scenario II's lateral force this step, N.
+    pub lateral_force_n: f64,
+    pub reward: f64,
+    pub episode_return: f64,
+    pub controller: String,
+    /// A baseline's gain, deg/m (`None` for the PID and the actor).
+    pub k_rid_deg_per_m: Option<f64>,
+    /// Why a baseline's planner found no path.
+    pub plan_error: Option<String>,
+    pub scenario: &'static str,
+    pub seed: u64,
+    pub terrain: String,
+    pub finish_x_m: f64,
+    pub time_limit_s: f64,
+}
+
+/// The simulation side of the page.
+#[wasm_bindgen]
+pub struct Playground {
+    terrain: Terrain,
+    unoccluded: Terrain,
+    /// Bumped whenever the terrain changes (the renderer rebuilds its mesh).
+    generation: u64,
+    env: Env,
+    /// The first info of every episode on this terrain (the start pose).
+    start: StepInfo,
+    scenario: Scenario,
+    seed: u64,
+    controller_name: String,
+    controller: Box<dyn Controller>,
+    /// The baseline's plan (re-planned whenever the terrain changes).
+    plan: Option<PlanNote>,
+    actor_onnx: Option<Vec<u8>>,
+    /// The episode in progress (sttw-core's stepping loop, as natively).
+    ep: Episode,
+    trail: Vec<Vec3>,
+    /// One sample per step: the plots.
+    trace: Vec<TraceSample>,
+}
+
+impl Playground {
+    fn with_terrain(terrain: Terrain) -> Result<Self, String> {
+        let env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).map_err(|e| e.to_string())?;
+        // A new environment is reset: its info is the start's.
+        let start = *env.info();
+        let Picked { controller, plan } = make_controller("pid", &env, &start, None)?;
+        let ep = Episode::start(&mut env.clone(), None, 0);
+        let mut pg = Self {
+            unoccluded: snapshot::unoccluded(&terrain),
+            terrain,
+            generation: 0,
+            env,
+            start,
+            scenario: Scenario::None,
+            seed: 0,
+            controller_name: "pid".into(),
+            controller,
+            plan,
+            actor_onnx: None,
+            ep,
+            trail: Vec::new(),
+            trace: Vec::new(),
+        };
+        pg.reset(0);
+        Ok(pg)
+    }
+
+    /// Swaps in a validated terrain: a new environment, the same controller
+    /// choice (a planner plans again on the new map), a fresh episode with
+    /// the current seed.
+    fn install(&mut self, terrain: Terrain) -> Result<(), String> {
+        let env = Env::new(terrain.clone(), EnvParams::default(), self.scenario).map_err(|e| e.to_string())?;
+        self.start = *env.info();
+        self.env = env;
+        self.unoccluded = snapshot::unoccluded(&terrain);
+        self.terrain = terrain;
+        self.generation += 1;
+        let name = self.controller_name.clone();
+        let picked = match make_controller(&name, &self.env, &self.start, self.actor_onnx.as_deref()) {
+            Ok(p) => p,
+            Err(_) => {
+                self.controller_name = "pid".into();
+                make_controller("pid", &self.env, &self.start, None)?
+            }
+        };
+        self.use_controller(picked);
+        self.reset(self.seed);
+        Ok(())
+    }
+
+    fn use_controller(&mut self, picked: Picked) {
+        self.controller = picked.controller;
+        self.plan = picked.plan;
+    }
+
+    pub fn env(&self) -> &Env {
+        &self.env
+    }
+
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
+    /// The last step's info (Rust callers: exact values, no JSON).
+    pub fn info(&self) -> &StepInfo {
+        &self.ep.info
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    pub fn trail(&self) -> &[Vec3] {
+        &self.trail
+    }
+
+    /// The path a baseline follows (empty for the PID and the actor).
+    pub fn planned_path(&self) -> &[Vec3] {
+        self.plan.as_ref().map_or(&[], |p| &p.path[..])
+    }
+
+    /// The scene for the renderer.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot::capture(&self.env, &self.ep.obs.grid, &self.unoccluded)
+    }
+
+    fn record(&mut self) {
+        let (i, b) = (&self.ep.info, &self.ep.info.bike);
+        self.trace.push(TraceSample { t_s: i.t_s, steer_rad: b.steer_rad, roll_rad: i.roll_from_vertical_rad, yaw_rad: b.yaw_rad, torque_nm: i.applied_steer_torque_nm });
+        self.push_trail();
+    }
+
+    fn push_trail(&mut self) {
+        if self.trail.len() < TRAIL_MAX {
+            let p = self.ep.info.rear_contact_m;
+            self.trail.push(Vec3::new(p.x as f32, p.y as f32, self.ep.info.surface_z_m as f32));
+        }
+    }
+
+    fn done(&self) -> bool {
+        self.ep.is_over()
+    }
+
+    /// The readout's state (typed; [`Playground::state`] is its JSON).
+    pub fn page_state(&self) -> PageState {
+        let i = &self.ep.info;
+        let b = &i.bike;
+        PageState {
+            t_s: i.t_s,
+            steps: i.steps,
+            distance_m: i.distance_m,
+            max_distance_m: i.max_distance_m,
+            x_m: i.rear_contact_m.x,
+            y_m: i.rear_contact_m.y,
+            heading_rad: i.heading_rad,
+            termination: self.ep.end.map(|t| t.as_str()),
+            done: self.done(),
+            completed: self.ep.end == Some(sttw_core::env::Termination::Finished),
+            lean_rad: i.roll_from_vertical_rad,
+            steer_rad: b.steer_rad,
+            yaw_rad: b.yaw_rad,
+            speed_mps: b.speed_mps,
+            torque_nm: i.applied_steer_torque_nm,
+            lateral_force_n: i.lateral_force_n,
+            reward: self.ep.last_reward,
+            episode_return: self.ep.episode_return,
+            controller: self.controller_name.clone(),
+            k_rid_deg_per_m: self.plan.as_ref().map(|p| p.k_rid_deg_per_m),
+            plan_error: self.plan.as_ref().and_then(|p| p.error.clone()),
+            scenario: self.scenario.as_str(),
+            seed: self.seed,
+            terrain: self.terrain.name().to_string(),
+            finish_x_m: self.terrain.finish_x_m(),
+            time_limit_s: self.env.time_limit_s(),
+        }
+    }
+
+    /// [`Playground::step`] for Rust callers (errors as the core's).
+    pub fn step_native(&mut self, n: u32) -> Result<u32, sttw_core::env::EnvError> {
+        let mut taken = 0;
+        while taken < n && self.ep.step(&mut self.env, self.controller.as_mut())? {
+            self.record();
+            taken += 1;
+        }
+        Ok(taken)
+    }
+}
+
+#[wasm_bindgen]
+impl Playground {
+    /// The playground on the training terrain with the PID controller.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Result<Playground, JsValue> {
+        let terrain = builtin("training").map_err(js_err)?;
+        Self::with_terrain(terrain).map_err(js_err)
+    }
+
+    /// Names of the built-in terrains (JSON array).
+    pub fn builtin_names() -> String {
+        serde_json::to_string(&BUILTIN_NAMES).unwrap_or_default()
+    }
+
+    /// The editable fields' names, labels and units (JSON array).
+    pub fn edit_fields() -> String {
+        serde_json::to_string(&edit::EDIT_FIELDS).unwrap_or_default()
+    }
+
+    /// The controllers that can be picked: the core's registry (JSON array
+    /// of {name, label, needs_actor, plans}).
+    pub fn controllers() -> String {
+        serde_json::to_string(&CONTROLLERS).unwrap_or_default()
+    }
+
+    /// Loads a terrain from its JSON text; on error the message names the
+    /// field and the current terrain stays.
+    pub fn load_terrain(&mut self, json_text: &str) -> Result<(), JsValue> {
+        let t = Terrain::from_json(json_text).map_err(js_err)?;
+        self.install(t).map_err(js_err)
+    }
+
+    pub fn load_builtin(&mut self, name: &str) -> Result<(), JsValue> {
+        let t = builtin(name).map_err(js_err)?;
+        self.install(t).map_err(js_err)
+    }
+
+    /// A procedurally generated terrain (difficulty in [0, 1]).
+    pub fn load_generated(&mut self, seed: u64, difficulty: f64) -> Result<(), JsValue> {
+        self.install(generate(seed, difficulty.clamp(0.0, 1.0))).map_err(js_err)
+    }
+
+    /// The current terrain as JSON (the native CLI reads the same file).
+    pub fn terrain_json(&self) -> String {
+        self.terrain.to_json()
+    }
+
+    /// The editable items of the terrain (JSON, see `edit::describe`).
+    pub fn describe_terrain(&self) -> String {
+        edit::describe(&self.terrain).to_string()
+    }
+
+    /// Applies one edit (JSON `{"op": …}`); the episode restarts on the
+    /// edited terrain. On error nothing changes and the message says why.
+    pub fn edit_terrain(&mut self, edit_json: &str) -> Result<(), JsValue> {
+        let e: Edit = serde_json::from_str(edit_json).map_err(|e| js_err(format!("bad edit: {e}")))?;
+        let t = edit::apply(&self.terrain, &e).map_err(js_err)?;
+        self.install(t).map_err(js_err)
+    }
+
+    /// The item under map point (x, y): `{"kind", "index"}` JSON or `null`.
+    pub fn pick(&self, x_m: f64, y_m: f64) -> String {
+        match edit::pick(&self.terrain, x_m, y_m) {
+            Some((kind, index)) => json!({"kind": kind, "index": index}).to_string(),
+            None => "null".into(),
+        }
+    }
+
+    /// Picks the controller by name (`pid`, `td3`, `apf`, `ryou`, `rrt`).
+    /// A planner that finds no path is no error: it drives its partial path
+    /// and `state().plan_error` says why.
+    pub fn set_controller(&mut self, name: &str) -> Result<(), JsValue> {
+        let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref()).map_err(js_err)?;
+        self.use_controller(picked);
+        self.controller_name = name.to_string();
+        self.reset(self.seed);
+        Ok(())
+    }
+
+    /// Loads an ONNX actor (checked: inputs grid [1,1,41,41] and state
+    /// [1,10], output [1,1]) and drives with it.
+    pub fn load_actor(&mut self, onnx: &[u8]) -> Result<(), JsValue> {
+        let actor = OnnxActor::from_bytes(onnx).map_err(js_err)?;
+        self.actor_onnx = Some(onnx.to_vec());
+        self.use_controller(Picked { controller: Box::new(actor), plan: None });
+        self.controller_name = "td3".into();
+        self.reset(self.seed);
+        Ok(())
+    }
+
+    pub fn has_actor(&self) -> bool {
+        self.actor_onnx.is_some()
+    }
+
+    /// `none`, `actuator`, `force` or `perception` (§5.2).
+    pub fn set_scenario(&mut self, name: &str) -> Result<(), JsValue> {
+        let s = match name {
+            "none" => Scenario::None,
+            "actuator" => Scenario::Actuator,
+            "force" => Scenario::Force,
+            "perception" => Scenario::Perception,
+            other => return Err(js_err(format!("unknown scenario `{other}`; known: none, actuator, force, perception"))),
+        };
+        self.scenario = s;
+        let t = self.terrain.clone();
+        self.install(t).map_err(js_err)
+    }
+
+    /// Starts a new episode; the seed drives the scenario's noise.
+    pub fn reset(&mut self, seed: u64) {
+        self.seed = seed;
+        self.ep = Episode::start(&mut self.env, Some(self.controller.as_mut()), seed);
+        self.trail.clear();
+        self.trace.clear();
+        self.record();
+    }
+
+    /// Advances up to `n` control steps (stops at the episode's end);
+    /// returns the steps taken. An environment error is thrown (the page
+    /// shows it), never dropped; a non-finite torque ends the episode as
+    /// `bad_action`, as natively.
+    pub fn step(&mut self, n: u32) -> Result<u32, JsValue> {
+        self.step_native(n).map_err(js_err)
+    }
+
+    /// Turbo: runs to the episode's end without drawing; returns the steps taken.
+    pub fn run(&mut self) -> Result<u32, JsValue> {
+        self.step(RUN_MAX_STEPS)
+    }
+
+    /// The episode's state (JSON): time, distance, termination, angles
+    /// (the bike's convention: positive lean and steer to the right), the
+    /// torque, reward and return; for a baseline its K_rid and, when its
+    /// planner found no path, why (`plan_error`).
+    pub fn state(&self) -> String {
+        serde_json::to_string(&self.page_state()).unwrap_or_default()
+    }
+
+    /// The 41 × 41 grid the agent sees now (row-major, ±1).
+    pub fn grid(&self) -> Vec<f32> {
+        self.ep.obs.grid.to_vec()
+    }
+
+    /// The grid as drawn: 0 passable, 1 blocked, 2 hidden by an occluder.
+    pub fn grid_classes(&self) -> Vec<u8> {
+        self.snapshot()
+            .cells
+            .iter()
+            .map(|c| match c.class {
+                CellClass::Passable => 0,
+                CellClass::Blocked => 1,
+                CellClass::Hidden => 2,
+            })
+            .collect()
+    }
+
+    /// The episode's trace from step `from` on: a JSON array of
+    /// [`TraceSample`]s (named fields; the page never counts columns).
+    pub fn trace_since(&self, from: usize) -> String {
+        serde_json::to_string(self.trace.get(from..).unwrap_or(&[])).unwrap_or_default()
+    }
+
+    /// Control period, s (25 Hz, §4.3).
+    pub fn control_dt_s(&self) -> f64 {
+        self.env.params().control_dt_s()
+    }
+
+    /// Mean time of one actor inference on the current observation, µs
+    /// (`n` runs, timed with the JS clock); errors when no actor is loaded.
+    pub fn actor_infer_us(&mut self, n: u32) -> Result<f64, JsValue> {
+        let bytes = self.actor_onnx.as_deref().ok_or_else(|| js_err("no TD3 actor is loaded"))?;
+        let mut actor = OnnxActor::from_bytes(bytes).map_err(js_err)?;
+        let n = n.max(1);
+        let t0 = js_sys::Date::now();
+        for _ in 0..n {
+            actor.torque_nm(&self.ep.obs.grid, &self.ep.obs.s_b).map_err(js_err)?;
+        }
+        Ok((js_sys::Date::now() - t0) * 1000.0 / n as f64)
+    }
+}
