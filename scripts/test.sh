@@ -21,7 +21,8 @@ ensure_chromium
   cd crate/wasm
   export WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/webdriver.json"
   wasm-pack test --node --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
-  wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
+  # The suites are configured for node; WASM_BINDGEN_USE_BROWSER runs them in the browser too.
+  WASM_BINDGEN_USE_BROWSER=1 wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
 )
 
 echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
