@@ -146,7 +146,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             // The keys a run may change: tuning and schedule.
             // (The replay is resized below, by the trainer.)
             let before = t.state.config;
-            t.state.config = sttw_train::Td3Config { replay_capacity: before.replay_capacity, foreign_share: before.foreign_share, ..cfg.td3_config_over(before) };
+            t.state.config = sttw_train::Td3Config { replay_capacity: before.replay_capacity, foreign_share: before.foreign_share, ..cfg.td3_config() };
             t.state.schedule = cfg.schedule;
             let capacity = cfg.tuning.replay_capacity;
             t.state.config.validate()?;
@@ -344,11 +344,7 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
         Ok((states, demonstrator))
     };
     let mut main_env = env_for(main_terrain, trainer.state.reward)?;
-    let (mut main_pool, main_demo) = pool_for(&mut main_env)?;
-    if let Some(min_x) = sched.explore_start_min_x_m {
-        main_pool.retain(|s| s.q[sttw_core::dynamics::idx::X] >= min_x);
-        eprintln!("  main terrain: {} exploring-start states at x >= {min_x} m", main_pool.len());
-    }
+    let (main_pool, main_demo) = pool_for(&mut main_env)?;
     trainer.set_main_starts(main_pool);
     if let Some(d) = main_demo {
         trainer.set_demonstrator(0, d);
@@ -436,7 +432,7 @@ mod tests {
         let old: TrainState = serde_json::from_str(include_str!("../tests/fixtures/state-before-config-files.json")).unwrap();
         let c = TrainConfig::from_state(&old);
         assert_eq!((c.tuning.tau, c.tuning.updates_per_step, c.tuning.bc_alpha, c.init.seed_replay_share, c.schedule.mirror_prob), (0.005, 0.5, 0.1, 0.5, 0.5));
-        assert_eq!(c.td3_config_over(old.config), old.config, "the config maps back onto the run's learner settings exactly");
+        assert_eq!(c.td3_config(), old.config, "the config maps back onto the run's learner settings exactly");
         let (args, base) = one_episode("cfg-old", 5);
         train(&args, false).unwrap();
         std::fs::remove_file(args.out.join(RUN_CONFIG_FILE)).unwrap();

@@ -30,10 +30,9 @@ pub fn actor(device: Device, spec: NetSpec) -> Owned<ActorNet> {
     Owned::build(device, |p| ActorNet::new(p, spec))
 }
 
-/// A critic, with layer normalisation where `layer_norm` (see
-/// [`super::Td3Config::critic_layer_norm`]).
-pub fn critic(device: Device, spec: NetSpec, layer_norm: bool) -> Owned<CriticNet> {
-    Owned::build(device, |p| CriticNet::new(p, spec, layer_norm))
+/// A critic.
+pub fn critic(device: Device, spec: NetSpec) -> Owned<CriticNet> {
+    Owned::build(device, |p| CriticNet::new(p, spec))
 }
 
 /// A target network: its (target, source) variable pairs, matched by name,

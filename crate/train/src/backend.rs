@@ -90,36 +90,11 @@ pub trait Learner {
         Err(TrainError::Backend("this algorithm cannot start from an exported actor (only TD3 can)".into()))
     }
 
-    /// Sets every network (actor, critics and their targets) to those a
-    /// checkpoint directory `dir` holds (`sttw train --init-networks`): a
-    /// run that starts from a model keeps the critics that learned beside
-    /// it, without its replay buffer; the optimisers start fresh. Only
-    /// TD3 can take it: an error for the others.
-    fn init_networks(&mut self, _dir: &Path) -> Result<(), TrainError> {
-        Err(TrainError::Backend("this algorithm cannot start from a checkpoint's networks (only TD3 can)".into()))
-    }
-
     /// While frozen, updates train the critics and move the targets but
     /// leave the actor as it is: critics learned from scratch under a
     /// given actor must first learn its values before their gradient may
     /// change it. Algorithms without the option ignore it.
     fn set_actor_frozen(&mut self, _frozen: bool) {}
-
-    /// Makes the TD3+BC term pull the actor toward this fixed actor's
-    /// actions on the sampled states instead of the replay's actions
-    /// (`sttw train --bc-reference`): a released fine-tune then stays near
-    /// the model it started from however far the replay's actions drift.
-    /// Only TD3 can take it: an error for the others.
-    fn set_bc_reference(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
-        Err(TrainError::Backend("only TD3 can take a BC reference actor".into()))
-    }
-
-    /// Moves the TD3+BC anchor back to the replay's actions
-    /// (`sttw train --resume --drop-bc-reference`), so that the actor may
-    /// move again once its critics have trained beside the reference (that
-    /// they then keep it near the reference's passes is not so: README,
-    /// third session of 2026-12-17). Without a reference it changes nothing.
-    fn clear_bc_reference(&mut self) {}
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -159,16 +134,7 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
         (**self).init_actor(w)
     }
-    fn init_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
-        (**self).init_networks(dir)
-    }
     fn set_actor_frozen(&mut self, frozen: bool) {
         (**self).set_actor_frozen(frozen)
-    }
-    fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
-        (**self).set_bc_reference(w)
-    }
-    fn clear_bc_reference(&mut self) {
-        (**self).clear_bc_reference()
     }
 }

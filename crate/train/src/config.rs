@@ -78,16 +78,6 @@ pub struct Td3Config {
     /// plain TD3.
     #[serde(default)]
     pub bc_alpha: f64,
-    /// Layer normalisation in the critics, after the concatenation and
-    /// after FC3 (before each ReLU), as in RLPD (Ball et al. 2023), where
-    /// it bounds the Q of actions far from the replay's. Why: every
-    /// fine-tune from the committed actor fell as its Q rose and its
-    /// return fell (README, fourth session of 2026-12-17): the actor
-    /// climbed critic error. It did not stop that fall (the same README
-    /// section). Not the paper's (false, the default); fixed for a run
-    /// (the critics' parameters differ).
-    #[serde(default)]
-    pub critic_layer_norm: bool,
     /// Share of each mini-batch drawn from the seeded transitions of other
     /// runs (`--seed-replay`), kept apart from the run's own ring and never
     /// overwritten; the rest from the ring (RLPD's symmetric sampling, Ball
@@ -95,46 +85,7 @@ pub struct Td3Config {
     /// the ring and are drawn uniformly with the run's own.
     #[serde(default)]
     pub foreign_share: f64,
-    /// Number of critics N (the paper's TD3: 2). With N > 2 the target and
-    /// the actor's objective take one Q of them all, combined as
-    /// [`Self::critic_min`] says, so that an actor can less easily climb
-    /// one critic's error. Why: every fine-tune from the committed
-    /// actor fell as its Q rose and its return fell (README, fourth
-    /// session of 2026-12-17). Critic k (from 1) learns at `critic1_lr` for
-    /// odd k and `critic2_lr` for even k. Fixed for a run.
-    #[serde(default = "two_critics")]
-    pub critic_count: usize,
-    /// How the N critics combine into the one Q of the target and of the
-    /// actor's objective. With two critics both kinds are TD3's min(Q1, Q2).
-    #[serde(default)]
-    pub critic_min: CriticMin,
 }
-
-/// How [`Td3Config::critic_count`] critics combine (in the target and in the
-/// actor's objective alike).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CriticMin {
-    /// The minimum over all N (Maxmin Q-learning): more pessimistic the
-    /// more critics. With four, the critics' Q ran away downward (README,
-    /// sixth session of 2026-12-17).
-    #[default]
-    All,
-    /// The minimum of two means, of the odd critics (Q1, Q3, …) and of the
-    /// even ones (Q2, Q4, …): clipped double Q whose two estimates are
-    /// each an ensemble average, so that the actor climbs less of any one
-    /// critic's error without the four-fold minimum's pessimism. Needs an
-    /// even count.
-    Halves,
-}
-
-fn two_critics() -> usize {
-    2
-}
-
-/// The most critics a run may have (each beyond two costs about 0.4 of a
-/// two-critic training step: four took 1.8× the time per step of two).
-pub const MAX_CRITICS: usize = 10;
 
 impl Default for Td3Config {
     fn default() -> Self {
@@ -156,10 +107,7 @@ impl Default for Td3Config {
             warmup_steps: 5_000,
             updates_per_step: 1.0,
             bc_alpha: 0.0,
-            critic_layer_norm: false,
             foreign_share: 0.0,
-            critic_count: two_critics(),
-            critic_min: CriticMin::All,
         }
     }
 }
@@ -202,10 +150,6 @@ pub struct ScheduleConfig {
     /// … and turned by a uniform draw in ±this, rad.
     #[serde(default)]
     pub explore_start_yaw_rad: f64,
-    /// On the main terrain, exploring starts only from pool states at or
-    /// past this x, m (a curriculum on the hardest section; none: all).
-    #[serde(default)]
-    pub explore_start_min_x_m: Option<f64>,
     /// Seeded generated terrains trained on besides the main one (0: the
     /// paper's single training terrain). Their seeds and difficulties are
     /// fixed by their index, so a resumed run rebuilds the same set.
@@ -221,18 +165,6 @@ pub struct ScheduleConfig {
     /// of the terrains trained on. 0 is the paper's (no augmentation).
     #[serde(default)]
     pub mirror_prob: f64,
-    /// Generated terrains drawn by how often the policy fails them
-    /// (prioritised level replay, Jiang et al. 2021, with the failure rate
-    /// as the score): a terrain's weight is this floor plus its failure
-    /// rate, so one the policy always fails is drawn (1 + floor) / floor
-    /// times as often as one it always passes. 0 draws them uniformly (the
-    /// earlier runs' stream, unchanged).
-    #[serde(default)]
-    pub generated_terrain_priority_floor: f64,
-    /// Weight of the newest episode in a terrain's failure rate (an
-    /// exponential moving average; unvisited terrains start at 1).
-    #[serde(default = "default_failure_ema")]
-    pub terrain_failure_ema: f64,
     /// Generated terrains easier than this are not drawn (a curriculum on
     /// the hard end; difficulties run over [`GENERATED_DIFFICULTY`], so a
     /// floor above its top keeps only the hardest terrain). 0: all, the
@@ -272,10 +204,6 @@ pub struct ScheduleConfig {
     pub demo_episode_prob: f64,
 }
 
-fn default_failure_ema() -> f64 {
-    0.3
-}
-
 fn default_hard_prob() -> f64 {
     1.0
 }
@@ -289,12 +217,9 @@ impl Default for ScheduleConfig {
             explore_start_prob: 0.0,
             explore_start_offset_m: 0.0,
             explore_start_yaw_rad: 0.0,
-            explore_start_min_x_m: None,
             generated_terrains: 0,
             generated_terrain_prob: 0.0,
             mirror_prob: 0.0,
-            generated_terrain_priority_floor: 0.0,
-            terrain_failure_ema: default_failure_ema(),
             generated_terrain_min_difficulty: 0.0,
             generated_terrain_min_difficulty_prob: default_hard_prob(),
             generated_terrain_gate_prob: 0.0,
@@ -311,7 +236,6 @@ impl ScheduleConfig {
             ("explore_start_prob", self.explore_start_prob),
             ("generated_terrain_prob", self.generated_terrain_prob),
             ("mirror_prob", self.mirror_prob),
-            ("terrain_failure_ema", self.terrain_failure_ema),
             ("generated_terrain_min_difficulty_prob", self.generated_terrain_min_difficulty_prob),
             ("generated_terrain_gate_prob", self.generated_terrain_gate_prob),
             ("demo_episode_prob", self.demo_episode_prob),
@@ -323,7 +247,6 @@ impl ScheduleConfig {
         for (field, v) in [
             ("explore_start_offset_m", self.explore_start_offset_m),
             ("explore_start_yaw_rad", self.explore_start_yaw_rad),
-            ("generated_terrain_priority_floor", self.generated_terrain_priority_floor),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
@@ -408,12 +331,6 @@ impl Td3Config {
         if !(self.foreign_share.is_finite() && (0.0..1.0).contains(&self.foreign_share)) {
             return bad("foreign_share", self.foreign_share, "must be in [0, 1)");
         }
-        if !(2..=MAX_CRITICS).contains(&self.critic_count) {
-            return bad("critic_count", self.critic_count as f64, "must be 2 to 10 (clipped double Q needs two)");
-        }
-        if self.critic_min == CriticMin::Halves && self.critic_count % 2 != 0 {
-            return bad("critic_count", self.critic_count as f64, "must be even for critic_min halves (two equal halves)");
-        }
         if self.replay_capacity < self.batch_size {
             return bad("replay_capacity", self.replay_capacity as f64, "must hold at least one mini-batch");
         }
@@ -458,22 +375,16 @@ mod tests {
     }
 
     #[test]
-    fn two_critics_unless_told_and_a_state_from_before_the_field_reads_as_two() {
-        let c = Td3Config::default();
-        assert_eq!(c.critic_count, 2);
-        let mut v = serde_json::to_value(&c).unwrap();
-        v.as_object_mut().unwrap().remove("critic_count");
-        v.as_object_mut().unwrap().remove("critic_min");
-        let back: Td3Config = serde_json::from_value(v).unwrap();
-        assert_eq!((back.critic_count, back.critic_min), (2, CriticMin::All));
-        let five = Td3Config { critic_count: 5, ..c };
-        assert!(five.validate().is_ok());
-        let lrs: Vec<f64> = (0..5).map(|k| five.critic_lr(k)).collect();
-        assert_eq!(lrs, [1e-3, 1.5e-3, 1e-3, 1.5e-3, 1e-3]);
-        for n in [0, 1, MAX_CRITICS + 1] {
-            let e = Td3Config { critic_count: n, ..c }.validate().unwrap_err().to_string();
-            assert!(e.contains("critic_count"), "{e}");
+    fn a_state_from_before_the_removed_fields_still_reads() {
+        // Checkpoints from before these settings were removed hold them;
+        // a run that used them is refused by checkpoint::read_state.
+        let mut v = serde_json::to_value(Td3Config::default()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        for (k, x) in [("critic_count", serde_json::json!(2)), ("critic_min", serde_json::json!("all")), ("critic_layer_norm", serde_json::json!(false)), ("control_hz", serde_json::json!(25.0)), ("episode_s", serde_json::json!(11.0))] {
+            o.insert(k.into(), x);
         }
+        assert_eq!(serde_json::from_value::<Td3Config>(v).unwrap(), Td3Config::default());
+        assert_eq!([0, 1, 2].map(|k| Td3Config::default().critic_lr(k)), [1e-3, 1.5e-3, 1e-3]);
     }
 
     #[test]

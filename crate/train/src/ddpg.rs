@@ -36,7 +36,7 @@ impl TchDdpg {
     /// Fresh networks; the critic learns at TD3's first critic rate.
     pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
         let (a, at) = (actor(device, spec), actor(device, spec));
-        let (c, ct) = (critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm));
+        let (c, ct) = (critic(device, spec), critic(device, spec));
         let adam = AdamConfig::default();
         let actor_opt = Adam::new(&a.vs, cfg.actor_lr, adam);
         let critic_opt = Adam::new(&c.vs, cfg.critic1_lr, adam);

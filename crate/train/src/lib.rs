@@ -31,11 +31,11 @@ pub mod weight_average;
 
 pub use algo::{build_learner, Algo, AlgoConfig};
 pub use backend::{ExploreDraw, Learner, UpdateStats};
-pub use config::{AdamConfig, CriticMin, ScheduleConfig, Td3Config};
+pub use config::{AdamConfig, ScheduleConfig, Td3Config};
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
-pub use td3::{network_files, TchTd3, NETWORK_FILES};
+pub use td3::{TchTd3, NETWORK_FILES};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
 pub use train_config::{ConfigError, InitConfig, LearnerConfig, RunConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE};
 pub use trainer::{Arena, EpisodeRecord, EvalRecord, TrainState, Trainer};

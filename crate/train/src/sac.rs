@@ -57,8 +57,8 @@ pub struct TchSac {
 impl TchSac {
     pub fn new(cfg: Td3Config, extra: AlgoConfig, spec: NetSpec, device: Device) -> Self {
         let actor = Owned::build(device, |p| GaussianActorNet::new(p, spec));
-        let critics = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
-        let critic_targets = [critic(device, spec, cfg.critic_layer_norm), critic(device, spec, cfg.critic_layer_norm)];
+        let critics = [critic(device, spec), critic(device, spec)];
+        let critic_targets = [critic(device, spec), critic(device, spec)];
         let alpha_vs = VarStore::new(device);
         let log_alpha = alpha_vs.root().var("log_alpha", &[1], tch::nn::Init::Const(extra.sac_init_alpha.ln()));
         let adam = AdamConfig::default();

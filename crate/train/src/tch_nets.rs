@@ -65,9 +65,6 @@ pub struct TwoBranchNet {
     fc2: nn::Linear,
     fc3: nn::Linear,
     fc4: nn::Linear,
-    /// Layer norms after the concatenation and after FC3 (critics only,
-    /// when asked: [`super::Td3Config::critic_layer_norm`]).
-    norms: Option<(nn::LayerNorm, nn::LayerNorm)>,
     scale: Tensor,
 }
 
@@ -89,17 +86,7 @@ impl TwoBranchNet {
         let last = nn::Init::Uniform { lo: -LAST_LAYER_INIT, up: LAST_LAYER_INIT };
         let fc4 = nn::linear(vs / "fc4", spec.fc3 as i64, outputs as i64, nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true });
         let scale = Tensor::from_slice(&STATE_SCALE).to_device(vs.device()).view([1, STATE_LEN as i64]);
-        Self { spec, conv, fc1, fc2, fc3, fc4, norms: None, scale }
-    }
-
-    /// As [`new`](Self::new), with layer norms (learned gain and bias)
-    /// after the concatenation and after FC3, each before its ReLU.
-    pub fn with_layer_norms(vs: &nn::Path, spec: NetSpec, extra_inputs: usize, outputs: usize) -> Self {
-        let mut net = Self::new(vs, spec, extra_inputs, outputs);
-        let concat = nn::layer_norm(vs / "ln_concat", vec![(spec.fc1 + spec.fc2) as i64], Default::default());
-        let fc3 = nn::layer_norm(vs / "ln_fc3", vec![spec.fc3 as i64], Default::default());
-        net.norms = Some((concat, fc3));
-        net
+        Self { spec, conv, fc1, fc2, fc3, fc4, scale }
     }
 
     /// `grid` `[B, 1, 41, 41]`, `s_b` `[B, 10]` raw, `extra` `[B, n]` or
@@ -113,10 +100,7 @@ impl TwoBranchNet {
         };
         let b = b.apply(&self.fc2);
         let x = Tensor::cat(&[a, b], 1);
-        match &self.norms {
-            None => x.relu().apply(&self.fc3).relu().apply(&self.fc4),
-            Some((n1, n3)) => x.apply(n1).relu().apply(&self.fc3).apply(n3).relu().apply(&self.fc4),
-        }
+        x.relu().apply(&self.fc3).relu().apply(&self.fc4)
     }
 
     pub fn spec(&self) -> &NetSpec {
@@ -261,8 +245,8 @@ impl QValuesNet {
 pub struct CriticNet(pub TwoBranchNet);
 
 impl CriticNet {
-    pub fn new(vs: &nn::Path, spec: NetSpec, layer_norm: bool) -> Self {
-        Self(if layer_norm { TwoBranchNet::with_layer_norms(vs, spec, 1, 1) } else { TwoBranchNet::new(vs, spec, 1, 1) })
+    pub fn new(vs: &nn::Path, spec: NetSpec) -> Self {
+        Self(TwoBranchNet::new(vs, spec, 1, 1))
     }
 
     /// `action` `[B, 1]`, normalised.

@@ -1,10 +1,7 @@
 //! TD3 (§3.5) in libtorch: the update reads like eqs. (4)–(8), in order.
 //!
 //! Six networks: critics Q_1, Q_2, actor μ and their targets Q'_1, Q'_2,
-//! μ' (initialised equal to their sources); with
-//! [`Td3Config::critic_count`] N > 2, N critics and their targets, every
-//! `min_k` below over all N or of the two halves' means
-//! ([`Td3Config::critic_min`]; not the paper's). Per update:
+//! μ' (initialised equal to their sources). Per update:
 //! * eq. (5): y = r + γ·(1 − done)·min_k Q'_k(s', clip(μ'(s') + clip(ε), a_min, a_max));
 //!   `done` is 1 only for a real end (fell off, collided, capsized,
 //!   finished), so a time-limit end is bootstrapped through;
@@ -16,7 +13,7 @@
 use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
-use super::config::{AdamConfig, CriticMin, Td3Config};
+use super::config::{AdamConfig, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
@@ -42,10 +39,6 @@ pub struct TchTd3 {
     /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
     /// sets it before every update from the schedule).
     actor_frozen: bool,
-    /// The fixed actor the TD3+BC term pulls toward instead of the
-    /// replay's actions ([`Learner::set_bc_reference`]); checkpointed as
-    /// [`BC_REFERENCE_FILE`] so that a resumed run keeps it.
-    bc_reference: Option<Owned<ActorNet>>,
     spec: NetSpec,
 }
 
@@ -55,28 +48,21 @@ impl TchTd3 {
     pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
         let actor_src = actor(device, spec);
         let actor_target = actor(device, spec);
-        // All critics, then all their targets: for two, the order (and so
-        // the initial weights from one seed) of the two-critic build.
-        let n = cfg.critic_count;
-        let critics: Vec<_> = (0..n).map(|_| critic(device, spec, cfg.critic_layer_norm)).collect();
-        let critic_targets: Vec<_> = (0..n).map(|_| critic(device, spec, cfg.critic_layer_norm)).collect();
+        // Both critics, then both targets (the order fixes the initial
+        // weights drawn from one seed).
+        let critics: Vec<_> = (0..CRITICS).map(|_| critic(device, spec)).collect();
+        let critic_targets: Vec<_> = (0..CRITICS).map(|_| critic(device, spec)).collect();
         let adam = AdamConfig::default();
         let actor_opt = Adam::new(&actor_src.vs, cfg.actor_lr, adam);
         let critic_opts = critics.iter().enumerate().map(|(k, c)| Adam::new(&c.vs, cfg.critic_lr(k), adam)).collect();
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = critic_targets.iter().zip(&critics).map(|(t, c)| Target::of(&t.vs, &c.vs)).collect();
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, actor_frozen: false, bc_reference: None, spec }
+        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, actor_frozen: false, spec }
     }
 
     pub fn device(&self) -> Device {
         self.device
-    }
-
-    /// The BC reference actor's weights, if it has one
-    /// ([`Learner::set_bc_reference`]).
-    pub fn bc_reference_weights(&self) -> Option<ActorWeights> {
-        self.bc_reference.as_ref().map(|r| r.net.weights())
     }
 
     /// μ(s) for a batch (no gradient), normalised.
@@ -85,10 +71,10 @@ impl TchTd3 {
     }
 }
 
-/// The networks of a two-critic checkpoint, without the optimiser states:
-/// what `sttw train --init-networks` reads, and what
-/// `scripts/package_model.sh` keeps of the chosen checkpoint in
-/// `models/td3-training/networks/`. [`network_files`] for N critics.
+/// TD3's two critics (§3.5: clipped double Q).
+const CRITICS: usize = 2;
+
+/// The networks of a checkpoint, without the optimiser states.
 pub const NETWORK_FILES: [&str; 6] = [ACTOR_FILE, ACTOR_TARGET_FILE, "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
 
 const ACTOR_TARGET_FILE: &str = "actor_target.ot";
@@ -106,16 +92,18 @@ fn adam_critic_file(k: usize) -> String {
     format!("adam_critic{}.ot", k + 1)
 }
 
-/// The networks of a checkpoint with `critic_count` critics: the actor and
-/// its target, the critics, then their targets ([`NETWORK_FILES`] for two).
-pub fn network_files(critic_count: usize) -> Vec<String> {
+/// [`NETWORK_FILES`] as the order the networks are saved in: the actor
+/// and its target, the critics, then their targets.
+fn network_files() -> Vec<String> {
     let mut files = vec![ACTOR_FILE.to_string(), ACTOR_TARGET_FILE.to_string()];
-    files.extend((0..critic_count).map(critic_file));
-    files.extend((0..critic_count).map(critic_target_file));
+    files.extend((0..CRITICS).map(critic_file));
+    files.extend((0..CRITICS).map(critic_target_file));
     files
 }
 
-/// The BC reference actor's file in a checkpoint (only where the run has one).
+/// A checkpoint file of the fixed TD3+BC anchor that earlier builds had
+/// (`--bc-reference`, removed: docs/log/2026-12-18-flags-removed.md); a
+/// checkpoint holding one is refused ([`super::checkpoint::read_state`]).
 pub const BC_REFERENCE_FILE: &str = "bc_reference.ot";
 
 impl Learner for TchTd3 {
@@ -138,7 +126,7 @@ impl Learner for TchTd3 {
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {
             let a2 = (self.actor_target.net.forward(&t.s2_a, &t.s2_b) + eps.clamp(-c, c)).clamp(-1.0, 1.0);
-            &t.r + (1.0 - &t.done) * gamma * min_q(&self.critic_targets, self.cfg.critic_min, &t.s2_a, &t.s2_b, &a2)
+            &t.r + (1.0 - &t.done) * gamma * min_q(&self.critic_targets, &t.s2_a, &t.s2_b, &a2)
         });
 
         // Eq. (4): each critic regresses onto y.
@@ -150,27 +138,20 @@ impl Learner for TchTd3 {
             // The critics' weights are held fixed: only the actor gets gradients.
             let critics = &self.critics;
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
-            let (bc_alpha, how) = (self.cfg.bc_alpha, self.cfg.critic_min);
+            let bc_alpha = self.cfg.bc_alpha;
             let frozen: Vec<_> = critics.iter().map(|c| &c.vs).collect();
             let loss = with_frozen(&frozen, || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
-                let q = min_q(critics, how, &t.s_a, &t.s_b, &mu);
+                let q = min_q(critics, &t.s_a, &t.s_b, &mu);
                 let loss = if bc_alpha > 0.0 {
                     // TD3+BC: λ = α / mean|Q| (no gradient through λ).
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
-                    let anchor = match &self.bc_reference {
-                        // A fixed actor on every sampled state (its actions
-                        // need no gradient): the pull cannot follow the actor
-                        // as the replay's own actions do (README, 2026-12-17).
-                        Some(r) => (&mu - tch::no_grad(|| r.net.forward(&t.s_a, &t.s_b))).square().mean(None),
-                        // The actor's own actions only: pulled toward a
-                        // demonstrator's too, the actor collapsed (README).
-                        // On the device: no host read beside λ's.
-                        None => {
-                            let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
-                            ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n
-                        }
-                    };
+                    // The actor's own actions only: pulled toward a
+                    // demonstrator's too, the actor collapsed
+                    // (docs/log/2026-12-16-s2-demonstrations-ft-k2-1050.md).
+                    // On the device: no host read beside λ's.
+                    let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
+                    let anchor = ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n;
                     -q.mean(None) * lambda + anchor
                 } else {
                     -q.mean(None)
@@ -206,34 +187,22 @@ impl Learner for TchTd3 {
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let files = network_files(self.critics.len());
+        let files = network_files();
         let nets = [&self.actor, &self.actor_target].into_iter().map(|a| &a.vs).chain(self.critics.iter().chain(&self.critic_targets).map(|c| &c.vs));
         let stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
         let opt_files: Vec<_> = (0..self.critics.len()).map(adam_critic_file).collect();
         let mut opts = vec![(&self.actor_opt, ADAM_ACTOR_FILE)];
         opts.extend(self.critic_opts.iter().zip(opt_files.iter().map(String::as_str)));
-        save_stores(dir, &stores, &opts)?;
-        match &self.bc_reference {
-            Some(r) => save_stores(dir, &[(&r.vs, BC_REFERENCE_FILE)], &[]),
-            None => Ok(()),
-        }
+        save_stores(dir, &stores, &opts)
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
-        // The networks as `init_networks` reads them, then the optimisers.
-        self.init_networks(dir)?;
+        // The networks, then the optimisers.
+        self.load_networks(dir)?;
         let opt_files: Vec<_> = (0..self.critic_opts.len()).map(adam_critic_file).collect();
         let mut opts = vec![(&mut self.actor_opt, ADAM_ACTOR_FILE)];
         opts.extend(self.critic_opts.iter_mut().zip(opt_files.iter().map(String::as_str)));
-        load_stores(dir, &mut [], &mut opts)?;
-        self.bc_reference = if dir.join(BC_REFERENCE_FILE).is_file() {
-            let mut r = actor(self.device, self.spec);
-            load_stores(dir, &mut [(&mut r.vs, BC_REFERENCE_FILE)], &mut [])?;
-            Some(r)
-        } else {
-            None
-        };
-        Ok(())
+        load_stores(dir, &mut [], &mut opts)
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
@@ -247,50 +216,30 @@ impl Learner for TchTd3 {
         Ok(())
     }
 
-    fn init_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
-        let files = network_files(self.critics.len());
-        let nets = [&mut self.actor, &mut self.actor_target].into_iter().map(|a| &mut a.vs).chain(self.critics.iter_mut().chain(self.critic_targets.iter_mut()).map(|c| &mut c.vs));
-        let mut stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
-        // In place: the soft-update pairs still point at the same tensors.
-        load_stores(dir, &mut stores, &mut [])
-    }
-
     fn set_actor_frozen(&mut self, frozen: bool) {
         self.actor_frozen = frozen;
     }
-
-    fn set_bc_reference(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
-        let mut r = actor(self.device, self.spec);
-        r.net.set_weights(w).map_err(|e| TrainError::Backend(format!("BC reference actor: {e}")))?;
-        self.bc_reference = Some(r);
-        Ok(())
-    }
-
-    fn clear_bc_reference(&mut self) {
-        self.bc_reference = None;
-    }
 }
 
-/// The critics' Q(s, a) combined as `how` says: min_k Q_k over all, or
-/// the minimum of the odd and the even critics' means (both clipped double
-/// Q for two).
-fn min_q(critics: &[Owned<CriticNet>], how: CriticMin, s_a: &Tensor, s_b: &Tensor, a: &Tensor) -> Tensor {
-    match how {
-        CriticMin::All => {
-            let mut q = critics[0].net.forward(s_a, s_b, a);
-            for c in &critics[1..] {
-                q = q.minimum(&c.net.forward(s_a, s_b, a));
-            }
-            q
-        }
-        CriticMin::Halves => {
-            let half = |first: usize| {
-                let qs: Vec<Tensor> = critics.iter().skip(first).step_by(2).map(|c| c.net.forward(s_a, s_b, a)).collect();
-                Tensor::stack(&qs, 0).mean_dim([0].as_slice(), false, tch::Kind::Float)
-            };
-            half(0).minimum(&half(1))
-        }
+impl TchTd3 {
+    /// Every network from the checkpoint directory `dir`, in place (the
+    /// soft-update pairs still point at the same tensors).
+    fn load_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
+        let files = network_files();
+        let nets = [&mut self.actor, &mut self.actor_target].into_iter().map(|a| &mut a.vs).chain(self.critics.iter_mut().chain(self.critic_targets.iter_mut()).map(|c| &mut c.vs));
+        let mut stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
+        load_stores(dir, &mut stores, &mut [])
     }
+
+}
+
+/// min_k Q_k(s, a) over the critics (clipped double Q).
+fn min_q(critics: &[Owned<CriticNet>], s_a: &Tensor, s_b: &Tensor, a: &Tensor) -> Tensor {
+    let mut q = critics[0].net.forward(s_a, s_b, a);
+    for c in &critics[1..] {
+        q = q.minimum(&c.net.forward(s_a, s_b, a));
+    }
+    q
 }
 
 /// Loads only the actor of a checkpoint directory (for export).
@@ -317,28 +266,15 @@ mod tests {
     use crate::Td3Config;
 
     #[test]
-    fn the_minimum_is_taken_over_every_critic() {
+    fn the_target_and_the_actor_take_the_smaller_of_the_two_critics() {
         tch::manual_seed(4);
-        let spec = NetSpec::default();
-        let l = TchTd3::new(Td3Config { critic_count: 4, ..Td3Config::default() }, spec, Device::Cpu);
+        let l = TchTd3::new(Td3Config::default(), NetSpec::default(), Device::Cpu);
         let g = Tensor::rand([16, 1, 41, 41], (tch::Kind::Float, Device::Cpu));
         let s = Tensor::randn([16, STATE_LEN as i64], (tch::Kind::Float, Device::Cpu));
         let a = Tensor::rand([16, 1], (tch::Kind::Float, Device::Cpu)) * 2.0 - 1.0;
-        let each: Vec<Tensor> = l.critics.iter().map(|c| c.net.forward(&g, &s, &a)).collect();
-        let m = min_q(&l.critics, CriticMin::All, &g, &s, &a);
-        let stacked = Tensor::stack(&each, 0);
-        assert!(m.equal(&stacked.amin([0].as_slice(), false)), "not the elementwise minimum of all four");
-        // Four fresh critics disagree, and the minimum is strictly below
-        // the first two's somewhere (the other two are not ignored).
-        let two = each[0].minimum(&each[1]);
-        assert!(bool::try_from(m.lt_tensor(&two).any()).unwrap(), "critics 3 and 4 never lowered the minimum");
-        // Halves: the minimum of (Q1 + Q3)/2 and (Q2 + Q4)/2.
-        let h = min_q(&l.critics, CriticMin::Halves, &g, &s, &a);
-        let want = ((&each[0] + &each[2]) / 2.0).minimum(&((&each[1] + &each[3]) / 2.0));
-        assert!(f64::try_from((&h - &want).abs().max()).unwrap() < 1e-6, "not the minimum of the two halves' means");
-        assert!(bool::try_from(h.gt_tensor(&m).any()).unwrap(), "halves never above the four-fold minimum");
-        // Two critics: both kinds are TD3's min(Q1, Q2), bit for bit.
-        let l2 = TchTd3::new(Td3Config::default(), spec, Device::Cpu);
-        assert!(min_q(&l2.critics, CriticMin::All, &g, &s, &a).equal(&min_q(&l2.critics, CriticMin::Halves, &g, &s, &a)));
+        let (q1, q2) = (l.critics[0].net.forward(&g, &s, &a), l.critics[1].net.forward(&g, &s, &a));
+        assert!(min_q(&l.critics, &g, &s, &a).equal(&q1.minimum(&q2)));
+        // Two fresh critics disagree: each is the smaller somewhere.
+        assert!(bool::try_from(q1.lt_tensor(&q2).any()).unwrap() && bool::try_from(q2.lt_tensor(&q1).any()).unwrap());
     }
 }

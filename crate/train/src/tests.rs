@@ -88,41 +88,6 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn three_critics_train_keep_all_their_files_and_resume_exactly() {
-    let dir = scratch("three-critics");
-    let mut t = trainer_with(&dir, 6, Td3Config { critic_count: 3, ..small_config() });
-    while t.state.total_steps < 250 {
-        let rec = t.train_episode().unwrap();
-        assert!(rec.critic_loss.is_none_or(f32::is_finite) && rec.mean_q.is_none_or(f32::is_finite), "{rec:?}");
-    }
-    assert!(t.state.updates > 0, "no update ran");
-    t.checkpoint().unwrap();
-    let ck = checkpoint::find(&dir).unwrap();
-    let files = network_files(3);
-    assert_eq!(files.len(), 8);
-    assert_eq!(&network_files(2)[..], &NETWORK_FILES.map(String::from)[..], "two critics: the files of the two-critic build");
-    for f in files.iter().map(String::as_str).chain(["adam_critic3.ot"]) {
-        assert!(ck.join(f).is_file(), "no {f} in the checkpoint");
-    }
-    let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
-    let mut r = resumed(&dir);
-    assert_eq!(r.state.config.critic_count, 3);
-    let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!((x.episode_return, x.critic_loss, x.mean_q), (y.episode_return, y.critic_loss, y.mean_q), "the resumed run differs");
-    }
-    // Networks are read by name: a two-critic learner takes the actor and
-    // the first two critics (the command line refuses that mismatch before
-    // loading: cli::train), and a four-critic one finds no fourth critic.
-    let mut two = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
-    two.init_networks(&ck).unwrap();
-    let mut four = TchTd3::new(Td3Config { critic_count: 4, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
-    let e = four.init_networks(&ck).unwrap_err().to_string();
-    assert!(e.contains("critic4.ot"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
 fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
@@ -280,40 +245,6 @@ fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
 }
 
 #[test]
-fn prioritised_terrains_are_drawn_by_failure_rate_and_the_rates_survive_a_resume() {
-    let dir = scratch("priority");
-    let mut t = trainer_with_arenas(&dir, 21, 2);
-    // Uniform by default: no failure rates are kept.
-    assert_eq!(t.state.schedule.generated_terrain_priority_floor, 0.0);
-    let uniform: Vec<usize> = (0..400).map(|_| t.draw_generated()).collect();
-    assert!(t.terrain_failure().is_empty());
-    let ones = uniform.iter().filter(|&&i| i == 1).count();
-    assert!((150..=250).contains(&ones), "uniform draw gave arena 1 {ones} of 400 times");
-
-    // Weight floor + rate: 0.05 + 1 against 0.05 + 0, so arena 1 about 95 %.
-    t.state.schedule.generated_terrain_priority_floor = 0.05;
-    t.state.terrain_failure = vec![1.0, 0.0];
-    let ones = (0..2000).filter(|_| t.draw_generated() == 1).count();
-    assert!(ones > 1800 && ones < 2000, "arena 1 drawn {ones} of 2000 times");
-
-    // An episode moves its terrain's rate toward 1 (failed) or 0 (finished).
-    t.state.schedule.generated_terrain_prob = 1.0;
-    t.state.terrain_failure = vec![0.5, 0.5];
-    let rec = t.train_episode().unwrap();
-    assert!(rec.arena >= 1);
-    let a = t.state.schedule.terrain_failure_ema;
-    let target = if rec.termination == sttw_core::env::Termination::Finished { 0.0 } else { 1.0 };
-    let expect = (1.0 - a) * 0.5 + a * target;
-    assert!((t.terrain_failure()[rec.arena - 1] - expect).abs() < 1e-12);
-    assert_eq!(t.terrain_failure()[2 - rec.arena], 0.5, "the other terrain's rate moved");
-    t.checkpoint().unwrap();
-    let r = resumed(&dir);
-    assert_eq!(r.terrain_failure(), t.terrain_failure());
-    assert_eq!(r.state.schedule.generated_terrain_priority_floor, 0.05);
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
 fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_resume() {
     let dir = scratch("gate-share");
     let mut t = trainer_with_arenas(&dir, 23, 8);
@@ -325,13 +256,10 @@ fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_r
     assert_eq!(draws(&mut t), [3, 6].into(), "every draw keeps to the gated runways");
     t.state.schedule.generated_terrain_gate_prob = 0.5;
     assert_eq!(draws(&mut t), (1..=8).collect(), "half of them: the rest take any");
-    // Within the minimum difficulty (arenas 5–8), only arena 6; prioritised too.
+    // Within the minimum difficulty (arenas 5–8), only arena 6.
     t.state.schedule.generated_terrain_gate_prob = 1.0;
     t.state.schedule.generated_terrain_min_difficulty = 0.6;
     assert_eq!(draws(&mut t), [6].into());
-    t.state.schedule.generated_terrain_priority_floor = 0.1;
-    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0];
-    assert_eq!(draws(&mut t), [6].into(), "a failing runway without a gate is not drawn");
     // No gated runway at that difficulty: the draw takes any rather than none.
     t.set_gates(6, 0);
     assert_eq!(draws(&mut t), [5, 6, 7, 8].into());
@@ -359,10 +287,6 @@ fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_re
     t.state.schedule.generated_terrain_min_difficulty = 0.6;
     let hard: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
     assert_eq!(hard, (5..=8).collect(), "arenas 5–8 hold generated terrains 4–7");
-    // Prioritised draws keep the minimum too, even where an easy terrain fails most.
-    t.state.schedule.generated_terrain_priority_floor = 0.1;
-    t.state.terrain_failure = vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
-    assert!((0..400).all(|_| t.draw_generated() >= 5));
     t.checkpoint().unwrap();
     assert_eq!(resumed(&dir).state.schedule.generated_terrain_min_difficulty, 0.6);
     let _ = std::fs::remove_dir_all(&dir);
@@ -481,58 +405,6 @@ fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
 }
 
 #[test]
-fn a_learner_takes_every_network_of_a_checkpoint_and_trains_on_from_them() {
-    use super::NETWORK_FILES;
-    let (da, db, dc) = (scratch("nets-a"), scratch("nets-b"), scratch("nets-c"));
-    let mut a = trainer(&da, 51);
-    while a.state.updates < 40 {
-        a.train_episode().unwrap();
-    }
-    std::fs::create_dir_all(&dc).unwrap();
-    a.learner.save(&dc).unwrap();
-    let mut b = trainer(&db, 52);
-    let states = random_observations(8, 11);
-    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
-    b.learner.init_networks(&dc).unwrap();
-    for (g, s) in &states {
-        assert_eq!(a.learner.act(g, s), b.learner.act(g, s));
-    }
-    // Critics and all four targets too: B saved now writes A's networks.
-    let db2 = scratch("nets-b2");
-    std::fs::create_dir_all(&db2).unwrap();
-    b.learner.save(&db2).unwrap();
-    // (The files' bytes differ between saves of equal tensors: compare values.)
-    let same = |f: &str| {
-        let load = |d: &PathBuf| {
-            let mut v = tch::Tensor::load_multi(d.join(f)).unwrap();
-            v.sort_by(|x, y| x.0.cmp(&y.0));
-            v
-        };
-        let (x, y) = (load(&dc), load(&db2));
-        x.len() == y.len() && x.iter().zip(&y).all(|((n1, t1), (n2, t2))| n1 == n2 && t1.equal(t2))
-    };
-    for f in NETWORK_FILES {
-        assert!(same(f), "{f} differs after init_networks");
-    }
-    // It trains on, and the targets still follow their networks.
-    let before = b.learner.actor_weights().unwrap();
-    let updates = b.state.updates;
-    while b.state.updates < updates + 20 {
-        let rec = b.train_episode().unwrap();
-        assert!(rec.critic_loss.is_none_or(f32::is_finite));
-    }
-    assert_ne!(b.learner.actor_weights().unwrap(), before, "the actor never trained");
-    b.learner.save(&db2).unwrap();
-    assert!(!same("critic1_target.ot"), "a critic target stood still");
-    // Not a checkpoint directory: an error naming the file, nothing half-loaded silently.
-    let e = b.learner.init_networks(&db.join("nowhere")).unwrap_err().to_string();
-    assert!(e.contains("actor.ot"), "{e}");
-    for d in [da, db, dc, db2] {
-        let _ = std::fs::remove_dir_all(d);
-    }
-}
-
-#[test]
 fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
     use super::onnx_export::actor_to_onnx;
     use super::onnx_import::actor_from_onnx;
@@ -615,47 +487,6 @@ fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plai
 }
 
 #[test]
-fn a_bc_reference_pulls_the_actor_to_the_references_actions_not_the_replays_and_survives_a_checkpoint() {
-    tch::set_num_threads(1);
-    let states = random_observations(64, 13);
-    // The replay's actions are 0.6 everywhere; the reference is another
-    // seed's fresh actor, whose actions are near 0 and vary by state.
-    let buf = one_step_replay(&states, &[(0.6, false)]);
-    tch::manual_seed(9);
-    let reference = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
-    let ref_w = reference.actor_weights().unwrap();
-    let gap = |l: &TchTd3, to: &dyn Fn(&[f32; GRID_LEN], &[f32; 10]) -> f32| {
-        states.iter().map(|(g, s)| (l.act(g, s) - to(g, s)).abs()).sum::<f32>() / states.len() as f32
-    };
-    tch::manual_seed(5);
-    let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha: 1e-3, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
-    l.set_bc_reference(&ref_w).unwrap();
-    let to_ref = |g: &[f32; GRID_LEN], s: &[f32; 10]| reference.act(g, s);
-    let before = gap(&l, &to_ref);
-    update_150_times(&mut l, &buf);
-    let (after, to_replay) = (gap(&l, &to_ref), gap(&l, &|_, _| 0.6));
-    assert!(after < 0.1 * before && after < 0.02, "the gap to the reference went from {before} to {after}");
-    assert!(to_replay > 0.4, "the actor ended {to_replay} from the replay's 0.6: the reference, not the replay, anchors it");
-    // Kept through a checkpoint; a learner without one writes no file and loads none.
-    let (d, e) = (scratch("bcref-a"), scratch("bcref-b"));
-    std::fs::create_dir_all(&d).unwrap();
-    std::fs::create_dir_all(&e).unwrap();
-    l.save(&d).unwrap();
-    let mut back = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
-    assert!(back.bc_reference_weights().is_none());
-    back.load(&d).unwrap();
-    assert!(back.bc_reference_weights() == Some(ref_w), "the reference changed through a checkpoint");
-    let plain = TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu);
-    plain.save(&e).unwrap();
-    assert!(!e.join(super::td3::BC_REFERENCE_FILE).exists());
-    back.load(&e).unwrap();
-    assert!(back.bc_reference_weights().is_none(), "a reference from the earlier load lingered");
-    for x in [d, e] {
-        let _ = std::fs::remove_dir_all(x);
-    }
-}
-
-#[test]
 fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_actors() {
     let dir = scratch("demo");
     let mut t = trainer(&dir, 29);
@@ -727,38 +558,4 @@ fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     // An ensemble cannot start a run as one actor.
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("ensemble of 3 actors"), "{e}");
-}
-
-#[test]
-fn a_critic_with_layer_norms_ignores_the_scale_of_its_concatenation() {
-    // With a layer norm right after the concatenation, scaling FC1 and FC2
-    // (weights and biases) by a positive factor leaves Q unchanged; without
-    // it, Q changes. So the norm is where it is said to be, and it is used.
-    tch::set_num_threads(1);
-    let mut rng = ChaCha8Rng::seed_from_u64(9);
-    let (g, s) = random_obs(&mut rng);
-    let grid = tch_nets::grid_tensor(&g[..], tch::Device::Cpu);
-    let s_b = tch_nets::rows_tensor(&s, 10, tch::Device::Cpu);
-    let action = tch::Tensor::from_slice(&[0.3f32]).view([1, 1]);
-    for layer_norm in [true, false] {
-        tch::manual_seed(21);
-        let vs = tch::nn::VarStore::new(tch::Device::Cpu);
-        let critic = tch_nets::CriticNet::new(&vs.root(), NetSpec::default(), layer_norm);
-        let names: Vec<String> = vs.variables().into_keys().collect();
-        assert_eq!(names.iter().any(|n| n.starts_with("ln_")), layer_norm, "{names:?}");
-        let before = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
-        tch::no_grad(|| {
-            for (name, mut t) in vs.variables() {
-                if name.starts_with("fc1.") || name.starts_with("fc2.") {
-                    let _ = t.g_mul_scalar_(3.0);
-                }
-            }
-        });
-        let after = critic.forward(&grid, &s_b, &action).double_value(&[0, 0]);
-        if layer_norm {
-            assert!((after - before).abs() <= 1e-5 * before.abs().max(1e-3), "Q {before} → {after} with the norm");
-        } else {
-            assert!((after - before).abs() > 1e-4, "Q {before} → {after} without the norm: the test cannot tell");
-        }
-    }
 }

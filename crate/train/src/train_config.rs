@@ -92,8 +92,6 @@ pub struct LearnerConfig {
     /// Random-action steps before learning (0 where the run starts from an
     /// actor: it explores with that actor from the first step).
     pub warmup_steps: u64,
-    /// Number of critics (the paper's TD3: 2).
-    pub critic_count: usize,
     /// The algorithms' own settings (SAC's temperature, DDQN's ε).
     pub algo: AlgoConfig,
 }
@@ -189,7 +187,6 @@ impl TrainConfig {
                 target_noise_std_nm: c.target_noise_std_nm,
                 target_noise_clip_nm: c.target_noise_clip_nm,
                 warmup_steps: c.warmup_steps,
-                critic_count: c.critic_count,
                 algo: algo_config,
             },
             init: InitConfig { seed_replay_share: c.foreign_share, ..InitConfig::default() },
@@ -218,12 +215,6 @@ impl TrainConfig {
     /// The learner's settings ([`Td3Config`], what the learners and the
     /// checkpoint's state hold).
     pub fn td3_config(&self) -> Td3Config {
-        self.td3_config_over(Td3Config::default())
-    }
-
-    /// This config's keys over `base` (a resumed run's own [`Td3Config`]:
-    /// what the file does not hold stays the run's).
-    pub fn td3_config_over(&self, base: Td3Config) -> Td3Config {
         let (l, t) = (&self.learner, &self.tuning);
         Td3Config {
             gamma: l.gamma,
@@ -244,8 +235,6 @@ impl TrainConfig {
             updates_per_step: t.updates_per_step,
             bc_alpha: t.bc_alpha,
             foreign_share: self.init.seed_replay_share,
-            critic_count: l.critic_count,
-            ..base
         }
     }
 
@@ -286,9 +275,6 @@ impl TrainConfig {
         }
         if self.init.seed_replay_share > 0.0 && self.init.seed_replays.is_empty() {
             return Err(invalid("init.seed_replay_share", self.init.seed_replay_share, "needs init.seed_replays"));
-        }
-        if self.learner.critic_count != 2 && self.run.algo != Algo::Td3 {
-            return Err(invalid("learner.critic_count", self.learner.critic_count, "only TD3 has a choice of critics"));
         }
         let keyed = |field: &str| self.key_of(field);
         self.td3_config().validate().map_err(|e| match e {
@@ -417,7 +403,7 @@ fn read_table(path: &Path, depth: usize) -> Result<toml::Table, ConfigError> {
 /// by default.
 fn known_keys() -> std::collections::BTreeSet<String> {
     let mut keys: std::collections::BTreeSet<String> = flatten(&toml_value(&TrainConfig::default())).into_keys().collect();
-    keys.extend(["init.actor", "schedule.explore_start_min_x_m"].map(String::from));
+    keys.insert("init.actor".to_string());
     keys
 }
 

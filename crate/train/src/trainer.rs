@@ -91,21 +91,12 @@ pub struct TrainState {
     pub recent_returns: VecDeque<f64>,
     pub recent_max_distance_m: VecDeque<f64>,
     pub rng: RngState,
-    /// Failure rate of each generated terrain (index i − 1 for arena i), an
-    /// exponential moving average kept for prioritised drawing; empty until
-    /// the schedule asks for it.
-    #[serde(default)]
-    pub terrain_failure: Vec<f64>,
     /// The model the run started from, if any: the exported actor
     /// (`--init-actor`; its path and what its metadata says it is) and/or
     /// the checkpoint whose networks it took (`--init-networks`). The
     /// field keeps its name so that older checkpoints still read.
     #[serde(default)]
     pub init_actor: Option<String>,
-    /// The fixed actor the TD3+BC term is anchored to, if any
-    /// (`--bc-reference`; its path and what its metadata says it is).
-    #[serde(default)]
-    pub bc_reference: Option<String>,
     /// Other runs' replay files this run's replay started with
     /// (`--seed-replay`; their transitions are marked foreign), each with
     /// its transition count.
@@ -136,9 +127,7 @@ impl TrainState {
             recent_returns: VecDeque::new(),
             recent_max_distance_m: VecDeque::new(),
             rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
-            terrain_failure: Vec::new(),
             init_actor: None,
-            bc_reference: None,
             seed_replay: Vec::new(),
         }
     }
@@ -412,18 +401,12 @@ impl<L: Learner> Trainer<L> {
             };
             t.episode_in(&mut arena.env, index, start, demo)
         })?;
-        if index > 0 && sched.generated_terrain_priority_floor > 0.0 && !rec.demo {
-            let a = sched.terrain_failure_ema;
-            let failed = if rec.termination == Termination::Finished { 0.0 } else { 1.0 };
-            let f = &mut self.state.terrain_failure[index - 1];
-            *f = (1.0 - a) * *f + a * failed;
-        }
         Ok(rec)
     }
 
-    /// A generated terrain's arena index: uniform, or with the schedule's
-    /// priority floor > 0, weighted by floor + failure rate; either way
-    /// only from those at or above the schedule's minimum difficulty.
+    /// A generated terrain's arena index, uniform among those at or above
+    /// the schedule's minimum difficulty (and, for the gate share, with a
+    /// gate).
     pub(super) fn draw_generated(&mut self) -> usize {
         let n = self.arenas.len() - 1;
         let sched = self.state.schedule;
@@ -443,36 +426,20 @@ impl<L: Learner> Trainer<L> {
     }
 
     /// A generated terrain's arena index at or above `1 + lo` where `keep`
-    /// holds: uniform, or weighted by the schedule's priority floor +
-    /// failure rate.
+    /// holds, uniformly.
     fn draw_generated_among(&mut self, lo: usize, keep: impl Fn(usize) -> bool) -> usize {
-        let sched = self.state.schedule;
-        let n = self.arenas.len() - 1;
-        let floor = sched.generated_terrain_priority_floor;
-        if floor <= 0.0 && (1 + lo..self.arenas.len()).all(&keep) {
+        if (1 + lo..self.arenas.len()).all(&keep) {
             // With no minimum, `1 + 0..`: the earlier runs' stream.
             return self.rng.random_range(1 + lo..self.arenas.len());
         }
-        if floor > 0.0 {
-            self.state.terrain_failure.resize(n, 1.0);
-        }
-        let failure = &self.state.terrain_failure;
-        let weights = (0..n).map(|i| match (i < lo || !keep(1 + i), floor > 0.0) {
-            (true, _) => 0.0,
-            (false, false) => 1.0,
-            (false, true) => floor + failure[i].clamp(0.0, 1.0),
-        });
+        let n = self.arenas.len() - 1;
+        let weights = (0..n).map(|i| if i < lo || !keep(1 + i) { 0.0 } else { 1.0 });
         match WeightedIndex::new(weights) {
             Ok(w) => 1 + w.sample(&mut self.rng),
-            // Unreachable (a positive floor, and gated draws only where a
-            // runway has a gate); uniform rather than a panic.
+            // Unreachable (gated draws only where a runway has a gate);
+            // uniform rather than a panic.
             Err(_) => self.rng.random_range(1 + lo..self.arenas.len()),
         }
-    }
-
-    /// The generated terrains' failure rates (empty unless prioritised).
-    pub fn terrain_failure(&self) -> &[f64] {
-        &self.state.terrain_failure
     }
 
     /// Runs `f` on arena `index`, taken out of its slot for the time (so

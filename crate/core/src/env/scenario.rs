@@ -87,6 +87,15 @@ fn normal(std: f64) -> Normal<f64> {
     Normal::new(0.0, std).unwrap_or_else(|_| Normal::new(0.0, 1.0).expect("unit normal"))
 }
 
+impl std::str::FromStr for Scenario {
+    type Err = crate::env::UnknownName;
+
+    /// The name `as_str` gives (what the CLI, the page and configs use).
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Scenario::ALL.into_iter().find(|s| s.as_str() == name).ok_or_else(|| crate::env::UnknownName::new("scenario", name, Scenario::ALL.map(Scenario::as_str)))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -116,14 +125,5 @@ mod tests {
         }
         let rate = changed_rows as f64 / (steps * 41) as f64;
         assert!((rate - 0.025).abs() < 0.005, "rate {rate}");
-    }
-}
-
-impl std::str::FromStr for Scenario {
-    type Err = crate::env::UnknownName;
-
-    /// The name `as_str` gives (what the CLI, the page and configs use).
-    fn from_str(name: &str) -> Result<Self, Self::Err> {
-        Scenario::ALL.into_iter().find(|s| s.as_str() == name).ok_or_else(|| crate::env::UnknownName::new("scenario", name, Scenario::ALL.map(Scenario::as_str)))
     }
 }
