@@ -93,7 +93,7 @@ ensure_node_modules() {
 
 # wasm-opt's flags for the served .wasm; STTW_WASM_OPT=off serves
 # wasm-bindgen's output as it is (with the function names, for debugging).
-# Why -O1 (measured on this module, README "The playground"): on the
+# Why -O1 (measured on this module, docs/playground.md "Size of the .wasm"): on the
 # wasm-release build it takes the .wasm from 12.3 to 11.6 MB raw and 2.22
 # to 2.20 MB brotli in ~50 s; -Oz takes ~3.5 min and ends at 10.7 MB raw
 # but 2.35 MB brotli (its inlining compresses worse; -O3 and -Os likewise),

@@ -179,7 +179,7 @@ pub struct ScheduleConfig {
     pub generated_terrain_min_difficulty_prob: f64,
     /// Probability that a generated draw keeps to the runways with a gate
     /// (within the difficulty drawn for): on held-out runways the trained
-    /// controller fails those most (README). 0, the default: no such draw,
+    /// controller fails those most (docs/training.md, "Deviations"). 0, the default: no such draw,
     /// the earlier runs' stream, unchanged. Where no generated runway has
     /// a gate, the draw takes any.
     #[serde(default)]
@@ -198,7 +198,7 @@ pub struct ScheduleConfig {
     /// about one in ten, so the critics hardly see what follows a narrow
     /// diagonal taken well. The TD3+BC anchor (`Td3Config::bc_alpha`) keeps
     /// to the actor's own transitions: pulled toward the baseline's actions
-    /// too, the actor fell apart (README). Such episodes never count as
+    /// too, the actor fell apart (docs/training.md, "Deviations"). Such episodes never count as
     /// passes nor enter the averages. 0, the default: the actor only.
     #[serde(default)]
     pub demo_episode_prob: f64,

@@ -148,7 +148,7 @@ impl Learner for TchTd3 {
                     let lambda = bc_alpha / (q.abs().mean(None).detach().double_value(&[]) + 1e-6);
                     // The actor's own actions only: pulled toward a
                     // demonstrator's too, the actor collapsed
-                    // (docs/log/2026-12-16-s2-demonstrations-ft-k2-1050.md).
+                    // (docs/training.md, "Deviations").
                     // On the device: no host read beside λ's.
                     let own_n = t.own.sum(tch::Kind::Float).clamp_min(1.0);
                     let anchor = ((&mu - &t.a).square() * &t.own).sum(tch::Kind::Float) / own_n;
