@@ -58,8 +58,10 @@ pub fn run(args: &EigenArgs) -> Result<()> {
     let mats = BenchmarkMatrices::from_nonlinear(&params).context("linearising the bike")?;
     if let Some(spec) = &args.sweep {
         let speeds = parse_sweep(spec)?;
-        let sweep: Vec<SweepPoint> =
-            speeds.iter().map(|&v| SweepPoint { speed_mps: v, eigenvalues: mats.eigenvalues(v) }).collect();
+        let sweep: Vec<SweepPoint> = speeds
+            .iter()
+            .map(|&v| Ok(SweepPoint { speed_mps: v, eigenvalues: mats.try_eigenvalues(v).context("--sweep")? }))
+            .collect::<Result<_>>()?;
         let weave = mats.weave_speed(CRITICAL_SPEED_SEARCH_MPS);
         let capsize = mats.capsize_speed(CRITICAL_SPEED_SEARCH_MPS);
         if args.json {
@@ -88,10 +90,7 @@ pub fn run(args: &EigenArgs) -> Result<()> {
         return Ok(());
     }
     let v = args.speed.unwrap_or(5.0);
-    if !v.is_finite() {
-        bail!("--speed must be a finite number of m/s, got {v}");
-    }
-    let eigenvalues = mats.eigenvalues(v);
+    let eigenvalues = mats.try_eigenvalues(v).context("--speed")?;
     if args.json {
         println!("{}", serde_json::to_string(&OneSpeed { bike: args.bike, speed_mps: v, eigenvalues })?);
     } else {
@@ -124,6 +123,10 @@ pub fn parse_sweep(spec: &str) -> Result<Vec<f64>> {
         Ok(v)
     };
     let (from, to, step) = (num(from, "from")?, num(to, "to")?, num(step, "step")?);
+    let max = sttw_core::dynamics::linearize::MAX_LINEARISED_SPEED_MPS;
+    if from.abs() > max || to.abs() > max {
+        bail!("--sweep speeds must be within ±{max} m/s, got {from}:{to}:{step}");
+    }
     if step <= 0.0 || to < from {
         bail!("--sweep needs from ≤ to and step > 0, got {from}:{to}:{step}");
     }
@@ -132,4 +135,24 @@ pub fn parse_sweep(spec: &str) -> Result<Vec<f64>> {
         bail!("--sweep would evaluate {n} speeds; use a larger step (at most 100000 points)");
     }
     Ok((0..=n).map(|i| from + i as f64 * step).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_speed_no_bicycle_has_is_refused_rather_than_iterated_forever() {
+        let run_at = |speed: Option<f64>, sweep: Option<&str>| {
+            run(&EigenArgs { bike: BikeChoice::Benchmark, speed, sweep: sweep.map(String::from), plot: None, json: true }).map_err(|e| format!("{e:#}"))
+        };
+        for v in [1e154, 1e308, -1e200, 100.5] {
+            let e = run_at(Some(v), None).unwrap_err();
+            assert!(e.contains("--speed") && e.contains("outside the linearised model's range"), "{v}: {e}");
+        }
+        let e = run_at(None, Some("1e300:1e300:1")).unwrap_err();
+        assert!(e.contains("within ±100"), "{e}");
+        assert!(run_at(Some(5.0), None).is_ok());
+        assert!(parse_sweep("0:10:0.5").unwrap().len() == 21);
+    }
 }

@@ -70,7 +70,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
             let out = run_episode(&mut env, &mut actor, seed, args.plot_dir.is_some())?;
             let wall = t0.elapsed().as_secs_f64();
             if let Some(d) = &args.plot_dir {
-                let path = d.join(format!("{tname}_{}_{seed}.png", args.scenario.as_str()));
+                let path = d.join(format!("{}_{}_{seed}.png", env.terrain().file_stem(), args.scenario.as_str()));
                 let title = format!("td3 on {tname}, scenario {}, seed {seed}: {}", args.scenario.as_str(), out.termination.as_str());
                 crate::plot::episode::draw_episode(env.terrain(), &out.trace, &title, &path)?;
                 overlays.push(Trajectory {
@@ -91,7 +91,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         }
         // Figs. 12–14: every run's front-wheel trajectory on one map.
         if let (Some(d), true) = (&args.plot_dir, overlays.len() > 1) {
-            let path = d.join(format!("{tname}_{}_all.png", args.scenario.as_str()));
+            let path = d.join(format!("{}_{}_all.png", env.terrain().file_stem(), args.scenario.as_str()));
             draw_terrain_map(env.terrain(), &path, &overlays)?;
         }
     }

@@ -196,7 +196,7 @@ pub fn run(args: &Table2Args) -> Result<()> {
             });
         }
         if let Some(d) = &args.plot_dir {
-            let path = d.join(format!("{tname}.png"));
+            let path = d.join(format!("{}.png", terrain.file_stem()));
             draw_terrain_map(&terrain, &path, &overlay).with_context(|| format!("drawing {}", path.display()))?;
         }
     }

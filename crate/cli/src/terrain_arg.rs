@@ -16,10 +16,28 @@ pub fn load_terrain(name_or_path: &str) -> Result<Terrain> {
     if !path.exists() {
         bail!("`{name_or_path}` is neither a built-in terrain ({}) nor a file", BUILTIN_NAMES.join(", "));
     }
-    let size = std::fs::metadata(path).with_context(|| format!("reading {}", path.display()))?.len();
-    if size > MAX_FILE_BYTES {
-        bail!("{} is {size} bytes; terrain files are at most {MAX_FILE_BYTES} bytes", path.display());
+    // Regular files only, read with a bound (never /dev/zero or a FIFO).
+    let bytes = super::files::read_bounded(path, MAX_FILE_BYTES, "terrain file")?;
+    let text = std::str::from_utf8(&bytes).with_context(|| format!("terrain file {}: not UTF-8 text", path.display()))?;
+    // A UTF-8 byte-order mark (what some editors write) is not part of the JSON.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    Terrain::from_json(text).with_context(|| format!("terrain file {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_terrain_file_with_a_byte_order_mark_loads_and_a_device_is_refused() {
+        let dir = crate::scratch("terrain-arg");
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = builtin("straight").unwrap().to_json();
+        let f = dir.join("bom.json");
+        std::fs::write(&f, format!("\u{feff}{json}")).unwrap();
+        assert_eq!(load_terrain(f.to_str().unwrap()).unwrap().name(), "straight");
+        let e = format!("{:#}", load_terrain("/dev/zero").unwrap_err());
+        assert!(e.contains("not a regular file"), "{e}");
+        let _ = std::fs::remove_dir_all(dir);
     }
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    Terrain::from_json(&text).with_context(|| format!("terrain file {}", path.display()))
 }

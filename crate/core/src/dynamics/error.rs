@@ -18,4 +18,8 @@ pub enum DynamicsError {
     RollBeyondModel { roll_rad: f64 },
     #[error("input `{field}` is {value}, not a finite number")]
     BadInput { field: &'static str, value: f64 },
+    #[error("speed {speed_mps} m/s is outside the linearised model's range (|v| ≤ {max_mps} m/s)")]
+    SpeedOutOfRange { speed_mps: f64, max_mps: f64 },
+    #[error("the eigenvalues at {speed_mps} m/s did not converge in {iterations} iterations")]
+    EigenNotConverged { speed_mps: f64, iterations: usize },
 }

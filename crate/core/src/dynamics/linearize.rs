@@ -110,10 +110,23 @@ impl BenchmarkMatrices {
 
     /// Eigenvalues at speed `v`, sorted by real part, largest first.
     pub fn eigenvalues(&self, v_mps: f64) -> [Eigenvalue; 4] {
-        let ev: nalgebra::Vector4<Complex<f64>> = self.state_matrix(v_mps).complex_eigenvalues();
+        self.try_eigenvalues(v_mps).unwrap_or([Eigenvalue { re: f64::NAN, im: f64::NAN }; 4])
+    }
+
+    /// The eigenvalues at `v_mps`, or why there are none: a speed outside
+    /// [`MAX_LINEARISED_SPEED_MPS`] (a bicycle, not a projectile; at 1e154
+    /// m/s the state matrix overflows and the Schur iteration never ends),
+    /// or an iteration that did not converge in [`EIGEN_MAX_ITERATIONS`].
+    pub fn try_eigenvalues(&self, v_mps: f64) -> Result<[Eigenvalue; 4], DynamicsError> {
+        if !(v_mps.is_finite() && v_mps.abs() <= MAX_LINEARISED_SPEED_MPS) {
+            return Err(DynamicsError::SpeedOutOfRange { speed_mps: v_mps, max_mps: MAX_LINEARISED_SPEED_MPS });
+        }
+        let schur = nalgebra::linalg::Schur::try_new(self.state_matrix(v_mps), f64::EPSILON, EIGEN_MAX_ITERATIONS)
+            .ok_or(DynamicsError::EigenNotConverged { speed_mps: v_mps, iterations: EIGEN_MAX_ITERATIONS })?;
+        let ev: nalgebra::Vector4<Complex<f64>> = schur.complex_eigenvalues();
         let mut out: [Eigenvalue; 4] = std::array::from_fn(|i| Eigenvalue { re: ev[i].re, im: ev[i].im });
         out.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-        out
+        Ok(out)
     }
 
     /// Largest real part of the oscillatory (weave) eigenvalues, if any.
@@ -138,6 +151,13 @@ impl BenchmarkMatrices {
         find_crossing(|v| self.capsize_growth(v), from, max_mps)
     }
 }
+
+/// Largest |speed| the linearised model is evaluated at, m/s (360 km/h:
+/// far past any bicycle's, well inside where the matrices stay finite).
+pub const MAX_LINEARISED_SPEED_MPS: f64 = 100.0;
+/// Most QR iterations of the eigenvalue solve (a 4 × 4 matrix converges in
+/// tens).
+pub const EIGEN_MAX_ITERATIONS: usize = 10_000;
 
 /// Imaginary parts below this (1/s) count as a real eigenvalue.
 const OSCILLATORY_IM: f64 = 1e-9;
@@ -208,6 +228,11 @@ mod tests {
     fn benchmark_is_self_stable_at_5_mps_and_not_at_3() {
         let mats = BenchmarkMatrices::from_nonlinear(&BikeParams::benchmark()).unwrap();
         assert!(mats.eigenvalues(5.0).iter().all(|e| e.re < 0.0));
+        // A speed no bicycle has is an error, not an endless iteration.
+        for v in [1e154, -1e300, f64::NAN, 101.0] {
+            assert!(matches!(mats.try_eigenvalues(v), Err(DynamicsError::SpeedOutOfRange { .. })), "{v}");
+        }
+        assert!(mats.try_eigenvalues(100.0).is_ok());
         assert!(mats.eigenvalues(3.0).iter().any(|e| e.re > 0.0));
     }
 }

@@ -30,6 +30,8 @@ pub enum TerrainError {
          (0.1 m grid, obstacles removed) ends at x = {reached_x_m} m"
     )]
     FinishUnreachable { finish_x_m: f64, reached_x_m: f64 },
+    #[error("`name` {name:?} is not a terrain name: {rule}")]
+    BadName { name: String, rule: String },
     #[error("no built-in terrain is named `{name}`; the built-ins are {known}")]
     UnknownBuiltin { name: String, known: String },
 }

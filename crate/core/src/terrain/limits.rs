@@ -41,6 +41,11 @@ pub struct TerrainLimits {
     pub max_time_limit_s: f64,
     /// Most C1 reward steps.
     pub max_reward_steps: usize,
+    /// Largest |C1| of a reward step (an episode's return must stay a
+    /// finite number: 1e308 per step overflows to infinity).
+    pub max_abs_reward: f64,
+    /// Most characters in a terrain's name (it names files: plots, exports).
+    pub max_name_chars: usize,
     /// Cell size of the reachability flood fill (m). At 0.1 m a 0.4 m gap
     /// holds at least three cell centres, so the paper's slit stays open.
     pub reach_cell_m: f64,
@@ -75,6 +80,8 @@ pub const TERRAIN_LIMITS: TerrainLimits = TerrainLimits {
     max_obstacle_height_m: 100.0,
     max_time_limit_s: 3600.0,
     max_reward_steps: 64,
+    max_abs_reward: 1e6,
+    max_name_chars: 64,
     reach_cell_m: 0.1,
     max_reach_cells: 10_000_000,
     index_cell_m: 2.0,

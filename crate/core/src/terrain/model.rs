@@ -139,9 +139,21 @@ impl Terrain {
         Ok(t)
     }
 
-    /// The spec as pretty JSON (what `from_json` reads back).
+    /// The spec as JSON that `from_json` reads back: pretty, unless the
+    /// indentation would take it past the loader's size limit
+    /// (`max_json_bytes`), then compact (whatever the tool writes, it reads).
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(&self.spec).unwrap_or_default()
+        let pretty = serde_json::to_string_pretty(&self.spec).unwrap_or_default();
+        if pretty.len() <= TERRAIN_LIMITS.max_json_bytes {
+            return pretty;
+        }
+        serde_json::to_string(&self.spec).unwrap_or_default()
+    }
+
+    /// The name as a file name's stem: names are validated (letters,
+    /// digits, `-_.` and spaces), and spaces become `_`.
+    pub fn file_stem(&self) -> String {
+        self.spec.name.chars().map(|c| if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' }).collect()
     }
 
     pub fn spec(&self) -> &TerrainSpec {
@@ -433,6 +445,43 @@ mod tests {
         let mut v = spec_json(straight_road(), json!([]));
         v["reward"] = json!({ "c1_steps": [{ "up_to_x_m": 5.0, "c1": 0.0 }, { "up_to_x_m": 4.0, "c1": 1.0 }], "c1_beyond": 2.0 });
         assert_eq!(field_of(&error_of(&v)), "reward.c1_steps[1].up_to_x_m");
+
+        // Reward steps so large an episode's return would overflow.
+        let mut v = spec_json(straight_road(), json!([]));
+        v["reward"] = json!({ "c1_steps": [{ "up_to_x_m": 5.0, "c1": 1e308 }], "c1_beyond": 2.0 });
+        assert_eq!(field_of(&error_of(&v)), "reward.c1_steps[0].c1");
+    }
+
+    #[test]
+    fn a_large_terrain_written_by_to_json_reads_back() {
+        // 999 twenty-sided obstacles beside the road: about 0.5 MB of
+        // compact JSON, past the loader's limit once indented.
+        let ring = |cx: f64, cy: f64| (0..20).map(|k| { let a = k as f64 * std::f64::consts::TAU / 20.0; json!([cx + 0.3 * a.cos(), cy + 0.3 * a.sin()]) }).collect::<Vec<_>>();
+        let obstacles: Vec<Value> = (0..999).map(|i| json!({"polygon_m": ring(1.0 + (i % 100) as f64 * 0.9, 3.0 + (i / 100) as f64), "height_m": 1.0, "occludes": false})).collect();
+        let v = spec_json(straight_road(), json!(obstacles));
+        let t = Terrain::from_json(&v.to_string()).unwrap();
+        let written = t.to_json();
+        assert!(serde_json::to_string_pretty(t.spec()).unwrap().len() > TERRAIN_LIMITS.max_json_bytes, "the test needs a terrain whose pretty JSON is past the limit");
+        assert_eq!(Terrain::from_json(&written).unwrap().spec(), t.spec());
+        assert_eq!(t.file_stem(), t.name());
+    }
+
+    #[test]
+    fn a_name_that_would_be_a_path_or_is_too_long_is_refused() {
+        for bad in ["../x", "/etc/passwd", "a/b", "a\\b", "nul\u{0}", "", ".hidden", " lead"] {
+            let mut v = spec_json(straight_road(), json!([]));
+            v["name"] = json!(bad);
+            let e = error_of(&v);
+            assert!(matches!(e, TerrainError::BadName { .. }), "{bad:?}: {e}");
+        }
+        let mut v = spec_json(straight_road(), json!([]));
+        v["name"] = json!("x".repeat(900_000));
+        assert!(matches!(error_of(&v), TerrainError::BadName { .. } | TerrainError::TooLarge { .. }));
+        for good in ["hand", "generated-1000003-0.50", "my runway 2", "Übungsbahn_1"] {
+            let mut v = spec_json(straight_road(), json!([]));
+            v["name"] = json!(good);
+            assert!(Terrain::from_json(&v.to_string()).is_ok(), "{good}");
+        }
     }
 
     #[test]

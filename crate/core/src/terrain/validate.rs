@@ -20,6 +20,24 @@ fn finite(field: impl FnOnce() -> String, value: f64) -> Check {
     }
 }
 
+/// A terrain's name: 1 to `max_name_chars` letters, digits, `-`, `_`,
+/// `.` or spaces, not starting with `.` or a space. It names files (a plot
+/// per terrain, an export), so it may hold no path: no `/`, `\`, `..`.
+fn name(name: &str, lim: &TerrainLimits) -> Check {
+    let bad = |rule: String| Err(TerrainError::BadName { name: name.chars().take(lim.max_name_chars).collect(), rule });
+    let n = name.chars().count();
+    if n == 0 || n > lim.max_name_chars {
+        return bad(format!("it has {n} characters; a name has 1 to {}", lim.max_name_chars));
+    }
+    if let Some(c) = name.chars().find(|c| !(c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | ' '))) {
+        return bad(format!("{c:?} is not allowed; a name holds letters, digits, '-', '_', '.' and spaces"));
+    }
+    if name.starts_with(['.', ' ']) || name.ends_with(' ') {
+        return bad("it may not start with '.' or a space, nor end with a space".into());
+    }
+    Ok(())
+}
+
 /// `value` finite and within `[lo, hi]`.
 fn within(field: impl Fn() -> String, value: f64, lo: f64, hi: f64, unit: &str) -> Check {
     finite(&field, value)?;
@@ -137,9 +155,10 @@ fn obstacle(field: &str, o: &ObstacleSpec, lim: &TerrainLimits) -> Check {
 fn reward(r: &RewardSpec, lim: &TerrainLimits) -> Check {
     count("reward.c1_steps", r.c1_steps.len(), 0, lim.max_reward_steps)?;
     let mut previous = f64::NEG_INFINITY;
+    let m = lim.max_abs_reward;
     for (k, s) in r.c1_steps.iter().enumerate() {
         finite(|| format!("reward.c1_steps[{k}].up_to_x_m"), s.up_to_x_m)?;
-        finite(|| format!("reward.c1_steps[{k}].c1"), s.c1)?;
+        within(|| format!("reward.c1_steps[{k}].c1"), s.c1, -m, m, "per step")?;
         if s.up_to_x_m <= previous {
             return Err(TerrainError::OutOfRange {
                 field: format!("reward.c1_steps[{k}].up_to_x_m"),
@@ -149,7 +168,7 @@ fn reward(r: &RewardSpec, lim: &TerrainLimits) -> Check {
         }
         previous = s.up_to_x_m;
     }
-    finite(|| "reward.c1_beyond".to_string(), r.c1_beyond)
+    within(|| "reward.c1_beyond".to_string(), r.c1_beyond, -m, m, "per step")
 }
 
 /// Checks every value of `spec` against `lim`.
@@ -157,6 +176,7 @@ pub fn check_values(spec: &TerrainSpec, lim: &TerrainLimits) -> Check {
     if spec.version != FORMAT_VERSION {
         return Err(TerrainError::UnsupportedVersion { found: spec.version.to_string(), supported: FORMAT_VERSION });
     }
+    name(&spec.name, lim)?;
     if spec.pieces.len() > lim.max_pieces {
         return Err(TerrainError::TooLarge { what: "`pieces` count".into(), size: spec.pieces.len(), max: lim.max_pieces });
     }
