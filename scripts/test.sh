@@ -25,6 +25,9 @@ ensure_chromium
   WASM_BINDGEN_USE_BROWSER=1 wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
 )
 
+echo "== the development server (scripts/serve.py): bad requests, HEAD, listings, symlinks, load, slow clients"
+python3 -m unittest tests/test_serve.py
+
 echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 ensure_node_modules
 node --test --test-concurrency=1 tests/playground.test.mjs

@@ -3,6 +3,7 @@
 pub mod controller;
 pub mod lean_pid;
 pub mod onnx_actor;
+pub mod onnx_guard;
 pub mod pure_pursuit;
 
 pub use controller::{Controller, LaneKeeper};
