@@ -150,6 +150,54 @@ test('an invalid terrain import shows the error and the page keeps working', asy
   await page.close();
 });
 
+/** Drops a file on the page as a person would (a drop event carrying it). */
+async function dropFile(page, name, bytes) {
+  await page.evaluate(async ({ name, b64 }) => {
+    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    const dt = new DataTransfer();
+    dt.items.add(new File([data], name));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, { name, b64: Buffer.from(bytes).toString('base64') });
+}
+
+test('bad files dropped on the page and a damaged link each give a readable error, and the controller keeps driving', async () => {
+  const { page, errors } = await fresh();
+  const drive = () => page.evaluate(() => { const p = window.playground; p.reset(0); p.step(25); return p.state(); });
+  const before = await drive();
+  // Random bytes: refused as an actor, by name.
+  let seed = 7;
+  const noise = Buffer.alloc(4096, 0).map(() => { seed = (seed * 1103515245 + 12345) & 0x7fffffff; return seed & 0xff; });
+  await dropFile(page, 'noise.bin', noise);
+  await page.waitForFunction(() => /noise\.bin is not a usable actor/.test(document.getElementById('controller-error').textContent));
+  // The model whose ConstantOfShape asks for 1e13 floats: refused before tract allocates (it used to stop the page).
+  const t0 = Date.now();
+  await dropFile(page, 'huge_shape.onnx', readFileSync('crate/wasm/tests/fixtures/huge_shape.onnx'));
+  await page.waitForFunction(() => /huge_shape\.onnx is not a usable actor: .*ConstantOfShape/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
+  assert.ok(Date.now() - t0 < 10000);
+  // A malformed terrain JSON.
+  await dropFile(page, 'broken.json', Buffer.from('{"version": 1, "name": "x", "pieces": [ '));
+  await page.waitForFunction(() => /does not parse/.test(document.getElementById('terrain-error').textContent));
+  // The page still runs the controller it had, on the terrain it had.
+  const after = await drive();
+  assert.equal(after.controller, before.controller);
+  assert.equal(after.terrain, before.terrain);
+  assert.equal(after.distance_m, before.distance_m, 'the same episode as before the bad input');
+  assert.deepEqual(errors, []);
+  // A damaged share link says so (it used to say "TypeError: Failed to fetch").
+  const url = await page.evaluate(() => window.playground.shareUrl());
+  await page.close();
+  const p2 = await browser.newPage();
+  const errs2 = [];
+  p2.on('pageerror', (e) => errs2.push(e.message));
+  await p2.goto(url.slice(0, url.length - 25) + '~~~');
+  await p2.waitForFunction(() => document.body.dataset.ready === '1');
+  assert.match(await p2.textContent('#terrain-error'), /The link is damaged/);
+  const s = await p2.evaluate(() => { const p = window.playground; p.reset(0); p.step(25); return p.state(); });
+  assert.ok(s.distance_m > 5, JSON.stringify(s));
+  assert.deepEqual(errs2, []);
+  await p2.close();
+});
+
 test('the terrain travels in the URL', async () => {
   const { page } = await fresh();
   await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 30, y_m: 0, occludes: true }));

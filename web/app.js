@@ -665,8 +665,16 @@ async function main() {
   bindDrop();
   const m = location.hash.match(/^#t=(.+)$/);
   if (m) {
-    try { pg.load_terrain(await decompress(m[1])); $('terrain').value = 'custom'; }
-    catch (e) { showError('terrain-error', `The link's terrain was not loaded: ${e}`); }
+    // Two ways a link fails: its text is damaged (cut short, mistyped: it
+    // does not decode), or it decodes to a terrain the core refuses.
+    let text = null;
+    try { text = await decompress(m[1]); } catch (_) {
+      showError('terrain-error', 'The link is damaged (its terrain does not decode: cut short or mistyped?); the built-in terrain is shown instead.');
+    }
+    if (text !== null) {
+      try { pg.load_terrain(text); $('terrain').value = 'custom'; }
+      catch (e) { showError('terrain-error', `The link's terrain was not loaded: ${e}`); }
+    }
   }
   const hasActor = await loadDefaultActor();
   populateControllers();

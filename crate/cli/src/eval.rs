@@ -58,6 +58,10 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     if let Some(d) = &args.plot_dir {
         std::fs::create_dir_all(d)?;
     }
+    // Seeds S … S + runs − 1 must all exist (no wrap to 0).
+    if args.seed.checked_add(args.runs.max(1) - 1).is_none() {
+        anyhow::bail!("--seed {} with --runs {}: the seeds would pass {} (u64's largest)", args.seed, args.runs, u64::MAX);
+    }
     let mut runs = Vec::new();
     for name in &args.terrain {
         let terrain = load_terrain(name)?;

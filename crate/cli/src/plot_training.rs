@@ -74,7 +74,7 @@ pub fn run(args: &PlotTrainingArgs) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| args.run.join("training.png"));
     crate::plot::ensure_font();
     let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", out.display());
-    let root = BitMapBackend::new(&out, (1000, 800)).into_drawing_area();
+    let root = crate::plot::bitmap(&out, (1000, 800))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(400);
     let x_max = ep.last().copied().unwrap_or(1.0).max(1.0);

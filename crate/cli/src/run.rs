@@ -28,8 +28,9 @@ pub struct RunArgs {
     /// Seed of the episode's random draws (scenario noise).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// K_rid of the lean PID (eq. 11), degrees of lean per metre of error.
-    #[arg(long, default_value_t = 9.0)]
+    /// K_rid of the lean PID (eq. 11), degrees of lean per metre of error
+    /// (0 < K_rid ≤ 100).
+    #[arg(long, default_value_t = 9.0, value_parser = k_rid_deg_per_m)]
     pub k_rid: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -112,6 +113,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// `--k-rid`: a gain a PID can have (finite, positive, at most
+/// [`MAX_K_RID_DEG_PER_M`]), not NaN or infinity.
+pub fn k_rid_deg_per_m(text: &str) -> Result<f64, String> {
+    let v: f64 = text.trim().parse().map_err(|e| format!("`{text}` is not a number: {e}"))?;
+    if !(v.is_finite() && v > 0.0 && v <= MAX_K_RID_DEG_PER_M) {
+        return Err(format!("{v} is not a gain in (0, {MAX_K_RID_DEG_PER_M}] deg/m"));
+    }
+    Ok(v)
+}
+
+/// Largest K_rid accepted, deg/m (Table 2's are 2.5 to 9).
+pub const MAX_K_RID_DEG_PER_M: f64 = 100.0;
+
 /// A name of the controller registry (for clap: the error lists the known).
 fn controller_name(name: &str) -> Result<String, String> {
     controller_info(name).map(|c| c.name.to_string()).map_err(|e| e.to_string())
@@ -136,15 +150,36 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
 
 /// Writes the trace as CSV (a header of the field names, one row a step).
 pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?);
-    writeln!(f, "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward")?;
-    for r in rows {
-        writeln!(
-            f,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.t_s, r.x_m, r.y_m, r.front_x_m, r.front_y_m, r.heading_rad, r.speed_mps, r.steer_rad, r.roll_rad, r.yaw_rad, r.steer_torque_nm, r.reward
-        )?;
+    let write = || -> std::io::Result<()> {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(f, "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward")?;
+        for r in rows {
+            writeln!(
+                f,
+                "{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.t_s, r.x_m, r.y_m, r.front_x_m, r.front_y_m, r.heading_rad, r.speed_mps, r.steer_rad, r.roll_rad, r.yaw_rad, r.steer_torque_nm, r.reward
+            )?;
+        }
+        f.flush()
+    };
+    // Every I/O error names the file (`--trace /dev/full`: "No space left").
+    write().with_context(|| format!("writing the trace {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gain_that_is_not_a_number_is_refused_and_a_full_disk_names_the_file() {
+        for bad in ["NaN", "inf", "-inf", "0", "-3", "1e9", "nine"] {
+            assert!(k_rid_deg_per_m(bad).is_err(), "{bad}");
+        }
+        assert_eq!(k_rid_deg_per_m("5.5"), Ok(5.5));
+        if Path::new("/dev/full").exists() {
+            let row = TraceRow { t_s: 0.0, x_m: 0.0, y_m: 0.0, front_x_m: 0.0, front_y_m: 0.0, heading_rad: 0.0, speed_mps: 0.0, steer_rad: 0.0, roll_rad: 0.0, yaw_rad: 0.0, steer_torque_nm: 0.0, reward: 0.0 };
+            let e = format!("{:#}", write_trace(Path::new("/dev/full"), &vec![row; 10_000]).unwrap_err());
+            assert!(e.contains("/dev/full"), "{e}");
+        }
     }
-    f.flush()?;
-    Ok(())
 }

@@ -338,7 +338,7 @@ type Band = Vec<(f64, f64, f64)>;
 fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<()> {
     crate::plot::ensure_font();
     let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", out.display());
-    let root = BitMapBackend::new(out, (1000, 820)).into_drawing_area();
+    let root = crate::plot::bitmap(out, (1000, 820))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(410);
     let w = args.window;

@@ -12,7 +12,7 @@ use std::path::Path;
 pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &Path) -> Result<(), PlotError> {
     ensure_font();
     let err = |e: &dyn std::fmt::Display| PlotError::draw(path, e);
-    let root = BitMapBackend::new(path, (1200, 1100)).into_drawing_area();
+    let root = super::bitmap(path, (1200, 1100))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(380);
     let overlay = Trajectory {

@@ -32,10 +32,30 @@ pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
 pub enum PlotError {
     #[error("could not draw {path}: {message}")]
     Draw { path: String, message: String },
+    #[error("cannot write the plot {path}: {reason}")]
+    Write { path: String, reason: String },
+}
+
+/// The bitmap backend that every chart draws into, after checking that
+/// `path` can be written: plotters reports an unwritable file only at the
+/// end, as Rust debug text (`Io(Os { code: 2, … })`); this names the file
+/// and the reason in words first.
+pub fn bitmap<'a>(path: &'a std::path::Path, size: (u32, u32)) -> Result<plotters::prelude::BitMapBackend<'a>, PlotError> {
+    std::fs::OpenOptions::new().write(true).create(true).truncate(true).open(path).map_err(|e| PlotError::Write { path: path.display().to_string(), reason: e.to_string() })?;
+    Ok(plotters::prelude::BitMapBackend::new(path, size))
 }
 
 impl PlotError {
     pub fn draw(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
         PlotError::Draw { path: path.display().to_string(), message: e.to_string() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_unwritable_plot_is_named_in_words_not_debug_text() {
+        let e = super::bitmap(std::path::Path::new("/nonexistent-dir/x.png"), (10, 10)).err().unwrap().to_string();
+        assert!(e.starts_with("cannot write the plot /nonexistent-dir/x.png: ") && !e.contains("Os {"), "{e}");
     }
 }

@@ -22,7 +22,7 @@ pub fn draw_root_locus(
 ) -> Result<(), PlotError> {
     ensure_font();
     let err = |e: &dyn std::fmt::Display| PlotError::draw(path, e);
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    let root = super::bitmap(path, (900, 600))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let v_max = sweep.last().map(|p| p.speed_mps).unwrap_or(10.0);
     let v_min = sweep.first().map(|p| p.speed_mps).unwrap_or(0.0);

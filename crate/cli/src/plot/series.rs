@@ -128,7 +128,7 @@ const PALETTE: [RGBColor; 12] = [
 
 /// Draws `series` as lines with markers to the PNG `path`.
 pub fn draw_series(series: &[Series], chart: &SeriesChart, path: &Path) -> Result<(), PlotError> {
-    let root = BitMapBackend::new(path, size_of(chart)).into_drawing_area();
+    let root = super::bitmap(path, size_of(chart))?.into_drawing_area();
     draw_on(&root, series, chart).map_err(|e| PlotError::draw(path, e))
 }
 

@@ -85,7 +85,7 @@ fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), St
     let stretch = y_stretch(x1 - x0, y1 - y0, plot_width_px);
     let plot_height_px = ((y1 - y0) * stretch * plot_width_px / (x1 - x0)).clamp(MIN_PLOT_HEIGHT_PX, MAX_PLOT_HEIGHT_PX);
     let height_px = plot_height_px as u32 + FRAME_PX.1;
-    let root = BitMapBackend::new(path, (WIDTH_PX, height_px)).into_drawing_area();
+    let root = super::bitmap(path, (WIDTH_PX, height_px)).map_err(|e| e.to_string())?.into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     draw_map_on(&root, terrain, overlay, None)?;
     root.present().map_err(|x| e(&x))?;

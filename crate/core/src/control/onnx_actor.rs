@@ -165,11 +165,16 @@ mod guard_tests {
         [value_info("grid", 1, &[1, 1, 41, 41]), value_info("state", 1, &[1, 10])]
     }
 
+    /// ConstantOfShape to [100000, 100000, 1000]: the 257-byte model that
+    /// aborted `sttw eval`.
+    pub(super) fn huge_shape_model() -> Vec<u8> {
+        model(actor_inputs(), vec![node("ConstantOfShape", &["shape"], "out")], vec![int64s("shape", &[100_000, 100_000, 1000])], "out")
+    }
+
     #[test]
     fn a_model_that_would_allocate_without_bound_is_refused_before_tract_sees_it() {
-        // ConstantOfShape to [100000, 100000, 1000] (the 257-byte model that
-        // aborted `sttw eval`), and the same through Expand.
-        let huge = model(actor_inputs(), vec![node("ConstantOfShape", &["shape"], "out")], vec![int64s("shape", &[100_000, 100_000, 1000])], "out");
+        // The huge ConstantOfShape, and the same through Expand.
+        let huge = huge_shape_model();
         assert!(huge.len() < 300, "{} bytes", huge.len());
         let e = OnnxActor::from_bytes(&huge).unwrap_err().to_string();
         assert!(e.contains("ConstantOfShape") || e.contains("the shape [100000, 100000, 1000]"), "{e}");
@@ -221,5 +226,22 @@ mod guard_tests {
             }
         }
         assert!(checked >= 4, "{checked} models");
+    }
+}
+
+#[cfg(test)]
+mod page_fixture {
+    /// The browser test drops this on the page: the 257-byte model whose
+    /// `ConstantOfShape` asks for [100000, 100000, 1000] floats. Written on
+    /// first run, compared after (so the fixture is what this test builds).
+    #[test]
+    fn the_huge_shape_fixture_is_the_refused_model() {
+        let bytes = super::guard_tests::huge_shape_model();
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../wasm/tests/fixtures/huge_shape.onnx");
+        if !path.exists() {
+            std::fs::write(&path, &bytes).unwrap();
+        }
+        assert_eq!(std::fs::read(&path).unwrap(), bytes);
+        assert!(super::OnnxActor::from_bytes(&bytes).is_err());
     }
 }

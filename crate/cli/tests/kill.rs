@@ -1,0 +1,96 @@
+//! A training run killed with SIGKILL at random points (checkpoint writes
+//! included) and resumed loses nothing: its log holds every episode once,
+//! and its final actor is, byte for byte, an uninterrupted run's.
+//! `npm test` kills it a few times; `STTW_KILL_SOAK=N` kills it N times
+//! (docs/training.md, "Killed runs").
+#![cfg(feature = "train")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const RECIPE: &str = "episodes = 8\n[run]\nterrain = \"straight\"\nseed = 11\n[learner]\nwarmup_steps = 60\n[tuning]\nreplay_capacity = 5000\n[schedule]\ncheckpoint_every_episodes = 2\neval_every_episodes = 4\n";
+
+fn sttw() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sttw"));
+    c.env("OMP_NUM_THREADS", "1").stdout(Stdio::null()).stderr(Stdio::null());
+    c
+}
+
+fn train(config: &Path, out: &Path, resume: bool) -> Command {
+    let mut c = sttw();
+    c.args(["train", "--config"]).arg(config).arg("--out").arg(out);
+    if resume {
+        c.arg("--resume");
+    }
+    c
+}
+
+/// The log's rows without the wall-clock column.
+fn episodes(run: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(run.join("episodes.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_time_s").unwrap();
+    lines.map(|l| l.split(',').enumerate().filter(|(i, _)| *i != wall).map(|(_, f)| f).collect::<Vec<_>>().join(",")).collect()
+}
+
+fn exported(run: &Path) -> Vec<u8> {
+    let out = run.join("actor.onnx");
+    let ok = sttw().args(["export", "--checkpoint"]).arg(run).arg("--out").arg(&out).status().unwrap().success();
+    assert!(ok, "export of {}", run.display());
+    std::fs::read(out).unwrap()
+}
+
+/// A small deterministic generator (no dependency): the kill times.
+struct Lcg(u64);
+impl Lcg {
+    fn next_ms(&mut self, lo: u64, hi: u64) -> u64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (self.0 >> 33) % (hi - lo)
+    }
+}
+
+#[test]
+fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
+    let base: PathBuf = std::env::temp_dir().join(format!("sttw-kill-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let config = base.join("recipe.toml");
+    std::fs::write(&config, RECIPE).unwrap();
+    let (whole, killed) = (base.join("whole"), base.join("killed"));
+    let t0 = Instant::now();
+    assert!(train(&config, &whole, false).status().unwrap().success());
+    let whole_ms = t0.elapsed().as_millis() as u64;
+    let kills: u32 = std::env::var("STTW_KILL_SOAK").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
+    let mut rng = Lcg(0x5eed ^ kills as u64);
+    let (mut landed, mut attempts) = (0, 0);
+    let mut started = false;
+    while landed < kills && attempts < kills * 4 {
+        attempts += 1;
+        let mut child = train(&config, &killed, started).spawn().unwrap();
+        started = true;
+        // Anywhere in the run: early, mid-episode, mid-checkpoint.
+        std::thread::sleep(Duration::from_millis(rng.next_ms(50, whole_ms.max(100))));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL
+            landed += 1;
+        }
+        let _ = child.wait();
+        if killed.join("checkpoint").join("state.json").is_file() || killed.join("checkpoint.old").join("state.json").is_file() {
+            continue;
+        }
+        // Killed before its first checkpoint: a fresh start, not a resume.
+        started = false;
+        let _ = std::fs::remove_dir_all(&killed);
+    }
+    assert!(landed > 0, "no kill landed before the run ended");
+    // Finish the killed run.
+    assert!(train(&config, &killed, started).status().unwrap().success(), "the resume after {landed} kills failed");
+    let (a, b) = (episodes(&whole), episodes(&killed));
+    assert_eq!(a.len(), 8, "the uninterrupted run logs 8 episodes");
+    assert_eq!(a, b, "after {landed} kills the log differs from the uninterrupted run's (every episode once, the same values)");
+    assert_eq!(exported(&whole), exported(&killed), "after {landed} kills the final actor differs from the uninterrupted run's");
+    eprintln!("{landed} kills landed in {attempts} attempts; the resumed run equals the uninterrupted one");
+    let _ = std::fs::remove_dir_all(&base);
+}
