@@ -172,7 +172,8 @@ test('bad files dropped on the page and a damaged link each give a readable erro
   // The model whose ConstantOfShape asks for 1e13 floats: refused before tract allocates (it used to stop the page).
   const t0 = Date.now();
   await dropFile(page, 'huge_shape.onnx', readFileSync('crate/wasm/tests/fixtures/huge_shape.onnx'));
-  await page.waitForFunction(() => /huge_shape\.onnx is not a usable actor: .*ConstantOfShape/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
+  await page.waitForFunction(() => /huge_shape\.onnx is not a usable actor/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
+  assert.match(await page.textContent('#controller-error'), /ConstantOfShape|the shape \[100000, 100000, 1000\]/);
   assert.ok(Date.now() - t0 < 10000);
   // A malformed terrain JSON.
   await dropFile(page, 'broken.json', Buffer.from('{"version": 1, "name": "x", "pieces": [ '));

@@ -2,6 +2,7 @@
 //! [`plot`]. Native only; the simulation is sttw-core's, training
 //! sttw-train's (feature `train`).
 
+pub mod app;
 pub mod bench;
 pub mod bike;
 pub mod eigen;

@@ -64,33 +64,33 @@ fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
     let whole_ms = t0.elapsed().as_millis() as u64;
     let kills: u32 = std::env::var("STTW_KILL_SOAK").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
     let mut rng = Lcg(0x5eed ^ kills as u64);
-    let (mut landed, mut attempts) = (0, 0);
-    let mut started = false;
-    while landed < kills && attempts < kills * 4 {
-        attempts += 1;
-        let mut child = train(&config, &killed, started).spawn().unwrap();
-        started = true;
-        // Anywhere in the run: early, mid-episode, mid-checkpoint.
-        std::thread::sleep(Duration::from_millis(rng.next_ms(50, whole_ms.max(100))));
-        if child.try_wait().unwrap().is_none() {
-            child.kill().unwrap(); // SIGKILL
-            landed += 1;
-        }
-        let _ = child.wait();
-        if killed.join("checkpoint").join("state.json").is_file() || killed.join("checkpoint.old").join("state.json").is_file() {
-            continue;
-        }
-        // Killed before its first checkpoint: a fresh start, not a resume.
-        started = false;
+    let (want_log, want_actor) = (episodes(&whole), exported(&whole));
+    assert_eq!(want_log.len(), 8, "the uninterrupted run logs 8 episodes");
+    let (mut landed, mut rounds) = (0, 0);
+    // Rounds: a fresh run killed at random points until it finishes, then
+    // compared with the uninterrupted one; as many rounds as the kills need.
+    while landed < kills {
+        rounds += 1;
         let _ = std::fs::remove_dir_all(&killed);
+        let mut in_round = 0;
+        loop {
+            // `--resume` with no checkpoint yet starts the run afresh.
+            let mut child = train(&config, &killed, true).spawn().unwrap();
+            // Anywhere in the run: early, mid-episode, mid-checkpoint.
+            std::thread::sleep(Duration::from_millis(rng.next_ms(20, whole_ms.max(40))));
+            if child.try_wait().unwrap().is_none() {
+                child.kill().unwrap(); // SIGKILL
+                let _ = child.wait();
+                landed += 1;
+                in_round += 1;
+                continue;
+            }
+            assert!(child.wait().unwrap().success(), "round {rounds}: the run failed after {in_round} kills");
+            break;
+        }
+        assert_eq!(episodes(&killed), want_log, "round {rounds}, {in_round} kills: the log differs from the uninterrupted run's (every episode once, the same values)");
+        assert_eq!(exported(&killed), want_actor, "round {rounds}, {in_round} kills: the final actor differs from the uninterrupted run's");
     }
-    assert!(landed > 0, "no kill landed before the run ended");
-    // Finish the killed run.
-    assert!(train(&config, &killed, started).status().unwrap().success(), "the resume after {landed} kills failed");
-    let (a, b) = (episodes(&whole), episodes(&killed));
-    assert_eq!(a.len(), 8, "the uninterrupted run logs 8 episodes");
-    assert_eq!(a, b, "after {landed} kills the log differs from the uninterrupted run's (every episode once, the same values)");
-    assert_eq!(exported(&whole), exported(&killed), "after {landed} kills the final actor differs from the uninterrupted run's");
-    eprintln!("{landed} kills landed in {attempts} attempts; the resumed run equals the uninterrupted one");
+    eprintln!("{landed} kills landed over {rounds} runs; every resumed run equals the uninterrupted one");
     let _ = std::fs::remove_dir_all(&base);
 }
