@@ -199,6 +199,29 @@ test('bad files dropped on the page and a damaged link each give a readable erro
   await p2.close();
 });
 
+test('a finished episode restarts with one click on Play, Turbo on it says it is over, and the actor menu shows only for the actor', async () => {
+  const { page, errors } = await fresh();
+  const done = await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.run(); return p.state(); });
+  assert.equal(done.done, true, JSON.stringify(done));
+  // Turbo again: nothing to run, and no "Infinity× real time".
+  const t = await page.evaluate(() => window.playground.run());
+  assert.equal(t.steps, 0);
+  assert.equal(t.realtime_factor, null);
+  const note = await page.textContent('#controller-note');
+  assert.match(note, /the episode is over/);
+  assert.doesNotMatch(note, /Infinity/);
+  // One click on Play starts a new episode, playing.
+  await page.click('#play');
+  await page.waitForFunction(() => !window.playground.state().done && /Pause/.test(document.getElementById('play').textContent));
+  // The TD3 actor menu: hidden while a planner drives, shown for the actor.
+  await page.selectOption('#controller', 'ryou');
+  await page.waitForFunction(() => document.getElementById('actor-row').hidden);
+  await page.selectOption('#controller', 'td3');
+  await page.waitForFunction(() => !document.getElementById('actor-row').hidden);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the terrain travels in the URL', async () => {
   const { page } = await fresh();
   await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 30, y_m: 0, occludes: true }));

@@ -152,7 +152,12 @@ function markActor(served, label) {
     sel.add(new Option(`file: ${label}`, ''));
     sel.value = '';
   }
-  $('actor-row').hidden = sel.options.length < 2;
+  updateActorRow();
+}
+
+/** The actor menu shows only while the TD3 actor drives (and there is a choice). */
+function updateActorRow() {
+  $('actor-row').hidden = $('actor').options.length < 2 || state?.controller !== 'td3';
 }
 
 // ---------- episode ----------
@@ -174,6 +179,7 @@ function readState() {
   state.backend = backend;
   pullTrace();
   updateReadout();
+  updateActorRow();
   return state;
 }
 
@@ -197,8 +203,11 @@ function turbo() {
   try { steps = pg.run(); } catch (e) { stepFailed(e); }
   const wall = (performance.now() - t) / 1000;
   readState();
-  lastTurbo = { steps, wall_s: wall, sim_s: state.t_s, realtime_factor: wall > 0 ? (steps * pg.control_dt_s()) / wall : Infinity };
-  $('controller-note').textContent = `turbo: ${steps} steps in ${(wall * 1000).toFixed(1)} ms — ${lastTurbo.realtime_factor.toFixed(0)}× real time`;
+  // A finished episode has nothing left to run: say so, not "Infinity×".
+  lastTurbo = { steps, wall_s: wall, sim_s: state.t_s, realtime_factor: steps > 0 && wall > 0 ? (steps * pg.control_dt_s()) / wall : null };
+  $('controller-note').textContent = steps === 0
+    ? 'turbo: the episode is over; Reset (or Play) starts a new one'
+    : `turbo: ${steps} steps in ${(wall * 1000).toFixed(1)} ms — ${lastTurbo.realtime_factor === null ? 'too fast to time' : `${lastTurbo.realtime_factor.toFixed(0)}× real time`}`;
   return lastTurbo;
 }
 
@@ -484,7 +493,8 @@ function setLayout(v) { renderer && renderer.set_layout(v); $('top-hint').hidden
 function toggleHelp(show) { $('help').hidden = show === undefined ? !$('help').hidden : !show; }
 
 function bindControls() {
-  $('play').onclick = () => { playing = !playing; if (state.done && playing) reset(); updateReadout(); };
+  // On a finished episode one click starts a new one and plays it.
+  $('play').onclick = () => { if (state.done) { reset(); playing = true; } else { playing = !playing; } updateReadout(); };
   $('step').onclick = () => { playing = false; stepN(1); };
   $('reset').onclick = () => reset();
   $('turbo').onclick = () => turbo();
@@ -591,7 +601,7 @@ function populateActors(list) {
     }
     sel.add(o);
   }
-  $('actor-row').hidden = sel.options.length < 2;
+  updateActorRow();
 }
 
 /** Fetches one of the served actors (a path under models/) and loads it. */
