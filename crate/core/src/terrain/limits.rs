@@ -49,6 +49,10 @@ pub struct TerrainLimits {
     /// Cell size of the reachability flood fill (m). At 0.1 m a 0.4 m gap
     /// holds at least three cell centres, so the paper's slit stays open.
     pub reach_cell_m: f64,
+    /// Points checked on the segment between two neighbouring cells'
+    /// centres before the fill steps across: gaps wider than
+    /// `reach_cell_m / (samples + 1)` (0.025 m) are seen.
+    pub reach_edge_samples: usize,
     /// Most cells the reachability grid may have (its bounding box over
     /// `reach_cell_m²`); bounds memory and time of validation.
     pub max_reach_cells: usize,
@@ -83,6 +87,7 @@ pub const TERRAIN_LIMITS: TerrainLimits = TerrainLimits {
     max_abs_reward: 1e6,
     max_name_chars: 64,
     reach_cell_m: 0.1,
+    reach_edge_samples: 3,
     max_reach_cells: 10_000_000,
     index_cell_m: 2.0,
     max_index_cells: 65_536,

@@ -530,6 +530,20 @@ mod tests {
         let wall = block(6.0, 6.5, -1.0, 1.0, 0.1, false);
         let e = error_of(&spec_json(straight_road(), json!([wall])));
         assert!(matches!(e, TerrainError::FinishUnreachable { .. }), "{e}");
+
+        // Gaps narrower than the fill's 0.1 m cell, at any offset from its
+        // cell centres, straight across the road and skewed: 5 cm and 3 cm.
+        for (gap_m, at) in [(0.05, 5.0), (0.05, 5.03), (0.05, 5.071), (0.03, 5.012), (0.03, 5.0551)] {
+            let pieces = json!([
+                { "kind": "road", "width_m": 1.0, "centerline_m": [[-3.0, 0.0, 3.0], [at, 0.0, 3.0]] },
+                { "kind": "road", "width_m": 1.0, "centerline_m": [[at + gap_m, 0.0, 3.0], [20.0, 0.0, 3.0]] }
+            ]);
+            let e = error_of(&spec_json(pieces, json!([])));
+            assert!(matches!(e, TerrainError::FinishUnreachable { .. }), "a {gap_m} m gap at {at} m: {e}");
+        }
+        // A 4 cm sliver of obstacle across the road.
+        let sliver = block(6.013, 6.053, -1.0, 1.0, 0.1, false);
+        assert!(matches!(error_of(&spec_json(straight_road(), json!([sliver]))), TerrainError::FinishUnreachable { .. }));
     }
 
     #[test]

@@ -101,9 +101,25 @@ pub fn check_finish_reachable(t: &Terrain, lim: &TerrainLimits) -> Result<(), Te
         if far_edge_x_m >= finish_x_m {
             return Ok(());
         }
+        // A step to a neighbour also needs the segment between the two cell
+        // centres passable, sampled every cell / (samples + 1): a gap (or
+        // a sliver of obstacle) narrower than a cell but wider than that
+        // spacing lies across every segment that crosses it, so the fill
+        // sees it (a 5 cm gap in a road ends the runway there).
+        let here = r.centre(ix, iy);
+        let samples = lim.reach_edge_samples;
+        let (cells, origin) = (&mut r.cells, r.origin);
         let mut visit = |n: usize| {
-            if r.cells[n] == FREE {
-                r.cells[n] = REACHED;
+            if cells[n] != FREE {
+                return;
+            }
+            let there = origin + (DVec2::new((n % nx) as f64, (n / nx) as f64) + 0.5) * cell_m;
+            let open = (1..=samples).all(|k| {
+                let p = here.lerp(there, k as f64 / (samples + 1) as f64);
+                t.is_passable(p.x, p.y)
+            });
+            if open {
+                cells[n] = REACHED;
                 queue.push_back(n);
             }
         };
