@@ -222,6 +222,25 @@ test('a finished episode restarts with one click on Play, Turbo on it says it is
   await page.close();
 });
 
+test('an edited built-in exports under its own name, and Generate says what it used for out-of-range inputs', async () => {
+  const { page, errors } = await fresh();
+  assert.equal((await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 40, y_m: 0, occludes: false }))).ok, true);
+  assert.equal(await page.evaluate(() => window.playground.describe().name), 'training-edited');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export')]);
+  assert.equal(download.suggestedFilename(), 'training-edited.json');
+  await page.fill('#gen-seed', '123456789012345678901234');
+  await page.fill('#gen-diff', '5');
+  await page.click('#generate');
+  await page.waitForFunction(() => document.getElementById('terrain-note').textContent.length > 0);
+  const note = await page.textContent('#terrain-note');
+  assert.match(note, /seed 123456789012345678901234 is outside/);
+  assert.match(note, /difficulty 5 is outside 0…1: 1 used/);
+  assert.match(await page.evaluate(() => window.playground.state().terrain), /^generated-0-1\.00$/);
+  assert.doesNotMatch(await page.getAttribute('#backend', 'title'), /“”/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the terrain travels in the URL', async () => {
   const { page } = await fresh();
   await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 30, y_m: 0, occludes: true }));

@@ -57,6 +57,7 @@ async function syncHash() {
 
 // ---------- terrain ----------
 function afterTerrainChange({ keepSelection = false } = {}) {
+  $('terrain-note').textContent = '';
   if (!keepSelection) select(null);
   else refreshEditor();
   traceRows = [];
@@ -87,7 +88,21 @@ function populateTerrains() {
 
 function pickTerrain(name) {
   try {
-    if (name === 'generated') pg.load_generated(BigInt(Number($('gen-seed').value) || 0), Number($('gen-diff').value));
+    if (name === 'generated') {
+      // Say what was generated when the inputs were out of range, rather than clamp silently.
+      const seedText = $('gen-seed').value.trim(), diff = Number($('gen-diff').value);
+      const notes = [];
+      let seed = 0n;
+      try { seed = BigInt(seedText || '0'); } catch (_) { notes.push(`seed “${seedText}” is not a whole number: 0 used`); }
+      if (seed < 0n || seed > 18446744073709551615n) { notes.push(`seed ${seed} is outside 0…18446744073709551615: 0 used`); seed = 0n; }
+      const d = Number.isFinite(diff) ? Math.min(1, Math.max(0, diff)) : 0.5;
+      if (d !== diff) notes.push(`difficulty ${$('gen-diff').value} is outside 0…1: ${d} used`);
+      pg.load_generated(seed, d);
+      showError('terrain-error', '');
+      afterTerrainChange();
+      $('terrain-note').textContent = notes.join('; ');
+      return;
+    }
     else if (name !== 'custom') pg.load_builtin(name);
     showError('terrain-error', '');
     afterTerrainChange();
@@ -696,7 +711,8 @@ async function main() {
     const badge = $('backend');
     badge.textContent = backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
     badge.className = `badge ${backend}`;
-    badge.title = `drawing with ${badge.textContent} on “${r.adapter_name()}”${notes.length ? ` (${notes.join('; ')})` : ''}`;
+    const adapter = r.adapter_name().trim();
+    badge.title = `drawing with ${badge.textContent}${adapter ? ` on “${adapter}”` : ' (the browser names no adapter)'}${notes.length ? ` (${notes.join('; ')})` : ''}`;
   } catch (e) {
     backend = 'none';
     $('backend').textContent = 'no GPU';

@@ -197,6 +197,11 @@ pub fn apply(terrain: &Terrain, edit: &Edit) -> Result<Terrain, String> {
             }
         }
     }
+    // An edited built-in is no longer that built-in: it says so in its name
+    // (what Export names the file, what Table 2's gains key on).
+    if crate::terrain::BUILTIN_NAMES.contains(&spec.name.as_str()) {
+        spec.name = format!("{}-edited", spec.name);
+    }
     Terrain::from_spec(spec).map_err(|e| e.to_string())
 }
 
@@ -330,6 +335,15 @@ pub fn pick(terrain: &Terrain, x_m: f64, y_m: f64) -> Option<(ItemKind, usize)> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_edited_built_in_is_renamed_once() {
+        let t = builtin("training").unwrap();
+        let e = Edit::Set { kind: ItemKind::Terrain, index: 0, field: "time_limit_s".into(), value: 12.0 };
+        let once = apply(&t, &e).unwrap();
+        assert_eq!(once.name(), "training-edited");
+        assert_eq!(apply(&once, &e).unwrap().name(), "training-edited", "not training-edited-edited");
+    }
 
     #[test]
     fn every_field_described_is_in_the_field_table() {
