@@ -241,6 +241,33 @@ test('an edited built-in exports under its own name, and Generate says what it u
   await page.close();
 });
 
+test('the simulation keeps to wall time when frames are slow, or says it cannot', async () => {
+  // Frames at 8 per second (the issue measured 7.8 fps on a busy machine):
+  // every animation frame is delivered 125 ms after it is asked for.
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.addInitScript(() => {
+    window.requestAnimationFrame = (cb) => setTimeout(() => cb(performance.now()), 125);
+  });
+  await page.goto(server.url);
+  await page.waitForFunction(() => document.body.dataset.ready === '1' && window.playground, null, { timeout: 60000 });
+  await loadBuiltin(page, 'straight');
+  await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.frameStats(true); p.play(true); });
+  const t0 = Date.now();
+  const s0 = await page.evaluate(() => window.playground.state().t_s);
+  await page.waitForTimeout(4000);
+  const s1 = await page.evaluate(() => window.playground.state().t_s);
+  const wall = (Date.now() - t0) / 1000;
+  const stats = await page.evaluate(() => window.playground.frameStats());
+  const lagging = await page.evaluate(() => !document.getElementById('lag-note').hidden);
+  const ratio = (s1 - s0) / wall;
+  // A frame's step used to be capped at 0.1 s: at 8 fps the simulation ran at 0.8× real time, silently.
+  assert.ok((ratio > 0.9 && ratio < 1.1) || lagging, `simulated ${(s1 - s0).toFixed(2)} s in ${wall.toFixed(2)} s of wall time (ratio ${ratio.toFixed(2)}; ${stats.frames} frames), and no "can't keep up" note`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the terrain travels in the URL', async () => {
   const { page } = await fresh();
   await page.evaluate(() => window.playground.edit({ op: 'add_obstacle', x_m: 30, y_m: 0, occludes: true }));

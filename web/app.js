@@ -9,7 +9,13 @@ const t0 = performance.now();
 const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
 const CAMERAS = ['chase', 'side', 'bird'];
 const LAYOUTS = ['split', '3d', 'top'];
-const MAX_STEPS_PER_FRAME = 64;
+// The simulation runs by wall time, however fast frames are drawn: each frame
+// takes as many 40 ms control steps as the wall time since the last one asks
+// (× the speed), within a compute budget. Past the budget it says so on the
+// view ("can't keep up") rather than fall behind silently.
+const SIM_BUDGET_MS = 35;        // compute a frame may spend stepping
+const MAX_CATCH_UP_S = 1.0;      // wall time one frame catches up (a tab back from the background does not run minutes)
+const LAG_FRAMES = 3;            // frames over budget in a row before the note shows
 
 let pg = null;          // Playground
 let renderer = null;    // Renderer
@@ -315,24 +321,40 @@ function draw() {
   }
 }
 
+let lagFrames = 0;
 function frame(now) {
   const work0 = performance.now();
-  const dt = lastFrame ? Math.min(0.1, (now - lastFrame) / 1000) : 0;
+  const dt = lastFrame ? Math.min(MAX_CATCH_UP_S, (now - lastFrame) / 1000) : 0;
   if (lastFrame) frameLog.intervalsMs.push(now - lastFrame);
   lastFrame = now;
+  let over = false;
   if (playing && !state.done) {
     acc += dt * speed;
     const dtc = pg.control_dt_s();
-    let n = Math.floor(acc / dtc);
-    if (n > 0) {
-      acc -= n * dtc;
-      const ts = performance.now();
-      const k = stepN(Math.min(n, MAX_STEPS_PER_FRAME));
-      frameLog.partsMs.simulate += performance.now() - ts;
-      frameLog.steps += k;
-      frameLog.simS += k * dtc;
-    }
+    const ts = performance.now();
+    let k = 0;
+    try {
+      // Chunks of steps until the wall time is caught up or the budget spent.
+      while (acc >= dtc && performance.now() - ts < SIM_BUDGET_MS) {
+        const want = Math.min(Math.floor(acc / dtc), 16);
+        const got = pg.step(want);
+        k += got;
+        acc -= want * dtc;
+        if (got < want) { acc = 0; break; } // the episode ended
+      }
+    } catch (e) { stepFailed(e); acc = 0; }
+    over = acc >= dtc;
+    // What the budget could not run is dropped, not owed: the simulation
+    // goes on from here at the speed it can keep.
+    if (over) acc = 0;
+    frameLog.partsMs.simulate += performance.now() - ts;
+    frameLog.steps += k;
+    frameLog.simS += k * dtc;
+    if (k > 0 || over) readState();
   }
+  lagFrames = over ? lagFrames + 1 : 0;
+  const lag = $('lag-note');
+  if (lag) lag.hidden = lagFrames < LAG_FRAMES;
   draw();
   frameLog.workMs.push(performance.now() - work0);
   if (frameLog.workMs.length > 100000) frameStats(true);
