@@ -262,6 +262,12 @@ test('the simulation keeps to wall time when frames are slow, or says it cannot'
   const stats = await page.evaluate(() => window.playground.frameStats());
   const lagging = await page.evaluate(() => !document.getElementById('lag-note').hidden);
   const ratio = (s1 - s0) / wall;
+  // The HUD says the frame rate and the real-time factor it measures.
+  const readout = await page.textContent('#ro-rate');
+  const m = readout.match(/^(\d+) fps · ([\d.]+)× real time$/);
+  assert.ok(m, readout);
+  assert.ok(Number(m[1]) >= 6 && Number(m[1]) <= 10, `${readout} at 8 frames per second`);
+  assert.ok(Math.abs(Number(m[2]) - 1) < 0.15 || lagging, readout);
   // A frame's step used to be capped at 0.1 s: at 8 fps the simulation ran at 0.8× real time, silently.
   assert.ok((ratio > 0.9 && ratio < 1.1) || lagging, `simulated ${(s1 - s0).toFixed(2)} s in ${wall.toFixed(2)} s of wall time (ratio ${ratio.toFixed(2)}; ${stats.frames} frames), and no "can't keep up" note`);
   assert.deepEqual(errors, []);

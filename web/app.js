@@ -321,6 +321,20 @@ function draw() {
   }
 }
 
+// The HUD's rate readout: frames drawn and simulated time over the last
+// second of wall time.
+const rate = { since: 0, frames: 0, simS: 0 };
+function updateRate(now, simulatedS) {
+  if (!rate.since) rate.since = now;
+  rate.frames += 1;
+  rate.simS += simulatedS;
+  const wallS = (now - rate.since) / 1000;
+  if (wallS < 1) return;
+  const fps = rate.frames / wallS, rt = rate.simS / wallS;
+  $('ro-rate').textContent = `${fps.toFixed(0)} fps · ${playing && !state.done ? `${rt.toFixed(rt < 10 ? 2 : 0)}× real time` : 'paused'}`;
+  Object.assign(rate, { since: now, frames: 0, simS: 0 });
+}
+
 let lagFrames = 0;
 function frame(now) {
   const work0 = performance.now();
@@ -328,6 +342,7 @@ function frame(now) {
   if (lastFrame) frameLog.intervalsMs.push(now - lastFrame);
   lastFrame = now;
   let over = false;
+  const simBefore = frameLog.simS;
   if (playing && !state.done) {
     acc += dt * speed;
     const dtc = pg.control_dt_s();
@@ -352,6 +367,7 @@ function frame(now) {
     frameLog.simS += k * dtc;
     if (k > 0 || over) readState();
   }
+  updateRate(now, frameLog.simS - simBefore);
   lagFrames = over ? lagFrames + 1 : 0;
   const lag = $('lag-note');
   if (lag) lag.hidden = lagFrames < LAG_FRAMES;
