@@ -68,6 +68,7 @@ function afterTerrainChange({ keepSelection = false } = {}) {
   else refreshEditor();
   traceRows = [];
   readState();
+  updateActorRow(); // a planner that cannot plan on the new terrain falls back to the PID
   syncHash();
 }
 
@@ -135,6 +136,7 @@ function setController(name) {
     $('controller').value = name;
     traceRows = [];
     readState();
+    updateActorRow();
     return { ok: true };
   } catch (e) {
     showError('controller-error', e);
@@ -156,6 +158,7 @@ async function loadActorBytes(bytes, label, served = null) {
     $('controller').value = 'td3';
     traceRows = [];
     readState();
+    updateActorRow();
     return true;
   } catch (e) {
     showError('controller-error', `${label} is not a usable actor: ${e}`);
@@ -200,7 +203,6 @@ function readState() {
   state.backend = backend;
   pullTrace();
   updateReadout();
-  updateActorRow();
   return state;
 }
 

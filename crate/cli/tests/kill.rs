@@ -5,6 +5,8 @@
 //! (docs/training.md, "Killed runs").
 #![cfg(feature = "train")]
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -42,15 +44,6 @@ fn exported(run: &Path) -> Vec<u8> {
     std::fs::read(out).unwrap()
 }
 
-/// A small deterministic generator (no dependency): the kill times.
-struct Lcg(u64);
-impl Lcg {
-    fn next_ms(&mut self, lo: u64, hi: u64) -> u64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        lo + (self.0 >> 33) % (hi - lo)
-    }
-}
-
 #[test]
 fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
     let base: PathBuf = std::env::temp_dir().join(format!("sttw-kill-{}", std::process::id()));
@@ -63,7 +56,8 @@ fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
     assert!(train(&config, &whole, false).status().unwrap().success());
     let whole_ms = t0.elapsed().as_millis() as u64;
     let kills: u32 = std::env::var("STTW_KILL_SOAK").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
-    let mut rng = Lcg(0x5eed ^ kills as u64);
+    // Seeded kill times: a failing soak can be replayed.
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed ^ kills as u64);
     let (want_log, want_actor) = (episodes(&whole), exported(&whole));
     assert_eq!(want_log.len(), 8, "the uninterrupted run logs 8 episodes");
     let (mut landed, mut rounds) = (0, 0);
@@ -77,7 +71,7 @@ fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
             // `--resume` with no checkpoint yet starts the run afresh.
             let mut child = train(&config, &killed, true).spawn().unwrap();
             // Anywhere in the run: early, mid-episode, mid-checkpoint.
-            std::thread::sleep(Duration::from_millis(rng.next_ms(20, whole_ms.max(40))));
+            std::thread::sleep(Duration::from_millis(rng.random_range(20..whole_ms.max(40))));
             if child.try_wait().unwrap().is_none() {
                 child.kill().unwrap(); // SIGKILL
                 let _ = child.wait();

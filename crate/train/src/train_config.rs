@@ -19,7 +19,6 @@
 
 use crate::algo::{Algo, AlgoConfig};
 use crate::config::{ScheduleConfig, Td3Config};
-use crate::net_spec::NetSpec;
 use crate::trainer::TrainState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -448,11 +447,6 @@ fn apply_set(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigErro
     }
     t.insert(parts[parts.len() - 1].to_string(), value);
     Ok(())
-}
-
-/// The network structure every run of this build has.
-pub fn net_spec() -> NetSpec {
-    NetSpec::default()
 }
 
 #[cfg(test)]

@@ -384,14 +384,7 @@ impl Playground {
 
     /// `none`, `actuator`, `force` or `perception` (§5.2).
     pub fn set_scenario(&mut self, name: &str) -> Result<(), JsValue> {
-        let s = match name {
-            "none" => Scenario::None,
-            "actuator" => Scenario::Actuator,
-            "force" => Scenario::Force,
-            "perception" => Scenario::Perception,
-            other => return Err(js_err(format!("unknown scenario `{other}`; known: none, actuator, force, perception"))),
-        };
-        self.scenario = s;
+        self.scenario = name.parse::<Scenario>().map_err(js_err)?;
         let t = self.terrain.clone();
         self.install(t).map_err(js_err)
     }

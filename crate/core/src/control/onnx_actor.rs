@@ -59,15 +59,15 @@ impl OnnxActor {
     /// ([`super::onnx_guard`]), then given to tract, whose panics (where it
     /// offers no fallible path) come back as [`ActorError::Panicked`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, ActorError> {
-        super::onnx_guard::check_actor_model(bytes, &[("grid", &[1, 1, GRID_SIDE, GRID_SIDE]), ("state", &[1, S_B_LEN])], &super::onnx_guard::ONNX_LIMITS)?;
-        std::panic::catch_unwind(|| Self::load_checked(bytes)).unwrap_or_else(|p| {
+        let proto = super::onnx_guard::check_actor_model(bytes, &[("grid", &[1, 1, GRID_SIDE, GRID_SIDE]), ("state", &[1, S_B_LEN])], &super::onnx_guard::ONNX_LIMITS)?;
+        std::panic::catch_unwind(|| Self::load_checked(&proto)).unwrap_or_else(|p| {
             let what = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "a panic".into());
             Err(ActorError::Panicked(what.chars().take(300).collect()))
         })
     }
 
-    fn load_checked(bytes: &[u8]) -> Result<Self, ActorError> {
-        let mut model = tract_onnx::onnx().model_for_read(&mut &bytes[..]).map_err(|e| ActorError::Parse(format!("{e:#}")))?;
+    fn load_checked(proto: &tract_onnx::pb::ModelProto) -> Result<Self, ActorError> {
+        let mut model = tract_onnx::onnx().model_for_proto_model(proto).map_err(|e| ActorError::Parse(format!("{e:#}")))?;
         let (n_in, n_out) = (model.inputs.len(), model.outputs.len());
         if n_in != 2 {
             return Err(ActorError::Arity { what: "inputs", found: n_in, expected: 2 });

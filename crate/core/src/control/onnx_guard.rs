@@ -40,13 +40,14 @@ const ONNX_INTEGERS: [i32; 8] = [6, 7, 12, 13, 5, 3, 2, 4];
 
 /// Refuses a model that could allocate without bound, or whose declared
 /// inputs are not an actor's (`expected`: name-free shapes in order, all
-/// float32), naming what is wrong. Returns the decoded model's graph size.
-pub fn check_actor_model(bytes: &[u8], expected: &[(&'static str, &[usize])], lim: &OnnxLimits) -> Result<(), ActorError> {
+/// float32), naming what is wrong. Returns the decoded model, for tract to
+/// read without decoding it again.
+pub fn check_actor_model(bytes: &[u8], expected: &[(&'static str, &[usize])], lim: &OnnxLimits) -> Result<pb::ModelProto, ActorError> {
     if bytes.len() > lim.max_bytes {
         return Err(ActorError::TooLarge { what: "the model file".into(), size: bytes.len() as u64, max: lim.max_bytes as u64 });
     }
     let model = pb::ModelProto::decode(bytes).map_err(|e| ActorError::Parse(e.to_string()))?;
-    let graph = model.graph.ok_or_else(|| ActorError::Parse("the model has no graph".into()))?;
+    let graph = model.graph.as_ref().ok_or_else(|| ActorError::Parse("the model has no graph".into()))?;
     if graph.node.len() > lim.max_nodes {
         return Err(ActorError::TooLarge { what: "the graph's node count".into(), size: graph.node.len() as u64, max: lim.max_nodes as u64 });
     }
@@ -76,7 +77,8 @@ pub fn check_actor_model(bytes: &[u8], expected: &[(&'static str, &[usize])], li
             }
         }
     }
-    check_inputs(&graph, expected)
+    check_inputs(graph, expected)?;
+    Ok(model)
 }
 
 /// One constant tensor: its element count, and for an integer one its
