@@ -269,3 +269,48 @@ fn an_actor_that_outputs_nan_ends_the_run_as_a_bad_action_not_as_steering_straig
         assert_eq!(Termination::BadAction.as_str(), "bad_action");
     }
 }
+
+#[test]
+fn a_platform_raised_half_a_metre_above_the_road_ends_the_run_as_hit_step() {
+    let raised = |dz: f64| road_with("", &format!(r#", {{"kind": "platform", "z_m": {}, "polygon_m": [[30, -1], [34, -1], [34, 1], [30, 1]]}}"#, 3.0 + dz));
+    let (out, _) = run(raised(0.5), Scenario::None, 0);
+    assert_eq!(out.termination, Termination::HitStep, "{out:?}");
+    // The front wheel meets the face at x = 30 m, a wheelbase (≈ 1.5 m) ahead of the rear contact.
+    assert!(out.distance_m > 27.5 && out.distance_m < 30.0, "hit at {} m", out.distance_m);
+    // A 5 cm plate is rolled over.
+    let (low, _) = run(raised(0.05), Scenario::None, 0);
+    assert_eq!(low.termination, Termination::Finished, "{low:?}");
+}
+
+#[test]
+fn riding_off_a_raised_road_onto_a_lower_platform_is_a_fall() {
+    // The road runs 1 m above a platform it overlaps from x = 29.5 m: past
+    // the road's end at 30 m the wheels drop 1 m.
+    let json = r#"{"version": 1, "name": "drop", "pieces": [
+        {"kind": "road", "centerline_m": [[-3, 0, 4], [30, 0, 4]], "width_m": 1.0},
+        {"kind": "platform", "z_m": 3, "polygon_m": [[29.5, -1], [110, -1], [110, 1], [29.5, 1]]}],
+      "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 100, "time_limit_s": 20}"#;
+    let (out, _) = run(Terrain::from_json(json).unwrap(), Scenario::None, 0);
+    assert_eq!(out.termination, Termination::FellOff, "{out:?}");
+    assert!(out.distance_m > 27.5 && out.distance_m < 30.0, "fell at {} m", out.distance_m);
+}
+
+#[test]
+fn a_road_raised_by_an_edit_warns_and_ends_the_run_where_it_starts() {
+    use sttw_core::terrain::edit::{apply, Edit};
+    let base = road_with("", r#", {"kind": "road", "centerline_m": [[29.5, 0, 3], [103, 0, 3]], "width_m": 1.0}"#);
+    assert!(base.height_steps(EnvParams::default().max_step_m).is_empty());
+    let edit: Edit = serde_json::from_str(r#"{"op": "set", "kind": "piece", "index": 1, "field": "z_m", "value": 50}"#).unwrap();
+    let raised = apply(&base, &edit).expect("a step is a warning, not a refusal");
+    let steps = raised.height_steps(EnvParams::default().max_step_m);
+    assert_eq!(steps.len(), 1, "{steps:?}");
+    assert!((steps[0].step_m - 47.0).abs() < 1e-6 && steps[0].high_piece == 1, "{steps:?}");
+    let (out, _) = run(raised, Scenario::None, 0);
+    assert_eq!(out.termination, Termination::HitStep, "{out:?}");
+}
+
+#[test]
+fn a_negative_max_step_is_refused() {
+    let params = EnvParams { max_step_m: -0.1, ..EnvParams::default() };
+    assert!(matches!(Env::new(builtin("straight").unwrap(), params, Scenario::None), Err(EnvError::BadParam { field: "max_step_m", .. })));
+}

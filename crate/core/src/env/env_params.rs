@@ -59,6 +59,15 @@ pub struct EnvParams {
     /// Largest drive torque, N m (a 211 kg robot up an 11.3° slope at
     /// 25 km/h needs ≈ 135 N m at the 0.33 m wheel).
     pub max_drive_torque_nm: f64,
+    /// Largest step in the runway surface a wheel rolls over, m. Where the
+    /// surface under a contact jumps by more than this between two
+    /// integrator substeps (beyond what the slope explains), the run ends:
+    /// `hit_step` going up, `fell_off` going down. 0.1 m, under a third of
+    /// the 0.33 m wheel radius (a kerb a tyre rolls over): test 3's 6° bank
+    /// meets level road with up to 5.3 cm at its edges, and the
+    /// generator's banks (≤ 8° on roads ≤ 1 m wide) with up to 7 cm; a
+    /// raised platform's face, a road lifted metres by an edit, is not.
+    pub max_step_m: f64,
     /// Reward function.
     pub reward: RewardKind,
     /// The bike.
@@ -80,6 +89,7 @@ impl Default for EnvParams {
             capsize_roll_rad: 45_f64.to_radians(),
             speed_gain_nm_per_mps: 1000.0,
             max_drive_torque_nm: 400.0,
+            max_step_m: 0.1,
             reward: RewardKind::R0,
             bike: BikeParams::robot(),
             integrator: IntegratorParams::default(),

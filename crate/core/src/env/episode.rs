@@ -16,15 +16,19 @@
 //! downhill. Elevation itself (raised sections, slopes) enters kinematically:
 //! bodies are drawn and the sensor is mounted at the surface height, and
 //! the plane's horizontal coordinates are used as map coordinates (on the
-//! steepest 11.3° slope that shortens distances by 2%). Steps in elevation
-//! (a raised road surface) are crossed without an impact: a knife-edge wheel
-//! model has none to offer.
+//! steepest 11.3° slope that shortens distances by 2%). A knife-edge wheel
+//! model has no impact to offer at a step in elevation, so a step is not
+//! crossed: one up beyond [`EnvParams::max_step_m`] ends the run as
+//! `hit_step`, one down as `fell_off` (small ones, a bank meeting level
+//! road, are rolled over).
 //!
 //! # Events, checked at every integrator substep (10 ms, 7 cm of travel)
-//! fell off (either contact not on the runway), collided (a slab of the
-//! leaning body box overlaps an obstacle), capsized (roll past the limit,
-//! or the model cannot continue), finished (rear contact past the finish
-//! line); then, after the step, the time limit.
+//! capsized (roll past the limit, or the model cannot continue), fell off
+//! (either contact not on the runway, or dropped down a step), hit a step
+//! (the surface under a contact rose by more than the slope explains),
+//! collided (a slab of the leaning body box overlaps an obstacle), finished
+//! (rear contact past the finish line); then, after the step, the time
+//! limit.
 
 use super::body_box::BodyBox;
 use super::env_params::EnvParams;
@@ -118,6 +122,10 @@ pub struct Env {
     info: StepInfo,
     prev_action_nm: f64,
     start: BikeState,
+    /// Where each contact (rear, front) stood at the last check, with the
+    /// surface there: a jump in elevation since then, beyond what that
+    /// surface's slope explains, is a step.
+    contacts: [Option<(DVec2, Surface)>; 2],
 }
 
 impl Env {
@@ -125,6 +133,7 @@ impl Env {
     pub fn new(terrain: Terrain, params: EnvParams, scenario: Scenario) -> Result<Self, EnvError> {
         let positive = [
             ("control_hz", params.control_hz),
+            ("max_step_m", params.max_step_m),
             ("speed_mps", params.speed_mps),
             ("max_steer_torque_nm", params.max_steer_torque_nm),
             ("capsize_roll_rad", params.capsize_roll_rad),
@@ -186,6 +195,7 @@ impl Env {
             },
             prev_action_nm: 0.0,
             start,
+            contacts: [None; 2],
         };
         env.reset(0);
         Ok(env)
@@ -237,6 +247,7 @@ impl Env {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.state = state;
         self.prev_action_nm = 0.0;
+        self.contacts = self.contact_points().map(|p| self.terrain.surface_at(p.x, p.y).map(|s| (p, s)));
         let surface = self.terrain.surface_at(self.state.q[0], -self.state.q[1]);
         self.loads = self.loads_on(surface);
         let outputs = BikeOutputs::read(&self.bike, &self.state, &self.loads).unwrap_or(self.info.bike);
@@ -320,20 +331,33 @@ impl Env {
         })
     }
 
-    /// Physical events at the current state.
-    fn events(&self) -> Option<Termination> {
+    /// The rear and front contacts now, map frame.
+    fn contact_points(&self) -> [DVec2; 2] {
         let q = &self.state.q;
+        let front_rel = self.bike.positions(q).front_contact;
+        [DVec2::new(q[0], -q[1]), DVec2::new(q[0] + front_rel.x, -(q[1] + front_rel.y))]
+    }
+
+    /// Physical events at the current state; remembers where the contacts
+    /// stand for the next substep's step check.
+    fn events(&mut self) -> Option<Termination> {
+        let q = self.state.q;
         if q[3].abs() > self.params.capsize_roll_rad {
             return Some(Termination::Capsized);
         }
-        let rear = DVec2::new(q[0], -q[1]);
-        let front_rel = self.bike.positions(q).front_contact;
-        let front = DVec2::new(q[0] + front_rel.x, -(q[1] + front_rel.y));
-        let rear_surface = self.terrain.surface_at(rear.x, rear.y);
-        if rear_surface.is_none() || self.terrain.surface_at(front.x, front.y).is_none() {
+        let points = self.contact_points();
+        let [Some(rear_surface), Some(front_surface)] = points.map(|p| self.terrain.surface_at(p.x, p.y)) else {
             return Some(Termination::FellOff);
+        };
+        let rear = points[0];
+        let now = [(points[0], rear_surface), (points[1], front_surface)];
+        let before = std::mem::replace(&mut self.contacts, now.map(Some));
+        for ((p, s), prev) in now.into_iter().zip(before) {
+            if let Some(end) = prev.and_then(|(p0, s0)| step_end(p0, &s0, p, &s, self.params.max_step_m)) {
+                return Some(end);
+            }
         }
-        let z = rear_surface.map(|s| s.z_m).unwrap_or(0.0);
+        let z = rear_surface.z_m;
         let heading = -q[2];
         for (footprint, z_lo, z_hi) in self.body.slabs(rear, heading, q[3]) {
             if self.terrain.obstacle_overlaps(&footprint, z + z_lo, z + z_hi).is_some() {
@@ -421,6 +445,20 @@ impl Env {
         ];
         obs.s_b = s_b.map(|v| v as f32);
         obs
+    }
+}
+
+/// The end a contact meets moving from `p0` (surface `s0`) to `p` (surface
+/// `s`), if the elevation jumped by more than `max_step_m` beyond what
+/// `s0`'s slope explains: `HitStep` up, `FellOff` down.
+fn step_end(p0: DVec2, s0: &Surface, p: DVec2, s: &Surface, max_step_m: f64) -> Option<Termination> {
+    let jump_m = s.z_m - (s0.z_m + s0.gradient.dot(p - p0));
+    if jump_m > max_step_m {
+        Some(Termination::HitStep)
+    } else if jump_m < -max_step_m {
+        Some(Termination::FellOff)
+    } else {
+        None
     }
 }
 

@@ -5,11 +5,13 @@ use super::termination::Termination;
 
 /// C2 (§4.3): 3 on falling off, 4 on a collision, else 0. Capsizing is not
 /// in the paper (BikeSim's bike fell off the runway first); we count it as
-/// a fall.
+/// a fall. Hitting a step is not in the paper either (its runways have
+/// none); a wheel against a vertical face is a collision with the runway,
+/// so it costs as one.
 pub fn c2(end: Option<Termination>) -> f64 {
     match end {
         Some(Termination::FellOff) | Some(Termination::Capsized) => 3.0,
-        Some(Termination::Collided) => 4.0,
+        Some(Termination::Collided) | Some(Termination::HitStep) => 4.0,
         _ => 0.0,
     }
 }

@@ -11,6 +11,12 @@ pub enum Termination {
     FellOff,
     /// The bike's body box touched an obstacle.
     Collided,
+    /// A wheel met a step up in the runway surface higher than
+    /// [`super::EnvParams::max_step_m`] (a raised piece's vertical face):
+    /// the knife-edge wheel model cannot climb it, so the run ends there
+    /// instead of lifting the bike onto it. A step down that far is
+    /// [`Termination::FellOff`].
+    HitStep,
     /// Roll past the capsize limit (or the multibody model could not go on:
     /// the bike is on its side).
     Capsized,
@@ -29,6 +35,7 @@ impl Termination {
         match self {
             Termination::FellOff => "fell_off",
             Termination::Collided => "collided",
+            Termination::HitStep => "hit_step",
             Termination::Capsized => "capsized",
             Termination::Finished => "finished",
             Termination::TimeLimit => "time_limit",

@@ -61,6 +61,15 @@ pub struct TerrainLimits {
     pub index_cell_m: f64,
     /// Most cells in the spatial index; past it the cells grow.
     pub max_index_cells: usize,
+    /// Spacing of the points along every runway outline at which
+    /// [`super::steps::height_steps`] compares the surface on either side
+    /// (m): a step shorter than this along the outline may go unreported.
+    pub step_sample_m: f64,
+    /// Most such points on a terrain (the spacing grows past it).
+    pub max_step_samples: usize,
+    /// How far either side of an outline those points probe (m): small
+    /// enough that a 45° slope adds only 2 mm to the step.
+    pub step_probe_m: f64,
     /// Points this close to an outline count as on it (m): outlines are
     /// closed sets, so a point exactly on a road edge is on the road, and a
     /// point exactly on an obstacle edge is inside the obstacle.
@@ -91,6 +100,9 @@ pub const TERRAIN_LIMITS: TerrainLimits = TerrainLimits {
     max_reach_cells: 10_000_000,
     index_cell_m: 2.0,
     max_index_cells: 65_536,
+    step_sample_m: 0.05,
+    max_step_samples: 400_000,
+    step_probe_m: 1e-3,
     boundary_tolerance_m: 1e-9,
 };
 

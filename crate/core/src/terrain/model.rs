@@ -211,6 +211,12 @@ impl Terrain {
         (0..self.runway.len()).map(|i| (self.runway.parts[i].owner as usize, self.runway.vertices(i)))
     }
 
+    /// Where pieces meet with a step higher than `max_step_m`
+    /// ([`super::steps::height_steps`]): the runs that reach one end there.
+    pub fn height_steps(&self, max_step_m: f64) -> Vec<super::steps::HeightStep> {
+        super::steps::height_steps(self, max_step_m, &TERRAIN_LIMITS)
+    }
+
     /// Top elevation of obstacle `index` (m), `None` past the last one.
     pub fn obstacle_top_z_m(&self, index: usize) -> Option<f64> {
         self.obstacle_top_z_m.get(index).copied()
