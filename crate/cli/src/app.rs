@@ -37,8 +37,11 @@ pub enum Command {
     /// Several exported actors as one whose torque is their mean (needs the `train` feature).
     #[cfg(feature = "train")]
     Ensemble(cli::ensemble::EnsembleArgs),
-    /// Evaluate an exported actor on terrains and scenarios.
+    /// Evaluate an exported actor (or a baseline) on terrains or a benchmark suite.
     Eval(cli::eval::EvalArgs),
+    /// The frozen benchmark suite (bench/): build its splits.
+    #[command(subcommand)]
+    Suite(cli::suite::SuiteCommand),
     /// Draw a run's learning curves (Fig. 16 style).
     PlotTraining(cli::plot_training::PlotTrainingArgs),
     /// Named (x, y) series from a CSV (series,x,y) as lines on one PNG.
@@ -64,6 +67,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         #[cfg(feature = "train")]
         Command::Ensemble(a) => cli::ensemble::run(a),
         Command::Eval(a) => cli::eval::run(a),
+        Command::Suite(c) => cli::suite::run(c),
         Command::PlotTraining(a) => cli::plot_training::run(a),
         Command::PlotSeries(a) => cli::plot_series::run(a),
         Command::Study(a) => cli::study::run(a),

@@ -17,8 +17,20 @@ pub struct EvalArgs {
     #[arg(long, default_value = "models/td3_actor.onnx")]
     pub policy: PathBuf,
     /// Comma-separated built-in terrain names or files.
-    #[arg(long, default_value = "training,test1,test2,test3,test4", value_delimiter = ',')]
+    #[arg(long, default_value = "training,test1,test2,test3,test4", value_delimiter = ',', conflicts_with = "suite")]
     pub terrain: Vec<String>,
+    /// A split of the frozen benchmark (`bench/validation`, `bench/test`,
+    /// `bench/paper`): pass rates with 95% intervals, by difficulty and by
+    /// the feature that ended failed runs, beside the baselines.
+    #[arg(long)]
+    pub suite: Option<PathBuf>,
+    /// Who drives on the suite: `td3` (with --policy) or a baseline
+    /// (ryou, rrt, apf, pid).
+    #[arg(long, default_value = "td3")]
+    pub controller: String,
+    /// Threads for a suite (default: every core); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[arg(long, default_value = "none")]
     pub scenario: Scenario,
     /// Runs per terrain (seeds S, S+1, …).
@@ -53,6 +65,12 @@ struct Report {
 }
 
 pub fn run(args: &EvalArgs) -> Result<()> {
+    if let Some(dir) = &args.suite {
+        return run_suite(args, dir);
+    }
+    if args.controller != "td3" {
+        anyhow::bail!("--controller {}: without --suite, eval drives the TD3 actor (use `sttw run --controller` or `sttw table2` for the baselines)", args.controller);
+    }
     let bytes = super::files::read_policy(&args.policy)?;
     let mut actor = OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?;
     if let Some(d) = &args.plot_dir {
@@ -116,6 +134,42 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         }
         let passed = runs.iter().filter(|r| r.completed).count();
         println!("passed {passed} of {}", runs.len());
+    }
+    Ok(())
+}
+
+/// `sttw eval --suite DIR`.
+fn run_suite(args: &EvalArgs, dir: &std::path::Path) -> Result<()> {
+    use crate::suite;
+    sttw_core::controllers::controller_info(&args.controller)?;
+    if args.plot_dir.is_some() {
+        anyhow::bail!("--plot-dir: not with --suite (plot single runways with --terrain FILE)");
+    }
+    let bytes = match args.controller.as_str() {
+        "td3" => Some(super::files::read_policy(&args.policy)?),
+        _ => None,
+    };
+    if let Some(b) = &bytes {
+        OnnxActor::from_bytes(b).with_context(|| format!("loading {}", args.policy.display()))?;
+    }
+    let s = suite::load_suite(dir)?;
+    let driver = suite::Driver { controller: &args.controller, actor_onnx: bytes.as_deref() };
+    let runs = suite::evaluate(&suite::entries(&s), &driver, args.scenario, args.runs, args.seed, args.threads.unwrap_or_else(suite::default_threads))?;
+    let report = suite::SuiteReport {
+        suite: dir.display().to_string(),
+        split: s.index.split.clone(),
+        controller: args.controller.clone(),
+        policy: bytes.is_some().then(|| args.policy.display().to_string()),
+        scenario: args.scenario.as_str(),
+        runs_per_runway: args.runs.max(1),
+        seed: args.seed,
+        groups: suite::summarise(&s.index, &runs),
+        runs,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        suite::print_report(&report);
     }
     Ok(())
 }

@@ -13,6 +13,7 @@ pub mod plot_series;
 pub mod plot_training;
 pub mod run;
 pub mod study;
+pub mod suite;
 pub mod table2;
 pub mod terrain_arg;
 pub mod terrain_cmd;
@@ -31,4 +32,10 @@ pub(crate) fn scratch(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("sttw-cli-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// Property-test cases: `STTW_FUZZ_CASES` where set (docs/limits.md), else `default`.
+#[cfg(test)]
+pub(crate) fn fuzz_cases(default: u32) -> u32 {
+    std::env::var("STTW_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }

@@ -183,6 +183,11 @@ impl Default for GeneratorParams {
     }
 }
 
+/// The generator's version: what a frozen benchmark runway records beside
+/// its seed (`bench/`). Raise it with any change that alters the runway a
+/// seed and difficulty give, so that a suite says which generator made it.
+pub const GENERATOR_VERSION: u32 = 1;
+
 /// A terrain for `seed` at `difficulty` (clamped to [0, 1]; NaN reads 0),
 /// with the default ranges.
 pub fn generate(seed: u64, difficulty: f64) -> Terrain {
