@@ -1,0 +1,36 @@
+//! Python exceptions for every way the core refuses input, each naming
+//! the problem (the core's messages name the field and the rule).
+//!
+//! They subclass `ValueError` (bad input) or `RuntimeError` (misuse of an
+//! episode), so code that catches the builtin kinds keeps working.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use sttw_core::env::EnvError;
+
+create_exception!(sttw, TerrainError, PyValueError, "A terrain that fails to load or validate; the message names the field and the rule.");
+create_exception!(sttw, ActionError, PyValueError, "An action that is not a finite steering torque, or of the wrong shape.");
+create_exception!(sttw, EnvConfigError, PyValueError, "An unknown reward or scenario name, or a bad environment parameter.");
+create_exception!(sttw, EpisodeOverError, PyRuntimeError, "A step after the episode ended: call reset first.");
+create_exception!(sttw, PolicyError, PyValueError, "An ONNX file that is not an actor the project accepts (input names, shapes, ops).");
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("TerrainError", py.get_type::<TerrainError>())?;
+    m.add("ActionError", py.get_type::<ActionError>())?;
+    m.add("EnvConfigError", py.get_type::<EnvConfigError>())?;
+    m.add("EpisodeOverError", py.get_type::<EpisodeOverError>())?;
+    m.add("PolicyError", py.get_type::<PolicyError>())?;
+    Ok(())
+}
+
+/// The Python exception for an environment error.
+pub fn env_error(e: EnvError) -> PyErr {
+    match e {
+        EnvError::BadAction { .. } => ActionError::new_err(e.to_string()),
+        EnvError::EpisodeOver(_) => EpisodeOverError::new_err(e.to_string()),
+        EnvError::StartOffRunway { .. } => TerrainError::new_err(e.to_string()),
+        EnvError::BadParam { .. } | EnvError::Model(_) => EnvConfigError::new_err(e.to_string()),
+    }
+}

@@ -1,0 +1,42 @@
+//! The native half of the Python package `sttw` (imported as `sttw._sttw`;
+//! the Gymnasium classes around it are Python, in `python/sttw/`).
+//!
+//! It only binds: the environment, terrains and the ONNX actor are
+//! sttw-core's, the same code as `sttw run` and the playground, so a seed
+//! gives the same episode in all three. What is here is what Python needs
+//! on top: conversion to NumPy, errors as Python exceptions (never a panic
+//! across the boundary), a vector env that steps in Rust threads with the
+//! GIL released ([`vector`]), a software top-down view ([`top_view`]) and
+//! a native stepping loop for the benchmark ([`bench`]).
+
+use pyo3::prelude::*;
+
+mod bench;
+mod env;
+mod errors;
+mod info;
+mod policy;
+mod terrain;
+mod top_view;
+mod vector;
+
+#[pymodule]
+fn _sttw(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    use sttw_core::env::observation::{GRID_COLS, GRID_ROWS};
+    use sttw_core::env::{EnvParams, S_B_NAMES};
+    errors::register(m)?;
+    m.add_class::<terrain::PyTerrain>()?;
+    m.add_class::<env::PyEnv>()?;
+    m.add_class::<vector::PyVectorEnv>()?;
+    m.add_class::<policy::PyPolicy>()?;
+    m.add_function(wrap_pyfunction!(bench::native_steps, m)?)?;
+    m.add("GRID_ROWS", GRID_ROWS)?;
+    m.add("GRID_COLS", GRID_COLS)?;
+    m.add("STATE_NAMES", S_B_NAMES.to_vec())?;
+    m.add("MAX_STEER_TORQUE_NM", EnvParams::default().max_steer_torque_nm)?;
+    m.add("BUILTIN_TERRAINS", sttw_core::terrain::BUILTIN_NAMES.to_vec())?;
+    m.add("REWARDS", sttw_core::env::RewardKind::ALL.map(|r| r.as_str()).to_vec())?;
+    m.add("SCENARIOS", sttw_core::env::Scenario::ALL.map(|s| s.as_str()).to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
