@@ -38,10 +38,10 @@ def action_space() -> spaces.Box:
 def torque_of(action: Any) -> float:
     """The one torque in ``action`` (shape (1,) or a scalar), as a float; a wrong
     shape or a non-number raises ``sttw.ActionError`` (NaN is refused by the core)."""
-    try:
-        a = np.asarray(action, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise ActionError(f"the action {action!r} is not a number: {e}") from None
+    raw = np.asarray(action)
+    if raw.dtype.kind not in "biuf":
+        raise ActionError(f"the action {action!r} is not a number (dtype {raw.dtype})")
+    a = raw.astype(np.float64)
     if a.size != 1 or a.ndim > 1:
         raise ActionError(f"the action has shape {a.shape}; it must be (1,): one steering torque in N m")
     return float(a.reshape(()))
@@ -88,12 +88,12 @@ class NarrowTerrainEnv(gym.Env):
         return self._core.terrain
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+        if seed is not None and not 0 <= seed < 2**64:
+            raise ValueError(f"seed {seed} is not in [0, 2**64)")
         if options:
             raise ValueError(f"unknown reset options {sorted(options)}; NarrowTerrain-v0 takes none")
+        super().reset(seed=seed)
         if seed is not None:
-            if not 0 <= seed < 2**64:
-                raise ValueError(f"seed {seed} is not in [0, 2**64)")
             self.episode_seed = int(seed)
         else:
             self.episode_seed = int(self.np_random.integers(0, SEED_BOUND))

@@ -47,7 +47,7 @@ def load_terrain(terrain: TerrainLike) -> Terrain:
         return terrain
     if isinstance(terrain, dict):
         try:
-            text = json.dumps(terrain, allow_nan=True)
+            text = json.dumps(terrain, allow_nan=False)
         except (TypeError, ValueError) as e:
             raise TerrainError(f"the terrain dict is not JSON: {e}") from e
         return Terrain.from_json(text)
