@@ -133,3 +133,30 @@ optimise_wasm() {
   fi
   echo "$key $(sha256sum "$dst" | cut -d' ' -f1)" > "$stamp"
 }
+
+# The Python package's virtual environment, target/py-venv: it sees the
+# system site-packages, so ensure_torch's torch (4.7 GB) is not installed
+# twice; the rest is pinned here. Builds the abi3 wheel of crate/py with
+# maturin (release: the benchmark and the TD3 smoke run use it) and
+# installs it. Sets PY_VENV.
+PY_PACKAGES=(maturin==1.16.0 gymnasium==1.4.0 numpy==2.4.6 stable-baselines3==2.9.2 onnx==1.23.2 pytest==9.2.0)
+ensure_py_env() {
+  ensure_torch
+  PY_VENV="$PWD/target/py-venv"
+  if [ ! -x "$PY_VENV/bin/python" ]; then
+    echo "== creating the Python virtual environment $PY_VENV"
+    python3 -m venv --system-site-packages "$PY_VENV"
+  fi
+  local want
+  for want in "${PY_PACKAGES[@]}"; do
+    if ! "$PY_VENV/bin/python" -m pip show "${want%%==*}" 2>/dev/null | grep -qx "Version: ${want##*==}"; then
+      echo "== installing ${PY_PACKAGES[*]} into $PY_VENV"
+      "$PY_VENV/bin/python" -m pip install --quiet "${PY_PACKAGES[@]}"
+      break
+    fi
+  done
+  echo "== building the sttw wheel (maturin, abi3, release) and installing it"
+  rm -f target/wheels/sttw-*.whl
+  VIRTUAL_ENV="$PY_VENV" "$PY_VENV/bin/maturin" build --quiet --release -m crate/py/Cargo.toml -o target/wheels
+  "$PY_VENV/bin/python" -m pip install --quiet --force-reinstall --no-deps target/wheels/sttw-*.whl
+}

@@ -32,5 +32,10 @@ echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 ensure_node_modules
 node --test --test-concurrency=1 tests/playground.test.mjs
 
+echo "== the Python package (crate/py): wheel into target/py-venv; pytest: check_env, vector env = SyncVectorEnv, Python episodes = sttw run traces, SB3 TD3 smoke run exported to ONNX driving sttw eval"
+ensure_py_env
+cargo build -q -p sttw-cli
+STTW_BIN="$PWD/target/debug/sttw" OMP_NUM_THREADS=1 "$PY_VENV/bin/python" -m pytest -q -p no:cacheprovider crate/py/tests
+
 echo "== the CLI without libtorch, and the model against the published benchmark"
 cargo run -q -p sttw-cli -- validate

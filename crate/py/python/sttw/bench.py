@@ -1,0 +1,116 @@
+"""``python -m sttw.bench``: steps per second side by side, in one run.
+
+- the core env stepped in a Rust loop (no Python), the reference;
+- the single env through Python (``NarrowTerrainEnv``, and through ``gym.make``'s
+  checker wrappers) with Gymnasium's own ``benchmark_step``;
+- the Rust vector env at 1, 2, 8, 32 envs, and SyncVectorEnv of single envs, with
+  ``benchmark_vector_step`` (env steps per second, all envs counted);
+- Gymnasium's Pendulum-v1 through the same two functions, as a reference point.
+
+Every loop draws actions with ``action_space.sample()`` (uniform over ±10 N m) and
+resets at every end; the terrain is ``training``. ``--td3`` adds SB3's TD3 on this
+env (ms per update, env steps per wall second); docs/python.md has how that is set
+against ``sttw train``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
+from gymnasium.vector import SyncVectorEnv
+
+import sttw
+from sttw._sttw import native_steps
+from sttw.env import NarrowTerrainEnv
+from sttw.vector import NarrowTerrainVectorEnv
+
+
+def bench_env_steps(seconds: float) -> list[dict]:
+    rows = []
+    terrain = sttw.Terrain.builtin("training")
+    steps = max(1000, int(5000 * seconds))
+    wall = native_steps(terrain, steps, 0)
+    rows.append(dict(what="core env, Rust loop (no Python)", envs=1, steps_per_s=steps / wall))
+    rows.append(dict(what="NarrowTerrainEnv through Python (benchmark_step)", envs=1,
+                     steps_per_s=benchmark_step(NarrowTerrainEnv(terrain="training"), seconds, seed=0)))
+    rows.append(dict(what="gym.make('sttw/NarrowTerrain-v0') (checker wrappers)", envs=1,
+                     steps_per_s=benchmark_step(gym.make(sttw.ENV_ID, terrain="training"), seconds, seed=0)))
+    for n in (1, 2, 8, 32):
+        envs = NarrowTerrainVectorEnv(n, terrain="training")
+        rows.append(dict(what=f"NarrowTerrainVectorEnv, {envs.num_threads} thread(s) (benchmark_vector_step)", envs=n,
+                         steps_per_s=benchmark_vector_step(envs, seconds, seed=0)))
+    for n in (8,):
+        envs = SyncVectorEnv([lambda: NarrowTerrainEnv(terrain="training") for _ in range(n)])
+        rows.append(dict(what="SyncVectorEnv of NarrowTerrainEnv (benchmark_vector_step)", envs=n,
+                         steps_per_s=benchmark_vector_step(envs, seconds, seed=0)))
+    rows.append(dict(what="Pendulum-v1 (benchmark_step), reference", envs=1,
+                     steps_per_s=benchmark_step(gym.make("Pendulum-v1"), seconds, seed=0)))
+    rows.append(dict(what="Pendulum-v1 SyncVectorEnv (benchmark_vector_step), reference", envs=8,
+                     steps_per_s=benchmark_vector_step(gym.make_vec("Pendulum-v1", num_envs=8, vectorization_mode="sync"), seconds, seed=0)))
+    return rows
+
+
+def bench_td3(total_steps: int, warmup_steps: int, update_batches: int) -> dict:
+    """SB3 TD3 with the paper's actor and the paper's learner settings where SB3 has
+    them (experiments/paper.toml: batch 250, one update per env step, policy delay 2,
+    gamma 0.998, tau 1e-3, target noise 0.2 clipped at 0.5 N m scaled to SB3's [-1, 1]
+    actions), on the training terrain."""
+    import torch
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    from sttw.sb3 import td3_policy_kwargs
+
+    torch.set_num_threads(1)
+    env = NarrowTerrainEnv(terrain="training")
+    model = TD3(
+        "MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), learning_rate=1e-4, buffer_size=total_steps,
+        learning_starts=warmup_steps, batch_size=250, tau=1e-3, gamma=0.998, train_freq=1, gradient_steps=1,
+        policy_delay=2, target_policy_noise=0.2 / 10, target_noise_clip=0.5 / 10,
+        action_noise=NormalActionNoise(np.zeros(1), np.full(1, 0.035)), seed=0, device="cpu",  # 0.35 N m in SB3's [-1, 1] units
+    )
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=total_steps)
+    wall = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    model.train(gradient_steps=update_batches, batch_size=250)
+    update_ms = (time.perf_counter() - t0) / update_batches * 1e3
+    return dict(total_steps=total_steps, warmup_steps=warmup_steps, updates=total_steps - warmup_steps,
+                wall_s=wall, env_steps_per_wall_s=total_steps / wall, ms_per_update=update_ms,
+                torch_threads=torch.get_num_threads())
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(prog="python -m sttw.bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--seconds", type=float, default=3.0, help="per measurement (default 3)")
+    p.add_argument("--td3", action="store_true", help="also time SB3's TD3 on this env")
+    p.add_argument("--td3-steps", type=int, default=2000)
+    p.add_argument("--td3-warmup", type=int, default=500)
+    p.add_argument("--json", action="store_true")
+    a = p.parse_args(argv)
+    out = dict(machine=f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+               steps=bench_env_steps(a.seconds))
+    if a.td3:
+        out["td3"] = bench_td3(a.td3_steps, a.td3_warmup, 100)
+    if a.json:
+        print(json.dumps(out, indent=1))
+        return
+    print(f"# {out['machine']}")
+    print("| what | envs | steps/s |\n|---|---|---|")
+    for r in out["steps"]:
+        print(f"| {r['what']} | {r['envs']} | {r['steps_per_s']:,.0f} |")
+    if a.td3:
+        t = out["td3"]
+        print(f"\nSB3 TD3: {t['total_steps']} env steps ({t['updates']} updates after {t['warmup_steps']} warm-up) in "
+              f"{t['wall_s']:.1f} s = {t['env_steps_per_wall_s']:.1f} env steps/s; {t['ms_per_update']:.1f} ms per update (batch 250)")
+
+
+if __name__ == "__main__":
+    main()
