@@ -4,7 +4,8 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
 import { startServer, launch, openPage, decodePng, countPixels } from './lib.mjs';
 
 let server, browser;
@@ -412,4 +413,314 @@ test('WebGPU draws when Chromium offers it (SwiftShader Vulkan)', async () => {
   } finally {
     await gpuBrowser.close();
   }
+});
+
+// ---------- issue 31: steps, falls, the force, the camera, editing, plots, evaluation ----------
+
+/** Client (CSS px) coordinates of map point (x, y) in the top view, from
+ * the page's own pixel-to-map mapping (linear: two samples fix it). */
+async function clientOf(page, x_m, y_m) {
+  return page.evaluate(([x, y]) => {
+    const c = document.getElementById('view');
+    const r = c.getBoundingClientRect();
+    const p = window.playground;
+    const px0 = c.width * 0.25, px1 = c.width * 0.75, py0 = c.height * 0.85, py1 = py0 - 20;
+    const a = p.topViewPoint(px0, py0), b = p.topViewPoint(px1, py0), d = p.topViewPoint(px0, py1);
+    const sx = (b.x_m - a.x_m) / (px1 - px0), sy = (d.y_m - a.y_m) / (py1 - py0);
+    const px = px0 + (x - a.x_m) / sx, py = py0 + (y - a.y_m) / sy;
+    return { x: r.left + (px * r.width) / c.width, y: r.top + (py * r.height) / c.height, m_per_px: Math.abs(sx) * (c.width / r.width) };
+  }, [x_m, y_m]);
+}
+
+/** Counts pure-magenta pixels (the force arrow) in the 3D view, with the
+ * overlays (legend, HUD) hidden so only what the renderer drew counts. */
+async function magentaPixels(page) {
+  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset']) document.getElementById(id).style.visibility = 'hidden'; });
+  await page.waitForTimeout(150);
+  const png = decodePng(await page.locator('#view').screenshot());
+  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset']) document.getElementById(id).style.visibility = ''; });
+  return countPixels(png, (r, g, b) => (r > 200 && g < 70 && b > 200 ? 'magenta' : null)).magenta || 0;
+}
+
+test('a raised piece warns in the editor, and the run ends where a wheel meets its face as hit_step', async () => {
+  const { page, errors } = await fresh();
+  await loadBuiltin(page, 'straight');
+  assert.equal(await page.textContent('#step-warnings'), '');
+  await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.edit({ op: 'add_platform', x_m: 30, y_m: 0 }); });
+  const index = (await page.evaluate(() => window.playground.describe().pieces.length)) - 1;
+  // Raised half a metre through the editor's height field: the edit is
+  // accepted (a warning, not a refusal), and the warning says where.
+  await page.evaluate((i) => window.playground.select('piece', i), index);
+  const z = page.locator('#fields input[data-field="z_m"]');
+  await z.fill('3.5');
+  await z.dispatchEvent('change');
+  assert.equal(await page.textContent('#edit-error'), '');
+  assert.match(await page.textContent('#step-warnings'), new RegExp(`piece #${index} rises 0\\.50 m above piece #0 .*hit_step`));
+  const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); });
+  assert.equal(s.termination, 'hit_step', JSON.stringify(s));
+  assert.ok(s.distance_m > 20 && s.distance_m < 30, `stopped at ${s.distance_m} m, before the platform`);
+  assert.equal(await page.textContent('#ro-term'), 'hit step');
+  // Lowered back, the warning goes and the PID finishes.
+  await page.evaluate((i) => window.playground.edit({ op: 'set', kind: 'piece', index: i, field: 'z_m', value: 3 }), index);
+  assert.equal(await page.textContent('#step-warnings'), '');
+  assert.equal((await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); })).termination, 'finished');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a fall is drawn: the bike tips onto its side and drops off the runway; scenario II shows its force', async () => {
+  const { page, errors } = await fresh();
+  const end = await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.run(); return p.state(); });
+  assert.equal(end.termination, 'fell_off', JSON.stringify(end));
+  await page.waitForTimeout(1500);
+  const fall = await page.evaluate(() => window.playground.fallPose());
+  assert.ok(fall && Math.abs(fall.lean_rad) > 1.4, `drawn lean ${JSON.stringify(fall)}: it stays upright at the edge`);
+  assert.ok(fall.drop_m > 2.5, `dropped ${fall.drop_m} m toward the 3 m floor`);
+  assert.equal(await page.evaluate(() => { window.playground.reset(0); return window.playground.fallPose(); }), null, 'upright again after a reset');
+
+  // Scenario II: the readout and the HUD give the force, the view draws it.
+  assert.equal(await magentaPixels(page), 0, 'no force arrow without scenario II');
+  assert.equal(await page.isVisible('#r-force'), false);
+  await page.selectOption('#scenario', 'force');
+  const s = await page.evaluate(() => { const p = window.playground; p.reset(3); p.step(12); return p.state(); });
+  assert.ok(Math.abs(s.lateral_force_n) > 1, JSON.stringify(s));
+  assert.match(await page.textContent('#r-force'), new RegExp(`^${Math.abs(s.lateral_force_n).toFixed(1)} N to the (right|left)$`));
+  assert.ok(await page.isVisible('#ro-force'));
+  assert.ok((await magentaPixels(page)) > 40, 'the force arrow is drawn');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the 3D view orbits, pans and zooms with the mouse and with two fingers; the presets stay', async () => {
+  const { page, errors } = await fresh();
+  await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.step(30); });
+  const box = await page.locator('#view').boundingBox();
+  const cx = box.x + box.width / 2, cy = box.y + box.height * 0.3; // in the 3D view (the top 68 %)
+  assert.equal(await page.evaluate(([x, y]) => window.playground.viewAt(x, y), [box.width / 2, box.height * 0.3]), '3d');
+  await page.waitForTimeout(200);
+  const before = await page.locator('#view').screenshot();
+  const chase = await page.evaluate(() => window.playground.camera());
+  assert.equal(chase.mode, 'chase');
+  // Drag right by 100 px: the orbit starts where the chase camera was and turns 0.8 rad.
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx + 50, cy, { steps: 3 });
+  await page.mouse.move(cx + 100, cy, { steps: 3 });
+  await page.mouse.up();
+  const orbit = await page.evaluate(() => window.playground.camera());
+  assert.equal(orbit.mode, 'orbit');
+  assert.equal(await page.inputValue('#camera'), 'orbit');
+  const turned = (((orbit.yaw_rad - Math.PI) % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI);
+  assert.ok(Math.abs(turned - (2 * Math.PI - 0.8)) < 0.02, `yaw ${orbit.yaw_rad} (chase looks from behind: π)`);
+  await page.waitForTimeout(200);
+  const after = await page.locator('#view').screenshot();
+  assert.notDeepEqual(after, before, 'the view moved');
+  // The wheel zooms: two notches out, 1.15² farther.
+  await page.mouse.move(cx, cy);
+  await page.mouse.wheel(0, 200);
+  await page.waitForFunction((d) => Math.abs(window.playground.camera().distance_m / d - 1.3225) < 0.01, orbit.distance_m);
+  // Right-drag pans.
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(cx + 60, cy + 20, { steps: 3 });
+  await page.mouse.up({ button: 'right' });
+  const panned = await page.evaluate(() => window.playground.camera());
+  assert.ok(Math.hypot(...panned.pan_m) > 0.1, JSON.stringify(panned));
+  // Two fingers apart: a pinch zooms in.
+  const d0 = panned.distance_m;
+  await page.evaluate(([x, y]) => {
+    const c = document.getElementById('view');
+    const ev = (type, id, px) => c.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: px, clientY: y, bubbles: true, isPrimary: id === 11, buttons: type === 'pointerup' ? 0 : 1 }));
+    ev('pointerdown', 11, x - 40); ev('pointerdown', 12, x + 40);
+    for (let k = 1; k <= 4; k++) { ev('pointermove', 11, x - 40 - 10 * k); ev('pointermove', 12, x + 40 + 10 * k); }
+    ev('pointerup', 11, x - 80); ev('pointerup', 12, x + 80);
+  }, [cx, cy]);
+  const pinched = await page.evaluate(() => window.playground.camera());
+  assert.ok(Math.abs(pinched.distance_m / d0 - 0.5) < 0.02, `pinch from 80 to 160 px halves the distance: ${d0} -> ${pinched.distance_m}`);
+  // A preset is one pick away, and the camera key cycles through all four.
+  await page.selectOption('#camera', 'chase');
+  assert.equal((await page.evaluate(() => window.playground.camera())).mode, 'chase');
+  await page.screenshot({ path: `${SHOTS}/orbit.png` });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('editing: the item moves as it is dragged, with snap; a refusal is said beside it; added items are selected; the view holds; small obstacles are easy to hit; undo and redo', async () => {
+  const { page, errors } = await fresh();
+  const terrain = JSON.parse(await page.evaluate(() => window.playground.terrainJson()));
+  // straight, with a 0.6 m block at x 30 and a 10 cm post at x 50
+  await loadBuiltin(page, 'straight');
+  const t = JSON.parse(await page.evaluate(() => window.playground.terrainJson()));
+  t.obstacles = [
+    { polygon_m: [[30, 0.1], [30.6, 0.1], [30.6, 0.5], [30, 0.5]], height_m: 0.5, occludes: false },
+    { polygon_m: [[50, 0.2], [50.1, 0.2], [50.1, 0.3], [50, 0.3]], height_m: 0.5, occludes: false },
+  ];
+  assert.ok(terrain.pieces.length > 0);
+  assert.equal((await page.evaluate((j) => window.playground.loadTerrain(j), JSON.stringify(t))).ok, true);
+  await page.evaluate(() => window.playground.setController('pid'));
+
+  // Drag the block 2 m along x: mid-drag it is drawn moved, the terrain driven is not yet.
+  const a = await clientOf(page, 30.3, 0.3);
+  const b = await clientOf(page, 32.33, 0.3);
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  await page.mouse.move((a.x + b.x) / 2, a.y, { steps: 4 });
+  await page.mouse.move(b.x, b.y, { steps: 4 });
+  const mid = await page.evaluate(() => ({ shown: window.playground.shownTerrain().obstacles[0].polygon_m[0][0], driven: window.playground.describe().obstacles[0] }));
+  assert.ok(Math.abs(mid.shown - 32.0) < 1e-6, `snapped to 0.1 m: shown at ${mid.shown}`);
+  assert.match(await page.textContent('#drag-tip'), /move obstacle #0 by Δx 2\.00 m/);
+  await page.mouse.up();
+  const moved = JSON.parse(await page.evaluate(() => window.playground.terrainJson())).obstacles[0].polygon_m[0][0];
+  assert.ok(Math.abs(moved - 32.0) < 1e-6, `dropped at ${moved}`);
+  assert.equal(await page.isDisabled('#undo'), false);
+
+  // Onto the start pose: refused, and the tip beside the item says which rule.
+  const s0 = await clientOf(page, 32.3, 0.3);
+  const s1 = await clientOf(page, 0.3, 0.0);
+  await page.mouse.move(s0.x, s0.y);
+  await page.mouse.down();
+  await page.mouse.move(s1.x, s1.y, { steps: 8 });
+  assert.equal(await page.getAttribute('#drag-tip', 'class'), 'refused');
+  assert.match(await page.textContent('#drag-tip'), /obstacle #0 cannot go there: .*start/i);
+  const tip = await page.locator('#drag-tip').boundingBox();
+  assert.ok(Math.hypot(tip.x - s1.x, tip.y - s1.y) < 80, 'the message is next to the item');
+  await page.mouse.up();
+  assert.match(await page.textContent('#edit-error'), /start/i);
+
+  // A 10 cm post, clicked 5 px beside it, is picked (not the road under the click).
+  const post = await clientOf(page, 50.05, 0.25);
+  await page.mouse.click(post.x, post.y - 5);
+  assert.deepEqual(await page.evaluate(() => window.playground.selection()), { kind: 'obstacle', index: 1 });
+
+  // Adding a road past the end: it is selected, and the top view does not move.
+  const probe = await page.evaluate(() => { const c = document.getElementById('view'); return window.playground.topViewPoint(c.width * 0.3, c.height * 0.85); });
+  const pieces = await page.evaluate(() => window.playground.describe().pieces.length);
+  await page.click('#add-road');
+  assert.deepEqual(await page.evaluate(() => window.playground.selection()), { kind: 'piece', index: pieces });
+  assert.match(await page.textContent('#sel-title'), new RegExp(`#${pieces}$`));
+  const again = await page.evaluate(() => { const c = document.getElementById('view'); return window.playground.topViewPoint(c.width * 0.3, c.height * 0.85); });
+  assert.deepEqual(again, probe, 'the view did not jump');
+
+  // Undo (Ctrl+Z) takes the road away, then the move; redo (Ctrl+Shift+Z) brings the move back.
+  await page.locator('body').click({ position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+  assert.equal(await page.evaluate(() => window.playground.describe().pieces.length), pieces);
+  await page.click('#undo');
+  assert.equal(JSON.parse(await page.evaluate(() => window.playground.terrainJson())).obstacles[0].polygon_m[0][0], 30);
+  await page.keyboard.press('Control+Shift+z');
+  assert.ok(Math.abs(JSON.parse(await page.evaluate(() => window.playground.terrainJson())).obstacles[0].polygon_m[0][0] - 32) < 1e-6);
+  await page.click('#redo');
+  assert.equal(await page.evaluate(() => window.playground.describe().pieces.length), pieces + 1);
+  assert.equal(await page.isDisabled('#redo'), true);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a legend, a time cursor across seven plots (speed, reward and the force too), the grid beside the view, and a 600 px layout', async () => {
+  const { page, errors } = await fresh();
+  for (const what of ['trail', 'plan', 'finish']) assert.match(await page.textContent('#legend'), new RegExp(what));
+  assert.ok(await page.isVisible('#legend'));
+  await page.selectOption('#scenario', 'force');
+  await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(1); p.step(50); });
+  const at = await page.evaluate(() => window.playground.plotCursor(1.0));
+  assert.equal(at.t_s.toFixed(2), '1.00');
+  assert.deepEqual(Object.keys(at.values), ['steer_rad', 'roll_rad', 'yaw_rad', 'torque_nm', 'speed_mps', 'reward', 'lateral_force_n']);
+  assert.ok(Math.abs(at.values.speed_mps - 25 / 3.6) < 0.2, JSON.stringify(at));
+  assert.ok(at.values.lateral_force_n !== 0, JSON.stringify(at));
+  // Hovering the plots moves the cursor.
+  const plots = await page.locator('#plots').boundingBox();
+  const rects = await page.evaluate(() => window.playground.plotLayout());
+  const r0 = rects[0];
+  await page.mouse.move(plots.x + (r0.x0 + r0.x1) / 2, plots.y + (r0.y0 + r0.y1) / 2);
+  const hovered = await page.evaluate(() => window.playground.plotCursor());
+  const tMax = (await page.evaluate(() => window.playground.state())).time_limit_s;
+  // The middle of a plot is half the time limit; the trace so far ends at 2 s (50 steps).
+  assert.ok(hovered && Math.abs(hovered.t_s - Math.min(tMax / 2, 2.0)) < 0.05, JSON.stringify(hovered));
+  await page.mouse.move(plots.x - 20, plots.y - 20);
+
+  // The grid beside the view shows what the robot sees, cell for cell.
+  assert.equal((await page.evaluate(() => window.playground.gridInset())).hidden, true);
+  await page.check('#grid-beside');
+  await page.waitForTimeout(200);
+  const inset = await page.evaluate(() => window.playground.gridInset());
+  const classes = await page.evaluate(() => window.playground.gridClasses());
+  const want = [0, 1, 2].map((k) => classes.filter((c) => c === k).length);
+  assert.deepEqual(inset, { hidden: false, counts: want });
+  await page.close();
+
+  // 600 px wide: the plots wrap so none is narrower than its labels, nothing scrolls sideways.
+  const narrow = await openPage(browser, server.url, { width: 600, height: 900 });
+  const layout = await narrow.page.evaluate(() => window.playground.plotLayout());
+  assert.equal(layout.length, 7);
+  for (const r of layout) assert.ok(r.x1 - r.x0 >= 140, `plot ${r.key} is ${r.x1 - r.x0} px wide`);
+  for (let i = 0; i < layout.length; i++) {
+    for (let j = i + 1; j < layout.length; j++) {
+      const [p, q] = [layout[i], layout[j]];
+      const apart = p.x1 + 40 <= q.x0 || q.x1 + 40 <= p.x0 || p.y1 + 18 <= q.y0 || q.y1 + 18 <= p.y0;
+      assert.ok(apart, `plots ${p.key} and ${q.key} overlap (labels included)`);
+    }
+  }
+  assert.ok(await narrow.page.evaluate(() => document.documentElement.scrollWidth <= 600), 'no sideways scroll');
+  await narrow.page.screenshot({ path: `${SHOTS}/narrow-600.png`, fullPage: true });
+  assert.deepEqual(errors, []);
+  assert.deepEqual(narrow.errors, []);
+  await narrow.page.close();
+});
+
+/** The CLI: `STTW_BIN` when set (a release build), else `cargo run` (the
+ * debug build `npm test` makes for `sttw validate` anyway). */
+function sttw(args) {
+  const [cmd, pre] = process.env.STTW_BIN ? [process.env.STTW_BIN, []] : ['cargo', ['run', '-q', '-p', 'sttw-cli', '--']];
+  return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
+}
+
+test('the terrain evaluation runs in a worker and gives the numbers of `sttw eval` and `sttw run`; a ghost drives beside', async () => {
+  assert.ok(existsSync('models/td3_actor.onnx'), 'models/td3_actor.onnx is missing');
+  const { page, errors } = await fresh();
+  await loadBuiltin(page, 'test4');
+  const RUNS = 3, SEED = 7, SCENARIOS = ['none', 'actuator', 'force', 'perception'];
+  const framesBefore = await page.evaluate(() => window.playground.frameStats(true).frames);
+  assert.ok(framesBefore >= 0);
+  const ev = await page.evaluate(([runs, seed, scenarios]) => window.playground.evaluate({ runs, seed, scenarios, controllers: ['td3', 'apf', 'ryou'] }), [RUNS, SEED, SCENARIOS]);
+  assert.ok(!ev.error, JSON.stringify(ev));
+  // The page kept drawing while the worker ran.
+  assert.ok((await page.evaluate(() => window.playground.frameStats().frames)) > 5, 'frames were drawn during the evaluation');
+  assert.equal(await page.locator('#eval-table td').count(), 3 * 4);
+  const file = 'runs/screenshots/eval-test4.json';
+  writeFileSync(file, await page.evaluate(() => window.playground.terrainJson()));
+  const near = (a, b) => Math.abs(a - b) < 1e-6;
+  for (const scenario of SCENARIOS) {
+    const cli = JSON.parse(sttw(['eval', '--policy', 'models/td3_actor.onnx', '--terrain', file, '--scenario', scenario, '--runs', String(RUNS), '--seed', String(SEED), '--json'])).runs;
+    const page_ = ev.results.find((r) => r.controller === 'td3' && r.scenario === scenario).runs;
+    assert.deepEqual(page_.map((r) => [r.seed, r.termination, r.completed]), cli.map((r) => [r.seed, r.termination, r.completed]), `td3 ${scenario}`);
+    page_.forEach((r, i) => assert.ok(near(r.distance_m, cli[i].distance_m), `td3 ${scenario} seed ${r.seed}: page ${r.distance_m} m, sttw eval ${cli[i].distance_m} m`));
+    const cell = await page.textContent(`#eval-table td[data-controller="td3"][data-scenario="${scenario}"]`);
+    assert.equal(cell, `${cli.filter((r) => r.completed).length}/${RUNS}`);
+  }
+  // The planners (deterministic: APF and Ryou) as `sttw run` drives them, at the page's K_rid.
+  for (const controller of ['apf', 'ryou']) {
+    const k = await page.evaluate((c) => { window.playground.setController(c); return window.playground.state().k_rid_deg_per_m; }, controller);
+    for (const scenario of ['none', 'force']) {
+      const page_ = ev.results.find((r) => r.controller === controller && r.scenario === scenario).runs;
+      for (const r of page_) {
+        const cli = JSON.parse(sttw(['run', '--terrain', file, '--controller', controller, '--k-rid', String(k), '--scenario', scenario, '--seed', String(r.seed), '--json']));
+        assert.equal(r.termination, cli.termination, `${controller} ${scenario} seed ${r.seed}`);
+        assert.ok(near(r.distance_m, cli.distance_m), `${controller} ${scenario} seed ${r.seed}: page ${r.distance_m}, sttw run ${cli.distance_m}`);
+      }
+    }
+  }
+  await page.screenshot({ path: `${SHOTS}/evaluation.png` });
+
+  // A ghost: the PID beside the TD3 actor on training; each drives as it would alone.
+  await loadBuiltin(page, 'training');
+  const alone = await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.run(); return p.state(); });
+  const both = await page.evaluate(() => { const p = window.playground; p.setController('td3'); p.setGhost('pid'); p.reset(0); p.run(); return p.state(); });
+  assert.equal(both.termination, 'finished', JSON.stringify(both));
+  assert.equal(both.ghost.controller, 'pid');
+  assert.equal(both.ghost.termination, alone.termination);
+  assert.equal(both.ghost.distance_m, alone.distance_m);
+  assert.match(await page.textContent('#r-ghost'), /^pid: .* fell_off$/);
+  assert.equal((await page.evaluate(() => window.playground.setGhost('none'))).ok, true);
+  assert.equal((await page.evaluate(() => window.playground.state())).ghost, null);
+  assert.deepEqual(errors, []);
+  await page.close();
 });

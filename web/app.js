@@ -7,7 +7,7 @@ import init, { Playground, create_renderer } from './pkg/sttw.js';
 const $ = (id) => document.getElementById(id);
 const t0 = performance.now();
 const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
-const CAMERAS = ['chase', 'side', 'bird'];
+const CAMERAS = ['chase', 'side', 'bird', 'orbit'];
 const LAYOUTS = ['split', '3d', 'top'];
 // The simulation runs by wall time, however fast frames are drawn: each frame
 // takes as many 40 ms control steps as the wall time since the last one asks
@@ -16,6 +16,18 @@ const LAYOUTS = ['split', '3d', 'top'];
 const SIM_BUDGET_MS = 35;        // compute a frame may spend stepping
 const MAX_CATCH_UP_S = 1.0;      // wall time one frame catches up (a tab back from the background does not run minutes)
 const LAG_FRAMES = 3;            // frames over budget in a row before the note shows
+// Editing: a drag moves the item in steps of SNAP_M (Alt held: free), and
+// at most UNDO_MAX edits are kept to undo.
+const SNAP_M = 0.1;
+const UNDO_MAX = 100;
+// The orbit camera: zoom per wheel notch (100 px of deltaY), and the
+// plots: the narrowest a plot may be before the grid wraps to more rows,
+// and the height of one row of plots.
+const ZOOM_PER_100PX = 1.15;
+const PLOT_MIN_W_PX = 190;
+const PLOT_ROW_H_PX = 120;
+// Ends the view shows as a fall (the bike tips over; off the runway it drops).
+const FALL_ENDS = ['fell_off', 'capsized', 'collided', 'hit_step'];
 
 let pg = null;          // Playground
 let renderer = null;    // Renderer
@@ -30,6 +42,12 @@ let selection = null;   // {kind, index}
 let lastMapPoint = null;
 let firstFrameMs = null;
 let lastTurbo = null;
+let endedAt = null;     // wall time (ms) the view first saw the episode over
+let undoStack = [];     // terrain JSON before each edit
+let redoStack = [];
+let plotCursorT = null; // the time cursor across the plots (s), null: none
+let plotRects = [];     // where each plot is drawn (CSS px), for the cursor and tests
+let evalMarks = [];     // failure positions of the last evaluation
 // Frame-loop statistics since the last frameStats(true): what a 60 fps
 // check needs (intervals between frames, work per frame, steps simulated).
 const newFrameLog = () => ({ since: performance.now(), intervalsMs: [], workMs: [], steps: 0, simS: 0, partsMs: { simulate: 0, draw3d: 0, plots: 0 } });
@@ -38,6 +56,36 @@ let frameLog = newFrameLog();
 // ---------- errors shown next to the control that caused them ----------
 function showError(id, msg) { $(id).textContent = msg ? String(msg) : ''; }
 function clearErrors() { for (const id of ['terrain-error', 'edit-error', 'controller-error']) showError(id, ''); }
+
+// ---------- undo / redo of terrain edits ----------
+function updateUndoButtons() {
+  $('undo').disabled = undoStack.length === 0;
+  $('redo').disabled = redoStack.length === 0;
+}
+function restoreTerrain(from, to) {
+  if (!from.length) return false;
+  const text = from.pop();
+  to.push(pg.terrain_json());
+  try {
+    pg.load_terrain(text);
+    $('terrain').value = 'custom';
+    showError('edit-error', '');
+    afterTerrainChange({ keepSelection: true });
+  } catch (e) { showError('edit-error', `could not restore the terrain: ${e}`); }
+  updateUndoButtons();
+  return true;
+}
+const undo = () => restoreTerrain(undoStack, redoStack);
+const redo = () => restoreTerrain(redoStack, undoStack);
+/** A terrain that is not an edit of this one (a built-in, a file): the
+ * view fits it and the undo history starts again. */
+function newTerrainLoaded() {
+  undoStack = []; redoStack = [];
+  updateUndoButtons();
+  if (renderer) renderer.hold_top_view(false, pg);
+  evalMarks = [];
+  if (renderer) renderer.set_marks(new Float32Array(0), pg);
+}
 
 // ---------- terrain in the URL hash (deflate-raw + base64url) ----------
 async function compress(text) {
@@ -66,6 +114,7 @@ function afterTerrainChange({ keepSelection = false } = {}) {
   $('terrain-note').textContent = '';
   if (!keepSelection) select(null);
   else refreshEditor();
+  showHeightSteps();
   traceRows = [];
   readState();
   updateActorRow(); // a planner that cannot plan on the new terrain falls back to the PID
@@ -77,6 +126,7 @@ function loadTerrainText(text, errId = 'terrain-error') {
     pg.load_terrain(text);
     showError(errId, '');
     $('terrain').value = 'custom';
+    newTerrainLoaded();
     afterTerrainChange();
     return { ok: true };
   } catch (e) {
@@ -106,14 +156,24 @@ function pickTerrain(name) {
       if (d !== diff) notes.push(`difficulty ${$('gen-diff').value} is outside 0…1: ${d} used`);
       pg.load_generated(seed, d);
       showError('terrain-error', '');
+      newTerrainLoaded();
       afterTerrainChange();
       $('terrain-note').textContent = notes.join('; ');
       return;
     }
-    else if (name !== 'custom') pg.load_builtin(name);
+    else if (name !== 'custom') { pg.load_builtin(name); newTerrainLoaded(); }
     showError('terrain-error', '');
     afterTerrainChange();
   } catch (e) { showError('terrain-error', e); }
+}
+
+/** Where pieces meet with a step a wheel cannot roll over: listed in the
+ * editor, next to the edit that made it (a warning: runs end there). */
+function showHeightSteps() {
+  const steps = JSON.parse(pg.height_steps());
+  const box = $('step-warnings');
+  box.textContent = steps.length ? `Steps in the runway: ${steps.map((s) => s.message).join('; ')}` : '';
+  return steps;
 }
 
 // ---------- controllers ----------
@@ -150,11 +210,13 @@ function setController(name) {
 async function loadActorBytes(bytes, label, served = null) {
   try {
     pg.load_actor(bytes);
+    actorBytes = bytes.slice();
     showError('controller-error', '');
     const record = served && served !== COMMITTED_ACTOR ? ' (kept for the record, not the committed model)' : '';
     $('controller-note').textContent = `TD3 actor: ${label}${record}`;
     markActor(served, label);
     populateControllers();
+    populateGhosts();
     $('controller').value = 'td3';
     traceRows = [];
     readState();
@@ -191,6 +253,7 @@ function reset() {
   pg.reset(seed());
   traceRows = [];
   acc = 0;
+  endedAt = null;
   readState();
 }
 
@@ -245,6 +308,18 @@ function updateReadout() {
   $('r-speed').textContent = `${state.speed_mps.toFixed(2)} m/s`;
   $('r-lean').textContent = deg(state.lean_rad);
   $('r-steer').textContent = deg(state.steer_rad);
+  // Scenario II's disturbance: its force this step, and which way it pushes.
+  const forced = state.scenario === 'force';
+  $('r-force-label').hidden = $('r-force').hidden = $('ro-force').hidden = !forced;
+  if (forced) {
+    const f = state.lateral_force_n;
+    const text = `${Math.abs(f).toFixed(1)} N ${f >= 0 ? 'to the right' : 'to the left'}`;
+    $('r-force').textContent = text;
+    $('ro-force').textContent = `force ${text}`;
+  }
+  const g = state.ghost;
+  $('r-ghost-label').hidden = $('r-ghost').hidden = !g;
+  if (g) $('r-ghost').textContent = `${g.controller}: ${g.distance_m.toFixed(1)} m, ${g.termination || 'running'}`;
   // A baseline's plan: its gain, and the planner's message when it found no path.
   const planned = state.k_rid_deg_per_m !== null && state.k_rid_deg_per_m !== undefined;
   $('r-plan-label').hidden = $('r-plan').hidden = !planned;
@@ -257,19 +332,44 @@ function updateReadout() {
   const el = $('ro-term');
   el.textContent = term.replace('_', ' ');
   el.className = 'term' + (term === 'finished' ? ' finished' : term === 'running' ? '' : ' bad');
-  $('play').textContent = playing && !state.done ? '❚❚ Pause' : '▶ Play';
+  $('play').textContent = playing && running() ? '❚❚ Pause' : '▶ Play';
 }
 
-// ---------- plots (Fig. 8 panels) ----------
+/** Something still drives: the episode, or the ghost beside it. */
+function running() { return !state.done || (state.ghost && !state.ghost.done); }
+
+// ---------- plots (Fig. 8 panels, and speed, reward, the disturbance) ----------
 const PLOTS = [
   { title: 'steer angle (°)', key: 'steer_rad', scale: 180 / Math.PI, colour: '#f99b1c' },
   { title: 'roll (°)', key: 'roll_rad', scale: 180 / Math.PI, colour: '#5ab0ff' },
   { title: 'yaw (°)', key: 'yaw_rad', scale: 180 / Math.PI, colour: '#3ddc84' },
   { title: 'steer torque (N·m)', key: 'torque_nm', scale: 1, colour: '#ff6b61' },
+  { title: 'speed (m/s)', key: 'speed_mps', scale: 1, colour: '#c7d2e0' },
+  { title: 'reward', key: 'reward', scale: 1, colour: '#e6d74a' },
+  { title: 'lateral force (N)', key: 'lateral_force_n', scale: 1, colour: '#ff40ff' },
 ];
+
+/** The plots' grid on a W px wide canvas: as many columns as fit at
+ * PLOT_MIN_W_PX, the rest in rows below (so labels never overlap). */
+function plotGrid(W) {
+  const cols = Math.max(1, Math.min(PLOTS.length, Math.floor(W / PLOT_MIN_W_PX)));
+  return { cols, rows: Math.ceil(PLOTS.length / cols) };
+}
+
+/** The trace sample nearest time t (s). */
+function sampleAt(t) {
+  if (!traceRows.length) return null;
+  const dt = pg.control_dt_s();
+  const i = Math.max(0, Math.min(traceRows.length - 1, Math.round(t / dt)));
+  return traceRows[i];
+}
+
 function drawPlots() {
   const c = $('plots');
   const dpr = window.devicePixelRatio || 1;
+  const { cols, rows } = plotGrid(c.clientWidth);
+  const wantH = `${rows * PLOT_ROW_H_PX}px`;
+  if (c.style.height !== wantH) c.style.height = wantH;
   const w = Math.round(c.clientWidth * dpr), h = Math.round(c.clientHeight * dpr);
   if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
   const g = c.getContext('2d');
@@ -277,25 +377,84 @@ function drawPlots() {
   const W = c.clientWidth, H = c.clientHeight;
   g.clearRect(0, 0, W, H);
   const tMax = Math.max(state.time_limit_s || 10, 1);
-  const pw = W / PLOTS.length;
+  const pw = W / cols, ph = H / rows;
   g.font = '11px system-ui, sans-serif';
+  const cursor = plotCursorT === null ? null : sampleAt(plotCursorT);
+  plotRects = [];
   PLOTS.forEach((p, k) => {
-    const x0 = k * pw + 38, x1 = (k + 1) * pw - 10, y0 = 18, y1 = H - 20;
+    const cx = k % cols, cy = Math.floor(k / cols);
+    const x0 = cx * pw + 40, x1 = (cx + 1) * pw - 10, y0 = cy * ph + 18, y1 = (cy + 1) * ph - 20;
+    plotRects.push({ key: p.key, x0, x1, y0, y1 });
     let lo = -0.05, hi = 0.05;
     for (const r of traceRows) { const v = r[p.key] * p.scale; if (v < lo) lo = v; if (v > hi) hi = v; }
     const pad = (hi - lo) * 0.1; lo -= pad; hi += pad;
     const X = (t) => x0 + (t / tMax) * (x1 - x0);
     const Y = (v) => y1 - ((v - lo) / (hi - lo)) * (y1 - y0);
-    g.fillStyle = '#8b95a5'; g.fillText(p.title, x0, 12);
+    g.fillStyle = '#8b95a5'; g.fillText(p.title, x0, y0 - 6);
     g.strokeStyle = '#2a313c'; g.lineWidth = 1;
     g.strokeRect(x0, y0, x1 - x0, y1 - y0);
     g.beginPath(); g.moveTo(x0, Y(0)); g.lineTo(x1, Y(0)); g.stroke();
-    g.fillText(hi.toPrecision(2), x0 - 34, y0 + 8); g.fillText(lo.toPrecision(2), x0 - 34, y1);
+    g.fillText(hi.toPrecision(2), x0 - 36, y0 + 8); g.fillText(lo.toPrecision(2), x0 - 36, y1);
     g.fillText('0', x0 - 4, y1 + 13); g.fillText(`${tMax.toFixed(0)} s`, x1 - 22, y1 + 13);
     g.strokeStyle = p.colour; g.lineWidth = 1.6; g.beginPath();
     traceRows.forEach((r, i) => { const px = X(r.t_s), py = Y(r[p.key] * p.scale); if (i) g.lineTo(px, py); else g.moveTo(px, py); });
     g.stroke();
+    if (cursor) {
+      // The time cursor: one vertical line through every plot, with the value there.
+      const px = X(cursor.t_s);
+      g.strokeStyle = '#ffffff'; g.lineWidth = 1; g.setLineDash([3, 3]);
+      g.beginPath(); g.moveTo(px, y0); g.lineTo(px, y1); g.stroke(); g.setLineDash([]);
+      const label = `${(cursor[p.key] * p.scale).toPrecision(3)} @ ${cursor.t_s.toFixed(2)} s`;
+      g.fillStyle = '#ffffff';
+      g.fillText(label, Math.min(px + 4, x1 - g.measureText(label).width), y0 + 11);
+    }
   });
+}
+
+/** The cursor at time t (s; null hides it): the value of every plot there. */
+function setPlotCursor(t) {
+  if (t !== undefined) plotCursorT = t;
+  t = plotCursorT;
+  drawPlots();
+  const r = t === null ? null : sampleAt(t);
+  return r && { t_s: r.t_s, values: Object.fromEntries(PLOTS.map((p) => [p.key, r[p.key] * p.scale])) };
+}
+
+function bindPlots() {
+  const c = $('plots');
+  const at = (e) => {
+    const b = c.getBoundingClientRect();
+    const x = e.clientX - b.left, y = e.clientY - b.top;
+    const rect = plotRects.find((q) => x >= q.x0 - 40 && x <= q.x1 + 10 && y >= q.y0 - 18 && y <= q.y1 + 20);
+    if (!rect) return null;
+    const tMax = Math.max(state.time_limit_s || 10, 1);
+    return Math.max(0, Math.min(tMax, ((x - rect.x0) / (rect.x1 - rect.x0)) * tMax));
+  };
+  c.addEventListener('pointermove', (e) => { plotCursorT = at(e); });
+  c.addEventListener('pointerleave', () => { plotCursorT = null; });
+}
+
+// ---------- the sensor grid beside the view ----------
+const INSET_COLOURS = [[38, 217, 90], [229, 51, 46], [179, 77, 255]]; // passable, blocked, hidden (the mesh's)
+/** Draws the 41 × 41 grid the robot sees, one pixel block a cell, the
+ * robot's forward up (row 0, nearest, at the bottom), beside the runway. */
+function drawGridInset() {
+  const c = $('grid-inset');
+  if (c.hidden) return;
+  const classes = pg.grid_classes();
+  const side = Math.round(Math.sqrt(classes.length));
+  if (c.width !== side || c.height !== side) { c.width = side; c.height = side; }
+  const g = c.getContext('2d');
+  const img = g.createImageData(side, side);
+  for (let row = 0; row < side; row++) {
+    for (let col = 0; col < side; col++) {
+      // Row 0 nearest (drawn at the bottom); column 0 is the robot's left (+2.5 m), drawn at the left.
+      const k = row * side + col, px = ((side - 1 - row) * side + col) * 4;
+      const [r, gg, b] = INSET_COLOURS[classes[k]] || [0, 0, 0];
+      img.data.set([r, gg, b, 255], px);
+    }
+  }
+  g.putImageData(img, 0, 0);
 }
 
 // ---------- the frame loop ----------
@@ -311,10 +470,16 @@ function draw() {
   const t = performance.now();
   resizeCanvas();
   if (renderer) {
+    // A fall is drawn from the moment the view first sees the episode over.
+    const falling = state.done && FALL_ENDS.includes(state.termination);
+    if (falling && endedAt === null) endedAt = t;
+    if (!state.done) endedAt = null;
+    renderer.set_fall_s(falling ? (t - endedAt) / 1000 : 0);
     try { renderer.draw(pg); } catch (e) { console.warn('draw failed', e); }
   }
   const t3d = performance.now();
   drawPlots();
+  drawGridInset();
   frameLog.partsMs.draw3d += t3d - t;
   frameLog.partsMs.plots += performance.now() - t3d;
   if (firstFrameMs === null) {
@@ -333,7 +498,7 @@ function updateRate(now, simulatedS) {
   const wallS = (now - rate.since) / 1000;
   if (wallS < 1) return;
   const fps = rate.frames / wallS, rt = rate.simS / wallS;
-  $('ro-rate').textContent = `${fps.toFixed(0)} fps · ${playing && !state.done ? `${rt.toFixed(rt < 10 ? 2 : 0)}× real time` : 'paused'}`;
+  $('ro-rate').textContent = `${fps.toFixed(0)} fps · ${playing && running() ? `${rt.toFixed(rt < 10 ? 2 : 0)}× real time` : 'paused'}`;
   Object.assign(rate, { since: now, frames: 0, simS: 0 });
 }
 
@@ -345,7 +510,7 @@ function frame(now) {
   lastFrame = now;
   let over = false;
   const simBefore = frameLog.simS;
-  if (playing && !state.done) {
+  if (playing && running()) {
     acc += dt * speed;
     const dtc = pg.control_dt_s();
     const ts = performance.now();
@@ -451,11 +616,30 @@ function refreshEditor() {
   }
 }
 
+const ADD_KINDS = { add_road: 'piece', add_platform: 'piece', add_obstacle: 'obstacle' };
+
+/** One edit, validated by the core. On success it can be undone, the top
+ * view holds still, and an added item is selected; on refusal the message
+ * says which rule refused it. */
 function applyEdit(edit, keepSelection = false) {
+  const before = pg.terrain_json();
+  if (renderer) renderer.hold_top_view(true, pg);
   try {
     pg.edit_terrain(JSON.stringify(edit));
     showError('edit-error', '');
     $('terrain').value = 'custom';
+    undoStack.push(before);
+    if (undoStack.length > UNDO_MAX) undoStack.shift();
+    redoStack = [];
+    updateUndoButtons();
+    const added = ADD_KINDS[edit.op];
+    if (added) {
+      const d = JSON.parse(pg.describe_terrain());
+      const list = added === 'piece' ? d.pieces : d.obstacles;
+      selection = { kind: added, index: list.length - 1 };
+      if (renderer) renderer.set_selection(selection.kind, selection.index);
+      keepSelection = true;
+    }
     afterTerrainChange({ keepSelection });
     return { ok: true };
   } catch (e) {
@@ -465,37 +649,102 @@ function applyEdit(edit, keepSelection = false) {
   }
 }
 
+// Pointers down on the 3D view (orbit, pan, pinch) and the drag in the top view.
+const pointers = new Map();
+function cameraDrag(e, prev) {
+  if (!renderer) return;
+  const now = [...pointers.values()];
+  if (now.length >= 2) {
+    // Two fingers: pinch zooms, moving both pans.
+    const [a, b] = now, [pa, pb] = [prev.get(now[0].id) || a, prev.get(now[1].id) || b];
+    const d0 = Math.hypot(pa.x - pb.x, pa.y - pb.y), d1 = Math.hypot(a.x - b.x, a.y - b.y);
+    if (d0 > 1 && d1 > 1) renderer.zoom(d0 / d1, pg);
+    renderer.pan(((a.x + b.x) - (pa.x + pb.x)) / 2, ((a.y + b.y) - (pa.y + pb.y)) / 2, pg);
+  } else {
+    const p = pointers.get(e.pointerId), q = prev.get(e.pointerId);
+    if (!p || !q) return;
+    const panning = e.shiftKey || (e.buttons & 2) !== 0 || (e.buttons & 4) !== 0;
+    if (panning) renderer.pan(p.x - q.x, p.y - q.y, pg);
+    else renderer.orbit(p.x - q.x, p.y - q.y, pg);
+  }
+  $('camera').value = 'orbit';
+}
+
 function bindCanvas() {
   const c = $('view');
   let drag = null;
+  c.addEventListener('contextmenu', (e) => e.preventDefault());
+  c.addEventListener('wheel', (e) => {
+    if (!renderer) return;
+    const [px, py] = canvasPx(e);
+    if (renderer.view_at(px, py) !== '3d') return;
+    e.preventDefault();
+    renderer.zoom(Math.pow(ZOOM_PER_100PX, e.deltaY / 100), pg);
+    $('camera').value = 'orbit';
+  }, { passive: false });
   c.addEventListener('pointerdown', (e) => {
+    if (!renderer) return;
+    const [px, py] = canvasPx(e);
+    if (renderer.view_at(px, py) === '3d') {
+      pointers.set(e.pointerId, { id: e.pointerId, x: e.clientX, y: e.clientY });
+      try { c.setPointerCapture(e.pointerId); } catch (_) { /* a synthetic pointer: nothing to capture */ }
+      return;
+    }
     const p = mapPoint(e);
     if (!p) return;
     lastMapPoint = p;
-    const hit = JSON.parse(pg.pick(p.x_m, p.y_m));
+    const hit = JSON.parse(pg.pick(p.x_m, p.y_m, Playground.pick_reach_px() * p.m_per_px));
     select(hit);
-    if (hit) { drag = { hit, start: p, moved: false }; c.setPointerCapture(e.pointerId); }
+    if (hit) {
+      drag = { hit, start: p, moved: false, good: null };
+      try { c.setPointerCapture(e.pointerId); } catch (_) { /* a synthetic pointer */ }
+    }
   });
   c.addEventListener('pointermove', (e) => {
+    if (pointers.has(e.pointerId)) {
+      const prev = new Map([...pointers].map(([k, v]) => [k, { ...v }]));
+      pointers.set(e.pointerId, { id: e.pointerId, x: e.clientX, y: e.clientY });
+      cameraDrag(e, prev);
+      return;
+    }
     if (!drag) return;
     const p = mapPoint(e) || drag.last || drag.start;
     drag.last = p;
-    const dx = p.x_m - drag.start.x_m, dy = p.y_m - drag.start.y_m;
-    drag.moved = Math.hypot(dx, dy) > 3 * p.m_per_px;
+    let dx = p.x_m - drag.start.x_m, dy = p.y_m - drag.start.y_m;
+    if (!e.altKey) { dx = Math.round(dx / SNAP_M) * SNAP_M; dy = Math.round(dy / SNAP_M) * SNAP_M; }
+    drag.moved = drag.moved || Math.hypot(p.x_m - drag.start.x_m, p.y_m - drag.start.y_m) > 3 * p.m_per_px;
     const tip = $('drag-tip');
     tip.hidden = !drag.moved;
+    if (!drag.moved) return;
     const r = c.getBoundingClientRect();
-    tip.style.left = `${e.clientX - r.left + 12}px`; tip.style.top = `${e.clientY - r.top - 24}px`;
-    tip.textContent = `move ${drag.hit.kind} #${drag.hit.index} by Δx ${dx.toFixed(2)} m, Δy ${dy.toFixed(2)} m`;
+    tip.style.left = `${e.clientX - r.left + 14}px`; tip.style.top = `${e.clientY - r.top - 26}px`;
+    const what = `${drag.hit.kind} #${drag.hit.index}`;
+    // The item moves as it is dragged (the core validates each position);
+    // where the core refuses, it stays at the last good one and the tip says why.
+    try {
+      pg.preview_edit(JSON.stringify({ op: 'move', kind: drag.hit.kind, index: drag.hit.index, dx_m: dx, dy_m: dy }));
+      drag.good = { dx, dy };
+      drag.refused = null;
+      tip.className = '';
+      tip.textContent = `move ${what} by Δx ${dx.toFixed(2)} m, Δy ${dy.toFixed(2)} m${e.altKey ? '' : ` (snap ${SNAP_M} m; Alt: free)`}`;
+    } catch (err) {
+      tip.className = 'refused';
+      tip.textContent = `${what} cannot go there: ${err}`;
+      drag.refused = tip.textContent;
+    }
   });
-  c.addEventListener('pointerup', () => {
+  const release = (e) => {
+    if (pointers.delete(e.pointerId)) return;
     if (!drag) return;
     const d = drag; drag = null;
     $('drag-tip').hidden = true;
-    if (d.moved && d.last) {
-      applyEdit({ op: 'move', kind: d.hit.kind, index: d.hit.index, dx_m: d.last.x_m - d.start.x_m, dy_m: d.last.y_m - d.start.y_m }, true);
-    }
-  });
+    pg.end_preview();
+    // Dropped where the core refuses: nothing moves, and the editor says why.
+    if (d.moved && d.refused) showError('edit-error', `Edit rejected: ${d.refused}`);
+    else if (d.moved && d.good) applyEdit({ op: 'move', kind: d.hit.kind, index: d.hit.index, dx_m: d.good.dx, dy_m: d.good.dy }, true);
+  };
+  c.addEventListener('pointerup', release);
+  c.addEventListener('pointercancel', release);
 }
 
 function pointForAdd() {
@@ -543,13 +792,13 @@ function cycle(selId, list, fn) {
   $(selId).value = list[i];
   fn(list[i]);
 }
-function setCamera(v) { renderer && renderer.set_camera(v); }
+function setCamera(v) { renderer && renderer.set_camera(v, pg); }
 function setLayout(v) { renderer && renderer.set_layout(v); $('top-hint').hidden = v === '3d'; }
 function toggleHelp(show) { $('help').hidden = show === undefined ? !$('help').hidden : !show; }
 
 function bindControls() {
   // On a finished episode one click starts a new one and plays it.
-  $('play').onclick = () => { if (state.done) { reset(); playing = true; } else { playing = !playing; } updateReadout(); };
+  $('play').onclick = () => { if (!running()) { reset(); playing = true; } else { playing = !playing; } updateReadout(); };
   $('step').onclick = () => { playing = false; stepN(1); };
   $('reset').onclick = () => reset();
   $('turbo').onclick = () => turbo();
@@ -579,6 +828,11 @@ function bindControls() {
   $('add-occluder').onclick = () => { const p = pointForAdd(); applyEdit({ op: 'add_obstacle', x_m: p.x_m, y_m: p.y_m, occludes: true }); };
   $('add-obstacle').onclick = () => { const p = pointForAdd(); applyEdit({ op: 'add_obstacle', x_m: p.x_m, y_m: p.y_m, occludes: false }); };
   $('delete').onclick = () => { if (selection) applyEdit({ op: 'delete', kind: selection.kind, index: selection.index }); };
+  $('undo').onclick = () => undo();
+  $('redo').onclick = () => redo();
+  $('ghost').onchange = (e) => setGhost(e.target.value);
+  $('grid-beside').onchange = (e) => { $('grid-inset').hidden = !e.target.checked; };
+  $('evaluate').onclick = () => evaluateTerrain();
   $('camera').onchange = (e) => setCamera(e.target.value);
   $('layout').onchange = (e) => setLayout(e.target.value);
   $('zoom').oninput = (e) => renderer && renderer.set_top_zoom(Number(e.target.value));
@@ -589,6 +843,11 @@ function bindControls() {
   window.addEventListener('keydown', (e) => {
     if (e.target.matches('input, textarea, select')) return;
     const k = e.key;
+    if ((e.ctrlKey || e.metaKey) && (k === 'z' || k === 'Z' || k === 'y')) {
+      e.preventDefault();
+      if (k === 'y' || e.shiftKey) redo(); else undo();
+      return;
+    }
     if (k === ' ') { e.preventDefault(); $('play').click(); }
     else if (k === '.') $('step').click();
     else if (k === 'r') reset();
@@ -604,6 +863,96 @@ function bindControls() {
     else if (k === 'Escape') { toggleHelp(false); select(null); }
     else if (k === '?') toggleHelp();
   });
+}
+
+// ---------- the ghost: a second controller on the same terrain and seed ----------
+function populateGhosts() {
+  const sel = $('ghost');
+  const keep = sel.value;
+  sel.innerHTML = '';
+  sel.add(new Option('none', 'none'));
+  for (const c of JSON.parse(Playground.controllers())) {
+    const o = new Option(c.label, c.name);
+    if (c.needs_actor && !pg.has_actor()) o.disabled = true;
+    sel.add(o);
+  }
+  sel.value = keep && [...sel.options].some((o) => o.value === keep && !o.disabled) ? keep : 'none';
+}
+
+function setGhost(name) {
+  try {
+    pg.set_ghost(name);
+    showError('controller-error', '');
+    $('ghost').value = name || 'none';
+    traceRows = [];
+    endedAt = null;
+    readState();
+    return { ok: true };
+  } catch (e) {
+    showError('controller-error', `ghost: ${e}`);
+    $('ghost').value = 'none';
+    return { ok: false, error: String(e) };
+  }
+}
+
+// ---------- evaluation in a worker: does it still pass, how reliably, against the planners? ----------
+const EVAL_SCENARIOS = ['none', 'actuator', 'force', 'perception'];
+let actorBytes = null;  // the actor driving, for the worker
+let evalWorker = null;
+let evalSeq = 0;
+let lastEval = null;
+
+/** Runs `runs` seeded episodes (seeds seed … seed + runs − 1) of TD3 (when
+ * an actor is loaded) and each planner under each scenario in a Web
+ * Worker; fills the table and marks the failures on the top view. */
+function evaluateTerrain({ runs = Number($('eval-runs').value) || 25, seed = Number($('eval-seed').value) || 0, scenarios = EVAL_SCENARIOS, controllers = null } = {}) {
+  const names = controllers || JSON.parse(Playground.controllers()).filter((c) => c.plans || (c.needs_actor && pg.has_actor())).map((c) => c.name);
+  const jobs = names.flatMap((controller) => scenarios.map((scenario) => ({ controller, scenario })));
+  if (!evalWorker) evalWorker = new Worker(new URL('./eval-worker.js', import.meta.url), { type: 'module' });
+  const id = ++evalSeq;
+  $('eval-status').textContent = `running 0 / ${jobs.length}…`;
+  $('evaluate').disabled = true;
+  return new Promise((resolve) => {
+    evalWorker.onmessage = ({ data }) => {
+      if (data.id !== id) return;
+      if (data.progress) { $('eval-status').textContent = `running ${data.progress} / ${data.total}…`; return; }
+      $('evaluate').disabled = false;
+      if (data.error) {
+        $('eval-status').textContent = `evaluation failed: ${data.error}`;
+        resolve({ error: data.error });
+        return;
+      }
+      lastEval = { runs, seed, scenarios, controllers: names, results: data.results, terrain: state.terrain };
+      showEvalTable(lastEval);
+      resolve(lastEval);
+    };
+    evalWorker.postMessage({ id, terrainJson: pg.terrain_json(), actor: actorBytes, jobs, runs, seed });
+  });
+}
+
+function showEvalTable(ev) {
+  const t = $('eval-table');
+  const label = Object.fromEntries(JSON.parse(Playground.controllers()).map((c) => [c.name, c.label]));
+  const head = `<tr><th></th>${ev.scenarios.map((s) => `<th>${s}</th>`).join('')}</tr>`;
+  const marks = [];
+  const rows = ev.controllers.map((c) => {
+    const cells = ev.scenarios.map((s) => {
+      const r = ev.results.find((x) => x.controller === c && x.scenario === s);
+      if (!r || r.error) return `<td class="bad" title="${r ? r.error : ''}">–</td>`;
+      const pass = r.runs.filter((x) => x.completed).length;
+      const fails = r.runs.filter((x) => !x.completed);
+      for (const f of fails) marks.push(f.x_m, f.y_m);
+      const why = fails.map((f) => `seed ${f.seed}: ${f.termination} at ${f.distance_m.toFixed(1)} m`).join('\n');
+      const cls = pass === r.runs.length ? 'ok' : pass === 0 ? 'bad' : 'some';
+      return `<td class="${cls}" data-controller="${c}" data-scenario="${s}" title="${why || 'all passed'}">${pass}/${r.runs.length}</td>`;
+    });
+    return `<tr><th>${label[c] || c}</th>${cells.join('')}</tr>`;
+  });
+  t.innerHTML = head + rows.join('');
+  t.hidden = false;
+  evalMarks = marks;
+  if (renderer) renderer.set_marks(new Float32Array(marks), pg);
+  $('eval-status').textContent = `${ev.runs} runs a cell, seeds ${ev.seed}–${ev.seed + ev.runs - 1}, on “${ev.terrain}”; × on the top view: where runs failed`;
 }
 
 // ---------- start-up ----------
@@ -716,6 +1065,29 @@ function installHook() {
     select: (kind, index) => select(kind ? { kind, index } : null),
     setLayout: (v) => { $('layout').value = v; setLayout(v); },
     setCamera: (v) => { $('camera').value = v; setCamera(v); },
+    camera: () => JSON.parse(renderer.camera_state()),
+    fallPose: () => JSON.parse(renderer.fall_pose(pg)),
+    heightSteps: () => showHeightSteps(),
+    undo: () => undo(),
+    redo: () => redo(),
+    setGhost: (name) => setGhost(name),
+    evaluate: (opts) => evaluateTerrain(opts),
+    plotLayout: () => { drawPlots(); return plotRects.map((r) => ({ ...r })); },
+    plotCursor: (t) => setPlotCursor(t),
+    topViewPoint: (px, py) => JSON.parse(renderer.top_view_point(pg, px, py)),
+    viewAt: (px, py) => renderer.view_at(px, py),
+    selection: () => selection,
+    shownTerrain: () => JSON.parse(pg.display_terrain_json()),
+    gridInset: () => {
+      const c = $('grid-inset');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      const counts = [0, 0, 0];
+      for (let i = 0; i < d.length; i += 4) {
+        const k = INSET_COLOURS.findIndex(([r, g, b]) => r === d[i] && g === d[i + 1] && b === d[i + 2]);
+        if (k >= 0) counts[k]++;
+      }
+      return { hidden: c.hidden, counts };
+    },
     shareUrl: () => shareUrl(),
     timing: () => ({ firstFrameMs, lastTurbo }),
     backend: () => backend,
@@ -743,6 +1115,7 @@ async function main() {
   }
   const hasActor = await loadDefaultActor();
   populateControllers();
+  populateGhosts();
   if (hasActor) setController('td3');
   try {
     const { r, notes } = await makeRenderer();
@@ -760,6 +1133,9 @@ async function main() {
     $('fatal').textContent = `The 3D view cannot start: ${e}. The simulation, plots and controls still work.`;
   }
   bindCanvas(); // after makeRenderer: it replaces the canvas element
+  bindPlots();
+  updateUndoButtons();
+  showHeightSteps();
   reset();
   refreshEditor();
   installHook();

@@ -3,8 +3,8 @@
 //! moving parts. A frame writes the dynamic buffer and the two view
 //! uniforms, then records one render pass with one viewport per view.
 
-use super::camera::{chase_view_proj, viewports, CameraMode, Layout, TopView};
-use super::mesh::{dynamic_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES};
+use super::camera::{chase_view_proj, terrain_box, viewports, CameraMode, Layout, OrbitCamera, TopView};
+use super::mesh::{dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES};
 use super::snapshot::Snapshot;
 use sttw_core::terrain::Terrain;
 use glam::{Mat4, Vec2, Vec3};
@@ -12,6 +12,9 @@ use wgpu::util::DeviceExt;
 
 /// Vertices the dynamic buffer holds (bike, trail, grid).
 const DYNAMIC_CAPACITY: usize = 64 * 1024;
+/// Half the size of an evaluation's failure cross, m: visible in the top
+/// view of a 100 m runway.
+const FAIL_MARK_HALF_M: f32 = 0.6;
 /// Bytes of one view's uniform block (padded).
 const UNIFORM_BYTES: u64 = 256;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
@@ -41,11 +44,32 @@ pub struct FrameOptions {
     pub show_grid: bool,
     pub top_zoom: f32,
     pub selection: Selection,
+    /// The orbit camera (used when `camera` is `Orbit`).
+    pub orbit: OrbitCamera,
+    /// The map box the top view fits, (min, max); `None`: the terrain's.
+    /// The page holds the box across edits so the view does not jump.
+    pub top_box: Option<(Vec2, Vec2)>,
 }
 
 impl Default for FrameOptions {
     fn default() -> Self {
-        Self { camera: CameraMode::Chase, layout: Layout::Split, show_grid: true, top_zoom: 1.0, selection: Selection::None }
+        Self {
+            camera: CameraMode::Chase,
+            layout: Layout::Split,
+            show_grid: true,
+            top_zoom: 1.0,
+            selection: Selection::None,
+            orbit: OrbitCamera::default(),
+            top_box: None,
+        }
+    }
+}
+
+impl FrameOptions {
+    /// The top view of `terrain` in `viewport` for these options.
+    pub fn top_view(&self, terrain: &Terrain, viewport: super::camera::Viewport, focus: Option<Vec2>) -> TopView {
+        let (min, max) = self.top_box.unwrap_or_else(|| terrain_box(terrain));
+        TopView::fit_box(min, max, terrain.max_surface_z_m() as f32, viewport, self.top_zoom, focus)
     }
 }
 
@@ -257,7 +281,7 @@ impl Gpu {
     /// The top view for these options on this canvas, if shown.
     pub fn top_view(&self, terrain: &Terrain, opts: &FrameOptions, focus: Option<Vec2>) -> Option<TopView> {
         let (_, top) = viewports(opts.layout, self.config.width as f32, self.config.height as f32);
-        top.map(|vp| TopView::fit(terrain, vp, opts.top_zoom, focus))
+        top.map(|vp| opts.top_view(terrain, vp, focus))
     }
 
     fn write_view(&self, view: usize, view_proj: Mat4) {
@@ -269,7 +293,9 @@ impl Gpu {
         self.queue.write_buffer(&self.views[view].uniform, 0, bytemuck::cast_slice(&block[..]));
     }
 
-    /// Draws one frame. `terrain_generation` changes whenever the terrain does.
+    /// Draws one frame. `terrain_generation` changes whenever the terrain
+    /// does; `ghost` is a second controller's scene and trail.
+    #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
         terrain: &Terrain,
@@ -277,6 +303,8 @@ impl Gpu {
         snap: &Snapshot,
         trail: &[Vec3],
         plan: &[Vec3],
+        ghost: Option<(&Snapshot, &[Vec3])>,
+        marks: &[Vec3],
         opts: &FrameOptions,
     ) -> Result<(), String> {
         let key = (terrain_generation, opts.selection);
@@ -291,6 +319,10 @@ impl Gpu {
             self.terrain_key = Some(key);
         }
         let mut moving: MeshBuilder = dynamic_mesh(snap, trail, plan, opts.show_grid);
+        if let Some((g, g_trail)) = ghost {
+            ghost_mesh(&mut moving, g, g_trail);
+        }
+        failure_marks(&mut moving, marks, FAIL_MARK_HALF_M);
         moving.vertices.truncate(DYNAMIC_CAPACITY);
         self.queue.write_buffer(&self.dynamic_buffer, 0, bytemuck::cast_slice(&moving.vertices[..]));
         let moving_vertices = moving.len() as u32;
@@ -298,11 +330,11 @@ impl Gpu {
         let (w, h) = (self.config.width as f32, self.config.height as f32);
         let (main, top) = viewports(opts.layout, w, h);
         if let Some(vp) = main {
-            self.write_view(0, chase_view_proj(opts.camera, snap, vp.w / vp.h.max(1.0)));
+            self.write_view(0, chase_view_proj(opts.camera, &opts.orbit, snap, vp.w / vp.h.max(1.0)));
         }
         let focus = Some(Vec2::new(snap.bike.rear_contact.x, snap.bike.rear_contact.y));
         if let Some(vp) = top {
-            self.write_view(1, TopView::fit(terrain, vp, opts.top_zoom, focus).view_proj());
+            self.write_view(1, opts.top_view(terrain, vp, focus).view_proj());
         }
 
         let frame = match self.surface.get_current_texture() {

@@ -35,6 +35,57 @@ pub mod colour {
     pub const FINISH_A: [f32; 4] = [0.95, 0.95, 0.95, 1.0];
     pub const FINISH_B: [f32; 4] = [0.05, 0.05, 0.05, 1.0];
     pub const SELECTED: [f32; 4] = [0.20, 0.65, 1.00, 1.0];
+    /// Lines on the canyon floor (perspective and depth to read the drop by).
+    pub const FLOOR_LINE: [f32; 4] = [0.20, 0.22, 0.27, 1.0];
+    pub const SHADOW: [f32; 4] = [0.0, 0.0, 0.0, 0.45];
+    /// Scenario II's lateral force arrow (pure magenta: nothing else is).
+    pub const FORCE: [f32; 4] = [1.0, 0.0, 1.0, 1.0];
+    /// The second controller, drawn translucent, and its trail.
+    pub const GHOST: [f32; 4] = [0.55, 0.80, 1.0, 0.35];
+    pub const GHOST_TRAIL: [f32; 4] = [0.75, 0.55, 1.0, 0.9];
+    /// Where an evaluation run failed.
+    pub const FAIL_MARK: [f32; 4] = [1.0, 0.19, 0.19, 1.0];
+}
+
+/// The numbers of the depth cues and overlays, in one place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrawParams {
+    /// Brightness of a runway side face at the canyon floor, relative to
+    /// its top edge: the faces darken downwards, so the drop reads as one.
+    pub side_floor_shade: f32,
+    /// Brightness of a runway top at the floor's height and at the highest
+    /// surface: higher is lighter.
+    pub top_shade_low: f32,
+    pub top_shade_high: f32,
+    /// Spacing and half width of the lines on the canyon floor, m.
+    pub floor_line_spacing_m: f64,
+    pub floor_line_half_width_m: f32,
+    /// Shadow under the bike: its half width, m, and how far it reaches past
+    /// each contact, m (a wheel radius).
+    pub shadow_half_width_m: f32,
+    pub shadow_overhang_m: f32,
+    /// Arrow of the lateral force: length per newton, m/N (σ = 10 N reads as
+    /// 0.4 m), its longest, m, and the smallest force drawn, N.
+    pub force_m_per_n: f32,
+    pub force_max_len_m: f32,
+    pub force_min_n: f32,
+}
+
+pub const DRAW: DrawParams = DrawParams {
+    side_floor_shade: 0.3,
+    top_shade_low: 0.75,
+    top_shade_high: 1.05,
+    floor_line_spacing_m: 5.0,
+    floor_line_half_width_m: 0.06,
+    shadow_half_width_m: 0.3,
+    shadow_overhang_m: 0.35,
+    force_m_per_n: 0.04,
+    force_max_len_m: 2.0,
+    force_min_n: 0.5,
+};
+
+fn scaled(c: [f32; 4], k: f32) -> [f32; 4] {
+    [(c[0] * k).min(1.0), (c[1] * k).min(1.0), (c[2] * k).min(1.0), c[3]]
 }
 
 /// A growing triangle list.
@@ -69,6 +120,13 @@ impl MeshBuilder {
         let n = (b - a).cross(d - a).normalize_or_zero();
         self.tri(a, b, c, n, col);
         self.tri(a, c, d, n, col);
+    }
+
+    /// A quad a-b-c-d with one colour per corner (blended across), flat normal.
+    pub fn shaded_quad(&mut self, p: [Vec3; 4], col: [[f32; 4]; 4]) {
+        let n = (p[1] - p[0]).cross(p[3] - p[0]).normalize_or_zero();
+        self.vertices.extend_from_slice(&[v(p[0], n, col[0]), v(p[1], n, col[1]), v(p[2], n, col[2])]);
+        self.vertices.extend_from_slice(&[v(p[0], n, col[0]), v(p[2], n, col[2]), v(p[3], n, col[3])]);
     }
 
     /// An unlit quad (normal zero: drawn in its colour as is).
@@ -209,8 +267,29 @@ pub fn terrain_mesh(terrain: &Terrain, selected: Selection) -> MeshBuilder {
     let (x0, y0) = ((bounds.min.x - margin) as f32, (bounds.min.y - margin) as f32);
     let (x1, y1) = ((bounds.max.x + margin) as f32, (bounds.max.y + margin) as f32);
     m.quad(Vec3::new(x0, y0, g), Vec3::new(x1, y0, g), Vec3::new(x1, y1, g), Vec3::new(x0, y1, g), colour::FLOOR);
+    // Lines on the floor every few metres: perspective to judge the drop by.
+    let (lw, lz) = (DRAW.floor_line_half_width_m, g + 0.005);
+    let spacing = DRAW.floor_line_spacing_m;
+    let mut x = ((bounds.min.x - margin) / spacing).ceil() * spacing;
+    while x <= bounds.max.x + margin {
+        let xf = x as f32;
+        m.flat_quad(Vec3::new(xf - lw, y0, lz), Vec3::new(xf + lw, y0, lz), Vec3::new(xf + lw, y1, lz), Vec3::new(xf - lw, y1, lz), colour::FLOOR_LINE);
+        x += spacing;
+    }
+    let mut y = ((bounds.min.y - margin) / spacing).ceil() * spacing;
+    while y <= bounds.max.y + margin {
+        let yf = y as f32;
+        m.flat_quad(Vec3::new(x0, yf - lw, lz), Vec3::new(x1, yf - lw, lz), Vec3::new(x1, yf + lw, lz), Vec3::new(x0, yf + lw, lz), colour::FLOOR_LINE);
+        y += spacing;
+    }
 
     let spec = terrain.spec();
+    let top_z = terrain.max_surface_z_m().max(ground + 1e-3);
+    // Higher runway is lighter: the eye reads a raised piece as raised.
+    let height_shade = |z: f32| {
+        let share = ((z as f64 - ground) / (top_z - ground)).clamp(0.0, 1.0) as f32;
+        DRAW.top_shade_low + (DRAW.top_shade_high - DRAW.top_shade_low) * share
+    };
     for (owner, part) in terrain.runway_parts() {
         let top = match spec.pieces.get(owner) {
             _ if selected == Selection::Piece(owner) => colour::SELECTED,
@@ -229,13 +308,20 @@ pub fn terrain_mesh(terrain: &Terrain, selected: Selection) -> MeshBuilder {
             .collect();
         let n = pts.len();
         for k in 1..n.saturating_sub(1) {
-            m.tri(pts[0], pts[k], pts[k + 1], Vec3::Z, top);
+            let (a, b, c) = (pts[0], pts[k], pts[k + 1]);
+            m.vertices.extend_from_slice(&[
+                v(a, Vec3::Z, scaled(top, height_shade(a.z))),
+                v(b, Vec3::Z, scaled(top, height_shade(b.z))),
+                v(c, Vec3::Z, scaled(top, height_shade(c.z))),
+            ]);
         }
+        // Side faces down to the canyon floor, darkening downwards.
         let bottom = (ground.min(pts.iter().map(|p| p.z as f64).fold(f64::INFINITY, f64::min) - MIN_WALL_M)) as f32;
+        let low = scaled(colour::SIDE, DRAW.side_floor_shade);
         for i in 0..n {
             let (a, b) = (pts[i], pts[(i + 1) % n]);
             let (a0, b0) = (Vec3::new(a.x, a.y, bottom), Vec3::new(b.x, b.y, bottom));
-            m.quad(a0, b0, b, a, colour::SIDE);
+            m.shaded_quad([a0, b0, b, a], [low, low, colour::SIDE, colour::SIDE]);
         }
     }
 
@@ -308,6 +394,104 @@ fn dashed_ribbon(m: &mut MeshBuilder, points: &[Vec3], dash_m: f32, half_width_m
 /// reads apart from the trail), sensor grid.
 pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], plan: &[Vec3], show_grid: bool) -> MeshBuilder {
     let mut m = MeshBuilder::new();
+    shadow(&mut m, snap);
+    bike(&mut m, snap);
+    force_arrow(&mut m, snap);
+    trail_ribbon(&mut m, trail, colour::TRAIL);
+    dashed_ribbon(&mut m, plan, PLAN_DASH_M, 0.035, colour::PLAN);
+    if show_grid {
+        sensor_cells(&mut m, snap);
+    }
+    m
+}
+
+/// A second controller's bike and trail, translucent, added to `m`.
+pub fn ghost_mesh(m: &mut MeshBuilder, snap: &Snapshot, trail: &[Vec3]) {
+    trail_ribbon(m, trail, colour::GHOST_TRAIL);
+    let mut g = MeshBuilder::new();
+    bike(&mut g, snap);
+    for vert in &mut g.vertices {
+        // Keep the parts' lightness so the ghost still reads as a bike.
+        let l = (vert[6] + vert[7] + vert[8]) / 3.0;
+        let k = 0.5 + l;
+        vert[6..10].copy_from_slice(&[colour::GHOST[0] * k, colour::GHOST[1] * k, colour::GHOST[2] * k, colour::GHOST[3]]);
+    }
+    m.vertices.extend(g.vertices);
+}
+
+/// A cross at each point where an evaluation run ended in a failure (map
+/// frame, on the surface), `half_m` across each arm, added to `m`.
+pub fn failure_marks(m: &mut MeshBuilder, points: &[Vec3], half_m: f32) {
+    let lift = Vec3::Z * 0.06;
+    let w = 0.06f32;
+    for &p in points {
+        for (a, b) in [(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)), (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0))] {
+            let (s, e) = (p + a * half_m + lift, p + b * half_m + lift);
+            let side = Vec3::new(-(e - s).y, (e - s).x, 0.0).normalize_or_zero() * w;
+            m.flat_quad(s - side, e - side, e + side, s + side, colour::FAIL_MARK);
+        }
+    }
+}
+
+/// A soft dark patch on the surface under the bike, between its contacts.
+fn shadow(m: &mut MeshBuilder, snap: &Snapshot) {
+    const N: usize = 20;
+    let b = &snap.bike;
+    let along = b.front_contact - b.rear_contact;
+    let len = Vec3::new(along.x, along.y, 0.0).length();
+    if len < 1e-4 {
+        return;
+    }
+    let fwd = Vec3::new(along.x, along.y, 0.0) / len;
+    let left = Vec3::new(-fwd.y, fwd.x, 0.0);
+    let centre = (b.rear_contact + b.front_contact) * 0.5 + Vec3::Z * 0.012;
+    let (ra, rb) = (0.5 * len + DRAW.shadow_overhang_m, DRAW.shadow_half_width_m);
+    let point = |k: usize| {
+        let a = k as f32 / N as f32 * std::f32::consts::TAU;
+        centre + fwd * (ra * a.cos()) + left * (rb * a.sin())
+    };
+    for k in 0..N {
+        m.tri(centre, point(k), point(k + 1), Vec3::ZERO, colour::SHADOW);
+    }
+}
+
+/// Scenario II's lateral force: an arrow pushing at the body from the side
+/// it comes from, as long as the force is strong.
+fn force_arrow(m: &mut MeshBuilder, snap: &Snapshot) {
+    let f = snap.lateral_force_n;
+    if !f.is_finite() || f.abs() < DRAW.force_min_n {
+        return;
+    }
+    let h = snap.heading_rad;
+    // The model's +y is the bike's right: map (sin h, −cos h).
+    let dir = Vec3::new(h.sin(), -h.cos(), 0.0) * f.signum();
+    let len = (f.abs() * DRAW.force_m_per_n).min(DRAW.force_max_len_m);
+    let tip = snap.bike.rear_frame_com - dir * 0.2;
+    let tail = tip - dir * len;
+    let head = 0.12f32.min(0.5 * len);
+    let neck = tip - dir * head;
+    for across in [Vec3::Z, Vec3::new(-dir.y, dir.x, 0.0)] {
+        let w = across * 0.03;
+        m.flat_quad(tail - w, neck - w, neck + w, tail + w, colour::FORCE);
+        m.tri(neck - across * 0.09, tip, neck + across * 0.09, Vec3::ZERO, colour::FORCE);
+    }
+}
+
+/// A ribbon just above the surface along `trail`.
+fn trail_ribbon(m: &mut MeshBuilder, trail: &[Vec3], col: [f32; 4]) {
+    for w in trail.windows(2) {
+        let (a, c) = (w[0], w[1]);
+        let d = c - a;
+        if d.length_squared() < 1e-8 {
+            continue;
+        }
+        let side = Vec3::new(-d.y, d.x, 0.0).normalize_or_zero() * 0.05;
+        let lift = Vec3::Z * 0.02;
+        m.flat_quad(a - side + lift, c - side + lift, c + side + lift, a + side + lift, col);
+    }
+}
+
+fn bike(m: &mut MeshBuilder, snap: &Snapshot) {
     let b = &snap.bike;
     // Wheels (tyres 0.1 m wide, §4.3).
     m.wheel(b.rear_wheel_centre, b.rear_axes[0], b.rear_axes[2], b.rear_axes[1], b.rear_radius_m, 0.05);
@@ -325,22 +509,10 @@ pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], plan: &[Vec3], show_grid: b
     m.beam(top, b.front_wheel_centre, 0.05, colour::FORK);
     let bar = b.front_axes[1] * 0.32;
     m.beam(top - bar, top + bar, 0.04, colour::FORK);
+}
 
-    // Trail: a ribbon just above the surface.
-    for w in trail.windows(2) {
-        let (a, c) = (w[0], w[1]);
-        let d = c - a;
-        if d.length_squared() < 1e-8 {
-            continue;
-        }
-        let side = Vec3::new(-d.y, d.x, 0.0).normalize_or_zero() * 0.05;
-        let lift = Vec3::Z * 0.02;
-        m.flat_quad(a - side + lift, c - side + lift, c + side + lift, a + side + lift, colour::TRAIL);
-    }
-
-    dashed_ribbon(&mut m, plan, PLAN_DASH_M, 0.035, colour::PLAN);
-
-    if show_grid {
+fn sensor_cells(m: &mut MeshBuilder, snap: &Snapshot) {
+    {
         let (s, c) = (snap.heading_rad.sin(), snap.heading_rad.cos());
         let fwd = Vec3::new(c, s, 0.0) * (snap.cell_size_m.0 * 0.42);
         let left = Vec3::new(-s, c, 0.0) * (snap.cell_size_m.1 * 0.42);
@@ -354,7 +526,6 @@ pub fn dynamic_mesh(snap: &Snapshot, trail: &[Vec3], plan: &[Vec3], show_grid: b
             m.flat_quad(p - fwd - left, p + fwd - left, p + fwd + left, p - fwd + left, col);
         }
     }
-    m
 }
 
 #[cfg(test)]
@@ -385,6 +556,69 @@ mod tests {
         }).sum();
         assert!((drawn_m - 5.0).abs() < 1e-3, "drawn {drawn_m} m of 10 m");
         assert!(m.vertices.iter().all(|v| v[1].abs() <= 0.035 + 1e-6 && v[2] > 1.0));
+    }
+
+    fn snapshot_on(name: &str, scenario: sttw_core::env::Scenario, steps: usize) -> Snapshot {
+        use sttw_core::env::{Env, EnvParams};
+        let terrain = builtin(name).unwrap();
+        let clear = crate::snapshot::unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), scenario).unwrap();
+        let (mut obs, _) = env.reset(3);
+        for _ in 0..steps {
+            obs = env.step(0.0).unwrap().obs;
+        }
+        Snapshot::capture(&env, &obs.grid, &clear)
+    }
+
+    fn has_colour(m: &MeshBuilder, c: [f32; 4]) -> usize {
+        m.vertices.iter().filter(|v| v[6..10] == c).count()
+    }
+
+    #[test]
+    fn the_runway_sides_darken_down_to_the_floor_and_higher_road_is_lighter() {
+        let t = Terrain::from_json(r#"{"version": 1, "name": "h", "pieces": [
+            {"kind": "road", "centerline_m": [[-3, 0, 3], [20, 0, 3]], "width_m": 1.0},
+            {"kind": "platform", "z_m": 6, "polygon_m": [[30, -1], [34, -1], [34, 1], [30, 1]]}],
+          "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 10, "time_limit_s": 5}"#).unwrap();
+        let m = terrain_mesh(&t, Selection::None);
+        let side_low = scaled(colour::SIDE, DRAW.side_floor_shade);
+        assert!(has_colour(&m, side_low) > 0 && has_colour(&m, colour::SIDE) > 0);
+        // Every vertex at the floor of a side face is the dark shade.
+        assert!(m.vertices.iter().filter(|v| v[6..10] == side_low).all(|v| v[2] <= t.ground_z_m() as f32 + 1e-4));
+        let top_of = |x: f32| m.vertices.iter().find(|v| v[5] > 0.9 && (v[0] - x).abs() < 0.6 && v[2] > 1.0).map(|v| v[6]).unwrap();
+        assert!(top_of(30.0) / colour::PLATFORM_TOP[0] > top_of(20.0) / colour::ROAD_TOP[0], "the 6 m platform is lighter than the 3 m road");
+        assert!(has_colour(&m, colour::FLOOR_LINE) > 0);
+    }
+
+    #[test]
+    fn the_bike_casts_a_shadow_and_scenario_ii_draws_its_force() {
+        let calm = snapshot_on("straight", sttw_core::env::Scenario::None, 5);
+        let m = dynamic_mesh(&calm, &[], &[], false);
+        let shadow: Vec<&Vertex> = m.vertices.iter().filter(|v| v[6..10] == colour::SHADOW).collect();
+        assert!(!shadow.is_empty());
+        // On the road under the bike, between (and a little past) its contacts.
+        let b = calm.bike;
+        assert!(shadow.iter().all(|v| (v[2] - b.rear_contact.z).abs() < 0.05 && v[0] > b.rear_contact.x - 0.5 && v[0] < b.front_contact.x + 0.5));
+        assert_eq!(has_colour(&m, colour::FORCE), 0, "no force, no arrow");
+        let pushed = snapshot_on("straight", sttw_core::env::Scenario::Force, 5);
+        assert!(pushed.lateral_force_n.abs() > DRAW.force_min_n, "{}", pushed.lateral_force_n);
+        let m = dynamic_mesh(&pushed, &[], &[], false);
+        let arrow: Vec<&Vertex> = m.vertices.iter().filter(|v| v[6..10] == colour::FORCE).collect();
+        assert!(!arrow.is_empty());
+        // It comes from the side the force pushes from: a force to the right
+        // (+) starts on the left (map +y of a bike heading +x).
+        let mean_y = arrow.iter().map(|v| v[1]).sum::<f32>() / arrow.len() as f32;
+        assert_eq!(mean_y > pushed.bike.rear_frame_com.y, pushed.lateral_force_n > 0.0, "arrow at y {mean_y}");
+    }
+
+    #[test]
+    fn the_ghost_is_a_translucent_bike_with_its_own_trail() {
+        let snap = snapshot_on("straight", sttw_core::env::Scenario::None, 5);
+        let mut m = MeshBuilder::new();
+        ghost_mesh(&mut m, &snap, &[Vec3::new(0.0, 0.0, 3.0), Vec3::new(1.0, 0.0, 3.0)]);
+        assert!(has_colour(&m, colour::GHOST_TRAIL) > 0);
+        let bike: Vec<&Vertex> = m.vertices.iter().filter(|v| v[6..10] != colour::GHOST_TRAIL).collect();
+        assert!(bike.len() > 100 && bike.iter().all(|v| v[9] == colour::GHOST[3]));
     }
 
     #[test]

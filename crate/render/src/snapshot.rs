@@ -60,6 +60,88 @@ pub struct Snapshot {
     pub cells: Vec<Cell>,
     /// Cell size on the ground (ahead, across), m.
     pub cell_size_m: (f32, f32),
+    /// Scenario II's lateral force this step, N, positive to the bike's
+    /// right (the model's +y): drawn as an arrow at the body.
+    pub lateral_force_n: f32,
+    /// The canyon floor, m (where a bike that fell off lands).
+    pub ground_z_m: f32,
+}
+
+/// How a fall is drawn once an episode has ended in one: the bike tips
+/// over about the line through its contacts and, off the runway, drops to
+/// the canyon floor. Drawing only: the simulation ends at the event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FallParams {
+    /// Time to tip from its last lean to lying on its side, s (a 1 m tall
+    /// bike falls over in about a second).
+    pub tip_time_s: f32,
+    /// Gravity of the drop, m/s².
+    pub gravity_mps2: f32,
+    /// Lean at the end of the tip, rad: on its side, a tyre's width short
+    /// of flat.
+    pub lying_lean_rad: f32,
+}
+
+pub const FALL: FallParams = FallParams { tip_time_s: 0.8, gravity_mps2: 9.81, lying_lean_rad: 1.45 };
+
+/// How far the drawn bike has fallen: its lean from the vertical (rad,
+/// positive right) and how far it has dropped (m).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct FallPose {
+    pub lean_rad: f32,
+    pub drop_m: f32,
+}
+
+impl FallPose {
+    /// `t_s` after an end that started from lean `lean0_rad` (positive
+    /// right; the side it falls to, right when upright), with `drop_max_m`
+    /// of height below it (0 where it stays on the runway).
+    pub fn at(t_s: f32, lean0_rad: f32, drop_max_m: f32) -> Self {
+        let t = t_s.max(0.0);
+        let side = if lean0_rad < 0.0 { -1.0 } else { 1.0 };
+        let share = (t / FALL.tip_time_s).min(1.0).powi(2);
+        let lean = lean0_rad.abs() + (FALL.lying_lean_rad - lean0_rad.abs()).max(0.0) * share;
+        let drop_m = (0.5 * FALL.gravity_mps2 * t * t).min(drop_max_m.max(0.0));
+        Self { lean_rad: side * lean, drop_m }
+    }
+}
+
+impl BikePose {
+    /// The pose turned by `angle_rad` about the axis `axis` (unit) through
+    /// `pivot`, then moved by `shift`.
+    fn moved(&self, pivot: Vec3, axis: Vec3, angle_rad: f32, shift: Vec3) -> Self {
+        let rot = glam::Quat::from_axis_angle(axis, angle_rad);
+        let p = |v: Vec3| pivot + rot * (v - pivot) + shift;
+        let d = |v: Vec3| rot * v;
+        Self {
+            rear_contact: p(self.rear_contact),
+            front_contact: p(self.front_contact),
+            rear_wheel_centre: p(self.rear_wheel_centre),
+            front_wheel_centre: p(self.front_wheel_centre),
+            steer_axis_point: p(self.steer_axis_point),
+            rear_frame_com: p(self.rear_frame_com),
+            front_frame_com: p(self.front_frame_com),
+            rear_axes: self.rear_axes.map(d),
+            frame_axes: self.frame_axes.map(d),
+            front_axes: self.front_axes.map(d),
+            ..*self
+        }
+    }
+}
+
+impl Snapshot {
+    /// The bike drawn `fall` into a fall: tipped about its contact line
+    /// from the lean it has (`lean_now_rad`, from the vertical, positive
+    /// right) to `fall.lean_rad`, and dropped by `fall.drop_m`.
+    pub fn fallen(&self, lean_now_rad: f32, fall: FallPose) -> Snapshot {
+        let b = &self.bike;
+        let axis = (b.front_contact - b.rear_contact).normalize_or_zero();
+        let axis = if axis == Vec3::ZERO { Vec3::new(self.heading_rad.cos(), self.heading_rad.sin(), 0.0) } else { axis };
+        // A turn about the forward axis by a positive angle takes up to
+        // the right (map −y): the bike's positive roll.
+        let bike = b.moved(b.rear_contact, axis, fall.lean_rad - lean_now_rad, -Vec3::Z * fall.drop_m);
+        Snapshot { bike, ..self.clone() }
+    }
 }
 
 /// The bike model's frame (x forward, y right, z down from the plane it
@@ -151,6 +233,8 @@ impl Snapshot {
             bike,
             cells,
             cell_size_m: (sensor.row_spacing_m() as f32, sensor.col_spacing_m() as f32),
+            lateral_force_n: info.lateral_force_n as f32,
+            ground_z_m: terrain.ground_z_m() as f32,
         }
     }
 }
@@ -184,6 +268,24 @@ mod tests {
         assert!((b.rear_wheel_centre.z - b.rear_contact.z - b.rear_radius_m).abs() < 1e-3);
         assert!(b.front_wheel_centre.x > b.rear_wheel_centre.x);
         assert!(snap.cells.iter().any(|c| c.class == CellClass::Passable));
+    }
+
+    #[test]
+    fn a_fall_tips_the_bike_onto_its_side_and_drops_it_to_the_floor() {
+        let terrain = builtin("straight").unwrap();
+        let clear = unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), Scenario::None).unwrap();
+        let (obs, _) = env.reset(0);
+        let snap = Snapshot::capture(&env, &obs.grid, &clear);
+        assert_eq!(FallPose::at(0.0, 0.1, 3.0), FallPose { lean_rad: 0.1, drop_m: 0.0 });
+        let late = FallPose::at(2.0, 0.1, 3.0);
+        assert_eq!(late, FallPose { lean_rad: FALL.lying_lean_rad, drop_m: 3.0 });
+        assert!(FallPose::at(2.0, -0.1, 0.0).lean_rad < -1.4, "falls to the side it leant to");
+        let fallen = snap.fallen(0.0, late);
+        let up = fallen.bike.rear_wheel_centre - fallen.bike.rear_contact;
+        let lean = (-up.y).atan2(up.z);
+        assert!((lean - FALL.lying_lean_rad).abs() < 1e-3, "drawn at {lean} rad");
+        assert!((fallen.bike.rear_contact.z - (snap.bike.rear_contact.z - 3.0)).abs() < 1e-4);
     }
 
     #[test]

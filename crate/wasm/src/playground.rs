@@ -5,8 +5,8 @@
 use sttw_core::terrain::edit::{self, Edit};
 use sttw_core::control::{Controller, OnnxActor};
 use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions, CONTROLLERS};
-use sttw_core::env::{Env, EnvParams, Episode, Scenario, StepInfo};
-use sttw_render::snapshot::{self, CellClass, Snapshot};
+use sttw_core::env::{run_episode, Env, EnvParams, Episode, Scenario, StepInfo, Termination};
+use sttw_render::snapshot::{self, CellClass, FallPose, Snapshot};
 use sttw_core::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
 use glam::Vec3;
 use serde_json::json;
@@ -16,6 +16,11 @@ use wasm_bindgen::prelude::*;
 const TRAIL_MAX: usize = 20_000;
 /// `run()` stops after this many steps even if the episode goes on.
 const RUN_MAX_STEPS: u32 = 1_000_000;
+/// Most runs one `evaluate` call makes (the page asks for 25 a scenario).
+const EVAL_MAX_RUNS: u64 = 1000;
+/// How near an obstacle a click may land and still pick it, in top-view
+/// pixels (the page converts them to metres at the view's scale).
+pub const PICK_REACH_PX: f64 = 8.0;
 
 /// What a baseline's planner gave, for the readout and the views.
 #[derive(Debug, Clone)]
@@ -79,6 +84,48 @@ pub struct TraceSample {
     pub yaw_rad: f64,
     /// The applied steering torque (scenario I's noise included).
     pub torque_nm: f64,
+    pub speed_mps: f64,
+    /// The step's reward (0 at the start).
+    pub reward: f64,
+    /// Scenario II's lateral force, N (the disturbance; 0 otherwise).
+    pub lateral_force_n: f64,
+}
+
+/// A second controller driving the same terrain and seed beside the first,
+/// drawn as a translucent ghost.
+struct Ghost {
+    name: String,
+    env: Env,
+    controller: Box<dyn Controller>,
+    ep: Episode,
+    trail: Vec<Vec3>,
+}
+
+impl Ghost {
+    fn push_trail(&mut self) {
+        if self.trail.len() < TRAIL_MAX {
+            let p = self.ep.info.rear_contact_m;
+            self.trail.push(Vec3::new(p.x as f32, p.y as f32, self.ep.info.surface_z_m as f32));
+        }
+    }
+}
+
+/// One run of [`Playground::evaluate`]: what `sttw eval` prints per run,
+/// and where the run ended (the top view marks failures there).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EvalRun {
+    pub seed: u64,
+    pub completed: bool,
+    pub termination: &'static str,
+    pub distance_m: f64,
+    pub sim_time_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+}
+
+/// Whether an end is one the view shows as a fall (the bike tips over).
+fn falls(end: Option<Termination>) -> bool {
+    matches!(end, Some(Termination::FellOff | Termination::Capsized | Termination::Collided | Termination::HitStep))
 }
 
 /// What the page's readout shows of the episode now ([`Playground::state`]).
@@ -114,6 +161,20 @@ pub struct PageState {
     pub terrain: String,
     pub finish_x_m: f64,
     pub time_limit_s: f64,
+    /// The second controller's run, if one drives.
+    pub ghost: Option<GhostState>,
+}
+
+/// What the readout shows of the ghost.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GhostState {
+    pub controller: String,
+    pub t_s: f64,
+    pub distance_m: f64,
+    pub termination: Option<&'static str>,
+    pub done: bool,
+    pub x_m: f64,
+    pub y_m: f64,
 }
 
 /// The simulation side of the page.
@@ -138,6 +199,11 @@ pub struct Playground {
     trail: Vec<Vec3>,
     /// One sample per step: the plots.
     trace: Vec<TraceSample>,
+    /// The second controller, if one is set.
+    ghost: Option<Ghost>,
+    /// A terrain shown while an item is dragged (validated, not yet
+    /// driven): the environment keeps the terrain the drag started on.
+    preview: Option<Terrain>,
 }
 
 impl Playground {
@@ -162,6 +228,8 @@ impl Playground {
             ep,
             trail: Vec::new(),
             trace: Vec::new(),
+            ghost: None,
+            preview: None,
         };
         pg.reset(0);
         Ok(pg)
@@ -176,7 +244,12 @@ impl Playground {
         self.env = env;
         self.unoccluded = snapshot::unoccluded(&terrain);
         self.terrain = terrain;
+        self.preview = None;
         self.generation += 1;
+        if let Some(name) = self.ghost.as_ref().map(|g| g.name.clone()) {
+            // The ghost drives the new terrain too, or goes if it cannot.
+            self.ghost = self.make_ghost(&name).ok();
+        }
         let name = self.controller_name.clone();
         let picked = match make_controller(&name, &self.env, &self.start, self.actor_onnx.as_deref()) {
             Ok(p) => p,
@@ -201,6 +274,73 @@ impl Playground {
 
     pub fn terrain(&self) -> &Terrain {
         &self.terrain
+    }
+
+    /// The terrain to draw: a drag's preview, else the terrain driven.
+    pub fn display_terrain(&self) -> &Terrain {
+        self.preview.as_ref().unwrap_or(&self.terrain)
+    }
+
+    /// The ghost's scene and trail, if a second controller drives.
+    pub fn ghost_scene(&self) -> Option<(Snapshot, &[Vec3])> {
+        let g = self.ghost.as_ref()?;
+        let unoccluded = &self.unoccluded;
+        Some((Snapshot::capture(&g.env, &g.ep.obs.grid, unoccluded), &g.trail[..]))
+    }
+
+    /// How far into its fall the bike is drawn `t_s` after the episode
+    /// ended in one (fell off, capsized, collided, hit a step); `None` while
+    /// it runs or after a finish or the time limit. Off the runway it drops
+    /// to the canyon floor.
+    pub fn fall_pose(&self, t_s: f64) -> Option<(f32, FallPose)> {
+        if !falls(self.ep.end) {
+            return None;
+        }
+        let i = &self.ep.info;
+        let drop_m = if self.ep.end == Some(Termination::FellOff) { i.surface_z_m - self.terrain.ground_z_m() } else { 0.0 };
+        let lean = i.roll_from_vertical_rad as f32;
+        Some((lean, FallPose::at(t_s as f32, lean, drop_m as f32)))
+    }
+
+    fn make_ghost(&self, name: &str) -> Result<Ghost, String> {
+        let mut env = self.env.clone();
+        let start = *env.info();
+        let Picked { mut controller, .. } = make_controller(name, &env, &start, self.actor_onnx.as_deref())?;
+        let ep = Episode::start(&mut env, Some(controller.as_mut()), self.seed);
+        let mut g = Ghost { name: name.to_string(), env, controller, ep, trail: Vec::new() };
+        g.push_trail();
+        Ok(g)
+    }
+
+    /// Runs `runs` episodes (seeds `seed`, `seed + 1`, …) of controller
+    /// `name` on this terrain under `scenario`, as `sttw eval` does: one
+    /// environment, `run_episode` per seed. Baselines plan as the page
+    /// plans them (Table 2's K_rid, RRT* seed 0).
+    pub fn evaluate_native(&self, name: &str, scenario: Scenario, runs: u64, seed: u64) -> Result<Vec<EvalRun>, String> {
+        if runs == 0 || runs > EVAL_MAX_RUNS {
+            return Err(format!("runs must be 1 to {EVAL_MAX_RUNS}, not {runs}"));
+        }
+        if seed.checked_add(runs - 1).is_none() {
+            return Err(format!("seeds {seed} + {runs} pass u64's largest"));
+        }
+        let mut env = Env::new(self.terrain.clone(), EnvParams::default(), scenario).map_err(|e| e.to_string())?;
+        let start = *env.info();
+        let Picked { mut controller, .. } = make_controller(name, &env, &start, self.actor_onnx.as_deref())?;
+        (seed..seed + runs)
+            .map(|s| {
+                let out = run_episode(&mut env, controller.as_mut(), s, false).map_err(|e| e.to_string())?;
+                let end = env.info().rear_contact_m;
+                Ok(EvalRun {
+                    seed: s,
+                    completed: out.completed,
+                    termination: out.termination.as_str(),
+                    distance_m: out.distance_m,
+                    sim_time_s: out.sim_time_s,
+                    x_m: end.x,
+                    y_m: end.y,
+                })
+            })
+            .collect()
     }
 
     /// The last step's info (Rust callers: exact values, no JSON).
@@ -228,7 +368,16 @@ impl Playground {
 
     fn record(&mut self) {
         let (i, b) = (&self.ep.info, &self.ep.info.bike);
-        self.trace.push(TraceSample { t_s: i.t_s, steer_rad: b.steer_rad, roll_rad: i.roll_from_vertical_rad, yaw_rad: b.yaw_rad, torque_nm: i.applied_steer_torque_nm });
+        self.trace.push(TraceSample {
+            t_s: i.t_s,
+            steer_rad: b.steer_rad,
+            roll_rad: i.roll_from_vertical_rad,
+            yaw_rad: b.yaw_rad,
+            torque_nm: i.applied_steer_torque_nm,
+            speed_mps: b.speed_mps,
+            reward: self.ep.last_reward,
+            lateral_force_n: i.lateral_force_n,
+        });
         self.push_trail();
     }
 
@@ -274,14 +423,41 @@ impl Playground {
             terrain: self.terrain.name().to_string(),
             finish_x_m: self.terrain.finish_x_m(),
             time_limit_s: self.env.time_limit_s(),
+            ghost: self.ghost.as_ref().map(|g| GhostState {
+                controller: g.name.clone(),
+                t_s: g.ep.info.t_s,
+                distance_m: g.ep.info.distance_m,
+                termination: g.ep.end.map(|t| t.as_str()),
+                done: g.ep.is_over(),
+                x_m: g.ep.info.rear_contact_m.x,
+                y_m: g.ep.info.rear_contact_m.y,
+            }),
         }
     }
 
-    /// [`Playground::step`] for Rust callers (errors as the core's).
+    /// [`Playground::step`] for Rust callers (errors as the core's). A
+    /// ghost steps alongside and goes on after the first run ends; a step
+    /// counts when either moved.
     pub fn step_native(&mut self, n: u32) -> Result<u32, sttw_core::env::EnvError> {
         let mut taken = 0;
-        while taken < n && self.ep.step(&mut self.env, self.controller.as_mut())? {
-            self.record();
+        while taken < n {
+            let main = self.ep.step(&mut self.env, self.controller.as_mut())?;
+            if main {
+                self.record();
+            }
+            let ghost = match self.ghost.as_mut() {
+                Some(g) => {
+                    let moved = g.ep.step(&mut g.env, g.controller.as_mut())?;
+                    if moved {
+                        g.push_trail();
+                    }
+                    moved
+                }
+                None => false,
+            };
+            if !(main || ghost) {
+                break;
+            }
             taken += 1;
         }
         Ok(taken)
@@ -348,9 +524,66 @@ impl Playground {
         self.install(t).map_err(js_err)
     }
 
+    /// Applies `edit_json` to the terrain being driven and shows the result
+    /// without driving it (a drag in progress); on error the last good
+    /// preview stays and the message says which rule refused it.
+    pub fn preview_edit(&mut self, edit_json: &str) -> Result<(), JsValue> {
+        let e: Edit = serde_json::from_str(edit_json).map_err(|e| js_err(format!("bad edit: {e}")))?;
+        let t = edit::apply(&self.terrain, &e).map_err(js_err)?;
+        self.preview = Some(t);
+        self.generation += 1;
+        Ok(())
+    }
+
+    /// The terrain drawn now as JSON: a drag's preview while one is shown.
+    pub fn display_terrain_json(&self) -> String {
+        self.display_terrain().to_json()
+    }
+
+    /// Drops a drag's preview (the drag was refused or cancelled).
+    pub fn end_preview(&mut self) {
+        if self.preview.take().is_some() {
+            self.generation += 1;
+        }
+    }
+
+    /// Where pieces meet with a step a wheel cannot roll over (the
+    /// environment's `max_step_m`): JSON array of `{message, step_m, x_m,
+    /// y_m, low_piece, high_piece}`; empty when there is none.
+    pub fn height_steps(&self) -> String {
+        let steps: Vec<_> = self
+            .terrain
+            .height_steps(self.env.params().max_step_m)
+            .into_iter()
+            .map(|s| json!({"message": s.message(), "step_m": s.step_m, "x_m": s.x_m, "y_m": s.y_m, "low_piece": s.low_piece, "high_piece": s.high_piece}))
+            .collect();
+        serde_json::Value::Array(steps).to_string()
+    }
+
+    /// A second controller (`pid`, `td3`, `apf`, …) drives the same terrain
+    /// and seed as a ghost; `""` or `none` removes it.
+    pub fn set_ghost(&mut self, name: &str) -> Result<(), JsValue> {
+        if name.is_empty() || name == "none" {
+            self.ghost = None;
+            return Ok(());
+        }
+        self.ghost = Some(self.make_ghost(name).map_err(js_err)?);
+        self.reset(self.seed);
+        Ok(())
+    }
+
+    /// `evaluate_native` for the page's worker: JSON array of runs.
+    pub fn evaluate(&self, name: &str, scenario: &str, runs: u64, seed: u64) -> Result<String, JsValue> {
+        let scenario = scenario.parse::<Scenario>().map_err(js_err)?;
+        let runs = self.evaluate_native(name, scenario, runs, seed).map_err(js_err)?;
+        serde_json::to_string(&runs).map_err(js_err)
+    }
+
     /// The item under map point (x, y): `{"kind", "index"}` JSON or `null`.
-    pub fn pick(&self, x_m: f64, y_m: f64) -> String {
-        match edit::pick(&self.terrain, x_m, y_m) {
+    /// An obstacle within `reach_m` of the point is picked before the
+    /// piece under it (small obstacles are easy to hit).
+    pub fn pick(&self, x_m: f64, y_m: f64, reach_m: f64) -> String {
+        match edit::pick_near(&self.terrain, x_m, y_m, reach_m) {
             Some((kind, index)) => json!({"kind": kind, "index": index}).to_string(),
             None => "null".into(),
         }
@@ -396,6 +629,16 @@ impl Playground {
         self.trail.clear();
         self.trace.clear();
         self.record();
+        if let Some(g) = self.ghost.as_mut() {
+            g.ep = Episode::start(&mut g.env, Some(g.controller.as_mut()), seed);
+            g.trail.clear();
+            g.push_trail();
+        }
+    }
+
+    /// Pixels of reach a click has for picking obstacles ([`PICK_REACH_PX`]).
+    pub fn pick_reach_px() -> f64 {
+        PICK_REACH_PX
     }
 
     /// Advances up to `n` control steps (stops at the episode's end);
@@ -459,5 +702,53 @@ impl Playground {
             actor.torque_nm(&self.ep.obs.grid, &self.ep.obs.s_b).map_err(js_err)?;
         }
         Ok((js_sys::Date::now() - t0) * 1000.0 / n as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sttw_core::control::{LaneKeeper, LeanPid, LeanPidParams};
+
+    #[test]
+    fn evaluate_gives_what_run_episode_gives_seed_by_seed() {
+        let pg = Playground::new().unwrap_or_else(|_| panic!("playground"));
+        let runs = pg.evaluate_native("pid", Scenario::Force, 3, 5).unwrap();
+        let mut env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::Force).unwrap();
+        let mut pid = LaneKeeper::from_start(env.info(), LeanPid::new(LeanPidParams::default()));
+        for (k, r) in runs.iter().enumerate() {
+            let out = run_episode(&mut env, &mut pid, 5 + k as u64, false).unwrap();
+            assert_eq!((r.seed, r.termination, r.distance_m), (5 + k as u64, out.termination.as_str(), out.distance_m));
+        }
+        assert!(pg.evaluate_native("pid", Scenario::None, 0, 0).is_err());
+        assert!(pg.evaluate_native("pid", Scenario::None, 2, u64::MAX).is_err(), "seeds would wrap");
+        assert!(pg.evaluate_native("nope", Scenario::None, 1, 0).is_err());
+    }
+
+    #[test]
+    fn a_ghost_drives_as_it_would_alone_and_runs_on_after_the_first_ends() {
+        let mut alone = Playground::new().unwrap_or_else(|_| panic!("playground"));
+        alone.step_native(10_000).unwrap();
+        let pid_end = alone.info().distance_m;
+        let mut pg = Playground::new().unwrap_or_else(|_| panic!("playground"));
+        pg.ghost = Some(pg.make_ghost("pid").unwrap());
+        pg.reset(0);
+        // The first run ends at once: the ghost still drives to its end.
+        pg.ep.end = Some(Termination::Collided);
+        pg.step_native(10_000).unwrap();
+        let g = pg.page_state().ghost.unwrap();
+        assert_eq!((g.distance_m, g.termination), (pid_end, Some("fell_off")));
+        let g_steps = pg.ghost.as_ref().unwrap().ep.info.steps;
+        assert!(pg.ghost_scene().is_some_and(|(_, trail)| trail.len() as u64 == g_steps + 1));
+    }
+
+    #[test]
+    fn a_fall_is_drawn_only_after_a_failing_end() {
+        let mut pg = Playground::new().unwrap_or_else(|_| panic!("playground"));
+        assert!(pg.fall_pose(1.0).is_none(), "running");
+        pg.step_native(10_000).unwrap();
+        assert_eq!(pg.page_state().termination, Some("fell_off"));
+        let (_, f) = pg.fall_pose(2.0).unwrap();
+        assert!(f.lean_rad.abs() > 1.4 && f.drop_m > 2.5, "{f:?}");
     }
 }

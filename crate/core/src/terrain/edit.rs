@@ -332,9 +332,63 @@ pub fn pick(terrain: &Terrain, x_m: f64, y_m: f64) -> Option<(ItemKind, usize)> 
     hit
 }
 
+/// [`pick`] with a reach: an obstacle whose outline passes within
+/// `tolerance_m` of (x, y) is picked before the piece under the point, so a
+/// 10 cm post is as easy to click as a road (the page passes a few
+/// pixels' worth of metres). The nearest such obstacle wins.
+pub fn pick_near(terrain: &Terrain, x_m: f64, y_m: f64, tolerance_m: f64) -> Option<(ItemKind, usize)> {
+    if let Some(i) = terrain.obstacle_at(x_m, y_m) {
+        return Some((ItemKind::Obstacle, i));
+    }
+    let p = DVec2::new(x_m, y_m);
+    let tolerance_m = if tolerance_m.is_finite() { tolerance_m.max(0.0) } else { 0.0 };
+    let nearest = terrain
+        .spec()
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (i, outline_distance_m(&o.polygon_m, p)))
+        .filter(|&(_, d)| d <= tolerance_m)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    match nearest {
+        Some((i, _)) => Some((ItemKind::Obstacle, i)),
+        None => pick(terrain, x_m, y_m),
+    }
+}
+
+/// Distance from `p` to the closest edge of a closed outline, m.
+fn outline_distance_m(poly: &[DVec2], p: DVec2) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (poly[k], poly[(k + 1) % n]);
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            (a + ab * t - p).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_small_obstacle_is_picked_from_beside_it() {
+        let t = builtin("straight").unwrap();
+        let mut spec = t.spec().clone();
+        spec.obstacles.push(crate::terrain::ObstacleSpec {
+            polygon_m: vec![DVec2::new(20.0, 0.0), DVec2::new(20.1, 0.0), DVec2::new(20.1, 0.1), DVec2::new(20.0, 0.1)],
+            height_m: 0.5,
+            occludes: false,
+        });
+        let t = Terrain::from_spec(spec).unwrap();
+        // 8 cm beside the 10 cm post, on the road: the exact pick gets the road.
+        assert_eq!(pick(&t, 20.05, 0.18), Some((ItemKind::Piece, 0)));
+        assert_eq!(pick_near(&t, 20.05, 0.18, 0.1), Some((ItemKind::Obstacle, 0)));
+        assert_eq!(pick_near(&t, 20.05, 0.3, 0.1), Some((ItemKind::Piece, 0)), "out of reach");
+        assert_eq!(pick_near(&t, 20.05, 0.18, f64::NAN), Some((ItemKind::Piece, 0)));
+    }
 
     #[test]
     fn an_edited_built_in_is_renamed_once() {
