@@ -13,7 +13,7 @@ from stable_baselines3 import TD3
 
 import sttw
 from sttw.env import NarrowTerrainEnv
-from sttw.sb3 import ONNX_INPUTS, ONNX_OUTPUT, STATE_SCALE, export_actor_onnx, td3_policy_kwargs, torch_torque_nm
+from sttw.sb3 import ONNX_INPUTS, ONNX_OUTPUT, STATE_SCALE, PaperTD3Policy, export_actor_onnx, td3_policy_kwargs, torch_torque_nm
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def trained(tmp_path_factory):
     torch.manual_seed(0)
     torch.set_num_threads(1)
     env = NarrowTerrainEnv(terrain="training")
-    model = TD3("MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), batch_size=64, learning_starts=100,
+    model = TD3(PaperTD3Policy, env, policy_kwargs=td3_policy_kwargs(), batch_size=64, learning_starts=100,
                 train_freq=1, gradient_steps=1, policy_delay=2, seed=0, device="cpu", verbose=0)
     model.learn(total_timesteps=300)
     path = tmp_path_factory.mktemp("sb3") / "sb3_actor.onnx"
@@ -29,12 +29,17 @@ def trained(tmp_path_factory):
     return model, path
 
 
-def test_td3_learns_and_its_actor_is_the_papers_shape(trained):
+def test_td3_learns_and_its_networks_are_the_papers_shape(trained):
     model, _ = trained
     assert model.num_timesteps == 300 and model.replay_buffer.size() == 300
     ext = model.actor.features_extractor
-    assert ext.conv.weight.shape == (4, 1, 5, 5) and ext.fc1.in_features == 676 and ext.features_dim == 192
+    assert ext.trunk.conv.weight.shape == (4, 1, 5, 5) and ext.trunk.fc1.in_features == 676 and ext.features_dim == 192
     assert [m.out_features for m in model.actor.mu if isinstance(m, torch.nn.Linear)] == [128, 1]
+    q0, q1 = model.critic.q_networks
+    assert q0.trunk.conv is not q1.trunk.conv and q0.fc2.in_features == 11  # own trunks; action joins s_B
+    assert sum(p.numel() for p in q0.parameters()) == sum(p.numel() for p in model.actor.parameters()) + 64
+    # The critics learnt: their weights moved from the target copies' start.
+    assert not torch.equal(q0.fc4.weight, model.critic_target.q_networks[0].fc4.weight)
 
 
 def test_state_scale_is_the_rust_trainers(repo):
@@ -71,7 +76,7 @@ def test_fresh_actor_is_not_saturated_and_still_matches(tmp_path):
     """An untrained actor's torques sit inside (-10, 10), where a missing scale or
     tanh would show (a trained one may saturate)."""
     env = NarrowTerrainEnv(terrain="training")
-    model = TD3("MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), seed=1, device="cpu")
+    model = TD3(PaperTD3Policy, env, policy_kwargs=td3_policy_kwargs(), seed=1, device="cpu")
     export_actor_onnx(model, tmp_path / "fresh.onnx")
     policy = sttw.load_policy(tmp_path / "fresh.onnx")
     obs, _ = env.reset(seed=0)

@@ -57,21 +57,23 @@ def bench_env_steps(seconds: float) -> list[dict]:
     return rows
 
 
-def bench_td3(total_steps: int, warmup_steps: int, update_batches: int) -> dict:
-    """SB3 TD3 with the paper's actor and the paper's learner settings where SB3 has
-    them (experiments/paper.toml: batch 250, one update per env step, policy delay 2,
+def bench_td3(total_steps: int, warmup_steps: int, update_batches: int, policy: str = "paper") -> dict:
+    """SB3 TD3 with the paper's actor and critics (``policy="paper"``,
+    ``PaperTD3Policy``; ``"stock"``: SB3's MultiInputPolicy critics, which share one
+    trunk) and the paper's learner settings where SB3 has them
+    (experiments/paper.toml: batch 250, one update per env step, policy delay 2,
     gamma 0.998, tau 1e-3, target noise 0.2 clipped at 0.5 N m scaled to SB3's [-1, 1]
     actions), on the training terrain."""
     import torch
     from stable_baselines3 import TD3
     from stable_baselines3.common.noise import NormalActionNoise
 
-    from sttw.sb3 import td3_policy_kwargs
+    from sttw.sb3 import PaperTD3Policy, td3_policy_kwargs
 
     torch.set_num_threads(1)
     env = NarrowTerrainEnv(terrain="training")
     model = TD3(
-        "MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), learning_rate=1e-4, buffer_size=total_steps,
+        PaperTD3Policy if policy == "paper" else "MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), learning_rate=1e-4, buffer_size=total_steps,
         learning_starts=warmup_steps, batch_size=250, tau=1e-3, gamma=0.998, train_freq=1, gradient_steps=1,
         policy_delay=2, target_policy_noise=0.2 / 10, target_noise_clip=0.5 / 10,
         action_noise=NormalActionNoise(np.zeros(1), np.full(1, 0.035)), seed=0, device="cpu",  # 0.35 N m in SB3's [-1, 1] units
@@ -82,7 +84,7 @@ def bench_td3(total_steps: int, warmup_steps: int, update_batches: int) -> dict:
     t0 = time.perf_counter()
     model.train(gradient_steps=update_batches, batch_size=250)
     update_ms = (time.perf_counter() - t0) / update_batches * 1e3
-    return dict(total_steps=total_steps, warmup_steps=warmup_steps, updates=total_steps - warmup_steps,
+    return dict(policy=policy, total_steps=total_steps, warmup_steps=warmup_steps, updates=total_steps - warmup_steps,
                 wall_s=wall, env_steps_per_wall_s=total_steps / wall, ms_per_update=update_ms,
                 torch_threads=torch.get_num_threads())
 
@@ -98,7 +100,7 @@ def main(argv: list[str] | None = None) -> None:
     out = dict(machine=f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
                steps=bench_env_steps(a.seconds))
     if a.td3:
-        out["td3"] = bench_td3(a.td3_steps, a.td3_warmup, 100)
+        out["td3"] = [bench_td3(a.td3_steps, a.td3_warmup, 100, policy) for policy in ("paper", "stock")]
     if a.json:
         print(json.dumps(out, indent=1))
         return
@@ -106,9 +108,8 @@ def main(argv: list[str] | None = None) -> None:
     print("| what | envs | steps/s |\n|---|---|---|")
     for r in out["steps"]:
         print(f"| {r['what']} | {r['envs']} | {r['steps_per_s']:,.0f} |")
-    if a.td3:
-        t = out["td3"]
-        print(f"\nSB3 TD3: {t['total_steps']} env steps ({t['updates']} updates after {t['warmup_steps']} warm-up) in "
+    for t in out.get("td3", []):
+        print(f"\nSB3 TD3 ({t['policy']} critics): {t['total_steps']} env steps ({t['updates']} updates after {t['warmup_steps']} warm-up) in "
               f"{t['wall_s']:.1f} s = {t['env_steps_per_wall_s']:.1f} env steps/s; {t['ms_per_update']:.1f} ms per update (batch 250)")
 
 

@@ -76,6 +76,8 @@ class NarrowTerrainVectorEnv(VectorEnv):
         self._env_rngs: list[np.random.Generator | None] = [None] * n
         self._actions = np.zeros(n, np.float64)
         self._all = np.ones(n, np.bool_)
+        self._every = np.ones(n, np.bool_)
+        self._every.flags.writeable = False
 
     @property
     def num_threads(self) -> int:
@@ -152,11 +154,13 @@ class NarrowTerrainVectorEnv(VectorEnv):
         return {"grid": self._grid, "state": self._state}
 
     def _infos(self, ended: list[tuple[int, str]]) -> dict[str, Any]:
-        """Gymnasium's vector info: each key an array over the envs, ``_key`` its mask."""
+        """Gymnasium's vector info: each key an array over the envs, ``_key`` its mask
+        (one read-only all-true mask shared by the columns every env has)."""
+        columns = self._info.T.copy()
         info: dict[str, Any] = {}
         for j, name in enumerate(self._core.info_columns):
-            info[name] = self._info[:, j].copy()
-            info["_" + name] = self._all.copy()
+            info[name] = columns[j]
+            info["_" + name] = self._every
         termination = np.full(self.num_envs, None, dtype=object)
         mask = np.zeros(self.num_envs, np.bool_)
         for i, end in ended:
