@@ -37,6 +37,9 @@ pub enum Command {
     /// Several exported actors as one whose torque is their mean (needs the `train` feature).
     #[cfg(feature = "train")]
     Ensemble(cli::ensemble::EnsembleArgs),
+    /// A run's model, chosen by its recipe's [select] rule on a validation split (needs the `train` feature).
+    #[cfg(feature = "train")]
+    Select(cli::select::SelectArgs),
     /// Evaluate an exported actor (or a baseline) on terrains or a benchmark suite.
     Eval(cli::eval::EvalArgs),
     /// The frozen benchmark suite (bench/): build its splits.
@@ -66,6 +69,8 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Export(a) => cli::export::run(a),
         #[cfg(feature = "train")]
         Command::Ensemble(a) => cli::ensemble::run(a),
+        #[cfg(feature = "train")]
+        Command::Select(a) => cli::select::run(a),
         Command::Eval(a) => cli::eval::run(a),
         Command::Suite(c) => cli::suite::run(c),
         Command::PlotTraining(a) => cli::plot_training::run(a),

@@ -23,6 +23,8 @@ pub mod ensemble;
 #[cfg(feature = "train")]
 pub mod export;
 #[cfg(feature = "train")]
+pub mod select;
+#[cfg(feature = "train")]
 pub mod train;
 
 /// A fresh (removed, not created) scratch directory for one test, unique

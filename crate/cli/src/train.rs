@@ -351,7 +351,7 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
     }
     let mut gated = 0;
     for i in 0..sched.generated_terrains {
-        let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains);
+        let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains, sched.generated_terrain_max_difficulty);
         let (terrain, gates) = generate_counting_gates(&GeneratorParams::default(), seed, difficulty);
         let mut env = env_for(terrain, trainer.state.reward).with_context(|| format!("generated terrain {i}"))?;
         let (pool, demo) = pool_for(&mut env)?;
@@ -399,6 +399,65 @@ mod tests {
 
     fn read(file: PathBuf) -> ReplayBuffer {
         ReplayBuffer::read_from(&mut std::io::BufReader::new(std::fs::File::open(file).unwrap())).unwrap()
+    }
+
+    /// Every file of a run directory, by relative path, with `state.json`'s
+    /// wall times and the CSVs' wall-time column dropped (they are clocks).
+    fn run_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+        let mut out = std::collections::BTreeMap::new();
+        let mut stack = vec![dir.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                    continue;
+                }
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                let bytes = std::fs::read(&p).unwrap();
+                let name = p.file_name().unwrap().to_string_lossy().to_string();
+                let kept = if name.ends_with(".json") {
+                    let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+                    for k in ["wall_time_s", "first_pass_wall_time_s"] {
+                        v.as_object_mut().unwrap().remove(k);
+                    }
+                    v.to_string().into_bytes()
+                } else if name.ends_with(".csv") {
+                    let text = String::from_utf8(bytes).unwrap();
+                    let header: Vec<&str> = text.lines().next().unwrap_or_default().split(',').collect();
+                    let wall = header.iter().position(|h| *h == "wall_time_s");
+                    text.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| Some(*i) != wall).map(|(_, c)| c).collect::<Vec<_>>().join(",")).collect::<Vec<_>>().join("\n").into_bytes()
+                } else {
+                    bytes
+                };
+                out.insert(rel, kept);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_same_recipe_seed_and_threads_give_the_same_checkpoint_bytes() {
+        // The generalist recipe's moving parts, small: generated runways,
+        // exploring starts, demonstrations, mirrored samples, OU noise,
+        // actor snapshots.
+        let base = crate::scratch("determinism");
+        let extra = "[learner]\nwarmup_steps = 40\nbatch_size = 16\n[tuning]\nnoise_ou_theta = 0.1\nnoise_std_nm = 1.0\n[schedule]\nactor_snapshot_every_episodes = 1\ncheckpoint_every_episodes = 1\nexplore_start_prob = 0.5\nexplore_start_offset_m = 0.3\ngenerated_terrains = 3\ngenerated_terrain_prob = 0.5\ngenerated_terrain_max_difficulty = 1.0\nmirror_prob = 0.5\ndemo_episode_prob = 0.3\n";
+        let cfg = recipe(&base.join("cfg"), extra);
+        let runs: Vec<_> = ["a", "b"]
+            .iter()
+            .map(|n| {
+                let args = TrainArgs { seed: Some(11), episodes: Some(4), ..TrainArgs::of(cfg.clone(), base.join(n)) };
+                train(&args, false).unwrap();
+                run_files(&args.out)
+            })
+            .collect();
+        assert!(runs[0].contains_key("checkpoint/actor.ot") && runs[0].contains_key("actors/actor-000004.onnx"), "{:?}", runs[0].keys());
+        assert_eq!(runs[0].keys().collect::<Vec<_>>(), runs[1].keys().collect::<Vec<_>>());
+        for (k, v) in &runs[0] {
+            assert!(v == &runs[1][k], "{k} differs between two runs of one recipe, seed and thread count");
+        }
+        let _ = std::fs::remove_dir_all(base);
     }
 
     #[test]

@@ -87,12 +87,23 @@ pub fn with_frozen<T>(frozen: &[&VarStore], f: impl FnOnce() -> T) -> T {
 pub fn save_stores(dir: &Path, stores: &[(&VarStore, &str)], opts: &[(&Adam, &str)]) -> Result<(), TrainError> {
     for (vs, name) in stores {
         let path = dir.join(name);
-        vs.save(&path).map_err(|e| TrainError::Backend(format!("saving {}: {e}", path.display())))?;
+        save_sorted(vs, &path)?;
     }
     for (opt, name) in opts {
         opt.save(&dir.join(name))?;
     }
     Ok(())
+}
+
+/// Saves `vs` as `VarStore::save` does (the same file, read back by
+/// `VarStore::load`), but with its tensors in name order: `VarStore::save`
+/// takes a hash map's order, so two equal runs wrote different bytes, and
+/// "same config, seed and threads, same checkpoint bytes" could not be
+/// checked.
+pub fn save_sorted(vs: &VarStore, path: &Path) -> Result<(), TrainError> {
+    let mut named: Vec<(String, tch::Tensor)> = vs.variables().into_iter().collect();
+    named.sort_by(|a, b| a.0.cmp(&b.0));
+    tch::Tensor::save_multi(&named, path).map_err(|e| TrainError::Backend(format!("saving {}: {e}", path.display())))
 }
 
 /// Loads what [`save_stores`] wrote.

@@ -76,7 +76,7 @@ impl Adam {
         tch::no_grad(|| {
             let _ = t.fill_(self.steps as i64);
         });
-        self.state.save(path).map_err(|e| TrainError::Backend(format!("saving optimiser state {}: {e}", path.display())))
+        super::actor_critic::save_sorted(&self.state, path)
     }
 
     pub fn load(&mut self, path: &Path) -> Result<(), TrainError> {

@@ -202,6 +202,20 @@ pub struct ScheduleConfig {
     /// passes nor enter the averages. 0, the default: the actor only.
     #[serde(default)]
     pub demo_episode_prob: f64,
+    /// The hardest generated training runway's difficulty: the generated
+    /// runways' difficulties spread evenly from [`GENERATED_DIFFICULTY`]'s
+    /// low end up to this. 0.9, the default: the earlier runs' set.
+    #[serde(default = "default_max_difficulty")]
+    pub generated_terrain_max_difficulty: f64,
+    /// Keep the actor as an exported ONNX file every this many episodes,
+    /// `RUN/actors/actor-EEEEEE.onnx` (checkpoints are overwritten; these
+    /// stay): what `sttw select` chooses among. 0, the default: none.
+    #[serde(default)]
+    pub actor_snapshot_every_episodes: u64,
+}
+
+fn default_max_difficulty() -> f64 {
+    GENERATED_DIFFICULTY.1
 }
 
 fn default_hard_prob() -> f64 {
@@ -225,6 +239,8 @@ impl Default for ScheduleConfig {
             generated_terrain_gate_prob: 0.0,
             actor_frozen_updates: 0,
             demo_episode_prob: 0.0,
+            generated_terrain_max_difficulty: default_max_difficulty(),
+            actor_snapshot_every_episodes: 0,
         }
     }
 }
@@ -252,6 +268,14 @@ impl ScheduleConfig {
                 return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
             }
         }
+        let top = self.generated_terrain_max_difficulty;
+        if !(top.is_finite() && (GENERATED_DIFFICULTY.0..=1.0).contains(&top)) {
+            return Err(super::TrainError::BadConfig {
+                field: "generated_terrain_max_difficulty",
+                value: top,
+                rule: "must be a difficulty in [0.2, 1] (the set starts at 0.2)",
+            });
+        }
         let d = self.generated_terrain_min_difficulty;
         if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
             return Err(super::TrainError::BadConfig {
@@ -268,11 +292,12 @@ impl ScheduleConfig {
 pub const GENERATED_DIFFICULTY: (f64, f64) = (0.2, 0.9);
 
 /// Seed and difficulty of generated training terrain `index` (of `count`):
-/// difficulties spread evenly over [`GENERATED_DIFFICULTY`], seeds far from
-/// the ones `sttw terrain gen` users pick by hand.
-pub fn generated_terrain_seed(index: u32, count: u32) -> (u64, f64) {
+/// difficulties spread evenly from [`GENERATED_DIFFICULTY`]'s low end to
+/// `max_difficulty`, seeds far from the ones `sttw terrain gen` users pick
+/// by hand (and from the benchmark's, `bench/`).
+pub fn generated_terrain_seed(index: u32, count: u32, max_difficulty: f64) -> (u64, f64) {
     const SEED_BASE: u64 = 1_000_000;
-    let (lo, hi) = GENERATED_DIFFICULTY;
+    let (lo, hi) = (GENERATED_DIFFICULTY.0, max_difficulty);
     let d = if count <= 1 { lo } else { lo + (hi - lo) * index as f64 / (count - 1) as f64 };
     (SEED_BASE + index as u64, d)
 }
@@ -280,11 +305,11 @@ pub fn generated_terrain_seed(index: u32, count: u32) -> (u64, f64) {
 /// Index of the first of `count` generated terrains at or above
 /// `min_difficulty` (difficulty rises with the index), never past the last
 /// one, so that a draw always has a terrain.
-pub fn first_generated_at_difficulty(count: u32, min_difficulty: f64) -> u32 {
+pub fn first_generated_at_difficulty(count: u32, min_difficulty: f64, max_difficulty: f64) -> u32 {
     if min_difficulty <= 0.0 {
         return 0;
     }
-    (0..count).find(|&i| generated_terrain_seed(i, count).1 >= min_difficulty - 1e-12).unwrap_or(count.saturating_sub(1))
+    (0..count).find(|&i| generated_terrain_seed(i, count, max_difficulty).1 >= min_difficulty - 1e-12).unwrap_or(count.saturating_sub(1))
 }
 
 impl Td3Config {

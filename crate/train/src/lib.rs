@@ -37,8 +37,8 @@ pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
 pub use td3::{TchTd3, NETWORK_FILES};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
-pub use train_config::{ConfigError, InitConfig, LearnerConfig, RunConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE};
-pub use trainer::{Arena, EpisodeRecord, EvalRecord, TrainState, Trainer};
+pub use train_config::{ConfigError, InitConfig, LearnerConfig, RunConfig, SelectConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE};
+pub use trainer::{snapshot_name, Arena, EpisodeRecord, EvalRecord, SnapshotMeta, TrainState, Trainer, ACTORS_DIR};
 
 #[cfg(test)]
 pub(crate) mod tests;

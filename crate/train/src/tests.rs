@@ -275,10 +275,10 @@ fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_r
 fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_resume() {
     use super::config::{first_generated_at_difficulty, generated_terrain_seed};
     // 8 terrains over 0.2–0.9: 0.2, 0.3, …, 0.9; 0.6 and up are indices 4–7.
-    assert_eq!(first_generated_at_difficulty(8, 0.0), 0);
-    assert_eq!(first_generated_at_difficulty(8, 0.6), 4);
-    assert!(generated_terrain_seed(4, 8).1 >= 0.6 - 1e-12 && generated_terrain_seed(3, 8).1 < 0.6);
-    assert_eq!(first_generated_at_difficulty(8, 0.95), 7, "above the top: the hardest one, not none");
+    assert_eq!(first_generated_at_difficulty(8, 0.0, 0.9), 0);
+    assert_eq!(first_generated_at_difficulty(8, 0.6, 0.9), 4);
+    assert!(generated_terrain_seed(4, 8, 0.9).1 >= 0.6 - 1e-12 && generated_terrain_seed(3, 8, 0.9).1 < 0.6);
+    assert_eq!(first_generated_at_difficulty(8, 0.95, 0.9), 7, "above the top: the hardest one, not none");
 
     let dir = scratch("min-difficulty");
     let mut t = trainer_with_arenas(&dir, 22, 8);

@@ -61,6 +61,38 @@ pub struct TrainConfig {
     pub init: InitConfig,
     pub tuning: TuningConfig,
     pub schedule: ScheduleConfig,
+    pub select: SelectConfig,
+}
+
+/// How `sttw select` chooses the run's model: written into the recipe
+/// before the run, applied by a command, never by hand. It trains nothing,
+/// so a resumed run may change it (the run's `config.toml` says which rule
+/// was applied).
+///
+/// The rule: the candidates are the last `last_snapshots` actor snapshots
+/// (`schedule.actor_snapshot_every_episodes`) and, for each, the weight
+/// mean of it and the `average_of − 1` snapshots before it. Each is driven
+/// once, with no noise, on every runway of `suite`; they are ranked by
+/// runways passed, ties to the later episode and then the single snapshot.
+/// In rank order, the first that passes every terrain of `gate` (no noise)
+/// is chosen; where none does, the top-ranked one is, and the selection
+/// says the gate failed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SelectConfig {
+    /// The split ranked on: a validation split (a `test` split is refused).
+    pub suite: String,
+    pub last_snapshots: usize,
+    /// Snapshots in each averaged candidate (1: no averaged candidates).
+    pub average_of: usize,
+    /// The last pass/fail gate ("" for none): the paper's five terrains.
+    pub gate: String,
+}
+
+impl Default for SelectConfig {
+    fn default() -> Self {
+        Self { suite: "bench/validation".into(), last_snapshots: 10, average_of: 5, gate: "bench/paper".into() }
+    }
 }
 
 /// What the run is: fixed for its life.
@@ -201,6 +233,7 @@ impl TrainConfig {
                 replay_capacity: c.replay_capacity,
             },
             schedule: *schedule,
+            select: SelectConfig::default(),
         }
     }
 
@@ -271,6 +304,15 @@ impl TrainConfig {
         }
         if self.init.actor.is_some() && self.run.algo != Algo::Td3 {
             return Err(invalid("init.actor", self.init.actor.as_ref().map(|p| p.display().to_string()).unwrap_or_default(), "only a TD3 run can start from an exported actor"));
+        }
+        if self.select.last_snapshots == 0 {
+            return Err(invalid("select.last_snapshots", 0, "must be at least 1"));
+        }
+        if self.select.average_of == 0 {
+            return Err(invalid("select.average_of", 0, "must be at least 1 (1: no averaged candidates)"));
+        }
+        if self.select.suite.trim().is_empty() {
+            return Err(invalid("select.suite", "\"\"", "must name a validation split (bench/validation)"));
         }
         if self.init.seed_replay_share > 0.0 && self.init.seed_replays.is_empty() {
             return Err(invalid("init.seed_replay_share", self.init.seed_replay_share, "needs init.seed_replays"));

@@ -33,6 +33,23 @@ use std::time::Instant;
 /// used in training, so it only fixes the episode's identity).
 const EVAL_SEED: u64 = 0;
 
+/// Where a run keeps its actor snapshots (`schedule.actor_snapshot_every_episodes`).
+pub const ACTORS_DIR: &str = "actors";
+
+/// The file name of the actor snapshot taken after `episodes` episodes.
+pub fn snapshot_name(episodes: u64) -> String {
+    format!("actor-{episodes:06}.onnx")
+}
+
+/// What a snapshot's JSON records: the run's counters when it was taken.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotMeta {
+    pub episodes: u64,
+    pub total_steps: u64,
+    pub updates: u64,
+    pub wall_time_s: f64,
+}
+
 /// A ChaCha8 stream's exact position.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RngState {
@@ -410,7 +427,7 @@ impl<L: Learner> Trainer<L> {
     pub(super) fn draw_generated(&mut self) -> usize {
         let n = self.arenas.len() - 1;
         let sched = self.state.schedule;
-        let mut lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty) as usize;
+        let mut lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty, sched.generated_terrain_max_difficulty) as usize;
         // No draw unless mixing, so runs without it keep their stream.
         if lo > 0 && sched.generated_terrain_min_difficulty_prob < 1.0 && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob {
             lo = 0;
@@ -638,6 +655,24 @@ impl<L: Learner> Trainer<L> {
         })
     }
 
+    /// Writes the actor as an exported ONNX file into `RUN/actors/`, named by
+    /// the episode, with a small JSON of the counters beside it (renamed
+    /// into place, so a killed run never leaves half a file).
+    pub fn snapshot_actor(&mut self) -> Result<PathBuf, TrainError> {
+        let dir = self.dir.join(ACTORS_DIR);
+        std::fs::create_dir_all(&dir)?;
+        let bytes = crate::onnx_export::actor_to_onnx(&self.learner.actor_weights()?);
+        let path = dir.join(snapshot_name(self.state.episodes));
+        let meta = SnapshotMeta { episodes: self.state.episodes, total_steps: self.state.total_steps, updates: self.state.updates, wall_time_s: self.wall_time_s() };
+        let json = serde_json::to_string_pretty(&meta).map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+        for (target, data) in [(path.with_extension("json"), json.into_bytes()), (path.clone(), bytes)] {
+            let tmp = target.with_extension("tmp");
+            std::fs::write(&tmp, data)?;
+            std::fs::rename(&tmp, &target)?;
+        }
+        Ok(path)
+    }
+
     /// Trains until `until_episode` episodes are done, evaluating and
     /// checkpointing on the schedule (and checkpointing at the end);
     /// `on_episode` sees every episode and every evaluation.
@@ -653,6 +688,9 @@ impl<L: Learner> Trainer<L> {
             let eval = if sched.eval_every_episodes > 0 && ep.is_multiple_of(sched.eval_every_episodes) { Some(self.evaluate()?) } else { None };
             if sched.checkpoint_every_episodes > 0 && ep.is_multiple_of(sched.checkpoint_every_episodes) {
                 self.checkpoint()?;
+            }
+            if sched.actor_snapshot_every_episodes > 0 && ep.is_multiple_of(sched.actor_snapshot_every_episodes) {
+                self.snapshot_actor()?;
             }
             on_episode(&rec, eval.as_ref(), &self.state);
         }

@@ -74,3 +74,63 @@ pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainEr
     std::fs::copy(checkpoints[0].join(STATE_JSON), out.join(STATE_JSON))?;
     Ok(())
 }
+
+/// The elementwise mean of exported actors' weights (`sttw select`'s
+/// averaged candidates, read from the run's ONNX snapshots). Refuses an
+/// empty list and actors of different nets.
+pub fn mean_of_weights(actors: &[crate::ActorWeights]) -> Result<crate::ActorWeights, TrainError> {
+    let Some(first) = actors.first() else {
+        return Err(TrainError::Checkpoint("averaging needs at least one actor".into()));
+    };
+    if actors.iter().any(|a| a.spec != first.spec) {
+        return Err(TrainError::Checkpoint("the actors to average are of different nets".into()));
+    }
+    let k = actors.len() as f32;
+    let mut mean = first.clone();
+    for (i, m) in layers_mut(&mut mean).into_iter().enumerate() {
+        for a in &actors[1..] {
+            let d = layers(a)[i];
+            if d.shape != m.shape || d.values.len() != m.values.len() {
+                return Err(TrainError::Checkpoint(format!("the actors to average differ in layer {i}'s shape: {:?} and {:?}", d.shape, m.shape)));
+            }
+            for (s, v) in m.values.iter_mut().zip(&d.values) {
+                *s += v;
+            }
+        }
+        for s in &mut m.values {
+            *s /= k;
+        }
+    }
+    Ok(mean)
+}
+
+fn layers(w: &crate::ActorWeights) -> [&crate::net_spec::Dense; 10] {
+    [&w.conv_w, &w.conv_b, &w.fc1_w, &w.fc1_b, &w.fc2_w, &w.fc2_b, &w.fc3_w, &w.fc3_b, &w.fc4_w, &w.fc4_b]
+}
+
+fn layers_mut(w: &mut crate::ActorWeights) -> [&mut crate::net_spec::Dense; 10] {
+    [&mut w.conv_w, &mut w.conv_b, &mut w.fc1_w, &mut w.fc1_b, &mut w.fc2_w, &mut w.fc2_b, &mut w.fc3_w, &mut w.fc3_b, &mut w.fc4_w, &mut w.fc4_b]
+}
+
+#[cfg(test)]
+mod mean_tests {
+    use super::*;
+    use crate::{Learner, NetSpec, Td3Config};
+
+    #[test]
+    fn the_mean_of_two_actors_is_elementwise_and_other_nets_are_refused() {
+        tch::manual_seed(3);
+        let a = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
+        let b = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
+        let m = mean_of_weights(&[a.clone(), b.clone()]).unwrap();
+        for i in [0, 7, 1000] {
+            assert!((m.fc1_w.values[i] - 0.5 * (a.fc1_w.values[i] + b.fc1_w.values[i])).abs() < 1e-7);
+        }
+        assert_eq!(mean_of_weights(&[a.clone()]).unwrap(), a);
+        let mut other = b;
+        other.fc3_b.values.pop();
+        other.fc3_b.shape = vec![other.fc3_b.values.len()];
+        assert!(mean_of_weights(&[a, other]).unwrap_err().to_string().contains("shape"));
+        assert!(mean_of_weights(&[]).is_err());
+    }
+}
