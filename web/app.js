@@ -933,7 +933,10 @@ function evaluateTerrain({ runs = Number($('eval-runs').value) || 25, seed = Num
 function showEvalTable(ev) {
   const t = $('eval-table');
   const label = Object.fromEntries(JSON.parse(Playground.controllers()).map((c) => [c.name, c.label]));
-  const head = `<tr><th></th>${ev.scenarios.map((s) => `<th>${s}</th>`).join('')}</tr>`;
+  // Short heads (the panel is narrow); the full names are their tooltips.
+  const SHORT = { none: 'none', actuator: 'I', force: 'II', perception: 'III' };
+  const LONG = { none: 'no noise', actuator: 'I: actuator noise', force: 'II: lateral force', perception: 'III: perception errors' };
+  const head = `<tr><th></th>${ev.scenarios.map((s) => `<th title="${LONG[s] || s}">${SHORT[s] || s}</th>`).join('')}</tr>`;
   const marks = [];
   const rows = ev.controllers.map((c) => {
     const cells = ev.scenarios.map((s) => {
@@ -946,7 +949,7 @@ function showEvalTable(ev) {
       const cls = pass === r.runs.length ? 'ok' : pass === 0 ? 'bad' : 'some';
       return `<td class="${cls}" data-controller="${c}" data-scenario="${s}" title="${why || 'all passed'}">${pass}/${r.runs.length}</td>`;
     });
-    return `<tr><th>${label[c] || c}</th>${cells.join('')}</tr>`;
+    return `<tr><th title="${label[c] || c}">${c.toUpperCase()}</th>${cells.join('')}</tr>`;
   });
   t.innerHTML = head + rows.join('');
   t.hidden = false;
