@@ -69,6 +69,19 @@ pub struct DrawParams {
     pub force_m_per_n: f32,
     pub force_max_len_m: f32,
     pub force_min_n: f32,
+    /// The arrow's shaft half width, head length and head half width, and
+    /// the gap it leaves before the body's centre, m.
+    pub force_shaft_half_m: f32,
+    pub force_head_m: f32,
+    pub force_head_half_m: f32,
+    pub force_gap_m: f32,
+    /// Segments of the shadow's outline, and its lift above the road (m:
+    /// above the road, below the trail).
+    pub shadow_segments: usize,
+    pub shadow_lift_m: f32,
+    /// Arm half width of an evaluation's failure cross, and its lift, m.
+    pub mark_half_width_m: f32,
+    pub mark_lift_m: f32,
 }
 
 pub const DRAW: DrawParams = DrawParams {
@@ -82,6 +95,14 @@ pub const DRAW: DrawParams = DrawParams {
     force_m_per_n: 0.04,
     force_max_len_m: 2.0,
     force_min_n: 0.5,
+    force_shaft_half_m: 0.03,
+    force_head_m: 0.12,
+    force_head_half_m: 0.09,
+    force_gap_m: 0.2,
+    shadow_segments: 20,
+    shadow_lift_m: 0.012,
+    mark_half_width_m: 0.06,
+    mark_lift_m: 0.06,
 };
 
 fn scaled(c: [f32; 4], k: f32) -> [f32; 4] {
@@ -422,8 +443,8 @@ pub fn ghost_mesh(m: &mut MeshBuilder, snap: &Snapshot, trail: &[Vec3]) {
 /// A cross at each point where an evaluation run ended in a failure (map
 /// frame, on the surface), `half_m` across each arm, added to `m`.
 pub fn failure_marks(m: &mut MeshBuilder, points: &[Vec3], half_m: f32) {
-    let lift = Vec3::Z * 0.06;
-    let w = 0.06f32;
+    let lift = Vec3::Z * DRAW.mark_lift_m;
+    let w = DRAW.mark_half_width_m;
     for &p in points {
         for (a, b) in [(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)), (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0))] {
             let (s, e) = (p + a * half_m + lift, p + b * half_m + lift);
@@ -435,7 +456,7 @@ pub fn failure_marks(m: &mut MeshBuilder, points: &[Vec3], half_m: f32) {
 
 /// A soft dark patch on the surface under the bike, between its contacts.
 fn shadow(m: &mut MeshBuilder, snap: &Snapshot) {
-    const N: usize = 20;
+    let n = DRAW.shadow_segments.max(3);
     let b = &snap.bike;
     let along = b.front_contact - b.rear_contact;
     let len = Vec3::new(along.x, along.y, 0.0).length();
@@ -444,13 +465,13 @@ fn shadow(m: &mut MeshBuilder, snap: &Snapshot) {
     }
     let fwd = Vec3::new(along.x, along.y, 0.0) / len;
     let left = Vec3::new(-fwd.y, fwd.x, 0.0);
-    let centre = (b.rear_contact + b.front_contact) * 0.5 + Vec3::Z * 0.012;
+    let centre = (b.rear_contact + b.front_contact) * 0.5 + Vec3::Z * DRAW.shadow_lift_m;
     let (ra, rb) = (0.5 * len + DRAW.shadow_overhang_m, DRAW.shadow_half_width_m);
     let point = |k: usize| {
-        let a = k as f32 / N as f32 * std::f32::consts::TAU;
+        let a = k as f32 / n as f32 * std::f32::consts::TAU;
         centre + fwd * (ra * a.cos()) + left * (rb * a.sin())
     };
-    for k in 0..N {
+    for k in 0..n {
         m.tri(centre, point(k), point(k + 1), Vec3::ZERO, colour::SHADOW);
     }
 }
@@ -466,14 +487,15 @@ fn force_arrow(m: &mut MeshBuilder, snap: &Snapshot) {
     // The model's +y is the bike's right: map (sin h, −cos h).
     let dir = Vec3::new(h.sin(), -h.cos(), 0.0) * f.signum();
     let len = (f.abs() * DRAW.force_m_per_n).min(DRAW.force_max_len_m);
-    let tip = snap.bike.rear_frame_com - dir * 0.2;
+    let tip = snap.bike.rear_frame_com - dir * DRAW.force_gap_m;
     let tail = tip - dir * len;
-    let head = 0.12f32.min(0.5 * len);
+    let head = DRAW.force_head_m.min(0.5 * len);
     let neck = tip - dir * head;
+    // Two ribbons crossed along the arrow: it reads from any camera.
     for across in [Vec3::Z, Vec3::new(-dir.y, dir.x, 0.0)] {
-        let w = across * 0.03;
+        let w = across * DRAW.force_shaft_half_m;
         m.flat_quad(tail - w, neck - w, neck + w, tail + w, colour::FORCE);
-        m.tri(neck - across * 0.09, tip, neck + across * 0.09, Vec3::ZERO, colour::FORCE);
+        m.tri(neck - across * DRAW.force_head_half_m, tip, neck + across * DRAW.force_head_half_m, Vec3::ZERO, colour::FORCE);
     }
 }
 
@@ -609,6 +631,15 @@ mod tests {
         // (+) starts on the left (map +y of a bike heading +x).
         let mean_y = arrow.iter().map(|v| v[1]).sum::<f32>() / arrow.len() as f32;
         assert_eq!(mean_y > pushed.bike.rear_frame_com.y, pushed.lateral_force_n > 0.0, "arrow at y {mean_y}");
+    }
+
+    #[test]
+    fn each_failure_is_marked_by_a_cross_on_the_surface() {
+        let mut m = MeshBuilder::new();
+        failure_marks(&mut m, &[Vec3::new(10.0, 0.5, 3.0), Vec3::new(40.0, -1.0, 0.0)], 0.6);
+        assert_eq!(m.len(), 2 * 2 * 6, "two arms of two triangles each, per mark");
+        assert!(m.vertices.iter().all(|v| v[6..10] == colour::FAIL_MARK && ((v[2] - 3.06).abs() < 1e-4 || (v[2] - 0.06).abs() < 1e-4)));
+        assert!(m.vertices[..12].iter().all(|v| (v[0] - 10.0).abs() <= 0.7 && (v[1] - 0.5).abs() <= 0.7));
     }
 
     #[test]
