@@ -536,6 +536,15 @@ test('the 3D view orbits, pans and zooms with the mouse and with two fingers; th
   }, [cx, cy]);
   const pinched = await page.evaluate(() => window.playground.camera());
   assert.ok(Math.abs(pinched.distance_m / d0 - 0.5) < 0.02, `pinch from 80 to 160 px halves the distance: ${d0} -> ${pinched.distance_m}`);
+  // One finger orbits: 50 px to the left turns the view back by 0.4 rad.
+  await page.evaluate(([x, y]) => {
+    const c = document.getElementById('view');
+    const ev = (type, px) => c.dispatchEvent(new PointerEvent(type, { pointerId: 21, pointerType: 'touch', clientX: px, clientY: y, bubbles: true, isPrimary: true, buttons: type === 'pointerup' ? 0 : 1 }));
+    ev('pointerdown', x); ev('pointermove', x - 25); ev('pointermove', x - 50); ev('pointerup', x - 50);
+  }, [cx, cy]);
+  const touched = await page.evaluate(() => window.playground.camera());
+  const back = (((touched.yaw_rad - pinched.yaw_rad) % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI);
+  assert.ok(Math.abs(back - 0.4) < 0.01, `one finger turned the view by ${back} rad`);
   // A preset is one pick away, and the camera key cycles through all four.
   await page.selectOption('#camera', 'chase');
   assert.equal((await page.evaluate(() => window.playground.camera())).mode, 'chase');
