@@ -22,8 +22,11 @@ pub fn make_env(terrain: &PyTerrain, reward: &str, scenario: &str) -> PyResult<E
     Env::new(terrain.inner.clone(), params, scenario).map_err(env_error)
 }
 
+type ObsArrays<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>);
+type ResetTuple<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>);
+
 /// `s_A` as a (41, 41) float32 array and `s_B` as (10,).
-pub fn obs_arrays<'py>(py: Python<'py>, obs: &Observation) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>)> {
+pub fn obs_arrays<'py>(py: Python<'py>, obs: &Observation) -> PyResult<ObsArrays<'py>> {
     let grid = PyArray1::from_slice(py, &obs.grid[..]).reshape([GRID_ROWS, GRID_COLS])?;
     Ok((grid, PyArray1::from_slice(py, &obs.s_b)))
 }
@@ -45,7 +48,7 @@ impl PyEnv {
 
     /// Starts an episode; `seed` seeds the scenario's noise (all there is
     /// random in an episode). Returns (grid, state, info).
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<ResetTuple<'py>> {
         let (obs, info) = self.env.reset(seed);
         let (grid, state) = obs_arrays(py, &obs)?;
         Ok((grid, state, info_dict(py, &info)?))
