@@ -16,7 +16,7 @@ from stable_baselines3 import TD3
 from stable_baselines3.common.noise import NormalActionNoise
 
 import sttw
-from sttw.sb3 import export_actor_onnx, td3_policy_kwargs
+from sttw.sb3 import PaperTD3Policy, export_actor_onnx, td3_policy_kwargs
 
 p = argparse.ArgumentParser()
 p.add_argument("--steps", type=int, default=20_000)
@@ -26,7 +26,7 @@ p.add_argument("--seed", type=int, default=0)
 a = p.parse_args()
 
 env = gym.make("sttw/NarrowTerrain-v0", terrain=a.terrain)
-model = TD3("MultiInputPolicy", env, policy_kwargs=td3_policy_kwargs(), batch_size=250, gamma=0.998, tau=1e-3,
+model = TD3(PaperTD3Policy, env, policy_kwargs=td3_policy_kwargs(), batch_size=250, gamma=0.998, tau=1e-3,
             learning_rate=1e-4, buffer_size=min(a.steps, 200_000), learning_starts=min(5000, a.steps // 4),
             action_noise=NormalActionNoise(np.zeros(1), np.full(1, 0.035)), seed=a.seed, device="cpu", verbose=1)
 model.learn(total_timesteps=a.steps)
