@@ -16,7 +16,7 @@ use sttw_train::onnx_import::actor_from_onnx;
 use sttw_train::weight_average::mean_of_weights;
 use sttw_train::{SnapshotMeta, TrainConfig, ACTORS_DIR};
 
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct SelectArgs {
     /// The run directory (runs/NAME).
     #[arg(long)]
@@ -31,6 +31,11 @@ pub struct SelectArgs {
     /// Print the selection as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Instead of selecting: score every snapshot on the split and write
+    /// `RUN/validation_curve.csv` (episode, wall time, passes), reusing the
+    /// scores of snapshots already in it: the run's validation milestones.
+    #[arg(long)]
+    pub curve: bool,
 }
 
 /// One candidate and how it did.
@@ -104,6 +109,9 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     let validation = suite::load_suite(&suite_dir)?;
     if validation.index.split == "test" {
         bail!("--suite {}: a test split only reports; it never chooses (use bench/validation)", suite_dir.display());
+    }
+    if args.curve {
+        return write_curve(args, &validation);
     }
     let gate = if rule.gate.trim().is_empty() { None } else { Some(suite::load_suite(Path::new(&rule.gate))?) };
     let threads = args.threads.unwrap_or_else(suite::default_threads);
@@ -182,6 +190,44 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     Ok(())
 }
 
+/// The file `--curve` writes in the run directory.
+pub const CURVE_FILE: &str = "validation_curve.csv";
+
+/// `sttw select --curve`: every snapshot's no-noise passes on the split.
+fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
+    let path = args.run.join(CURVE_FILE);
+    let header = "episode,wall_time_s,total_steps,passed,total";
+    // Scores already in the file (the same split: the total must match).
+    let mut known = std::collections::BTreeMap::new();
+    if let Ok(text) = std::fs::read_to_string(&path) {
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            if let (Some(Ok(ep)), Some(Ok(total))) = (f.first().map(|v| v.parse::<u64>()), f.get(4).map(|v| v.parse::<usize>())) {
+                if total == validation.terrains.len() {
+                    known.insert(ep, line.to_string());
+                }
+            }
+        }
+    }
+    let threads = args.threads.unwrap_or_else(suite::default_threads);
+    let mut lines = vec![header.to_string()];
+    for (ep, snap) in snapshots(&args.run)? {
+        let line = match known.get(&ep) {
+            Some(l) => l.clone(),
+            None => {
+                let meta: SnapshotMeta = serde_json::from_str(&std::fs::read_to_string(snap.with_extension("json")).with_context(|| format!("reading {}", snap.with_extension("json").display()))?)?;
+                let p = passes(validation, &crate::files::read_policy(&snap)?, threads)?;
+                eprintln!("  episode {ep}: {p}/{}", validation.terrains.len());
+                format!("{ep},{:.1},{},{p},{}", meta.wall_time_s, meta.total_steps, validation.terrains.len())
+            }
+        };
+        lines.push(line);
+    }
+    std::fs::write(&path, lines.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))?;
+    println!("{} snapshots scored -> {}", lines.len() - 1, path.display());
+    Ok(())
+}
+
 /// `selected.json`: the recipe, the seed, the counters and the selection,
 /// beside `selected.onnx` (what the model card reads).
 fn write_selected_meta(run: &Path, cfg: &TrainConfig, s: &Selection) -> Result<()> {
@@ -226,7 +272,7 @@ mod tests {
         std::fs::write(&cfg, rule).unwrap();
         let run_dir = base.join("run");
         train(&TrainArgs::of(cfg, run_dir.clone()), false).unwrap();
-        let args = SelectArgs { run: run_dir.clone(), suite: None, threads: Some(2), json: true };
+        let args = SelectArgs { run: run_dir.clone(), suite: None, threads: Some(2), json: true, curve: false };
         run(&args).unwrap();
         let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run_dir.join("selection.json")).unwrap()).unwrap();
         let names: Vec<&str> = s["ranked"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
@@ -238,6 +284,10 @@ mod tests {
         sttw_core::control::OnnxActor::from_bytes(&bytes).unwrap();
         let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run_dir.join("selected.json")).unwrap()).unwrap();
         assert_eq!(meta["recipe"]["select"]["last_snapshots"], 2);
+        run(&SelectArgs { curve: true, ..args.clone() }).unwrap();
+        let curve = std::fs::read_to_string(run_dir.join(CURVE_FILE)).unwrap();
+        assert_eq!(curve.lines().count(), 4, "a header and the three snapshots: {curve}");
+        assert!(curve.lines().nth(3).unwrap().starts_with("3,"), "{curve}");
         let e = format!("{:#}", run(&SelectArgs { suite: Some(bench.join("test")), ..args }).unwrap_err());
         assert!(e.contains("never chooses"), "{e}");
         let _ = std::fs::remove_dir_all(base);

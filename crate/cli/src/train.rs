@@ -218,6 +218,9 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     bar.set_position(trainer.state.episodes);
     let t0 = Instant::now();
     let steps0 = trainer.state.total_steps;
+    // The update shares are of this session (a resumed run's earlier
+    // sessions ran before the counters existed, or on another machine).
+    let (wall0, update0, learner0) = (trainer.state.wall_time_s, trainer.state.update_wall_s, trainer.state.learner_update_wall_s);
     let mut last_eval = String::from("-");
     trainer.run(cfg.episodes, &mut |rec, eval, st| {
         let sps = (st.total_steps - steps0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
@@ -234,11 +237,13 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         bar.set_message(msg.clone());
         if show_progress && !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
             println!(
-                "ep {} | steps {} | updates {} | {:.0} s | {msg} | first pass {:?}",
+                "ep {} | steps {} | updates {} | {:.0} s, {:.0}% in updates ({:.0}% in libtorch's) | {msg} | first pass {:?}",
                 st.episodes,
                 st.total_steps,
                 st.updates,
                 st.wall_time_s,
+                100.0 * (st.update_wall_s - update0) / (st.wall_time_s - wall0).max(1e-9),
+                100.0 * (st.learner_update_wall_s - learner0) / (st.wall_time_s - wall0).max(1e-9),
                 st.first_pass_episode
             );
         }
@@ -418,7 +423,7 @@ mod tests {
                 let name = p.file_name().unwrap().to_string_lossy().to_string();
                 let kept = if name.ends_with(".json") {
                     let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-                    for k in ["wall_time_s", "first_pass_wall_time_s"] {
+                    for k in ["wall_time_s", "first_pass_wall_time_s", "update_wall_s", "learner_update_wall_s"] {
                         v.as_object_mut().unwrap().remove(k);
                     }
                     v.to_string().into_bytes()

@@ -99,6 +99,13 @@ pub struct TrainState {
     pub update_credit: f64,
     /// Wall time spent in training so far, over all resumed sessions, s.
     pub wall_time_s: f64,
+    /// Of it, in gradient updates (drawing the mini-batch included), s:
+    /// the share the loop spends in learning (`sttw train`'s progress line).
+    #[serde(default)]
+    pub update_wall_s: f64,
+    /// Of that, inside the learner's libtorch update alone, s.
+    #[serde(default)]
+    pub learner_update_wall_s: f64,
     /// First training episode that reached the finish line.
     pub first_pass_episode: Option<u64>,
     pub first_pass_wall_time_s: Option<f64>,
@@ -138,6 +145,8 @@ impl TrainState {
             updates: 0,
             update_credit: 0.0,
             wall_time_s: 0.0,
+            update_wall_s: 0.0,
+            learner_update_wall_s: 0.0,
             first_pass_episode: None,
             first_pass_wall_time_s: None,
             first_eval_pass_episode: None,
@@ -371,6 +380,7 @@ impl<L: Learner> Trainer<L> {
 
     /// One gradient update from a fresh mini-batch.
     fn update(&mut self) -> UpdateStats {
+        let t0 = Instant::now();
         let cfg = self.state.config;
         // A fixed share from other runs' transitions (all of it while the
         // ring is empty), the rest from the run's own.
@@ -396,7 +406,11 @@ impl<L: Learner> Trainer<L> {
         let update_actor = self.state.updates % delay == delay - 1;
         self.learner.set_actor_frozen(self.state.updates < self.state.schedule.actor_frozen_updates);
         self.state.updates += 1;
-        self.learner.update(&self.batch, &self.noise, update_actor)
+        let t1 = Instant::now();
+        let stats = self.learner.update(&self.batch, &self.noise, update_actor);
+        self.state.learner_update_wall_s += t1.elapsed().as_secs_f64();
+        self.state.update_wall_s += t0.elapsed().as_secs_f64();
+        stats
     }
 
     /// Runs one training episode (§3.5 steps 1–7 at every control step):
