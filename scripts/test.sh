@@ -34,6 +34,7 @@ node --test --test-concurrency=1 tests/playground.test.mjs
 
 echo "== the Python package (crate/py): wheel into target/py-venv; pytest: check_env, vector env = SyncVectorEnv, Python episodes = sttw run traces, SB3 TD3 smoke run exported to ONNX driving sttw eval"
 ensure_py_env
+PYO3_PYTHON="$PY_VENV/bin/python" cargo test -q -p sttw-py
 cargo build -q -p sttw-cli
 STTW_BIN="$PWD/target/debug/sttw" OMP_NUM_THREADS=1 "$PY_VENV/bin/python" -m pytest -q -p no:cacheprovider crate/py/tests
 

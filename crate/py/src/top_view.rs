@@ -66,3 +66,28 @@ fn segment_distance_m(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
     (a + ab * t - p).length()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sttw_core::env::{EnvParams, Scenario};
+    use sttw_core::terrain::builtin;
+
+    #[test]
+    fn draws_the_bike_on_the_runway_and_refuses_empty_or_huge_images() {
+        let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+        let px = draw(&env, 120, 40).unwrap();
+        assert_eq!(px.len(), 120 * 40 * 3);
+        let colours: Vec<[u8; 3]> = px.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        assert!(colours.contains(&BIKE) && colours.contains(&GROUND));
+        assert!(draw(&env, 0, 10).is_err() && draw(&env, MAX_SIDE_PX + 1, 10).is_err());
+    }
+
+    #[test]
+    fn segment_distance_is_to_the_nearest_point() {
+        let (a, b) = (DVec2::ZERO, DVec2::new(2.0, 0.0));
+        assert_eq!(segment_distance_m(DVec2::new(1.0, 0.5), a, b), 0.5);
+        assert_eq!(segment_distance_m(DVec2::new(3.0, 0.0), a, b), 1.0);
+        assert_eq!(segment_distance_m(DVec2::new(0.0, 1.0), a, a), 1.0);
+    }
+}

@@ -251,3 +251,45 @@ fn write_info(slots: &[Slot], info_out: &mut PyReadwriteArray2<'_, f64>) -> PyRe
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sttw_core::env::{EnvParams, Scenario};
+    use sttw_core::terrain::builtin;
+
+    fn slot() -> Slot {
+        let env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::None).unwrap();
+        Slot { env, needs_reset: false, reward: 0.0, terminated: false, truncated: false, ended: None, info: [0.0; INFO_COLUMNS.len()], error: None }
+    }
+
+    #[test]
+    fn the_step_after_an_end_resets_and_ignores_its_action() {
+        let (mut s, mut grid, mut state) = (slot(), vec![0.0; GRID_LEN], vec![0.0; S_B_LEN]);
+        s.reset(0, &mut grid, &mut state);
+        let mut steps = 0;
+        while !s.needs_reset {
+            s.step(0.0, 0, &mut grid, &mut state);
+            steps += 1;
+            assert!(s.error.is_none() && steps < 1000);
+        }
+        // Straight ahead on the training terrain falls off at its first offset.
+        assert_eq!((s.terminated, s.truncated, s.ended), (true, false, Some("fell_off")));
+        // NaN would be refused by Env::step: here it is ignored, the env resets.
+        s.step(f64::NAN, 7, &mut grid, &mut state);
+        assert!(s.error.is_none() && !s.needs_reset && !s.terminated && s.reward == 0.0);
+        assert_eq!(s.info[2], 0.0, "t_s after the reset");
+        assert_eq!(state[1], (25.0_f64 / 3.6) as f32, "the first observation's speed");
+    }
+
+    #[test]
+    fn a_step_after_the_end_without_the_flag_is_an_error_not_a_panic() {
+        let (mut s, mut grid, mut state) = (slot(), vec![0.0; GRID_LEN], vec![0.0; S_B_LEN]);
+        while !s.needs_reset {
+            s.step(0.0, 0, &mut grid, &mut state);
+        }
+        s.needs_reset = false;
+        s.step(0.0, 0, &mut grid, &mut state);
+        assert!(matches!(s.error, Some(EnvError::EpisodeOver(_))));
+    }
+}
