@@ -435,11 +435,22 @@ async function clientOf(page, x_m, y_m) {
 /** Counts pure-magenta pixels (the force arrow) in the 3D view, with the
  * overlays (legend, HUD) hidden so only what the renderer drew counts. */
 async function magentaPixels(page) {
-  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset']) document.getElementById(id).style.visibility = 'hidden'; });
+  return drawnPixels(page, (r, g, b) => r > 200 && g < 70 && b > 200);
+}
+
+/** Pixels of the view that `match`, counting only what the renderer drew
+ * (the HTML overlays on the canvas are hidden for the screenshot). */
+async function drawnPixels(page, match) {
+  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset', 'top-hint']) document.getElementById(id).style.visibility = 'hidden'; });
   await page.waitForTimeout(150);
   const png = decodePng(await page.locator('#view').screenshot());
-  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset']) document.getElementById(id).style.visibility = ''; });
-  return countPixels(png, (r, g, b) => (r > 200 && g < 70 && b > 200 ? 'magenta' : null)).magenta || 0;
+  await page.evaluate(() => { for (const id of ['legend', 'hud', 'grid-inset', 'top-hint']) document.getElementById(id).style.visibility = ''; });
+  return countPixels(png, (r, g, b) => (match(r, g, b) ? 'hit' : null)).hit || 0;
+}
+
+/** Pure-cyan pixels (the step marks) drawn in the view (overlays hidden). */
+async function stepMarkPixels(page) {
+  return drawnPixels(page, (r, g, b) => r < 40 && g > 230 && b > 230);
 }
 
 test('a raised piece warns in the editor, and the run ends where a wheel meets its face as hit_step', async () => {
@@ -456,6 +467,9 @@ test('a raised piece warns in the editor, and the run ends where a wheel meets i
   await z.dispatchEvent('change');
   assert.equal(await page.textContent('#edit-error'), '');
   assert.match(await page.textContent('#step-warnings'), new RegExp(`piece #${index} rises 0\\.50 m above piece #0 .*hit_step`));
+  // …and the top view marks where (a cyan cross).
+  await page.waitForTimeout(200);
+  assert.ok((await stepMarkPixels(page)) > 20, 'the step is marked on the top view');
   const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); });
   assert.equal(s.termination, 'hit_step', JSON.stringify(s));
   assert.ok(s.distance_m > 20 && s.distance_m < 30, `stopped at ${s.distance_m} m, before the platform`);
@@ -463,6 +477,8 @@ test('a raised piece warns in the editor, and the run ends where a wheel meets i
   // Lowered back, the warning goes and the PID finishes.
   await page.evaluate((i) => window.playground.edit({ op: 'set', kind: 'piece', index: i, field: 'z_m', value: 3 }), index);
   assert.equal(await page.textContent('#step-warnings'), '');
+  await page.waitForTimeout(200);
+  assert.equal(await stepMarkPixels(page), 0, 'no step, no mark');
   assert.equal((await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); })).termination, 'finished');
   assert.deepEqual(errors, []);
   await page.close();

@@ -4,7 +4,7 @@
 //! uniforms, then records one render pass with one viewport per view.
 
 use super::camera::{chase_view_proj, terrain_box, viewports, CameraMode, Layout, OrbitCamera, TopView};
-use super::mesh::{dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES};
+use super::mesh::{colour, crosses, dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES};
 use super::snapshot::Snapshot;
 use sttw_core::terrain::Terrain;
 use glam::{Mat4, Vec2, Vec3};
@@ -305,6 +305,7 @@ impl Gpu {
         plan: &[Vec3],
         ghost: Option<(&Snapshot, &[Vec3])>,
         marks: &[Vec3],
+        step_marks: &[Vec3],
         opts: &FrameOptions,
     ) -> Result<(), String> {
         let key = (terrain_generation, opts.selection);
@@ -323,6 +324,7 @@ impl Gpu {
             ghost_mesh(&mut moving, g, g_trail);
         }
         failure_marks(&mut moving, marks, FAIL_MARK_HALF_M);
+        crosses(&mut moving, step_marks, FAIL_MARK_HALF_M, colour::STEP_MARK);
         moving.vertices.truncate(DYNAMIC_CAPACITY);
         self.queue.write_buffer(&self.dynamic_buffer, 0, bytemuck::cast_slice(&moving.vertices[..]));
         let moving_vertices = moving.len() as u32;

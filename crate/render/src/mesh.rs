@@ -45,6 +45,9 @@ pub mod colour {
     pub const GHOST_TRAIL: [f32; 4] = [0.75, 0.55, 1.0, 0.9];
     /// Where an evaluation run failed.
     pub const FAIL_MARK: [f32; 4] = [1.0, 0.19, 0.19, 1.0];
+    /// Where pieces meet with a step a wheel cannot roll over (pure cyan:
+    /// nothing else is; the plan's cyan has red in it).
+    pub const STEP_MARK: [f32; 4] = [0.0, 1.0, 1.0, 1.0];
 }
 
 /// The numbers of the depth cues and overlays, in one place.
@@ -443,13 +446,18 @@ pub fn ghost_mesh(m: &mut MeshBuilder, snap: &Snapshot, trail: &[Vec3]) {
 /// A cross at each point where an evaluation run ended in a failure (map
 /// frame, on the surface), `half_m` across each arm, added to `m`.
 pub fn failure_marks(m: &mut MeshBuilder, points: &[Vec3], half_m: f32) {
+    crosses(m, points, half_m, colour::FAIL_MARK);
+}
+
+/// A cross in `col` at each point, `half_m` across each arm.
+pub fn crosses(m: &mut MeshBuilder, points: &[Vec3], half_m: f32, col: [f32; 4]) {
     let lift = Vec3::Z * DRAW.mark_lift_m;
     let w = DRAW.mark_half_width_m;
     for &p in points {
         for (a, b) in [(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)), (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0))] {
             let (s, e) = (p + a * half_m + lift, p + b * half_m + lift);
             let side = Vec3::new(-(e - s).y, (e - s).x, 0.0).normalize_or_zero() * w;
-            m.flat_quad(s - side, e - side, e + side, s + side, colour::FAIL_MARK);
+            m.flat_quad(s - side, e - side, e + side, s + side, col);
         }
     }
 }

@@ -22,6 +22,9 @@ pub struct Renderer {
     fall_s: f64,
     /// Where the last evaluation's runs failed (map frame, on the surface).
     marks: Vec<glam::Vec3>,
+    /// Where pieces meet with a step a wheel cannot roll over, and which
+    /// terrain generation they were found on.
+    step_marks: (u64, Vec<glam::Vec3>),
 }
 
 /// Sets up drawing into `canvas` with `backend` (`webgpu` or `webgl2`).
@@ -35,7 +38,7 @@ pub async fn create_renderer(canvas: web_sys::HtmlCanvasElement, backend: String
         other => return Err(JsValue::from_str(&format!("unknown backend `{other}`; known: webgpu, webgl2"))),
     };
     let gpu = Gpu::new(canvas, backend).await.map_err(|e| JsValue::from_str(&e))?;
-    Ok(Renderer { gpu, opts: FrameOptions::default(), fall_s: 0.0, marks: Vec::new() })
+    Ok(Renderer { gpu, opts: FrameOptions::default(), fall_s: 0.0, marks: Vec::new(), step_marks: (u64::MAX, Vec::new()) })
 }
 
 #[wasm_bindgen]
@@ -179,10 +182,21 @@ impl Renderer {
         if let Some((lean, fall)) = pg.fall_pose(self.fall_s) {
             snap = snap.fallen(lean, fall);
         }
+        if self.step_marks.0 != pg.generation() {
+            // Found again whenever the terrain changes (a drag's preview included).
+            let t = pg.display_terrain();
+            let steps = t.height_steps(pg.env().params().max_step_m);
+            let points = steps
+                .iter()
+                .take(MAX_MARKS)
+                .map(|s| glam::Vec3::new(s.x_m as f32, s.y_m as f32, t.surface_at(s.x_m, s.y_m).map_or(t.ground_z_m(), |x| x.z_m) as f32))
+                .collect();
+            self.step_marks = (pg.generation(), points);
+        }
         let ghost = pg.ghost_scene();
         let ghost_ref = ghost.as_ref().map(|(s, t)| (s, *t));
         self.gpu
-            .draw(pg.display_terrain(), pg.generation(), &snap, pg.trail(), pg.planned_path(), ghost_ref, &self.marks, &self.opts)
+            .draw(pg.display_terrain(), pg.generation(), &snap, pg.trail(), pg.planned_path(), ghost_ref, &self.marks, &self.step_marks.1, &self.opts)
             .map_err(|e| JsValue::from_str(&e))
     }
 
