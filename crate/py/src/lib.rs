@@ -30,6 +30,7 @@ fn _sttw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vector::PyVectorEnv>()?;
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(bench::native_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(vector::max_concurrent_steps, m)?)?;
     m.add("GRID_ROWS", GRID_ROWS)?;
     m.add("GRID_COLS", GRID_COLS)?;
     m.add("STATE_NAMES", S_B_NAMES.to_vec())?;

@@ -17,7 +17,22 @@ use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteA
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use sttw_core::env::observation::GRID_LEN;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use sttw_core::env::{Env, EnvError, Observation, StepInfo, S_B_LEN};
+
+/// How many vector-env steps are running now, in any thread, and the most
+/// seen at once since the last [`max_concurrent_steps`]: with the GIL
+/// released, steps called from two Python threads overlap (the test of
+/// that is this counter reaching 2; holding the GIL it could not pass 1).
+static STEPS_RUNNING: AtomicUsize = AtomicUsize::new(0);
+static STEPS_RUNNING_MAX: AtomicUsize = AtomicUsize::new(0);
+
+/// The most vector-env steps that ran at the same time since the last call
+/// (then reset to 0).
+#[pyfunction]
+pub fn max_concurrent_steps() -> usize {
+    STEPS_RUNNING_MAX.swap(0, Ordering::SeqCst)
+}
 
 /// Per-env scalar outputs, written into `info_out` in this column order.
 pub const INFO_COLUMNS: [&str; 6] = ["distance_m", "max_distance_m", "t_s", "x_m", "y_m", "heading_rad"];
@@ -194,7 +209,12 @@ impl PyVectorEnv {
         let grid = slice_of("grid_out", &mut grid_out, n * GRID_LEN)?;
         let state = slice_of("state_out", &mut state_out, n * S_B_LEN)?;
         let (slots, pool) = (&mut self.slots, self.pool.as_ref());
-        py.detach(|| for_each_slot(pool, slots, grid, state, |i, slot, g, s| slot.step(actions[i], seeds[i], g, s)));
+        py.detach(|| {
+            let now = STEPS_RUNNING.fetch_add(1, Ordering::SeqCst) + 1;
+            STEPS_RUNNING_MAX.fetch_max(now, Ordering::SeqCst);
+            for_each_slot(pool, slots, grid, state, |i, slot, g, s| slot.step(actions[i], seeds[i], g, s));
+            STEPS_RUNNING.fetch_sub(1, Ordering::SeqCst);
+        });
         if let Some((i, e)) = self.slots.iter_mut().enumerate().find_map(|(i, s)| s.error.take().map(|e| (i, e))) {
             let err = env_error(e);
             let msg = format!("env {i}: {}", err.value(py));

@@ -118,3 +118,26 @@ def test_terrains_differ_per_env_with_the_generator():
     for i in range(3):
         single, _ = NarrowTerrainEnv(terrain=f"generated:{100 + i}").reset(seed=i)
         np.testing.assert_array_equal(obs["grid"][i], single["grid"])
+
+
+def test_steps_from_two_threads_overlap_because_the_gil_is_released():
+    """Two Python threads step their own vector envs; the Rust side counts how many
+    steps run at once. Holding the GIL, that could never exceed 1."""
+    import threading
+
+    from sttw._sttw import max_concurrent_steps
+
+    def run(envs):
+        for _ in range(15):
+            envs.step(np.full((envs.num_envs, 1), 0.2))
+
+    pair = [NarrowTerrainVectorEnv(128, terrain="straight", num_threads=1) for _ in range(2)]
+    for envs in pair:
+        envs.reset(seed=0)
+    max_concurrent_steps()
+    threads = [threading.Thread(target=run, args=(envs,)) for envs in pair]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert max_concurrent_steps() == 2
