@@ -7,13 +7,13 @@ use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_train::onnx_export::actor_to_onnx;
 use sttw_train::update_timing::UpdateWorkload;
-use sttw_train::{NetSpec, Td3Config, Td3Learner};
+use sttw_train::{Learner, NetSpec, Td3Config};
 
 fn td3(c: &mut Criterion) {
     tch::set_num_threads(1);
     let mut w = UpdateWorkload::new(Td3Config::default(), NetSpec::default());
     c.bench_function("td3_update_batch250", |b| b.iter(|| w.step()));
-    let bytes = actor_to_onnx(&w.learner.actor_weights());
+    let bytes = actor_to_onnx(&w.learner.actor_weights().expect("the actor's weights"));
     let mut actor = OnnxActor::from_bytes(&bytes).expect("exported actor loads");
     let grid = [1.0f32; GRID_LEN];
     let s_b = [0.1f32; 10];

@@ -368,7 +368,7 @@ impl Td3Config {
     /// The learning rate of critic `k` (from 0): `critic1_lr` for the
     /// first, third, …, `critic2_lr` for the second, fourth, ….
     pub fn critic_lr(&self, k: usize) -> f64 {
-        if k % 2 == 0 { self.critic1_lr } else { self.critic2_lr }
+        if k.is_multiple_of(2) { self.critic1_lr } else { self.critic2_lr }
     }
 
     /// Exploration std after `steps` env steps, N m.

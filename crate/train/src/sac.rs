@@ -8,6 +8,7 @@
 //! * the actor minimises E[α·log π(ã|s) − min_k Q_k(s, ã)], ã ~ π(·|s);
 //! * log α descends −E[log α·(log π(ã|s) + H̄)] (H̄ the target entropy);
 //! * the critic targets follow with τ.
+//!
 //! Exploration samples the policy (no added noise); evaluation and the
 //! export use tanh(mean).
 

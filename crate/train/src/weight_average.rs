@@ -126,7 +126,7 @@ mod mean_tests {
         for i in [0, 7, 1000] {
             assert!((m.fc1_w.values[i] - 0.5 * (a.fc1_w.values[i] + b.fc1_w.values[i])).abs() < 1e-7);
         }
-        assert_eq!(mean_of_weights(&[a.clone()]).unwrap(), a);
+        assert_eq!(mean_of_weights(std::slice::from_ref(&a)).unwrap(), a);
         let mut other = b;
         other.fc3_b.values.pop();
         other.fc3_b.shape = vec![other.fc3_b.values.len()];
