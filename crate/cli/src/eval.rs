@@ -2,7 +2,7 @@
 //! (§5.1–5.2), with per-run plots (Fig. 8) and, for several runs, all
 //! trajectories of a terrain on one map (Figs. 12–14).
 
-use super::terrain_arg::load_terrain;
+use super::terrain_arg::{load_terrain, StepWarner};
 use sttw_core::control::OnnxActor;
 use sttw_core::env::{run_episode, Env, EnvParams, Scenario};
 use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
@@ -65,6 +65,13 @@ struct Report {
 }
 
 pub fn run(args: &EvalArgs) -> Result<()> {
+    run_warning_to(args, &mut std::io::stderr())
+}
+
+/// [`run`], writing each terrain's height-step warnings
+/// (`warning: <file>: …`, once a file) to `warnings`; a suite's output
+/// stays as it is.
+pub fn run_warning_to(args: &EvalArgs, warnings: &mut impl std::io::Write) -> Result<()> {
     if let Some(dir) = &args.suite {
         return run_suite(args, dir);
     }
@@ -81,10 +88,13 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         anyhow::bail!("--seed {} with --runs {}: the seeds would pass {} (u64's largest)", args.seed, args.runs, u64::MAX);
     }
     let mut runs = Vec::new();
+    let params = EnvParams::default();
+    let mut warner = StepWarner::default();
     for name in &args.terrain {
         let terrain = load_terrain(name)?;
+        warner.warn(warnings, name, &terrain, params.max_step_m);
         let tname = terrain.name().to_string();
-        let mut env = Env::new(terrain, EnvParams::default(), args.scenario).with_context(|| format!("environment on {name}"))?;
+        let mut env = Env::new(terrain, params, args.scenario).with_context(|| format!("environment on {name}"))?;
         let mut overlays = Vec::new();
         for k in 0..args.runs.max(1) {
             let seed = args.seed + k;

@@ -1,6 +1,6 @@
 //! `sttw run`: one episode of a controller on a terrain.
 
-use super::terrain_arg::load_terrain;
+use super::terrain_arg::{load_terrain, StepWarner};
 use sttw_core::control::Controller;
 use sttw_core::controllers::{build_controller, controller_info, ControllerError, ControllerOptions};
 use sttw_core::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
@@ -60,9 +60,16 @@ struct RunReport<'a> {
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
+    run_warning_to(args, &mut std::io::stderr())
+}
+
+/// [`run`], writing the terrain's height-step warnings
+/// (`warning: <file>: …`) to `warnings`.
+pub fn run_warning_to(args: &RunArgs, warnings: &mut impl Write) -> Result<()> {
     let terrain = load_terrain(&args.terrain)?;
     let name = terrain.name().to_string();
     let params = EnvParams { reward: args.reward, ..Default::default() };
+    StepWarner::default().warn(warnings, &args.terrain, &terrain, params.max_step_m);
     let mut env = Env::new(terrain, params, args.scenario).context("setting up the environment")?;
     let mut controller = make_controller(args, &env)?;
     let keep = args.trace.is_some() || args.plot.is_some();
@@ -169,6 +176,49 @@ pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::eval::{self, EvalArgs};
+
+    #[test]
+    fn run_and_eval_warn_of_a_height_step_once_a_terrain_file() {
+        let dir = crate::scratch("run-steps");
+        let f = crate::terrain_arg::tests::write_raised_terrain(&dir);
+        let name = f.to_str().unwrap().to_string();
+        let is_warning = |l: &str| l.starts_with(&format!("warning: {name}: piece #")) && l.contains("hit_step");
+        let args = RunArgs {
+            terrain: name.clone(),
+            controller: "pid".into(),
+            policy: None,
+            scenario: Scenario::None,
+            reward: RewardKind::R0,
+            seed: 0,
+            k_rid: 9.0,
+            json: true,
+            trace: None,
+            plot: None,
+        };
+        let mut out = Vec::new();
+        run_warning_to(&args, &mut out).unwrap();
+        let run_lines: Vec<String> = String::from_utf8(out).unwrap().lines().map(String::from).collect();
+        assert!(!run_lines.is_empty() && run_lines.iter().all(|l| is_warning(l)), "{run_lines:?}");
+        // `sttw eval --terrain FILE,FILE,training --runs 2`: the file's warnings once, nothing for training.
+        let policy = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/td3_actor.onnx");
+        let args = EvalArgs {
+            policy,
+            terrain: vec![name.clone(), name.clone(), "training".into()],
+            suite: None,
+            controller: "td3".into(),
+            threads: None,
+            scenario: Scenario::None,
+            runs: 2,
+            seed: 0,
+            json: true,
+            plot_dir: None,
+        };
+        let mut out = Vec::new();
+        eval::run_warning_to(&args, &mut out).unwrap();
+        assert_eq!(String::from_utf8(out).unwrap().lines().collect::<Vec<_>>(), run_lines);
+        let _ = std::fs::remove_dir_all(dir);
+    }
 
     #[test]
     fn a_gain_that_is_not_a_number_is_refused_and_a_full_disk_names_the_file() {
