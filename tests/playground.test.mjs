@@ -705,11 +705,11 @@ test('the terrain evaluation runs in a worker and gives the numbers of `sttw eva
   const RUNS = 3, SEED = 7, SCENARIOS = ['none', 'actuator', 'force', 'perception'];
   const framesBefore = await page.evaluate(() => window.playground.frameStats(true).frames);
   assert.ok(framesBefore >= 0);
-  const ev = await page.evaluate(([runs, seed, scenarios]) => window.playground.evaluate({ runs, seed, scenarios, controllers: ['td3', 'apf', 'ryou'] }), [RUNS, SEED, SCENARIOS]);
+  const ev = await page.evaluate(([runs, seed, scenarios]) => window.playground.evaluate({ runs, seed, scenarios, controllers: ['td3', 'apf', 'ryou', 'rrt'] }), [RUNS, SEED, SCENARIOS]);
   assert.ok(!ev.error, JSON.stringify(ev));
   // The page kept drawing while the worker ran.
   assert.ok((await page.evaluate(() => window.playground.frameStats().frames)) > 5, 'frames were drawn during the evaluation');
-  assert.equal(await page.locator('#eval-table td').count(), 3 * 4);
+  assert.equal(await page.locator('#eval-table td').count(), 4 * 4);
   const file = 'runs/screenshots/eval-test4.json';
   writeFileSync(file, await page.evaluate(() => window.playground.terrainJson()));
   const near = (a, b) => Math.abs(a - b) < 1e-6;
@@ -721,8 +721,9 @@ test('the terrain evaluation runs in a worker and gives the numbers of `sttw eva
     const cell = await page.textContent(`#eval-table td[data-controller="td3"][data-scenario="${scenario}"]`);
     assert.equal(cell, `${cli.filter((r) => r.completed).length}/${RUNS}`);
   }
-  // The planners (deterministic: APF and Ryou) as `sttw run` drives them, at the page's K_rid.
-  for (const controller of ['apf', 'ryou']) {
+  // The planners as `sttw run` drives them, at the page's K_rid; RRT* seeded
+  // with each run's seed, as `sttw run --seed S` seeds it.
+  for (const controller of ['apf', 'ryou', 'rrt']) {
     const k = await page.evaluate((c) => { window.playground.setController(c); return window.playground.state().k_rid_deg_per_m; }, controller);
     for (const scenario of ['none', 'force']) {
       const page_ = ev.results.find((r) => r.controller === controller && r.scenario === scenario).runs;
@@ -733,6 +734,16 @@ test('the terrain evaluation runs in a worker and gives the numbers of `sttw eva
       }
     }
   }
+  // The page's own RRT* run with a seed typed in the seed box plans from that seed too.
+  const rrt8 = JSON.parse(sttw(['run', '--terrain', file, '--controller', 'rrt', '--k-rid', String(await page.evaluate(() => window.playground.state().k_rid_deg_per_m)), '--seed', '8', '--json']));
+  await page.fill('#seed', '8');
+  await page.dispatchEvent('#seed', 'change');
+  const own = await page.evaluate(() => { const p = window.playground; p.run(); return p.state(); });
+  assert.equal(own.seed, 8);
+  assert.equal(own.termination, rrt8.termination);
+  assert.ok(near(own.distance_m, rrt8.distance_m), `the page's RRT* run, seed 8: ${own.distance_m} m, sttw run ${rrt8.distance_m} m`);
+  await page.fill('#seed', '0');
+  await page.dispatchEvent('#seed', 'change');
   await page.screenshot({ path: `${SHOTS}/evaluation.png` });
 
   // A ghost: the PID beside the TD3 actor on training; each drives as it would alone.
@@ -746,6 +757,38 @@ test('the terrain evaluation runs in a worker and gives the numbers of `sttw eva
   assert.match(await page.textContent('#r-ghost'), /^pid: .* fell_off$/);
   assert.equal((await page.evaluate(() => window.playground.setGhost('none'))).ok, true);
   assert.equal((await page.evaluate(() => window.playground.state())).ghost, null);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('an actor exported by the Python package loads through the Actor file control and drives', async () => {
+  // tests/fixtures/sb3_actor.onnx: SB3 TD3 with PaperTD3Policy, 300 steps,
+  // written by sttw.sb3.export_actor_onnx (tests/fixtures/README.md).
+  const fixture = 'tests/fixtures/sb3_actor.onnx';
+  const { page, errors } = await fresh();
+  // As a user: the button opens the file chooser, the file is picked.
+  const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.click('#actor-file-open')]);
+  await chooser.setFiles(fixture);
+  await page.waitForFunction(() => /sb3_actor\.onnx/.test(document.getElementById('controller-note').textContent), null, { timeout: 20000 });
+  assert.equal(await page.textContent('#controller-error'), '');
+  assert.equal(await page.inputValue('#controller'), 'td3');
+  // The actor row shows and names the file.
+  assert.ok(await page.isVisible('#actor-row'), 'the actor row shows');
+  assert.equal(await page.inputValue('#actor'), '');
+  assert.equal(await page.textContent('#actor option[value=""]'), 'file: sb3_actor.onnx');
+  // It drives in real time (Play, as a user would): the clock advances and the bike moves.
+  if (/Play/.test(await page.textContent('#play'))) await page.click('#play');
+  const t0 = await page.evaluate(() => window.playground.state().t_s);
+  await page.waitForFunction((t) => window.playground.state().t_s > t + 0.4, t0, { timeout: 20000 });
+  const s = await page.evaluate(() => window.playground.state());
+  assert.equal(s.controller, 'td3');
+  assert.ok(s.distance_m > 2, JSON.stringify(s));
+  assert.equal(await page.textContent('#controller-error'), '');
+  // And as `sttw run` drives it (natively: fell_off at 8.5 m after 1.24 s).
+  const cli = JSON.parse(sttw(['run', '--controller', 'td3', '--policy', fixture, '--seed', '0', '--json']));
+  const end = await page.evaluate(() => { const p = window.playground; p.reset(0); p.run(); return p.state(); });
+  assert.equal(end.termination, cli.termination);
+  assert.ok(Math.abs(end.distance_m - cli.distance_m) < 1e-6, `page ${end.distance_m} m, sttw run ${cli.distance_m} m`);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -805,6 +805,12 @@ function bindControls() {
   $('speed').onchange = (e) => setSpeed(Number(e.target.value));
   $('controller').onchange = (e) => setController(e.target.value);
   $('actor').onchange = (e) => { if (e.target.value) selectActor(e.target.value); };
+  $('actor-file-open').onclick = () => $('actor-file').click();
+  $('actor-file').onchange = async (e) => {
+    const f = e.target.files[0];
+    if (f) await loadActorBytes(new Uint8Array(await f.arrayBuffer()), f.name);
+    e.target.value = '';
+  };
   $('scenario').onchange = (e) => {
     try { pg.set_scenario(e.target.value); pg.reset(seed()); traceRows = []; readState(); showError('controller-error', ''); }
     catch (err) { showError('controller-error', err); }
@@ -1041,7 +1047,7 @@ async function loadDefaultActor() {
     populateActors(list);
     if (await loadServedActor(COMMITTED_ACTOR)) return true;
   } catch (_) { /* not trained yet */ }
-  $('controller-note').textContent = 'TD3 actor not trained yet (models/td3_actor.onnx is missing): the PID drives. Drop an .onnx file to use your own.';
+  $('controller-note').textContent = 'TD3 actor not trained yet (models/td3_actor.onnx is missing): the PID drives. Drop an .onnx file (or pick one with Actor file…) to use your own.';
   return false;
 }
 

@@ -40,15 +40,22 @@ struct Picked {
     plan: Option<PlanNote>,
 }
 
+/// Whether controller `name` is built from the episode's seed: RRT* draws
+/// its samples from it, as `sttw run --seed S` and `sttw eval --suite`
+/// seed it ([`ControllerOptions::rrt_seed`]), so a new seed plans again.
+fn planned_from_seed(name: &str) -> bool {
+    name == "rrt"
+}
+
 fn js_err(msg: impl std::fmt::Display) -> JsValue {
     JsValue::from_str(&msg.to_string())
 }
 
 /// Builds `name` from the core's registry (a baseline plans on the whole
-/// map with RRT* seed 0 and Table 2's K_rid, as `sttw table2`), with what
-/// the page draws of its plan.
-fn make_controller(name: &str, env: &Env, start: &StepInfo, actor_onnx: Option<&[u8]>) -> Result<Picked, String> {
-    let options = ControllerOptions { actor_onnx, ..Default::default() };
+/// map with Table 2's K_rid, RRT* from the episode's seed `seed`, as
+/// `sttw run --seed`), with what the page draws of its plan.
+fn make_controller(name: &str, env: &Env, start: &StepInfo, actor_onnx: Option<&[u8]>, seed: u64) -> Result<Picked, String> {
+    let options = ControllerOptions { actor_onnx, rrt_seed: seed, ..Default::default() };
     let built = build_controller(name, env, start, &options).map_err(|e| match e {
         ControllerError::NoActor => "no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page".to_string(),
         e => e.to_string(),
@@ -95,6 +102,8 @@ pub struct TraceSample {
 /// drawn as a translucent ghost.
 struct Ghost {
     name: String,
+    /// The seed its controller was built from (RRT* plans from it).
+    planned_seed: u64,
     env: Env,
     controller: Box<dyn Controller>,
     ep: Episode,
@@ -191,6 +200,9 @@ pub struct Playground {
     seed: u64,
     controller_name: String,
     controller: Box<dyn Controller>,
+    /// The seed the controller was built from (RRT* plans from it; a reset
+    /// with another seed plans again).
+    planned_seed: u64,
     /// The baseline's plan (re-planned whenever the terrain changes).
     plan: Option<PlanNote>,
     actor_onnx: Option<Vec<u8>>,
@@ -211,7 +223,7 @@ impl Playground {
         let env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).map_err(|e| e.to_string())?;
         // A new environment is reset: its info is the start's.
         let start = *env.info();
-        let Picked { controller, plan } = make_controller("pid", &env, &start, None)?;
+        let Picked { controller, plan } = make_controller("pid", &env, &start, None, 0)?;
         let ep = Episode::start(&mut env.clone(), None, 0);
         let mut pg = Self {
             unoccluded: snapshot::unoccluded(&terrain),
@@ -223,6 +235,7 @@ impl Playground {
             seed: 0,
             controller_name: "pid".into(),
             controller,
+            planned_seed: 0,
             plan,
             actor_onnx: None,
             ep,
@@ -251,11 +264,11 @@ impl Playground {
             self.ghost = self.make_ghost(&name).ok();
         }
         let name = self.controller_name.clone();
-        let picked = match make_controller(&name, &self.env, &self.start, self.actor_onnx.as_deref()) {
+        let picked = match make_controller(&name, &self.env, &self.start, self.actor_onnx.as_deref(), self.seed) {
             Ok(p) => p,
             Err(_) => {
                 self.controller_name = "pid".into();
-                make_controller("pid", &self.env, &self.start, None)?
+                make_controller("pid", &self.env, &self.start, None, self.seed)?
             }
         };
         self.use_controller(picked);
@@ -263,9 +276,11 @@ impl Playground {
         Ok(())
     }
 
+    /// Drives with `picked`, built from the current seed.
     fn use_controller(&mut self, picked: Picked) {
         self.controller = picked.controller;
         self.plan = picked.plan;
+        self.planned_seed = self.seed;
     }
 
     pub fn env(&self) -> &Env {
@@ -304,10 +319,11 @@ impl Playground {
 
     fn make_ghost(&self, name: &str) -> Result<Ghost, String> {
         let mut env = self.env.clone();
-        let start = *env.info();
-        let Picked { mut controller, .. } = make_controller(name, &env, &start, self.actor_onnx.as_deref())?;
+        // Built from the start pose, as the first controller is (the
+        // environment may be mid-episode).
+        let Picked { mut controller, .. } = make_controller(name, &env, &self.start, self.actor_onnx.as_deref(), self.seed)?;
         let ep = Episode::start(&mut env, Some(controller.as_mut()), self.seed);
-        let mut g = Ghost { name: name.to_string(), env, controller, ep, trail: Vec::new() };
+        let mut g = Ghost { name: name.to_string(), planned_seed: self.seed, env, controller, ep, trail: Vec::new() };
         g.push_trail();
         Ok(g)
     }
@@ -315,7 +331,8 @@ impl Playground {
     /// Runs `runs` episodes (seeds `seed`, `seed + 1`, …) of controller
     /// `name` on this terrain under `scenario`, as `sttw eval` does: one
     /// environment, `run_episode` per seed. Baselines plan as the page
-    /// plans them (Table 2's K_rid, RRT* seed 0).
+    /// plans them (Table 2's K_rid); RRT* plans again for each run from its
+    /// seed, as `sttw run --controller rrt --seed S` does.
     pub fn evaluate_native(&self, name: &str, scenario: Scenario, runs: u64, seed: u64) -> Result<Vec<EvalRun>, String> {
         if runs == 0 || runs > EVAL_MAX_RUNS {
             return Err(format!("runs must be 1 to {EVAL_MAX_RUNS}, not {runs}"));
@@ -325,9 +342,12 @@ impl Playground {
         }
         let mut env = Env::new(self.terrain.clone(), EnvParams::default(), scenario).map_err(|e| e.to_string())?;
         let start = *env.info();
-        let Picked { mut controller, .. } = make_controller(name, &env, &start, self.actor_onnx.as_deref())?;
+        let Picked { mut controller, .. } = make_controller(name, &env, &start, self.actor_onnx.as_deref(), seed)?;
         (seed..seed + runs)
             .map(|s| {
+                if s != seed && planned_from_seed(name) {
+                    controller = make_controller(name, &env, &start, self.actor_onnx.as_deref(), s)?.controller;
+                }
                 let out = run_episode(&mut env, controller.as_mut(), s, false).map_err(|e| e.to_string())?;
                 let end = env.info().rear_contact_m;
                 Ok(EvalRun {
@@ -593,7 +613,7 @@ impl Playground {
     /// A planner that finds no path is no error: it drives its partial path
     /// and `state().plan_error` says why.
     pub fn set_controller(&mut self, name: &str) -> Result<(), JsValue> {
-        let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref()).map_err(js_err)?;
+        let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref(), self.seed).map_err(js_err)?;
         self.use_controller(picked);
         self.controller_name = name.to_string();
         self.reset(self.seed);
@@ -622,14 +642,33 @@ impl Playground {
         self.install(t).map_err(js_err)
     }
 
-    /// Starts a new episode; the seed drives the scenario's noise.
+    /// Starts a new episode; the seed drives the scenario's noise and
+    /// RRT*'s samples (a new seed plans it again, as `sttw run --seed`).
     pub fn reset(&mut self, seed: u64) {
         self.seed = seed;
+        if planned_from_seed(&self.controller_name) && self.planned_seed != seed {
+            match make_controller(&self.controller_name, &self.env, &self.start, self.actor_onnx.as_deref(), seed) {
+                Ok(picked) => self.use_controller(picked),
+                // A planner always builds (no path is a plan note); should
+                // that change, the readout says why the old plan drives.
+                Err(e) => {
+                    if let Some(p) = self.plan.as_mut() {
+                        p.error = Some(format!("not planned again for seed {seed}: {e}"));
+                    }
+                }
+            }
+        }
         self.ep = Episode::start(&mut self.env, Some(self.controller.as_mut()), seed);
         self.trail.clear();
         self.trace.clear();
         self.record();
         if let Some(g) = self.ghost.as_mut() {
+            if planned_from_seed(&g.name) && g.planned_seed != seed {
+                if let Ok(p) = make_controller(&g.name, &g.env, &self.start, self.actor_onnx.as_deref(), seed) {
+                    g.controller = p.controller;
+                    g.planned_seed = seed;
+                }
+            }
             g.ep = Episode::start(&mut g.env, Some(g.controller.as_mut()), seed);
             g.trail.clear();
             g.push_trail();
@@ -723,6 +762,36 @@ mod tests {
         assert!(pg.evaluate_native("pid", Scenario::None, 0, 0).is_err());
         assert!(pg.evaluate_native("pid", Scenario::None, 2, u64::MAX).is_err(), "seeds would wrap");
         assert!(pg.evaluate_native("nope", Scenario::None, 1, 0).is_err());
+    }
+
+    #[test]
+    fn rrt_plans_from_the_episode_seed_as_sttw_run_does() {
+        let terrain = builtin("test4").unwrap();
+        // What `sttw run --terrain test4 --controller rrt --seed S` drives.
+        let cli = |seed: u64| {
+            let mut env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).unwrap();
+            let start = *env.info();
+            let mut built = build_controller("rrt", &env, &start, &ControllerOptions { rrt_seed: seed, ..Default::default() }).unwrap();
+            run_episode(&mut env, built.controller.as_mut(), seed, false).unwrap().distance_m
+        };
+        let want = [cli(7), cli(8)];
+        assert_ne!(want[0], want[1], "on test 4 the seed moves RRT*'s path, so this test can tell");
+        let mut pg = Playground::with_terrain(terrain.clone()).unwrap();
+        let runs = pg.evaluate_native("rrt", Scenario::None, 2, 7).unwrap();
+        assert_eq!(runs.iter().map(|r| r.distance_m).collect::<Vec<_>>(), want, "the evaluation");
+        // The page's own runs: RRT* picked, then reset with each seed.
+        assert!(pg.set_controller("rrt").is_ok());
+        for (seed, want) in [(8, want[1]), (7, want[0])] {
+            pg.reset(seed);
+            pg.step_native(100_000).unwrap();
+            assert_eq!(pg.info().distance_m, want, "the page's run, seed {seed}");
+        }
+        // The ghost plans from the seed too.
+        pg.set_controller("pid").ok();
+        pg.ghost = Some(pg.make_ghost("rrt").unwrap());
+        pg.reset(8);
+        pg.step_native(100_000).unwrap();
+        assert_eq!(pg.page_state().ghost.unwrap().distance_m, want[1], "the ghost, seed 8");
     }
 
     #[test]
