@@ -373,18 +373,23 @@ test('an actor kept for the record is picked in the page and falls on test 3, wh
   assert.equal(await page.inputValue('#actor'), 'td3_actor.onnx');
   await loadBuiltin(page, 'test3');
   const run = () => page.evaluate(() => { const p = window.playground; p.setController('td3'); p.reset(0); p.run(); return p.state(); });
-  // Natively (sttw eval, no noise): the committed model finishes at 100.06 m;
-  // the model it replaced (ft-k2 3300, kept for the record) falls off at 56.57 m.
+  // As natively (sttw eval, no noise): the committed model finishes; the
+  // record ft-k2 3300 falls off at 56.57 m.
+  const native = (policy) => JSON.parse(sttw(['eval', '--policy', policy, '--terrain', 'test3', '--json'])).runs[0];
+  const committedNative = native('models/td3_actor.onnx');
+  assert.equal(committedNative.termination, 'finished', JSON.stringify(committedNative));
   const committed = await run();
   assert.equal(committed.termination, 'finished', JSON.stringify(committed));
-  assert.ok(Math.abs(committed.distance_m - 100.059) < 0.01, JSON.stringify(committed));
+  assert.ok(Math.abs(committed.distance_m - committedNative.distance_m) < 1e-6, JSON.stringify([committed, committedNative]));
   await page.selectOption('#actor', record);
   await page.waitForFunction(() => /ft-k2-3300/.test(document.querySelector('#controller-note').textContent));
   assert.match(await page.textContent('#controller-note'), /kept for the record/);
   assert.match(await page.getAttribute(`#actor option[value="${record}"]`, 'title'), /Not the committed model/);
   const kept = await run();
+  const keptNative = native(`models/${record}`);
   assert.equal(kept.termination, 'fell_off', JSON.stringify(kept));
-  assert.ok(Math.abs(kept.distance_m - 56.565) < 0.01, JSON.stringify(kept));
+  assert.equal(keptNative.termination, 'fell_off', JSON.stringify(keptNative));
+  assert.ok(Math.abs(kept.distance_m - keptNative.distance_m) < 1e-6, JSON.stringify([kept, keptNative]));
   // A dropped file shows in the menu as a file, and the committed model is one pick away.
   const b64 = readFileSync('crate/wasm/tests/fixtures/actor_fixture.onnx').toString('base64');
   await page.evaluate((s) => window.playground.loadActor(Uint8Array.from(atob(s), (c) => c.charCodeAt(0)), 'actor_fixture.onnx'), b64);
