@@ -120,6 +120,11 @@ pub fn run(args: &SelectArgs) -> Result<()> {
         bail!("{}: no actor snapshots yet", args.run.join(ACTORS_DIR).display());
     }
     let first = all.len().saturating_sub(rule.last_snapshots);
+    // Every snapshot a candidate needs, read once: the averaged ones reach
+    // `average_of − 1` snapshots back from the first candidate.
+    let reach = if rule.average_of > 1 { first.saturating_sub(rule.average_of - 1) } else { first };
+    let weights: Vec<Option<sttw_train::ActorWeights>> =
+        (0..all.len()).map(|i| if i >= reach && rule.average_of > 1 { read_weights(&all[i].1).map(Some) } else { Ok(None) }).collect::<Result<_>>()?;
     let mut candidates: Vec<(Candidate, Vec<u8>)> = Vec::new();
     for k in first..all.len() {
         let (ep, path) = &all[k];
@@ -129,8 +134,8 @@ pub fn run(args: &SelectArgs) -> Result<()> {
         candidates.push((c(stem(path), vec![stem(path)]), bytes));
         if rule.average_of > 1 && k + 1 >= rule.average_of {
             let group = &all[k + 1 - rule.average_of..=k];
-            let weights: Vec<_> = group.iter().map(|(_, p)| read_weights(p)).collect::<Result<_>>()?;
-            let mean = actor_to_onnx(&mean_of_weights(&weights)?);
+            let members: Vec<sttw_train::ActorWeights> = weights[k + 1 - rule.average_of..=k].iter().flatten().cloned().collect();
+            let mean = actor_to_onnx(&mean_of_weights(&members)?);
             let names: Vec<String> = group.iter().map(|(_, p)| stem(p)).collect();
             candidates.push((c(format!("mean of {} … {}", names[0], names[names.len() - 1]), names), mean));
         }

@@ -17,7 +17,7 @@ use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions, CONTROLLERS};
+use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions};
 use sttw_core::env::{Env, EnvParams, Episode, Scenario, Termination};
 use sttw_core::terrain::generator::GENERATOR_VERSION;
 use sttw_core::terrain::{builtin, feature_at, generate, FeatureKind, FeatureParams, Terrain, BUILTIN_NAMES};
@@ -236,13 +236,13 @@ fn runs_on(i: usize, file: &str, difficulty: Option<f64>, terrain: &Terrain, dri
         let s = seed + k;
         // Built per run, as `sttw run` does: RRT* draws from the run's seed,
         // and a planner plans from the start state that seed gives.
-        let (_, start) = env.reset(s);
+        // (One reset: a freshly built controller has nothing to reset.)
+        let mut ep = Episode::start(&mut env, None, s);
         let options = ControllerOptions { k_rid_deg_per_m: None, rrt_seed: s, actor_onnx: driver.actor_onnx };
-        let mut built = build_controller(driver.controller, &env, &start, &options).map_err(|e| match e {
+        let mut built = build_controller(driver.controller, &env, &ep.info, &options).map_err(|e| match e {
             ControllerError::NoActor => anyhow::anyhow!("--controller td3 needs --policy FILE.onnx"),
             e => e.into(),
         })?;
-        let mut ep = Episode::start(&mut env, Some(built.controller.as_mut()), s);
         while ep.step(&mut env, built.controller.as_mut())? {}
         let end = ep.end.unwrap_or(Termination::TimeLimit);
         let completed = end == Termination::Finished;
@@ -504,11 +504,6 @@ fn paper() -> Result<Vec<(String, RunwaySource, Terrain)>> {
         .into_iter()
         .map(|n| Ok((format!("{n}.json"), RunwaySource::Builtin { name: n.into() }, builtin(n)?)))
         .collect()
-}
-
-/// The registry names a suite evaluation may drive with.
-pub fn known_controllers() -> Vec<&'static str> {
-    CONTROLLERS.iter().map(|c| c.name).collect()
 }
 
 #[cfg(test)]
