@@ -5,7 +5,11 @@ use crate as cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "sttw", version, about = "Single-track two-wheeled robot on narrow terrain: simulate, train, evaluate")]
+#[command(
+    name = "sttw",
+    version,
+    about = "Single-track two-wheeled robot on narrow terrain: simulate, train, evaluate"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

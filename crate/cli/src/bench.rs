@@ -4,12 +4,12 @@
 //! neighbour inflates a batch rather than the result. Criterion benches
 //! (`cargo bench`) measure the same functions with statistics.
 
-use sttw_core::dynamics::{BikeOutputs, DynamicsWorkload};
-use sttw_core::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
-use sttw_core::env::{Env, EnvParams, Scenario};
-use sttw_core::terrain::{builtin, SensorPose};
 use anyhow::Result;
 use std::time::Instant;
+use sttw_core::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
+use sttw_core::dynamics::{BikeOutputs, DynamicsWorkload};
+use sttw_core::env::{Env, EnvParams, Scenario};
+use sttw_core::terrain::{builtin, SensorPose};
 
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
@@ -113,7 +113,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.json {
         println!("{report}");
     } else {
-        println!("dynamics: {dynamics_step_us:.2} µs per 40 ms control step ({substeps} RK4 substeps, {:.0}× real time)", 0.04e6 / dynamics_step_us);
+        println!(
+            "dynamics: {dynamics_step_us:.2} µs per 40 ms control step ({substeps} RK4 substeps, {:.0}× real time)",
+            0.04e6 / dynamics_step_us
+        );
         println!("  one evaluation of the equations of motion: {rhs_eval_us:.3} µs ({} per step)", 4 * substeps);
         println!("  reading the outputs (s_B): {outputs_us:.3} µs");
         println!("environment: {env_step_us:.2} µs per step ({:.0}× real time); sensor grid with occlusion {sensor_us:.2} µs", 0.04e6 / env_step_us);

@@ -1,10 +1,10 @@
 //! `sttw eigen`: eigenvalues of the linearised bike, one speed or a sweep.
 
-use sttw_core::dynamics::{BenchmarkMatrices, BikeParams, Eigenvalue};
 use crate::plot::root_locus::{draw_root_locus, SweepPoint};
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
+use sttw_core::dynamics::{BenchmarkMatrices, BikeParams, Eigenvalue};
 
 /// Which parameter set.
 #[derive(Debug, Clone, Copy, clap::ValueEnum, Serialize)]
@@ -144,7 +144,14 @@ mod tests {
     #[test]
     fn a_speed_no_bicycle_has_is_refused_rather_than_iterated_forever() {
         let run_at = |speed: Option<f64>, sweep: Option<&str>| {
-            run(&EigenArgs { bike: BikeChoice::Benchmark, speed, sweep: sweep.map(String::from), plot: None, json: true }).map_err(|e| format!("{e:#}"))
+            run(&EigenArgs {
+                bike: BikeChoice::Benchmark,
+                speed,
+                sweep: sweep.map(String::from),
+                plot: None,
+                json: true,
+            })
+            .map_err(|e| format!("{e:#}"))
         };
         for v in [1e154, 1e308, -1e200, 100.5] {
             let e = run_at(Some(v), None).unwrap_err();

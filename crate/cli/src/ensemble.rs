@@ -2,12 +2,12 @@
 //! is the mean of theirs (plus a JSON naming the members), checked by
 //! loading it in tract and comparing with the members run one by one.
 
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
 use sttw_core::control::OnnxActor;
 use sttw_train::net_spec::NetSpec;
 use sttw_train::onnx_export::ensemble_to_onnx;
 use sttw_train::onnx_import::actor_from_onnx;
-use anyhow::{bail, Context, Result};
-use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct EnsembleArgs {
@@ -52,7 +52,9 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
         let b = std::fs::read(m).with_context(|| format!("--members: reading {}", m.display()))?;
         weights.push(actor_from_onnx(&b, NetSpec::default()).with_context(|| format!("--members {}", m.display()))?);
         // What `sttw export` wrote beside it, if anything.
-        let meta = std::fs::read_to_string(m.with_extension("json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+        let meta = std::fs::read_to_string(m.with_extension("json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
         described.push(serde_json::json!({"path": m.display().to_string(), "bytes": b.len(), "meta": meta}));
         bytes.push(b);
     }
@@ -74,7 +76,8 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
         "ensemble_max_error_nm": err,
     });
     let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
-    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n").with_context(|| format!("writing {}", meta_path.display()))?;
+    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n")
+        .with_context(|| format!("writing {}", meta_path.display()))?;
     println!(
         "wrote {} ({} members, {} bytes; tract matches the members' mean to {err:.1e} N m) and {}",
         args.out.display(),
@@ -115,17 +118,25 @@ mod tests {
         let bytes = std::fs::read(&out).unwrap();
         let all: Vec<Vec<u8>> = members.iter().map(|m| std::fs::read(m).unwrap()).collect();
         assert!(max_ensemble_error_nm(&bytes, &all, 8).unwrap() <= ENSEMBLE_TOLERANCE_NM);
-        let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
         assert_eq!(meta["members"].as_array().unwrap().len(), 2);
         assert_eq!(meta["members"][0]["meta"]["episodes"], 3300);
         assert!(meta["members"][1]["meta"].is_null());
 
         let missing = dir.join("missing.onnx");
-        let e = format!("{:#}", run(&EnsembleArgs { members: vec![members[0].clone(), missing], out: dir.join("x.onnx"), meta: None }).unwrap_err());
+        let e = format!(
+            "{:#}",
+            run(&EnsembleArgs { members: vec![members[0].clone(), missing], out: dir.join("x.onnx"), meta: None })
+                .unwrap_err()
+        );
         assert!(e.contains("missing.onnx"), "{e}");
         let junk = dir.join("junk.onnx");
         std::fs::write(&junk, b"not a model").unwrap();
-        let e = format!("{:#}", run(&EnsembleArgs { members: vec![junk], out: dir.join("y.onnx"), meta: None }).unwrap_err());
+        let e = format!(
+            "{:#}",
+            run(&EnsembleArgs { members: vec![junk], out: dir.join("y.onnx"), meta: None }).unwrap_err()
+        );
         assert!(e.contains("junk.onnx") && e.contains("not an ONNX model"), "{e}");
         assert!(!dir.join("x.onnx").exists() && !dir.join("y.onnx").exists(), "nothing is written on an error");
         let _ = std::fs::remove_dir_all(&dir);

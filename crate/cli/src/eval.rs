@@ -3,13 +3,13 @@
 //! trajectories of a terrain on one map (Figs. 12–14).
 
 use super::terrain_arg::{load_terrain, StepWarner};
-use sttw_core::control::OnnxActor;
-use sttw_core::env::{run_episode, Env, EnvParams, Scenario};
 use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
+use sttw_core::control::OnnxActor;
+use sttw_core::env::{run_episode, Env, EnvParams, Scenario};
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -85,7 +85,12 @@ pub fn run_warning_to(args: &EvalArgs, warnings: &mut impl std::io::Write) -> Re
     }
     // Seeds S … S + runs − 1 must all exist (no wrap to 0).
     if args.seed.checked_add(args.runs.max(1) - 1).is_none() {
-        anyhow::bail!("--seed {} with --runs {}: the seeds would pass {} (u64's largest)", args.seed, args.runs, u64::MAX);
+        anyhow::bail!(
+            "--seed {} with --runs {}: the seeds would pass {} (u64's largest)",
+            args.seed,
+            args.runs,
+            u64::MAX
+        );
     }
     let mut runs = Vec::new();
     let params = EnvParams::default();
@@ -103,7 +108,11 @@ pub fn run_warning_to(args: &EvalArgs, warnings: &mut impl std::io::Write) -> Re
             let wall = t0.elapsed().as_secs_f64();
             if let Some(d) = &args.plot_dir {
                 let path = d.join(format!("{}_{}_{seed}.png", env.terrain().file_stem(), args.scenario.as_str()));
-                let title = format!("td3 on {tname}, scenario {}, seed {seed}: {}", args.scenario.as_str(), out.termination.as_str());
+                let title = format!(
+                    "td3 on {tname}, scenario {}, seed {seed}: {}",
+                    args.scenario.as_str(),
+                    out.termination.as_str()
+                );
                 crate::plot::episode::draw_episode(env.terrain(), &out.trace, &title, &path)?;
                 overlays.push(Trajectory {
                     label: format!("seed {seed}: {}", out.termination.as_str()),
@@ -164,7 +173,14 @@ fn run_suite(args: &EvalArgs, dir: &std::path::Path) -> Result<()> {
     }
     let s = suite::load_suite(dir)?;
     let driver = suite::Driver { controller: &args.controller, actor_onnx: bytes.as_deref() };
-    let runs = suite::evaluate(&suite::entries(&s), &driver, args.scenario, args.runs, args.seed, args.threads.unwrap_or_else(suite::default_threads))?;
+    let runs = suite::evaluate(
+        &suite::entries(&s),
+        &driver,
+        args.scenario,
+        args.runs,
+        args.seed,
+        args.threads.unwrap_or_else(suite::default_threads),
+    )?;
     let report = suite::SuiteReport {
         suite: dir.display().to_string(),
         split: s.index.split.clone(),

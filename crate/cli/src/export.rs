@@ -1,6 +1,10 @@
 //! `sttw export`: a run's actor as ONNX (plus a JSON of how it was made),
 //! checked by loading it in tract and comparing with libtorch.
 
+use anyhow::{bail, Context, Result};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::{Path, PathBuf};
 use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_core::env::S_B_LEN;
@@ -8,10 +12,6 @@ use sttw_train::checkpoint;
 use sttw_train::net_spec::STATE_SCALE;
 use sttw_train::onnx_export::actor_to_onnx;
 use sttw_train::{build_learner, Learner};
-use anyhow::{bail, Context, Result};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
@@ -98,7 +98,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         // The averaged actor is loaded from a scratch checkpoint holding it.
         let scratch = std::env::temp_dir().join(format!("sttw-export-average-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&scratch);
-        let loaded = sttw_train::weight_average::average_actors(&all, &scratch).map_err(anyhow::Error::from).and_then(|()| load_learner(&scratch));
+        let loaded = sttw_train::weight_average::average_actors(&all, &scratch)
+            .map_err(anyhow::Error::from)
+            .and_then(|()| load_learner(&scratch));
         let _ = std::fs::remove_dir_all(&scratch);
         let (state, learner) = loaded?;
         (state, learner, all.iter().map(|p| p.display().to_string()).collect::<Vec<_>>())
@@ -116,9 +118,13 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     // The evaluation goes beside the model, not into its metadata.
     let evaluation_file = match &args.eval_json {
         Some(p) => {
-            let v = serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?).with_context(|| format!("reading {}", p.display()))?;
+            let v = serde_json::from_str::<serde_json::Value>(
+                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+            )
+            .with_context(|| format!("reading {}", p.display()))?;
             let dest = args.out.with_extension("eval.json");
-            std::fs::write(&dest, serde_json::to_string_pretty(&v)? + "\n").with_context(|| format!("writing {}", dest.display()))?;
+            std::fs::write(&dest, serde_json::to_string_pretty(&v)? + "\n")
+                .with_context(|| format!("writing {}", dest.display()))?;
             dest.file_name().map(|n| n.to_string_lossy().to_string())
         }
         None => None,

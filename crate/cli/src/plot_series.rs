@@ -41,7 +41,14 @@ pub fn run(args: &PlotSeriesArgs) -> Result<()> {
     let series = parse_series_csv(&text).with_context(|| format!("{}", args.csv.display()))?;
     let hlines = args.hline.iter().map(|h| parse_hline(h)).collect::<Result<Vec<_>>>()?;
     let out = args.out.clone().unwrap_or_else(|| args.csv.with_extension("png"));
-    let chart = SeriesChart { title: &args.title, x_label: &args.x_label, y_label: &args.y_label, hlines: &hlines, size_px: (0, 0), legend: args.legend };
+    let chart = SeriesChart {
+        title: &args.title,
+        x_label: &args.x_label,
+        y_label: &args.y_label,
+        hlines: &hlines,
+        size_px: (0, 0),
+        legend: args.legend,
+    };
     draw_series(&series, &chart, &out)?;
     println!("wrote {} ({} series)", out.display(), series.len());
     Ok(())

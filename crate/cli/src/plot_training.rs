@@ -100,7 +100,13 @@ pub fn run(args: &PlotTrainingArgs) -> Result<()> {
             .y_label_area_size(55)
             .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
             .map_err(|e| err(&e))?;
-        chart.configure_mesh().x_desc("episode").y_desc(unit).label_style(("sans-serif", 13)).draw().map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc(unit)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
         chart
             .draw_series(LineSeries::new(ep.iter().copied().zip(ys.iter().copied()), BLUE.stroke_width(2)))
             .map_err(|e| err(&e))?

@@ -1,14 +1,14 @@
 //! `sttw run`: one episode of a controller on a terrain.
 
 use super::terrain_arg::{load_terrain, StepWarner};
-use sttw_core::control::Controller;
-use sttw_core::controllers::{build_controller, controller_info, ControllerError, ControllerOptions};
-use sttw_core::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use sttw_core::control::Controller;
+use sttw_core::controllers::{build_controller, controller_info, ControllerError, ControllerOptions};
+use sttw_core::env::{run_episode, Env, EnvParams, RewardKind, Scenario, TraceRow};
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -144,13 +144,20 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
         (Some(_), other) => anyhow::bail!("--policy: the {other} controller takes no actor (only td3 does)"),
         (None, _) => None,
     };
-    let options = ControllerOptions { k_rid_deg_per_m: Some(args.k_rid), rrt_seed: args.seed, actor_onnx: actor.as_deref() };
+    let options =
+        ControllerOptions { k_rid_deg_per_m: Some(args.k_rid), rrt_seed: args.seed, actor_onnx: actor.as_deref() };
     let built = build_controller(&args.controller, env, env.info(), &options).map_err(|e| match e {
-        ControllerError::NoActor => anyhow::anyhow!("--controller td3 needs --policy FILE.onnx (e.g. models/td3_actor.onnx)"),
+        ControllerError::NoActor => {
+            anyhow::anyhow!("--controller td3 needs --policy FILE.onnx (e.g. models/td3_actor.onnx)")
+        }
         e => e.into(),
     })?;
     if let Some(Err(e)) = built.plan.as_ref().map(|p| &p.result) {
-        eprintln!("{}: no path ({e}); following {}", args.controller, if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" });
+        eprintln!(
+            "{}: no path ({e}); following {}",
+            args.controller,
+            if e.partial_path().len() >= 2 { "the partial path" } else { "the line ahead" }
+        );
     }
     Ok(built.controller)
 }
@@ -159,12 +166,26 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
 pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
     let write = || -> std::io::Result<()> {
         let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(f, "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward")?;
+        writeln!(
+            f,
+            "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward"
+        )?;
         for r in rows {
             writeln!(
                 f,
                 "{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.t_s, r.x_m, r.y_m, r.front_x_m, r.front_y_m, r.heading_rad, r.speed_mps, r.steer_rad, r.roll_rad, r.yaw_rad, r.steer_torque_nm, r.reward
+                r.t_s,
+                r.x_m,
+                r.y_m,
+                r.front_x_m,
+                r.front_y_m,
+                r.heading_rad,
+                r.speed_mps,
+                r.steer_rad,
+                r.roll_rad,
+                r.yaw_rad,
+                r.steer_torque_nm,
+                r.reward
             )?;
         }
         f.flush()
@@ -227,7 +248,20 @@ mod tests {
         }
         assert_eq!(k_rid_deg_per_m("5.5"), Ok(5.5));
         if Path::new("/dev/full").exists() {
-            let row = TraceRow { t_s: 0.0, x_m: 0.0, y_m: 0.0, front_x_m: 0.0, front_y_m: 0.0, heading_rad: 0.0, speed_mps: 0.0, steer_rad: 0.0, roll_rad: 0.0, yaw_rad: 0.0, steer_torque_nm: 0.0, reward: 0.0 };
+            let row = TraceRow {
+                t_s: 0.0,
+                x_m: 0.0,
+                y_m: 0.0,
+                front_x_m: 0.0,
+                front_y_m: 0.0,
+                heading_rad: 0.0,
+                speed_mps: 0.0,
+                steer_rad: 0.0,
+                roll_rad: 0.0,
+                yaw_rad: 0.0,
+                steer_torque_nm: 0.0,
+                reward: 0.0,
+            };
             let e = format!("{:#}", write_trace(Path::new("/dev/full"), &vec![row; 10_000]).unwrap_err());
             assert!(e.contains("/dev/full"), "{e}");
         }

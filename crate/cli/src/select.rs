@@ -75,11 +75,14 @@ pub struct Selection {
 pub fn snapshots(run: &Path) -> Result<Vec<(u64, PathBuf)>> {
     let dir = run.join(ACTORS_DIR);
     let mut out = Vec::new();
-    let entries = std::fs::read_dir(&dir).with_context(|| format!("{}: no actor snapshots (schedule.actor_snapshot_every_episodes)", dir.display()))?;
+    let entries = std::fs::read_dir(&dir)
+        .with_context(|| format!("{}: no actor snapshots (schedule.actor_snapshot_every_episodes)", dir.display()))?;
     for e in entries {
         let path = e?.path();
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-        if let Some(ep) = name.strip_prefix("actor-").and_then(|r| r.strip_suffix(".onnx")).and_then(|n| n.parse::<u64>().ok()) {
+        if let Some(ep) =
+            name.strip_prefix("actor-").and_then(|r| r.strip_suffix(".onnx")).and_then(|n| n.parse::<u64>().ok())
+        {
             out.push((ep, path));
         }
     }
@@ -93,7 +96,14 @@ fn read_weights(path: &Path) -> Result<sttw_train::ActorWeights> {
 }
 
 fn passes(s: &Suite, onnx: &[u8], threads: usize) -> Result<u64> {
-    let runs = suite::evaluate(&suite::entries(s), &Driver { controller: "td3", actor_onnx: Some(onnx) }, Scenario::None, 1, 0, threads)?;
+    let runs = suite::evaluate(
+        &suite::entries(s),
+        &Driver { controller: "td3", actor_onnx: Some(onnx) },
+        Scenario::None,
+        1,
+        0,
+        threads,
+    )?;
     Ok(runs.iter().filter(|r| r.completed).count() as u64)
 }
 
@@ -123,30 +133,50 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     // Every snapshot a candidate needs, read once: the averaged ones reach
     // `average_of − 1` snapshots back from the first candidate.
     let reach = if rule.average_of > 1 { first.saturating_sub(rule.average_of - 1) } else { first };
-    let weights: Vec<Option<sttw_train::ActorWeights>> =
-        (0..all.len()).map(|i| if i >= reach && rule.average_of > 1 { read_weights(&all[i].1).map(Some) } else { Ok(None) }).collect::<Result<_>>()?;
+    let weights: Vec<Option<sttw_train::ActorWeights>> = (0..all.len())
+        .map(|i| if i >= reach && rule.average_of > 1 { read_weights(&all[i].1).map(Some) } else { Ok(None) })
+        .collect::<Result<_>>()?;
     let mut candidates: Vec<(Candidate, Vec<u8>)> = Vec::new();
     for k in first..all.len() {
         let (ep, path) = &all[k];
         let stem = |p: &Path| p.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
         let bytes = crate::files::read_policy(path)?;
-        let c = |name: String, snaps: Vec<String>| Candidate { name, snapshots: snaps, episode: *ep, validation_passed: 0, validation_total: validation.terrains.len() as u64, gate_passed: None, gate_total: None };
+        let c = |name: String, snaps: Vec<String>| Candidate {
+            name,
+            snapshots: snaps,
+            episode: *ep,
+            validation_passed: 0,
+            validation_total: validation.terrains.len() as u64,
+            gate_passed: None,
+            gate_total: None,
+        };
         candidates.push((c(stem(path), vec![stem(path)]), bytes));
         if rule.average_of > 1 && k + 1 >= rule.average_of {
             let group = &all[k + 1 - rule.average_of..=k];
-            let members: Vec<sttw_train::ActorWeights> = weights[k + 1 - rule.average_of..=k].iter().flatten().cloned().collect();
+            let members: Vec<sttw_train::ActorWeights> =
+                weights[k + 1 - rule.average_of..=k].iter().flatten().cloned().collect();
             let mean = actor_to_onnx(&mean_of_weights(&members)?);
             let names: Vec<String> = group.iter().map(|(_, p)| stem(p)).collect();
             candidates.push((c(format!("mean of {} … {}", names[0], names[names.len() - 1]), names), mean));
         }
     }
-    eprintln!("ranking {} candidates on {} ({} runways)", candidates.len(), suite_dir.display(), validation.terrains.len());
+    eprintln!(
+        "ranking {} candidates on {} ({} runways)",
+        candidates.len(),
+        suite_dir.display(),
+        validation.terrains.len()
+    );
     for (c, bytes) in &mut candidates {
         c.validation_passed = passes(&validation, bytes, threads).with_context(|| c.name.clone())?;
         eprintln!("  {:<40} {}/{}", c.name, c.validation_passed, c.validation_total);
     }
     // Rank: passes, then the later episode, then the single snapshot.
-    candidates.sort_by(|(a, _), (b, _)| b.validation_passed.cmp(&a.validation_passed).then(b.episode.cmp(&a.episode)).then(a.snapshots.len().cmp(&b.snapshots.len())));
+    candidates.sort_by(|(a, _), (b, _)| {
+        b.validation_passed
+            .cmp(&a.validation_passed)
+            .then(b.episode.cmp(&a.episode))
+            .then(a.snapshots.len().cmp(&b.snapshots.len()))
+    });
     let mut chosen = None;
     if let Some(g) = &gate {
         for (i, (c, bytes)) in candidates.iter_mut().enumerate() {
@@ -163,7 +193,9 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     let chosen = chosen.unwrap_or(0);
     let (pick, bytes) = &candidates[chosen];
     let meta_path = args.run.join(ACTORS_DIR).join(format!("actor-{:06}.json", pick.episode));
-    let at: SnapshotMeta = serde_json::from_str(&std::fs::read_to_string(&meta_path).with_context(|| format!("reading {}", meta_path.display()))?)?;
+    let at: SnapshotMeta = serde_json::from_str(
+        &std::fs::read_to_string(&meta_path).with_context(|| format!("reading {}", meta_path.display()))?,
+    )?;
     let selection = Selection {
         run: args.run.display().to_string(),
         rule,
@@ -186,7 +218,10 @@ pub fn run(args: &SelectArgs) -> Result<()> {
             pick.validation_total,
             selection.suite,
             match (pick.gate_passed, pick.gate_total) {
-                (Some(p), Some(t)) => format!("{p}/{t}{}", if gate_passed { "" } else { ": no candidate passed it, the top-ranked is chosen" }),
+                (Some(p), Some(t)) => format!(
+                    "{p}/{t}{}",
+                    if gate_passed { "" } else { ": no candidate passed it, the top-ranked is chosen" }
+                ),
                 _ => "none".into(),
             },
             args.run.join("selected.onnx").display()
@@ -207,7 +242,9 @@ fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
     if let Ok(text) = std::fs::read_to_string(&path) {
         for line in text.lines().skip(1) {
             let f: Vec<&str> = line.split(',').collect();
-            if let (Some(Ok(ep)), Some(Ok(total))) = (f.first().map(|v| v.parse::<u64>()), f.get(4).map(|v| v.parse::<usize>())) {
+            if let (Some(Ok(ep)), Some(Ok(total))) =
+                (f.first().map(|v| v.parse::<u64>()), f.get(4).map(|v| v.parse::<usize>()))
+            {
                 if total == validation.terrains.len() {
                     known.insert(ep, line.to_string());
                 }
@@ -220,7 +257,10 @@ fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
         let line = match known.get(&ep) {
             Some(l) => l.clone(),
             None => {
-                let meta: SnapshotMeta = serde_json::from_str(&std::fs::read_to_string(snap.with_extension("json")).with_context(|| format!("reading {}", snap.with_extension("json").display()))?)?;
+                let meta: SnapshotMeta = serde_json::from_str(
+                    &std::fs::read_to_string(snap.with_extension("json"))
+                        .with_context(|| format!("reading {}", snap.with_extension("json").display()))?,
+                )?;
                 let p = passes(validation, &crate::files::read_policy(&snap)?, threads)?;
                 eprintln!("  episode {ep}: {p}/{}", validation.terrains.len());
                 format!("{ep},{:.1},{},{p},{}", meta.wall_time_s, meta.total_steps, validation.terrains.len())
@@ -266,7 +306,11 @@ mod tests {
     fn select_ranks_snapshots_and_their_means_on_validation_and_refuses_a_test_split() {
         let base = crate::scratch("select");
         let bench = base.join("bench");
-        suite::build(&suite::BuildArgs { out: bench.clone(), validation: 3, test: 1, threads: Some(2) }, &suite::SuitePlan::default()).unwrap();
+        suite::build(
+            &suite::BuildArgs { out: bench.clone(), validation: 3, test: 1, threads: Some(2) },
+            &suite::SuitePlan::default(),
+        )
+        .unwrap();
         std::fs::create_dir_all(&base).unwrap();
         let cfg = base.join("recipe.toml");
         let rule = format!(
@@ -279,15 +323,24 @@ mod tests {
         train(&TrainArgs::of(cfg, run_dir.clone()), false).unwrap();
         let args = SelectArgs { run: run_dir.clone(), suite: None, threads: Some(2), json: true, curve: false };
         run(&args).unwrap();
-        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run_dir.join("selection.json")).unwrap()).unwrap();
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join("selection.json")).unwrap()).unwrap();
         let names: Vec<&str> = s["ranked"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
-        assert_eq!(names.len(), 4, "the last two snapshots and, for each, the mean of it and the one before: {names:?}");
+        assert_eq!(
+            names.len(),
+            4,
+            "the last two snapshots and, for each, the mean of it and the one before: {names:?}"
+        );
         assert!(names.contains(&"mean of actor-000002 … actor-000003"), "{names:?}");
         let ranked = s["ranked"].as_array().unwrap();
-        assert!(ranked.windows(2).all(|w| w[0]["validation_passed"].as_u64() >= w[1]["validation_passed"].as_u64()), "in rank order");
+        assert!(
+            ranked.windows(2).all(|w| w[0]["validation_passed"].as_u64() >= w[1]["validation_passed"].as_u64()),
+            "in rank order"
+        );
         let bytes = std::fs::read(run_dir.join("selected.onnx")).unwrap();
         sttw_core::control::OnnxActor::from_bytes(&bytes).unwrap();
-        let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run_dir.join("selected.json")).unwrap()).unwrap();
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join("selected.json")).unwrap()).unwrap();
         assert_eq!(meta["recipe"]["select"]["last_snapshots"], 2);
         run(&SelectArgs { curve: true, ..args.clone() }).unwrap();
         let curve = std::fs::read_to_string(run_dir.join(CURVE_FILE)).unwrap();

@@ -148,7 +148,12 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
     let mut configs = Vec::new();
     for path in arm_files(args)? {
         let cfg = sttw_train::TrainConfig::load(&path, &sets).with_context(|| format!("arm {}", path.display()))?;
-        arms.push(Arm { name: arm_name(&path), algo: cfg.run.algo.as_str().into(), reward: cfg.run.reward.as_str().into(), gamma: cfg.learner.gamma });
+        arms.push(Arm {
+            name: arm_name(&path),
+            algo: cfg.run.algo.as_str().into(),
+            reward: cfg.run.reward.as_str().into(),
+            gamma: cfg.learner.gamma,
+        });
         configs.push((path, cfg));
     }
     std::fs::create_dir_all(&args.out)?;
@@ -168,8 +173,14 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
                 eprintln!("[{k}/{total}] {} seed {seed}: done ({done} episodes)", arm.name);
                 continue;
             }
-            eprintln!("[{k}/{total}] {} seed {seed}: training from episode {done} to {} in {}", arm.name, args.episodes, dir.display());
-            let targs = TrainArgs { sets: sets.clone(), seed: Some(seed), resume: done > 0, ..TrainArgs::of(path, &dir) };
+            eprintln!(
+                "[{k}/{total}] {} seed {seed}: training from episode {done} to {} in {}",
+                arm.name,
+                args.episodes,
+                dir.display()
+            );
+            let targs =
+                TrainArgs { sets: sets.clone(), seed: Some(seed), resume: done > 0, ..TrainArgs::of(path, &dir) };
             let st = train(&targs, true).with_context(|| format!("{} seed {seed}", arm.name))?;
             eprintln!(
                 "[{k}/{total}] {} seed {seed}: {} episodes, {:.0} s, avg30 max distance {:.1} m, first full pass {:?}",
@@ -181,7 +192,12 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
             );
         }
     }
-    eprintln!("study {} done: `sttw study --name {} --out {} --report` draws it", args.name.as_str(), args.name.as_str(), args.out.display());
+    eprintln!(
+        "study {} done: `sttw study --name {} --out {} --report` draws it",
+        args.name.as_str(),
+        args.name.as_str(),
+        args.out.display()
+    );
     Ok(())
 }
 
@@ -251,7 +267,8 @@ fn band(series: &[&Vec<f64>]) -> Vec<(f64, f64, f64)> {
 
 fn report(args: &StudyArgs) -> Result<()> {
     let file = study_file(args);
-    let text = std::fs::read_to_string(&file).map_err(|e| anyhow::anyhow!("{}: {e} (a study is reported from what its training wrote)", file.display()))?;
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| anyhow::anyhow!("{}: {e} (a study is reported from what its training wrote)", file.display()))?;
     #[derive(serde::Deserialize)]
     struct Record {
         arms: Vec<Arm>,
@@ -313,11 +330,29 @@ fn report(args: &StudyArgs) -> Result<()> {
         let passes = r.first_pass_list();
         csv += &format!(
             "{},{},{},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.0}\n",
-            r.arm, r.seeds, r.episodes, passes.replace(", ", ";"), r.final_avg_return_mean, r.final_avg_return_sd, r.final_avg_max_distance_m_mean, r.final_avg_max_distance_m_sd, r.best_avg_max_distance_m, r.wall_time_s_mean
+            r.arm,
+            r.seeds,
+            r.episodes,
+            passes.replace(", ", ";"),
+            r.final_avg_return_mean,
+            r.final_avg_return_sd,
+            r.final_avg_max_distance_m_mean,
+            r.final_avg_max_distance_m_sd,
+            r.best_avg_max_distance_m,
+            r.wall_time_s_mean
         );
         md += &format!(
             "| {} | {} | {} | {} | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.1} | {:.0} |\n",
-            r.arm, r.seeds, r.episodes, passes, r.final_avg_return_mean, r.final_avg_return_sd, r.final_avg_max_distance_m_mean, r.final_avg_max_distance_m_sd, r.best_avg_max_distance_m, r.wall_time_s_mean
+            r.arm,
+            r.seeds,
+            r.episodes,
+            passes,
+            r.final_avg_return_mean,
+            r.final_avg_return_sd,
+            r.final_avg_max_distance_m_mean,
+            r.final_avg_max_distance_m_sd,
+            r.best_avg_max_distance_m,
+            r.wall_time_s_mean
         );
     }
     std::fs::write(out_dir.join(format!("{name}.csv")), csv)?;
@@ -329,7 +364,11 @@ fn report(args: &StudyArgs) -> Result<()> {
 
 impl ArmRow {
     fn first_pass_list(&self) -> String {
-        self.first_full_pass.iter().map(|p| p.map(|e| e.to_string()).unwrap_or_else(|| "–".into())).collect::<Vec<_>>().join(", ")
+        self.first_full_pass
+            .iter()
+            .map(|p| p.map(|e| e.to_string()).unwrap_or_else(|| "–".into()))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -352,7 +391,11 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
         let hi = all.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
         let pad = ((hi - lo) * 0.05).max(0.5);
         let caption = if panel == 0 {
-            format!("{} (a): average reward of the last {w} episodes ({} study, mean and min–max over {seeds} seeds)", args.name.figure(), args.name.as_str())
+            format!(
+                "{} (a): average reward of the last {w} episodes ({} study, mean and min–max over {seeds} seeds)",
+                args.name.figure(),
+                args.name.as_str()
+            )
         } else {
             format!("{} (b): average max distance of the last {w} episodes", args.name.figure())
         };
@@ -377,7 +420,10 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
             poly.extend(ys.iter().enumerate().rev().map(|(k, v)| ((k + 1) as f64, v.1)));
             chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.15).filled()))).map_err(|e| err(&e))?;
             chart
-                .draw_series(LineSeries::new(ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.0)), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.0)),
+                    c.stroke_width(2),
+                ))
                 .map_err(|e| err(&e))?
                 .label(b.0.clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
@@ -402,12 +448,24 @@ mod tests {
     #[test]
     fn every_study_has_the_papers_arms() {
         let arms = |name: StudyName| -> Vec<sttw_train::TrainConfig> {
-            let args = StudyArgs { name, arms: Some(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/study-{}", name.as_str()))), ..report_args(PathBuf::new()) };
+            let args = StudyArgs {
+                name,
+                arms: Some(
+                    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/study-{}", name.as_str())),
+                ),
+                ..report_args(PathBuf::new())
+            };
             arm_files(&args).unwrap().iter().map(|p| sttw_train::TrainConfig::load(p, &[]).unwrap()).collect()
         };
-        assert_eq!(arms(StudyName::Algorithms).iter().map(|a| a.run.algo.as_str()).collect::<Vec<_>>(), ["td3", "ddpg", "sac", "ddqn"]);
+        assert_eq!(
+            arms(StudyName::Algorithms).iter().map(|a| a.run.algo.as_str()).collect::<Vec<_>>(),
+            ["td3", "ddpg", "sac", "ddqn"]
+        );
         assert_eq!(arms(StudyName::Gamma).iter().map(|a| a.learner.gamma).collect::<Vec<_>>(), [0.995, 0.998, 0.999]);
-        assert_eq!(arms(StudyName::Rewards).iter().map(|a| a.run.reward.as_str()).collect::<Vec<_>>(), ["r0", "r1", "r2"]);
+        assert_eq!(
+            arms(StudyName::Rewards).iter().map(|a| a.run.reward.as_str()).collect::<Vec<_>>(),
+            ["r0", "r1", "r2"]
+        );
         // The arms differ only where their study does.
         let algos = arms(StudyName::Algorithms);
         assert!(algos.iter().all(|a| a.tuning == algos[0].tuning && a.learner.gamma == 0.998));
@@ -415,7 +473,17 @@ mod tests {
     }
 
     fn report_args(out: PathBuf) -> StudyArgs {
-        StudyArgs { name: StudyName::Rewards, episodes: 40, seeds: 2, out, report: true, report_dir: None, arms: None, sets: Vec::new(), window: 30 }
+        StudyArgs {
+            name: StudyName::Rewards,
+            episodes: 40,
+            seeds: 2,
+            out,
+            report: true,
+            report_dir: None,
+            arms: None,
+            sets: Vec::new(),
+            window: 30,
+        }
     }
 
     #[test]
@@ -437,8 +505,17 @@ mod tests {
         let args = report_args(dir.clone());
         let e = report(&args).unwrap_err().to_string();
         assert!(e.contains("study-rewards.json"), "{e}");
-        let arm = |name: &str, reward: &str| Arm { name: name.into(), algo: "td3".into(), reward: reward.into(), gamma: 0.998 };
-        std::fs::write(study_file(&args), serde_json::json!({"arms": [arm("r0", "r0"), arm("r1", "r1"), arm("r2", "r2")]}).to_string()).unwrap();
+        let arm = |name: &str, reward: &str| Arm {
+            name: name.into(),
+            algo: "td3".into(),
+            reward: reward.into(),
+            gamma: 0.998,
+        };
+        std::fs::write(
+            study_file(&args),
+            serde_json::json!({"arms": [arm("r0", "r0"), arm("r1", "r1"), arm("r2", "r2")]}).to_string(),
+        )
+        .unwrap();
         report(&args).unwrap();
         let csv = std::fs::read_to_string(dir.join("rewards.csv")).unwrap();
         assert!(csv.contains("r0,2,40,30;31,"), "{csv}");

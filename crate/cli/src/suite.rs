@@ -49,7 +49,11 @@ pub struct SuitePlan {
 
 impl Default for SuitePlan {
     fn default() -> Self {
-        Self { validation_seed_base: 40_000_000, test_seed_base: 50_000_000, difficulties: vec![0.0, 0.25, 0.5, 0.75, 1.0] }
+        Self {
+            validation_seed_base: 40_000_000,
+            test_seed_base: 50_000_000,
+            difficulties: vec![0.0, 0.25, 0.5, 0.75, 1.0],
+        }
     }
 }
 
@@ -129,16 +133,29 @@ pub fn parse_index(text: &str, origin: &str) -> Result<SuiteIndex, SuiteError> {
     }
     let mut seen = std::collections::BTreeSet::new();
     for (i, r) in index.runways.iter().enumerate() {
-        let rbad = |message: String| SuiteError::Runway { path: origin.to_string(), index: i, file: r.file.chars().take(80).collect(), message };
-        let plain = !r.file.is_empty() && r.file.len() <= 128 && r.file.ends_with(".json") && r.file.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) && !r.file.starts_with('.');
+        let rbad = |message: String| SuiteError::Runway {
+            path: origin.to_string(),
+            index: i,
+            file: r.file.chars().take(80).collect(),
+            message,
+        };
+        let plain = !r.file.is_empty()
+            && r.file.len() <= 128
+            && r.file.ends_with(".json")
+            && r.file.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            && !r.file.starts_with('.');
         if !plain {
-            return Err(rbad("the file must be a bare name (letters, digits, - _ .) ending in .json, beside the index".into()));
+            return Err(rbad(
+                "the file must be a bare name (letters, digits, - _ .) ending in .json, beside the index".into(),
+            ));
         }
         if !seen.insert(r.file.clone()) {
             return Err(rbad("listed twice".into()));
         }
         match &r.source {
-            RunwaySource::Generator { difficulty, .. } if !(difficulty.is_finite() && (0.0..=1.0).contains(difficulty)) => {
+            RunwaySource::Generator { difficulty, .. }
+                if !(difficulty.is_finite() && (0.0..=1.0).contains(difficulty)) =>
+            {
                 return Err(rbad(format!("difficulty {difficulty} is not in [0, 1]")));
             }
             RunwaySource::Builtin { name } if !BUILTIN_NAMES.contains(&name.as_str()) => {
@@ -147,7 +164,11 @@ pub fn parse_index(text: &str, origin: &str) -> Result<SuiteIndex, SuiteError> {
             _ => {}
         }
         if let Some(k) = r.baselines.keys().find(|k| !BASELINES.contains(&k.as_str())) {
-            return Err(rbad(format!("baseline `{}` is not one of {}", k.chars().take(64).collect::<String>(), BASELINES.join(", "))));
+            return Err(rbad(format!(
+                "baseline `{}` is not one of {}",
+                k.chars().take(64).collect::<String>(),
+                BASELINES.join(", ")
+            )));
         }
     }
     Ok(index)
@@ -156,13 +177,16 @@ pub fn parse_index(text: &str, origin: &str) -> Result<SuiteIndex, SuiteError> {
 /// Reads the split in `dir` (its index and every runway file).
 pub fn load_suite(dir: &Path) -> Result<Suite> {
     let index_path = dir.join(INDEX_FILE);
-    let bytes = read_bounded(&index_path, MAX_INDEX_BYTES, "suite index").with_context(|| format!("--suite {}: a split directory holds {INDEX_FILE} (sttw suite build)", dir.display()))?;
+    let bytes = read_bounded(&index_path, MAX_INDEX_BYTES, "suite index").with_context(|| {
+        format!("--suite {}: a split directory holds {INDEX_FILE} (sttw suite build)", dir.display())
+    })?;
     let text = std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", index_path.display()))?;
     let index = parse_index(text, &index_path.display().to_string())?;
     let mut terrains = Vec::with_capacity(index.runways.len());
     for (i, r) in index.runways.iter().enumerate() {
         let path = dir.join(&r.file);
-        let bytes = read_bounded(&path, MAX_RUNWAY_BYTES, "runway file").with_context(|| format!("{}: runway {i}", index_path.display()))?;
+        let bytes = read_bounded(&path, MAX_RUNWAY_BYTES, "runway file")
+            .with_context(|| format!("{}: runway {i}", index_path.display()))?;
         let text = std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", path.display()))?;
         terrains.push(Terrain::from_json(text).with_context(|| format!("{}: runway {i}", path.display()))?);
     }
@@ -197,7 +221,14 @@ pub struct SuiteRun {
 /// Runs `driver` on every terrain of `terrains` under `scenario`, `runs`
 /// seeded runs each (seeds `seed` … `seed + runs − 1`), on `threads`
 /// threads. Results come in runway order, whatever the thread count.
-pub fn evaluate(terrains: &[(String, Option<f64>, &Terrain)], driver: &Driver, scenario: Scenario, runs: u64, seed: u64, threads: usize) -> Result<Vec<SuiteRun>> {
+pub fn evaluate(
+    terrains: &[(String, Option<f64>, &Terrain)],
+    driver: &Driver,
+    scenario: Scenario,
+    runs: u64,
+    seed: u64,
+    threads: usize,
+) -> Result<Vec<SuiteRun>> {
     if seed.checked_add(runs.max(1) - 1).is_none() {
         bail!("--seed {seed} with --runs {runs}: the seeds would pass {} (u64's largest)", u64::MAX);
     }
@@ -211,13 +242,17 @@ pub fn evaluate(terrains: &[(String, Option<f64>, &Terrain)], driver: &Driver, s
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some((file, difficulty, terrain)) = terrains.get(i) else { return Ok(out) };
-                        let runs = runs_on(i, file, *difficulty, terrain, driver, scenario, runs, seed).with_context(|| format!("{} on {file}", driver.controller))?;
+                        let runs = runs_on(i, file, *difficulty, terrain, driver, scenario, runs, seed)
+                            .with_context(|| format!("{} on {file}", driver.controller))?;
                         out.push((i, runs));
                     }
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("an evaluation thread panicked")))).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("an evaluation thread panicked"))))
+            .collect()
     });
     let mut all = Vec::new();
     for r in results {
@@ -228,7 +263,16 @@ pub fn evaluate(terrains: &[(String, Option<f64>, &Terrain)], driver: &Driver, s
 }
 
 #[allow(clippy::too_many_arguments)]
-fn runs_on(i: usize, file: &str, difficulty: Option<f64>, terrain: &Terrain, driver: &Driver, scenario: Scenario, runs: u64, seed: u64) -> Result<Vec<SuiteRun>> {
+fn runs_on(
+    i: usize,
+    file: &str,
+    difficulty: Option<f64>,
+    terrain: &Terrain,
+    driver: &Driver,
+    scenario: Scenario,
+    runs: u64,
+    seed: u64,
+) -> Result<Vec<SuiteRun>> {
     let mut env = Env::new(terrain.clone(), EnvParams::default(), scenario)?;
     let features = FeatureParams::default();
     let mut out = Vec::new();
@@ -296,7 +340,14 @@ impl Rate {
     }
 
     pub fn text(&self) -> String {
-        format!("{:>4}/{:<4} {:5.1}% [{:4.1}, {:5.1}]", self.passed, self.total, 100.0 * self.rate, 100.0 * self.lo95, 100.0 * self.hi95)
+        format!(
+            "{:>4}/{:<4} {:5.1}% [{:4.1}, {:5.1}]",
+            self.passed,
+            self.total,
+            100.0 * self.rate,
+            100.0 * self.lo95,
+            100.0 * self.hi95
+        )
     }
 }
 
@@ -345,31 +396,48 @@ pub fn summarise(index: &SuiteIndex, runs: &[SuiteRun]) -> Vec<GroupReport> {
     keys.into_iter()
         .map(|key| {
             let in_group = |d: Option<f64>| key == "all" || group_key(d) == key;
-            let runways: Vec<(usize, &SuiteRunway)> = index.runways.iter().enumerate().filter(|(_, r)| in_group(r.difficulty())).collect();
+            let runways: Vec<(usize, &SuiteRunway)> =
+                index.runways.iter().enumerate().filter(|(_, r)| in_group(r.difficulty())).collect();
             let mine: Vec<&SuiteRun> = runs.iter().filter(|r| in_group(r.difficulty)).collect();
             let passable = |i: usize| index.runways[i].planner_passes();
             let all = Rate::of(mine.iter().filter(|r| r.completed).count() as u64, mine.len() as u64);
             let pp: Vec<&&SuiteRun> = mine.iter().filter(|r| passable(r.runway)).collect();
             let planner_passable = Rate::of(pp.iter().filter(|r| r.completed).count() as u64, pp.len() as u64);
-            let fail_runways: Vec<usize> = runways.iter().filter(|(_, r)| !r.planner_passes()).map(|(i, _)| *i).collect();
-            let passed_where_planners_fail = fail_runways.iter().filter(|&&i| {
-                let of_it: Vec<&&SuiteRun> = mine.iter().filter(|r| r.runway == i).collect();
-                !of_it.is_empty() && of_it.iter().all(|r| r.completed)
-            }).count() as u64;
+            let fail_runways: Vec<usize> =
+                runways.iter().filter(|(_, r)| !r.planner_passes()).map(|(i, _)| *i).collect();
+            let passed_where_planners_fail = fail_runways
+                .iter()
+                .filter(|&&i| {
+                    let of_it: Vec<&&SuiteRun> = mine.iter().filter(|r| r.runway == i).collect();
+                    !of_it.is_empty() && of_it.iter().all(|r| r.completed)
+                })
+                .count() as u64;
             let mut baselines = BTreeMap::new();
             for b in BASELINES {
                 let recorded: Vec<bool> = runways.iter().filter_map(|(_, r)| r.baselines.get(b).copied()).collect();
                 if !recorded.is_empty() {
-                    baselines.insert(b.to_string(), Rate::of(recorded.iter().filter(|&&p| p).count() as u64, recorded.len() as u64));
+                    baselines.insert(
+                        b.to_string(),
+                        Rate::of(recorded.iter().filter(|&&p| p).count() as u64, recorded.len() as u64),
+                    );
                 }
             }
             let any: Vec<bool> = runways.iter().map(|(_, r)| r.planner_passes()).collect();
-            baselines.insert("any_planner".into(), Rate::of(any.iter().filter(|&&p| p).count() as u64, any.len() as u64));
+            baselines
+                .insert("any_planner".into(), Rate::of(any.iter().filter(|&&p| p).count() as u64, any.len() as u64));
             let mut failures_by_feature = BTreeMap::new();
             for r in mine.iter().filter(|r| !r.completed) {
                 *failures_by_feature.entry(r.feature.map(FeatureKind::as_str).unwrap_or("straight")).or_insert(0) += 1;
             }
-            GroupReport { group: key, all, planner_passable, passed_where_planners_fail, planners_fail: fail_runways.len() as u64, baselines, failures_by_feature }
+            GroupReport {
+                group: key,
+                all,
+                planner_passable,
+                passed_where_planners_fail,
+                planners_fail: fail_runways.len() as u64,
+                baselines,
+                failures_by_feature,
+            }
         })
         .collect()
 }
@@ -394,11 +462,25 @@ pub fn print_report(r: &SuiteReport) {
         r.policy.as_ref().map(|p| format!(", policy {p}")).unwrap_or_default()
     );
     println!("pass rates with 95% Wilson intervals (%); baselines as recorded in the suite (no noise)");
-    println!("{:<16} {:<28} {:<28} {:<28} {:>9}", "group", "all runs", "where a planner passes", "best planner (recorded)", "beat all");
+    println!(
+        "{:<16} {:<28} {:<28} {:<28} {:>9}",
+        "group", "all runs", "where a planner passes", "best planner (recorded)", "beat all"
+    );
     for g in &r.groups {
-        let best = PLANNERS.iter().filter_map(|p| g.baselines.get(*p).map(|rate| (*p, *rate))).max_by(|a, b| a.1.rate.total_cmp(&b.1.rate));
+        let best = PLANNERS
+            .iter()
+            .filter_map(|p| g.baselines.get(*p).map(|rate| (*p, *rate)))
+            .max_by(|a, b| a.1.rate.total_cmp(&b.1.rate));
         let best = best.map(|(p, rate)| format!("{p} {}", rate.text())).unwrap_or_else(|| "-".into());
-        println!("{:<16} {:<28} {:<28} {:<28} {:>4}/{:<4}", g.group, g.all.text(), g.planner_passable.text(), best, g.passed_where_planners_fail, g.planners_fail);
+        println!(
+            "{:<16} {:<28} {:<28} {:<28} {:>4}/{:<4}",
+            g.group,
+            g.all.text(),
+            g.planner_passable.text(),
+            best,
+            g.passed_where_planners_fail,
+            g.planners_fail
+        );
     }
     let all = &r.groups[0];
     if !all.failures_by_feature.is_empty() {
@@ -450,22 +532,42 @@ pub fn default_threads() -> usize {
 pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let splits: [(&str, &str, Vec<(String, RunwaySource, Terrain)>); 3] = [
-        ("validation", "choosing checkpoints and recipes (sttw select)", generated(plan.validation_seed_base, a.validation, &plan.difficulties)?),
-        ("test", "reporting only: never used to choose anything", generated(plan.test_seed_base, a.test, &plan.difficulties)?),
+        (
+            "validation",
+            "choosing checkpoints and recipes (sttw select)",
+            generated(plan.validation_seed_base, a.validation, &plan.difficulties)?,
+        ),
+        (
+            "test",
+            "reporting only: never used to choose anything",
+            generated(plan.test_seed_base, a.test, &plan.difficulties)?,
+        ),
         ("paper", "the paper's five terrains: a last no-noise pass/fail gate, and reports", paper()?),
     ];
     for (split, _, _) in &splits {
         if a.out.join(split).join(INDEX_FILE).exists() {
-            bail!("{} already holds a {split} split: a frozen suite is not rewritten (remove it to rebuild)", a.out.display());
+            bail!(
+                "{} already holds a {split} split: a frozen suite is not rewritten (remove it to rebuild)",
+                a.out.display()
+            );
         }
     }
     for (split, purpose, runways) in splits {
         let dir = a.out.join(split);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let list: Vec<(String, Option<f64>, &Terrain)> = runways.iter().map(|(f, s, t)| (f.clone(), match s {
-            RunwaySource::Generator { difficulty, .. } => Some(*difficulty),
-            RunwaySource::Builtin { .. } => None,
-        }, t)).collect();
+        let list: Vec<(String, Option<f64>, &Terrain)> = runways
+            .iter()
+            .map(|(f, s, t)| {
+                (
+                    f.clone(),
+                    match s {
+                        RunwaySource::Generator { difficulty, .. } => Some(*difficulty),
+                        RunwaySource::Builtin { .. } => None,
+                    },
+                    t,
+                )
+            })
+            .collect();
         let mut passes: Vec<BTreeMap<String, bool>> = vec![BTreeMap::new(); runways.len()];
         for b in BASELINES {
             let runs = evaluate(&list, &Driver { controller: b, actor_onnx: None }, Scenario::None, 1, 0, threads)?;
@@ -473,9 +575,15 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
                 passes[r.runway].insert(b.to_string(), r.completed);
             }
         }
-        let mut index = SuiteIndex { format_version: SUITE_FORMAT_VERSION, split: split.into(), purpose: purpose.into(), runways: Vec::new() };
+        let mut index = SuiteIndex {
+            format_version: SUITE_FORMAT_VERSION,
+            split: split.into(),
+            purpose: purpose.into(),
+            runways: Vec::new(),
+        };
         for ((file, source, terrain), baselines) in runways.into_iter().zip(passes) {
-            std::fs::write(dir.join(&file), terrain.to_json() + "\n").with_context(|| format!("writing {}", dir.join(&file).display()))?;
+            std::fs::write(dir.join(&file), terrain.to_json() + "\n")
+                .with_context(|| format!("writing {}", dir.join(&file).display()))?;
             index.runways.push(SuiteRunway { file, source, baselines });
         }
         let any = index.runways.iter().filter(|r| r.planner_passes()).count();
@@ -530,8 +638,16 @@ mod tests {
             split: "t".into(),
             purpose: String::new(),
             runways: vec![
-                SuiteRunway { file: "gen-1.json".into(), source: RunwaySource::Generator { version: 1, seed: 1, difficulty: 0.0 }, baselines: BTreeMap::from([("ryou".into(), true)]) },
-                SuiteRunway { file: "gen-2.json".into(), source: RunwaySource::Generator { version: 1, seed: 2, difficulty: 1.0 }, baselines: BTreeMap::from([("ryou".into(), false)]) },
+                SuiteRunway {
+                    file: "gen-1.json".into(),
+                    source: RunwaySource::Generator { version: 1, seed: 1, difficulty: 0.0 },
+                    baselines: BTreeMap::from([("ryou".into(), true)]),
+                },
+                SuiteRunway {
+                    file: "gen-2.json".into(),
+                    source: RunwaySource::Generator { version: 1, seed: 2, difficulty: 1.0 },
+                    baselines: BTreeMap::from([("ryou".into(), false)]),
+                },
             ],
         }
     }
@@ -574,19 +690,26 @@ mod tests {
         assert_eq!((all.planner_passable.passed, all.planner_passable.total), (0, 1));
         assert_eq!((all.passed_where_planners_fail, all.planners_fail), (1, 1));
         assert_eq!(all.failures_by_feature.get("gate"), Some(&1));
-        assert_eq!(groups.iter().map(|g| g.group.as_str()).collect::<Vec<_>>(), ["all", "difficulty 0.00", "difficulty 1.00"]);
+        assert_eq!(
+            groups.iter().map(|g| g.group.as_str()).collect::<Vec<_>>(),
+            ["all", "difficulty 0.00", "difficulty 1.00"]
+        );
     }
 
     #[test]
     fn an_evaluation_gives_the_same_runs_on_one_thread_and_on_three() {
         let ts: Vec<Terrain> = (0..4).map(|i| generate(7 + i, 0.25 * i as f64)).collect();
-        let list: Vec<(String, Option<f64>, &Terrain)> = ts.iter().enumerate().map(|(i, t)| (format!("g{i}.json"), Some(0.0), t)).collect();
+        let list: Vec<(String, Option<f64>, &Terrain)> =
+            ts.iter().enumerate().map(|(i, t)| (format!("g{i}.json"), Some(0.0), t)).collect();
         let d = Driver { controller: "ryou", actor_onnx: None };
         let one = evaluate(&list, &d, Scenario::Actuator, 2, 5, 1).unwrap();
         let three = evaluate(&list, &d, Scenario::Actuator, 2, 5, 3).unwrap();
         assert_eq!(one.len(), 8);
         assert_eq!(serde_json::to_string(&one).unwrap(), serde_json::to_string(&three).unwrap());
-        let e = format!("{:#}", evaluate(&list, &Driver { controller: "td3", actor_onnx: None }, Scenario::None, 1, 0, 1).unwrap_err());
+        let e = format!(
+            "{:#}",
+            evaluate(&list, &Driver { controller: "td3", actor_onnx: None }, Scenario::None, 1, 0, 1).unwrap_err()
+        );
         assert!(e.contains("needs --policy"), "{e}");
     }
 

@@ -3,14 +3,14 @@
 //! the five paper terrains, as in Table 2, with Fig. 15-style maps.
 
 use super::terrain_arg::load_terrain;
-use sttw_core::control::{OnnxActor, PurePursuitParams};
-use sttw_core::env::{run_episode, EnvParams, Env, EpisodeOutcome, Scenario};
-use sttw_core::planning::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, Planner, PlannerParams};
 use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
-use sttw_core::terrain::Terrain;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
+use sttw_core::control::{OnnxActor, PurePursuitParams};
+use sttw_core::env::{run_episode, Env, EnvParams, EpisodeOutcome, Scenario};
+use sttw_core::planning::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, Planner, PlannerParams};
+use sttw_core::terrain::Terrain;
 
 /// The terrains of Table 2, in its order.
 pub const TABLE2_TERRAINS: [&str; 5] = ["training", "test1", "test2", "test3", "test4"];
@@ -136,7 +136,11 @@ pub fn run(args: &Table2Args) -> Result<()> {
                 points: plan.followed[..plan.followed.len() - 1].iter().map(|p| (p.x, p.y)).collect(),
             });
             overlay.push(Trajectory {
-                label: format!("{method} driven, K_rid {k_rid}: {} at x = {:.1} m", out.termination.as_str(), out.distance_m),
+                label: format!(
+                    "{method} driven, K_rid {k_rid}: {} at x = {:.1} m",
+                    out.termination.as_str(),
+                    out.distance_m
+                ),
                 points: out.trace.iter().map(|r| (r.x_m, r.y_m)).collect(),
             });
             rows.push(Table2Row {
@@ -159,7 +163,9 @@ pub fn run(args: &Table2Args) -> Result<()> {
                     if o.completed {
                         completing.push(k);
                     }
-                    let better = best.as_ref().is_none_or(|(_, b)| (o.completed, o.max_distance_m) > (b.completed, b.max_distance_m));
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|(_, b)| (o.completed, o.max_distance_m) > (b.completed, b.max_distance_m));
                     if better {
                         best = Some((k, o));
                     }
@@ -215,7 +221,10 @@ pub fn run(args: &Table2Args) -> Result<()> {
 }
 
 fn print_table(report: &Report) {
-    println!("{:<10} {:<6} {:>9} {:>6} {:>12} {:>12} {:>6}", "terrain", "method", "completed", "K_rid", "termination", "distance_m", "path");
+    println!(
+        "{:<10} {:<6} {:>9} {:>6} {:>12} {:>12} {:>6}",
+        "terrain", "method", "completed", "K_rid", "termination", "distance_m", "path"
+    );
     for r in &report.rows {
         println!(
             "{:<10} {:<6} {:>9} {:>6} {:>12} {:>12.1} {:>6}",
@@ -229,7 +238,15 @@ fn print_table(report: &Report) {
         );
     }
     for s in &report.sweep {
-        println!("sweep {} / {}: best K_rid {} ({} at max x {:.1} m); completing: {:?}", s.terrain, s.method, s.k_rid, if s.completed { "completed" } else { "not completed" }, s.distance_m, s.completing_k_rid);
+        println!(
+            "sweep {} / {}: best K_rid {} ({} at max x {:.1} m); completing: {:?}",
+            s.terrain,
+            s.method,
+            s.k_rid,
+            if s.completed { "completed" } else { "not completed" },
+            s.distance_m,
+            s.completing_k_rid
+        );
     }
     for n in &report.notes {
         println!("note: {n}");

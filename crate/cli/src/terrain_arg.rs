@@ -1,10 +1,10 @@
 //! `--terrain NAME|FILE`: a built-in terrain by name, or a JSON file.
 
-use sttw_core::terrain::{builtin, Terrain, BUILTIN_NAMES};
 use anyhow::{bail, Context, Result};
 use std::collections::HashSet;
 use std::io::Write;
 use std::path::Path;
+use sttw_core::terrain::{builtin, Terrain, BUILTIN_NAMES};
 
 /// Largest terrain file read, bytes (the format's own limit is checked too).
 const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
@@ -20,7 +20,8 @@ pub fn load_terrain(name_or_path: &str) -> Result<Terrain> {
     }
     // Regular files only, read with a bound (never /dev/zero or a FIFO).
     let bytes = super::files::read_bounded(path, MAX_FILE_BYTES, "terrain file")?;
-    let text = std::str::from_utf8(&bytes).with_context(|| format!("terrain file {}: not UTF-8 text", path.display()))?;
+    let text =
+        std::str::from_utf8(&bytes).with_context(|| format!("terrain file {}: not UTF-8 text", path.display()))?;
     // A UTF-8 byte-order mark (what some editors write) is not part of the JSON.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     Terrain::from_json(text).with_context(|| format!("terrain file {}", path.display()))
@@ -77,7 +78,8 @@ pub(crate) mod tests {
     pub(crate) fn write_raised_terrain(dir: &Path) -> std::path::PathBuf {
         use sttw_core::terrain::edit::{self, Edit};
         std::fs::create_dir_all(dir).unwrap();
-        let raise: Edit = serde_json::from_str(r#"{"op": "set", "kind": "piece", "index": 1, "field": "z_m", "value": 50}"#).unwrap();
+        let raise: Edit =
+            serde_json::from_str(r#"{"op": "set", "kind": "piece", "index": 1, "field": "z_m", "value": 50}"#).unwrap();
         let raised = edit::apply(&builtin("training").unwrap(), &raise).unwrap();
         let f = dir.join("raised.json");
         std::fs::write(&f, raised.to_json()).unwrap();

@@ -2,9 +2,9 @@
 
 use super::terrain_arg::load_terrain;
 use crate::plot::terrain_map::draw_terrain_map;
-use sttw_core::terrain::{generate, BUILTIN_NAMES};
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
+use sttw_core::terrain::{generate, BUILTIN_NAMES};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum TerrainCommand {

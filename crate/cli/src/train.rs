@@ -16,7 +16,10 @@ use sttw_core::terrain::generator::{generate_counting_gates, GeneratorParams};
 use sttw_train::checkpoint;
 use sttw_train::config::generated_terrain_seed;
 use sttw_train::onnx_import::actor_from_onnx;
-use sttw_train::{baseline_start_pool, build_learner, Learner, NetSpec, StartPoolParams, TrainConfig, TrainState, Trainer, RUN_CONFIG_FILE};
+use sttw_train::{
+    baseline_start_pool, build_learner, Learner, NetSpec, StartPoolParams, TrainConfig, TrainState, Trainer,
+    RUN_CONFIG_FILE,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DeviceArg {
@@ -58,7 +61,16 @@ impl TrainArgs {
     /// A run of `config` in `out` with the command line's defaults (what
     /// `sttw study` and the tests start from).
     pub fn of(config: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
-        Self { config: Some(config.into()), sets: Vec::new(), out: out.into(), resume: false, seed: None, episodes: None, device: DeviceArg::Cpu, threads: 1 }
+        Self {
+            config: Some(config.into()),
+            sets: Vec::new(),
+            out: out.into(),
+            resume: false,
+            seed: None,
+            episodes: None,
+            device: DeviceArg::Cpu,
+            threads: 1,
+        }
     }
 
     /// `--set`s with `--seed` and `--episodes` as the keys they replace.
@@ -88,9 +100,13 @@ pub fn run_config(dir: &Path) -> Result<Option<TrainConfig>> {
 /// a killed write leaves the old file).
 fn write_run_config(dir: &Path, cfg: &TrainConfig) -> Result<()> {
     let tmp = dir.join(format!("{RUN_CONFIG_FILE}.tmp"));
-    let text = format!("# The config this run goes on with (sttw train writes it at every start and resume).\n{}", cfg.to_toml());
+    let text = format!(
+        "# The config this run goes on with (sttw train writes it at every start and resume).\n{}",
+        cfg.to_toml()
+    );
     std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, dir.join(RUN_CONFIG_FILE)).with_context(|| format!("writing {}", dir.join(RUN_CONFIG_FILE).display()))?;
+    std::fs::rename(&tmp, dir.join(RUN_CONFIG_FILE))
+        .with_context(|| format!("writing {}", dir.join(RUN_CONFIG_FILE).display()))?;
     Ok(())
 }
 
@@ -130,7 +146,13 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             };
             let terrain = load_terrain(&cfg.run.terrain)?;
             if state.terrain != terrain.name() {
-                bail!("resuming {}: the run trains on `{}`, and run.terrain `{}` is `{}`", args.out.display(), state.terrain, cfg.run.terrain, terrain.name());
+                bail!(
+                    "resuming {}: the run trains on `{}`, and run.terrain `{}` is `{}`",
+                    args.out.display(),
+                    state.terrain,
+                    cfg.run.terrain,
+                    terrain.name()
+                );
             }
             if !has_init {
                 // A run from before config files: its state knows the
@@ -146,7 +168,11 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             // The keys a run may change: tuning and schedule.
             // (The replay is resized below, by the trainer.)
             let before = t.state.config;
-            t.state.config = sttw_train::Td3Config { replay_capacity: before.replay_capacity, foreign_share: before.foreign_share, ..cfg.td3_config() };
+            t.state.config = sttw_train::Td3Config {
+                replay_capacity: before.replay_capacity,
+                foreign_share: before.foreign_share,
+                ..cfg.td3_config()
+            };
             t.state.schedule = cfg.schedule;
             let capacity = cfg.tuning.replay_capacity;
             t.state.config.validate()?;
@@ -188,11 +214,16 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
             if let Some(path) = &cfg.init.actor {
                 learner.init_actor(&read_exported_actor("init.actor", path)?)?;
                 state.init_actor = Some(describe_init_actor(path));
-                eprintln!("starting from the actor of {}; actor held for {} updates", path.display(), cfg.schedule.actor_frozen_updates);
+                eprintln!(
+                    "starting from the actor of {}; actor held for {} updates",
+                    path.display(),
+                    cfg.schedule.actor_frozen_updates
+                );
             }
             // Held apart, the seeded transitions need not fit in the ring.
             let room = if td3.foreign_share > 0.0 { usize::MAX } else { td3.replay_capacity };
-            let (names, seeds): (Vec<String>, Vec<_>) = read_seed_replays(&cfg.init.seed_replays, room)?.into_iter().unzip();
+            let (names, seeds): (Vec<String>, Vec<_>) =
+                read_seed_replays(&cfg.init.seed_replays, room)?.into_iter().unzip();
             state.seed_replay = names;
             let env = env_for(terrain, state.reward)?;
             let mut t = Trainer::new(learner, env, state, &args.out)?;
@@ -202,7 +233,11 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
                     eprintln!("replay seeded with {what}");
                 }
                 if td3.foreign_share > 0.0 {
-                    eprintln!("{} seeded transitions held apart, drawn as {} of each mini-batch", t.foreign_len(), td3.foreign_share);
+                    eprintln!(
+                        "{} seeded transitions held apart, drawn as {} of each mini-batch",
+                        t.foreign_len(),
+                        td3.foreign_share
+                    );
                 }
             }
             (t, cfg)
@@ -214,13 +249,17 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
 
     let interactive = show_progress && std::io::stderr().is_terminal();
     let bar = if interactive { ProgressBar::new(cfg.episodes) } else { ProgressBar::hidden() };
-    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} ep | {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} ep | {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     bar.set_position(trainer.state.episodes);
     let t0 = Instant::now();
     let steps0 = trainer.state.total_steps;
     // The update shares are of this session (a resumed run's earlier
     // sessions ran before the counters existed, or on another machine).
-    let (wall0, update0, learner0) = (trainer.state.wall_time_s, trainer.state.update_wall_s, trainer.state.learner_update_wall_s);
+    let (wall0, update0, learner0) =
+        (trainer.state.wall_time_s, trainer.state.update_wall_s, trainer.state.learner_update_wall_s);
     let mut last_eval = String::from("-");
     trainer.run(cfg.episodes, &mut |rec, eval, st| {
         let sps = (st.total_steps - steps0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
@@ -262,7 +301,6 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
     Ok(trainer.state.clone())
 }
 
-
 /// The actor of an exported ONNX file of this build's net, for the
 /// command-line `flag` that named it (in its errors).
 fn read_exported_actor(flag: &str, path: &std::path::Path) -> Result<sttw_train::ActorWeights> {
@@ -273,7 +311,9 @@ fn read_exported_actor(flag: &str, path: &std::path::Path) -> Result<sttw_train:
 /// The initial actor's path and, from the metadata `sttw export` writes
 /// beside it, what it is.
 fn describe_init_actor(path: &std::path::Path) -> String {
-    let meta = std::fs::read_to_string(path.with_extension("json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    let meta = std::fs::read_to_string(path.with_extension("json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
     match meta {
         Some(m) => format!(
             "{} ({} episode {}, seed {})",
@@ -286,11 +326,10 @@ fn describe_init_actor(path: &std::path::Path) -> String {
     }
 }
 
-
 fn env_for(terrain: sttw_core::terrain::Terrain, reward: RewardKind) -> Result<Env> {
-    Env::new(terrain, EnvParams { reward, ..EnvParams::default() }, Scenario::None).context("setting up the environment")
+    Env::new(terrain, EnvParams { reward, ..EnvParams::default() }, Scenario::None)
+        .context("setting up the environment")
 }
-
 
 /// Reads `init.seed_replays`'s files (a run or checkpoint directory means its
 /// replay.bin), each named with its transition count, refusing a set that
@@ -306,22 +345,23 @@ fn read_seed_replays(paths: &[PathBuf], capacity: usize) -> Result<Vec<(String, 
             (false, _) => path.clone(),
         };
         let f = std::fs::File::open(&file).with_context(|| format!("init.seed_replays {}", file.display()))?;
-        let buffer = sttw_train::ReplayBuffer::read_from(&mut std::io::BufReader::new(f)).with_context(|| format!("init.seed_replays {}", file.display()))?;
+        let buffer = sttw_train::ReplayBuffer::read_from(&mut std::io::BufReader::new(f))
+            .with_context(|| format!("init.seed_replays {}", file.display()))?;
         total += buffer.len();
         out.push((format!("{} ({} transitions)", file.display(), buffer.len()), buffer));
     }
     if total > capacity {
-        bail!("init.seed_replays: {total} transitions do not fit in a replay of {capacity}; raise tuning.replay_capacity");
+        bail!(
+            "init.seed_replays: {total} transitions do not fit in a replay of {capacity}; raise tuning.replay_capacity"
+        );
     }
     Ok(out)
 }
-
 
 /// Episodes finished by the run in `dir` as of its checkpoint (0: none).
 pub fn episodes_done(dir: &std::path::Path) -> u64 {
     checkpoint::find(dir).and_then(|ck| checkpoint::read_state(&ck).ok()).map(|s| s.episodes).unwrap_or(0)
 }
-
 
 /// Start pools (for exploring starts) and the generated terrains the
 /// schedule asks for, rebuilt identically on every resume.
@@ -344,7 +384,8 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
             pool.baseline_end.as_str(),
             pool.baseline_distance_m
         );
-        let demonstrator = (sched.demo_episode_prob > 0.0 && pool.baseline_end == Termination::Finished).then_some(pool.controller);
+        let demonstrator =
+            (sched.demo_episode_prob > 0.0 && pool.baseline_end == Termination::Finished).then_some(pool.controller);
         let states = if sched.explore_start_prob > 0.0 { pool.states } else { Vec::new() };
         Ok((states, demonstrator))
     };
@@ -356,7 +397,8 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
     }
     let mut gated = 0;
     for i in 0..sched.generated_terrains {
-        let (seed, difficulty) = generated_terrain_seed(i, sched.generated_terrains, sched.generated_terrain_max_difficulty);
+        let (seed, difficulty) =
+            generated_terrain_seed(i, sched.generated_terrains, sched.generated_terrain_max_difficulty);
         let (terrain, gates) = generate_counting_gates(&GeneratorParams::default(), seed, difficulty);
         let mut env = env_for(terrain, trainer.state.reward).with_context(|| format!("generated terrain {i}"))?;
         let (pool, demo) = pool_for(&mut env)?;
@@ -376,7 +418,6 @@ fn add_arenas(trainer: &mut Trainer<Box<dyn Learner>>) -> Result<()> {
     }
     Ok(())
 }
-
 
 #[cfg(test)]
 mod tests {
@@ -431,7 +472,18 @@ mod tests {
                     let text = String::from_utf8(bytes).unwrap();
                     let header: Vec<&str> = text.lines().next().unwrap_or_default().split(',').collect();
                     let wall = header.iter().position(|h| *h == "wall_time_s");
-                    text.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| Some(*i) != wall).map(|(_, c)| c).collect::<Vec<_>>().join(",")).collect::<Vec<_>>().join("\n").into_bytes()
+                    text.lines()
+                        .map(|l| {
+                            l.split(',')
+                                .enumerate()
+                                .filter(|(i, _)| Some(*i) != wall)
+                                .map(|(_, c)| c)
+                                .collect::<Vec<_>>()
+                                .join(",")
+                        })
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                        .into_bytes()
                 } else {
                     bytes
                 };
@@ -457,7 +509,11 @@ mod tests {
                 run_files(&args.out)
             })
             .collect();
-        assert!(runs[0].contains_key("checkpoint/actor.ot") && runs[0].contains_key("actors/actor-000004.onnx"), "{:?}", runs[0].keys());
+        assert!(
+            runs[0].contains_key("checkpoint/actor.ot") && runs[0].contains_key("actors/actor-000004.onnx"),
+            "{:?}",
+            runs[0].keys()
+        );
         assert_eq!(runs[0].keys().collect::<Vec<_>>(), runs[1].keys().collect::<Vec<_>>());
         for (k, v) in &runs[0] {
             assert!(v == &runs[1][k], "{k} differs between two runs of one recipe, seed and thread count");
@@ -477,7 +533,14 @@ mod tests {
         let e = train(&TrainArgs { seed: Some(4), ..resumed(&args, 2) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("key run.seed differs: was 3, now 4"), "{e:#}");
         // What a run may change, it does; without --config the run's own file is read.
-        let st = train(&TrainArgs { sets: vec!["tuning.tau=0.004".into(), "schedule.mirror_prob=0.5".into()], ..resumed(&args, 2) }, false).unwrap();
+        let st = train(
+            &TrainArgs {
+                sets: vec!["tuning.tau=0.004".into(), "schedule.mirror_prob=0.5".into()],
+                ..resumed(&args, 2)
+            },
+            false,
+        )
+        .unwrap();
         assert_eq!((st.episodes, st.config.tau, st.schedule.mirror_prob), (2, 0.004, 0.5));
         let st = train(&TrainArgs { config: None, ..resumed(&args, 3) }, false).unwrap();
         assert_eq!((st.episodes, st.config.tau), (3, 0.004), "the kept config holds the last resume's tuning");
@@ -493,9 +556,19 @@ mod tests {
         // Such a run has a checkpoint and no config.toml; its state.json has
         // the layout of every checkpoint before (the fixture is the
         // committed model's last checkpoint's, written by that build).
-        let old: TrainState = serde_json::from_str(include_str!("../tests/fixtures/state-before-config-files.json")).unwrap();
+        let old: TrainState =
+            serde_json::from_str(include_str!("../tests/fixtures/state-before-config-files.json")).unwrap();
         let c = TrainConfig::from_state(&old);
-        assert_eq!((c.tuning.tau, c.tuning.updates_per_step, c.tuning.bc_alpha, c.init.seed_replay_share, c.schedule.mirror_prob), (0.005, 0.5, 0.1, 0.5, 0.5));
+        assert_eq!(
+            (
+                c.tuning.tau,
+                c.tuning.updates_per_step,
+                c.tuning.bc_alpha,
+                c.init.seed_replay_share,
+                c.schedule.mirror_prob
+            ),
+            (0.005, 0.5, 0.1, 0.5, 0.5)
+        );
         assert_eq!(c.td3_config(), old.config, "the config maps back onto the run's learner settings exactly");
         let (args, base) = one_episode("cfg-old", 5);
         train(&args, false).unwrap();
@@ -504,7 +577,8 @@ mod tests {
         assert_eq!(st.episodes, 2);
         assert!(args.out.join(RUN_CONFIG_FILE).is_file(), "a resumed run writes the config it goes on with");
         std::fs::remove_file(args.out.join(RUN_CONFIG_FILE)).unwrap();
-        let e = train(&TrainArgs { sets: vec!["learner.batch_size=64".into()], ..resumed(&args, 3) }, false).unwrap_err();
+        let e =
+            train(&TrainArgs { sets: vec!["learner.batch_size=64".into()], ..resumed(&args, 3) }, false).unwrap_err();
         assert!(format!("{e:#}").contains("key learner.batch_size differs: was 250, now 64"), "{e:#}");
         let _ = std::fs::remove_dir_all(base);
     }
@@ -515,7 +589,10 @@ mod tests {
         let (b, base_b) = one_episode("seed-b", 4);
         train(&TrainArgs { episodes: Some(6), ..a.clone() }, false).unwrap();
         train(&TrainArgs { episodes: Some(6), ..b.clone() }, false).unwrap();
-        let (na, nb) = (read(checkpoint::find(&a.out).unwrap().join(checkpoint::REPLAY_BIN)).len(), read(checkpoint::find(&b.out).unwrap().join(checkpoint::REPLAY_BIN)).len());
+        let (na, nb) = (
+            read(checkpoint::find(&a.out).unwrap().join(checkpoint::REPLAY_BIN)).len(),
+            read(checkpoint::find(&b.out).unwrap().join(checkpoint::REPLAY_BIN)).len(),
+        );
         assert!(na > 0 && nb > 0 && na + nb > 260, "{na} + {nb}");
         // A checkpoint directory and a replay file alike.
         let b_file = checkpoint::find(&b.out).unwrap().join(checkpoint::REPLAY_BIN);
@@ -525,10 +602,28 @@ mod tests {
         let st = train(&TrainArgs { seed: Some(5), ..TrainArgs::of(&cfg, run.join("run")) }, false).unwrap();
         assert_eq!(st.seed_replay.len(), 2);
         assert!(st.seed_replay[0].contains(&format!("({na} transitions)")), "{:?}", st.seed_replay);
-        assert_eq!(read(checkpoint::find(&run.join("run")).unwrap().join(checkpoint::REPLAY_BIN)).len() as u64, (na + nb) as u64 + st.total_steps, "the seeded transitions and the run's own");
-        let e = train(&TrainArgs { sets: vec![format!("tuning.replay_capacity={}", na + nb - 1)], ..TrainArgs::of(&cfg, run.join("small")) }, false).unwrap_err();
+        assert_eq!(
+            read(checkpoint::find(&run.join("run")).unwrap().join(checkpoint::REPLAY_BIN)).len() as u64,
+            (na + nb) as u64 + st.total_steps,
+            "the seeded transitions and the run's own"
+        );
+        let e = train(
+            &TrainArgs {
+                sets: vec![format!("tuning.replay_capacity={}", na + nb - 1)],
+                ..TrainArgs::of(&cfg, run.join("small"))
+            },
+            false,
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("do not fit"), "{e:#}");
-        let e = train(&TrainArgs { sets: vec![format!("init.seed_replays=[{:?}]", run.join("nothing.bin"))], ..TrainArgs::of(&cfg, run.join("none")) }, false).unwrap_err();
+        let e = train(
+            &TrainArgs {
+                sets: vec![format!("init.seed_replays=[{:?}]", run.join("nothing.bin"))],
+                ..TrainArgs::of(&cfg, run.join("none"))
+            },
+            false,
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("nothing.bin"), "{e:#}");
         for d in [base_a, base_b, run] {
             let _ = std::fs::remove_dir_all(d);
@@ -542,13 +637,23 @@ mod tests {
         let na = read(checkpoint::find(&a.out).unwrap().join(checkpoint::REPLAY_BIN)).len();
         let run = crate::scratch("share-run");
         // Apart from the ring, they need not fit in it.
-        let cfg = recipe(&run.join("cfg"), &format!("[init]\nseed_replays = [{:?}]\nseed_replay_share = 0.5\n[tuning]\nreplay_capacity = 250\n", a.out));
+        let cfg = recipe(
+            &run.join("cfg"),
+            &format!(
+                "[init]\nseed_replays = [{:?}]\nseed_replay_share = 0.5\n[tuning]\nreplay_capacity = 250\n",
+                a.out
+            ),
+        );
         let args = TrainArgs { seed: Some(5), ..TrainArgs::of(&cfg, run.join("run")) };
         let st = train(&args, false).unwrap();
         assert_eq!(st.config.foreign_share, 0.5);
         let ck = checkpoint::find(&args.out).unwrap();
         assert_eq!(read(ck.join(checkpoint::FOREIGN_BIN)).len(), na);
-        assert_eq!(read(ck.join(checkpoint::REPLAY_BIN)).len() as u64, st.total_steps.min(250), "the ring holds the run's own only");
+        assert_eq!(
+            read(ck.join(checkpoint::REPLAY_BIN)).len() as u64,
+            st.total_steps.min(250),
+            "the ring holds the run's own only"
+        );
         // Resumed, the run keeps them; without them it refuses to go on.
         let st = train(&resumed(&args, 2), false).unwrap();
         assert_eq!(st.config.foreign_share, 0.5);
@@ -556,7 +661,11 @@ mod tests {
         std::fs::remove_file(checkpoint::find(&args.out).unwrap().join(checkpoint::FOREIGN_BIN)).unwrap();
         let e = train(&resumed(&args, 3), false).unwrap_err();
         assert!(format!("{e:#}").contains("foreign.bin is missing"), "{e:#}");
-        let e = train(&TrainArgs { sets: vec!["init.seed_replay_share=1.0".into()], ..TrainArgs::of(&cfg, run.join("bad")) }, false).unwrap_err();
+        let e = train(
+            &TrainArgs { sets: vec!["init.seed_replay_share=1.0".into()], ..TrainArgs::of(&cfg, run.join("bad")) },
+            false,
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("init.seed_replay_share"), "{e:#}");
         for d in [base_a, run] {
             let _ = std::fs::remove_dir_all(d);
@@ -571,11 +680,21 @@ mod tests {
         let onnx = base.join("actor.onnx");
         std::fs::write(&onnx, sttw_train::onnx_export::actor_to_onnx(&actor)).unwrap();
         // Held for every update of the run, it is still the run's actor at its end.
-        let cfg = recipe(&base.join("cfg2"), &format!("[init]\nactor = {:?}\n[learner]\nwarmup_steps = 0\n[schedule]\nactor_frozen_updates = 1000000\n", onnx));
+        let cfg = recipe(
+            &base.join("cfg2"),
+            &format!(
+                "[init]\nactor = {:?}\n[learner]\nwarmup_steps = 0\n[schedule]\nactor_frozen_updates = 1000000\n",
+                onnx
+            ),
+        );
         let st = train(&TrainArgs { seed: Some(6), ..TrainArgs::of(&cfg, base.join("held")) }, false).unwrap();
         assert!(st.init_actor.as_deref().is_some_and(|s| s.contains("actor.onnx")), "{:?}", st.init_actor);
-        assert!(sttw_train::td3::load_actor(&checkpoint::find(&base.join("held")).unwrap(), NetSpec::default()).unwrap() == actor);
-        let e = train(&TrainArgs { sets: vec!["run.algo=sac".into()], ..TrainArgs::of(&cfg, base.join("sac")) }, false).unwrap_err();
+        assert!(
+            sttw_train::td3::load_actor(&checkpoint::find(&base.join("held")).unwrap(), NetSpec::default()).unwrap()
+                == actor
+        );
+        let e = train(&TrainArgs { sets: vec!["run.algo=sac".into()], ..TrainArgs::of(&cfg, base.join("sac")) }, false)
+            .unwrap_err();
         assert!(format!("{e:#}").contains("init.actor") && format!("{e:#}").contains("only a TD3 run"), "{e:#}");
         let _ = std::fs::remove_dir_all(base);
     }

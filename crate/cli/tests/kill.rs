@@ -34,7 +34,9 @@ fn episodes(run: &Path) -> Vec<String> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let wall = header.iter().position(|h| *h == "wall_time_s").unwrap();
-    lines.map(|l| l.split(',').enumerate().filter(|(i, _)| *i != wall).map(|(_, f)| f).collect::<Vec<_>>().join(",")).collect()
+    lines
+        .map(|l| l.split(',').enumerate().filter(|(i, _)| *i != wall).map(|(_, f)| f).collect::<Vec<_>>().join(","))
+        .collect()
 }
 
 fn exported(run: &Path) -> Vec<u8> {
@@ -83,7 +85,11 @@ fn a_run_killed_at_random_points_resumes_to_the_uninterrupted_runs_networks() {
             break;
         }
         assert_eq!(episodes(&killed), want_log, "round {rounds}, {in_round} kills: the log differs from the uninterrupted run's (every episode once, the same values)");
-        assert_eq!(exported(&killed), want_actor, "round {rounds}, {in_round} kills: the final actor differs from the uninterrupted run's");
+        assert_eq!(
+            exported(&killed),
+            want_actor,
+            "round {rounds}, {in_round} kills: the final actor differs from the uninterrupted run's"
+        );
     }
     eprintln!("{landed} kills landed over {rounds} runs; every resumed run equals the uninterrupted one");
     let _ = std::fs::remove_dir_all(&base);

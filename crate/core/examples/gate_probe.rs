@@ -29,7 +29,11 @@ fn main() {
                     break e;
                 }
             };
-            println!("start x {x0} y {y0:+.1}: {} at x {:.1}, y before the posts {at_gate:+.2}", end.as_str(), info.rear_contact_m.x);
+            println!(
+                "start x {x0} y {y0:+.1}: {} at x {:.1}, y before the posts {at_gate:+.2}",
+                end.as_str(),
+                info.rear_contact_m.x
+            );
         }
     }
 }

@@ -15,7 +15,9 @@ fn run(h: f64) -> Vec<(f64, f64, f64)> {
     for k in 0..125 {
         let o = BikeOutputs::read(&bike, &s, &loads).unwrap();
         let t = k as f64 * 0.04;
-        loads.steer_torque_nm = (60.0 * o.roll_rad + 15.0 * o.roll_rate_radps - o.steer_rate_radps + 8.0 * (3.0 * t).sin()).clamp(-10.0, 10.0);
+        loads.steer_torque_nm = (60.0 * o.roll_rad + 15.0 * o.roll_rate_radps - o.steer_rate_radps
+            + 8.0 * (3.0 * t).sin())
+        .clamp(-10.0, 10.0);
         s = advance(&bike, &s, &loads, 0.04, &params).unwrap();
         out.push((s.q[idx::ROLL], s.q[idx::Y], s.q[idx::STEER]));
     }

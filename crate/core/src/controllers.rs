@@ -5,7 +5,9 @@
 
 use crate::control::{ActorError, Controller, LaneKeeper, LeanPid, LeanPidParams, OnnxActor, PurePursuitParams};
 use crate::env::{Env, StepInfo};
-use crate::planning::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, Planner, PlannerParams, BASELINE_LOOKAHEAD_M};
+use crate::planning::{
+    baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, Planner, PlannerParams, BASELINE_LOOKAHEAD_M,
+};
 
 /// One entry of the registry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -25,13 +27,21 @@ pub const CONTROLLERS: [ControllerInfo; 5] = [
     ControllerInfo { name: "pid", label: "PID (lean PID + lane keeping)", needs_actor: false, plans: false },
     ControllerInfo { name: "td3", label: "TD3 actor (ONNX)", needs_actor: true, plans: false },
     ControllerInfo { name: "apf", label: "APF: potential field + pure pursuit", needs_actor: false, plans: true },
-    ControllerInfo { name: "ryou", label: "Ryou: polygon decomposition + pure pursuit", needs_actor: false, plans: true },
+    ControllerInfo {
+        name: "ryou",
+        label: "Ryou: polygon decomposition + pure pursuit",
+        needs_actor: false,
+        plans: true,
+    },
     ControllerInfo { name: "rrt", label: "RRT* + pure pursuit", needs_actor: false, plans: true },
 ];
 
 /// The registry entry called `name`.
 pub fn controller_info(name: &str) -> Result<&'static ControllerInfo, ControllerError> {
-    CONTROLLERS.iter().find(|c| c.name == name).ok_or_else(|| ControllerError::Unknown { name: name.chars().take(64).collect(), known: names() })
+    CONTROLLERS
+        .iter()
+        .find(|c| c.name == name)
+        .ok_or_else(|| ControllerError::Unknown { name: name.chars().take(64).collect(), known: names() })
 }
 
 fn names() -> String {
@@ -73,12 +83,25 @@ pub enum ControllerError {
 
 /// Builds the controller `name` for `env`, whose episode starts at `start`
 /// (the PID keeps the lane straight ahead of the start pose).
-pub fn build_controller(name: &str, env: &Env, start: &StepInfo, options: &ControllerOptions) -> Result<BuiltController, ControllerError> {
+pub fn build_controller(
+    name: &str,
+    env: &Env,
+    start: &StepInfo,
+    options: &ControllerOptions,
+) -> Result<BuiltController, ControllerError> {
     let info = controller_info(name)?;
-    let built = |controller: Box<dyn Controller>, plan, k_rid| BuiltController { info, controller, plan, k_rid_deg_per_m: k_rid };
+    let built = |controller: Box<dyn Controller>, plan, k_rid| BuiltController {
+        info,
+        controller,
+        plan,
+        k_rid_deg_per_m: k_rid,
+    };
     match info.name {
         "pid" => {
-            let params = LeanPidParams { k_rid_deg_per_m: options.k_rid_deg_per_m.unwrap_or(LeanPidParams::default().k_rid_deg_per_m), ..Default::default() };
+            let params = LeanPidParams {
+                k_rid_deg_per_m: options.k_rid_deg_per_m.unwrap_or(LeanPidParams::default().k_rid_deg_per_m),
+                ..Default::default()
+            };
             Ok(built(Box::new(LaneKeeper::from_start(start, LeanPid::new(params))), None, Some(params.k_rid_deg_per_m)))
         }
         "td3" => {
@@ -125,7 +148,13 @@ mod tests {
         let t1 = Env::new(builtin("test1").unwrap(), EnvParams::default(), Scenario::None).unwrap();
         let b = build_controller("ryou", &t1, t1.info(), &ControllerOptions::default()).unwrap();
         assert_eq!(b.k_rid_deg_per_m, Some(5.5));
-        let b = build_controller("ryou", &t1, t1.info(), &ControllerOptions { k_rid_deg_per_m: Some(7.0), ..Default::default() }).unwrap();
+        let b = build_controller(
+            "ryou",
+            &t1,
+            t1.info(),
+            &ControllerOptions { k_rid_deg_per_m: Some(7.0), ..Default::default() },
+        )
+        .unwrap();
         assert_eq!(b.k_rid_deg_per_m, Some(7.0));
     }
 }

@@ -1,7 +1,9 @@
 //! Whole episodes through the public API: the ends work, seeds repeat.
 
 use sttw_core::control::{Controller, LaneKeeper, LeanPid, LeanPidParams};
-use sttw_core::env::{run_episode, Env, EnvError, EnvParams, EpisodeOutcome, Observation, Scenario, StepInfo, Termination};
+use sttw_core::env::{
+    run_episode, Env, EnvError, EnvParams, EpisodeOutcome, Observation, Scenario, StepInfo, Termination,
+};
 use sttw_core::terrain::{builtin, Terrain};
 
 fn lane_keeper(env: &Env) -> LaneKeeper {
@@ -72,7 +74,11 @@ fn reset_repeats_the_episode_in_the_same_env() {
 #[test]
 fn hitting_an_obstacle_is_a_collision() {
     // A wall over the left 0.7 m of the road at x = 30, leaving 0.3 m on the right.
-    let (out, _) = run(road_with(r#"{"polygon_m": [[30, -0.2], [30.5, -0.2], [30.5, 0.6], [30, 0.6]], "height_m": 1.5}"#, ""), Scenario::None, 0);
+    let (out, _) = run(
+        road_with(r#"{"polygon_m": [[30, -0.2], [30.5, -0.2], [30.5, 0.6], [30, 0.6]], "height_m": 1.5}"#, ""),
+        Scenario::None,
+        0,
+    );
     assert_eq!(out.termination, Termination::Collided, "{out:?}");
     assert!((out.distance_m - 28.2).abs() < 1.5, "collided at {} m", out.distance_m);
 }
@@ -272,7 +278,15 @@ fn an_actor_that_outputs_nan_ends_the_run_as_a_bad_action_not_as_steering_straig
 
 #[test]
 fn a_platform_raised_half_a_metre_above_the_road_ends_the_run_as_hit_step() {
-    let raised = |dz: f64| road_with("", &format!(r#", {{"kind": "platform", "z_m": {}, "polygon_m": [[30, -1], [34, -1], [34, 1], [30, 1]]}}"#, 3.0 + dz));
+    let raised = |dz: f64| {
+        road_with(
+            "",
+            &format!(
+                r#", {{"kind": "platform", "z_m": {}, "polygon_m": [[30, -1], [34, -1], [34, 1], [30, 1]]}}"#,
+                3.0 + dz
+            ),
+        )
+    };
     let (out, _) = run(raised(0.5), Scenario::None, 0);
     assert_eq!(out.termination, Termination::HitStep, "{out:?}");
     // The front wheel meets the face at x = 30 m, a wheelbase (≈ 1.5 m) ahead of the rear contact.
@@ -300,7 +314,8 @@ fn a_road_raised_by_an_edit_warns_and_ends_the_run_where_it_starts() {
     use sttw_core::terrain::edit::{apply, Edit};
     let base = road_with("", r#", {"kind": "road", "centerline_m": [[29.5, 0, 3], [103, 0, 3]], "width_m": 1.0}"#);
     assert!(base.height_steps(EnvParams::default().max_step_m).is_empty());
-    let edit: Edit = serde_json::from_str(r#"{"op": "set", "kind": "piece", "index": 1, "field": "z_m", "value": 50}"#).unwrap();
+    let edit: Edit =
+        serde_json::from_str(r#"{"op": "set", "kind": "piece", "index": 1, "field": "z_m", "value": 50}"#).unwrap();
     let raised = apply(&base, &edit).expect("a step is a warning, not a refusal");
     let steps = raised.height_steps(EnvParams::default().max_step_m);
     assert_eq!(steps.len(), 1, "{steps:?}");
@@ -312,5 +327,8 @@ fn a_road_raised_by_an_edit_warns_and_ends_the_run_where_it_starts() {
 #[test]
 fn a_negative_max_step_is_refused() {
     let params = EnvParams { max_step_m: -0.1, ..EnvParams::default() };
-    assert!(matches!(Env::new(builtin("straight").unwrap(), params, Scenario::None), Err(EnvError::BadParam { field: "max_step_m", .. })));
+    assert!(matches!(
+        Env::new(builtin("straight").unwrap(), params, Scenario::None),
+        Err(EnvError::BadParam { field: "max_step_m", .. })
+    ));
 }

@@ -13,7 +13,13 @@ use sttw_core::terrain::{builtin, Terrain, BUILTIN_NAMES};
 
 fn cases(default: u32) -> ProptestConfig {
     let cases = std::env::var("STTW_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default);
-    ProptestConfig { cases, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"))), ..ProptestConfig::default() }
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::WithSource(
+            "proptest-regressions",
+        ))),
+        ..ProptestConfig::default()
+    }
 }
 
 const ACTOR: &[u8] = include_bytes!("../../wasm/tests/fixtures/actor_fixture.onnx");

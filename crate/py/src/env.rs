@@ -16,8 +16,10 @@ use sttw_core::env::{Env, EnvParams, Observation, RewardKind, Scenario};
 
 /// An environment of `terrain` with the reward and scenario named.
 pub fn make_env(terrain: &PyTerrain, reward: &str, scenario: &str) -> PyResult<Env> {
-    let reward: RewardKind = reward.parse().map_err(|e: sttw_core::env::UnknownName| EnvConfigError::new_err(e.to_string()))?;
-    let scenario: Scenario = scenario.parse().map_err(|e: sttw_core::env::UnknownName| EnvConfigError::new_err(e.to_string()))?;
+    let reward: RewardKind =
+        reward.parse().map_err(|e: sttw_core::env::UnknownName| EnvConfigError::new_err(e.to_string()))?;
+    let scenario: Scenario =
+        scenario.parse().map_err(|e: sttw_core::env::UnknownName| EnvConfigError::new_err(e.to_string()))?;
     let params = EnvParams { reward, ..Default::default() };
     Env::new(terrain.inner.clone(), params, scenario).map_err(env_error)
 }
@@ -65,7 +67,12 @@ impl PyEnv {
 
     /// The top view as an RGB image, (height_px, width_px, 3) uint8.
     #[pyo3(signature = (width_px = 480, height_px = 240))]
-    fn render_top<'py>(&self, py: Python<'py>, width_px: usize, height_px: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    fn render_top<'py>(
+        &self,
+        py: Python<'py>,
+        width_px: usize,
+        height_px: usize,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let pixels = top_view::draw(&self.env, width_px, height_px).map_err(EnvConfigError::new_err)?;
         PyArray1::from_vec(py, pixels).reshape([height_px, width_px, 3])
     }

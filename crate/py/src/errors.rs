@@ -9,11 +9,31 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use sttw_core::env::EnvError;
 
-create_exception!(sttw, TerrainError, PyValueError, "A terrain that fails to load or validate; the message names the field and the rule.");
-create_exception!(sttw, ActionError, PyValueError, "An action that is not a finite steering torque, or of the wrong shape.");
-create_exception!(sttw, EnvConfigError, PyValueError, "An unknown reward or scenario name, or a bad environment parameter.");
+create_exception!(
+    sttw,
+    TerrainError,
+    PyValueError,
+    "A terrain that fails to load or validate; the message names the field and the rule."
+);
+create_exception!(
+    sttw,
+    ActionError,
+    PyValueError,
+    "An action that is not a finite steering torque, or of the wrong shape."
+);
+create_exception!(
+    sttw,
+    EnvConfigError,
+    PyValueError,
+    "An unknown reward or scenario name, or a bad environment parameter."
+);
 create_exception!(sttw, EpisodeOverError, PyRuntimeError, "A step after the episode ended: call reset first.");
-create_exception!(sttw, PolicyError, PyValueError, "An ONNX file that is not an actor the project accepts (input names, shapes, ops).");
+create_exception!(
+    sttw,
+    PolicyError,
+    PyValueError,
+    "An ONNX file that is not an actor the project accepts (input names, shapes, ops)."
+);
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();

@@ -33,9 +33,19 @@ impl PyPolicy {
     fn torque_nm(&self, grid: PyReadonlyArrayDyn<'_, f32>, state: PyReadonlyArrayDyn<'_, f32>) -> PyResult<f32> {
         let g = grid.as_slice().map_err(|_| ActionError::new_err("`grid` must be a C-contiguous float32 array"))?;
         let s = state.as_slice().map_err(|_| ActionError::new_err("`state` must be a C-contiguous float32 array"))?;
-        let g: &[f32; GRID_LEN] = g.try_into().map_err(|_| ActionError::new_err(format!("`grid` has shape {:?}; it must hold {GRID_LEN} values (41 × 41)", grid.shape())))?;
-        let s: &[f32; S_B_LEN] = s.try_into().map_err(|_| ActionError::new_err(format!("`state` has shape {:?}; it must hold {S_B_LEN} values", state.shape())))?;
-        let mut actor = self.actor.lock().map_err(|_| PolicyError::new_err("the actor's state was poisoned by an earlier failure"))?;
+        let g: &[f32; GRID_LEN] = g.try_into().map_err(|_| {
+            ActionError::new_err(format!(
+                "`grid` has shape {:?}; it must hold {GRID_LEN} values (41 × 41)",
+                grid.shape()
+            ))
+        })?;
+        let s: &[f32; S_B_LEN] = s.try_into().map_err(|_| {
+            ActionError::new_err(format!("`state` has shape {:?}; it must hold {S_B_LEN} values", state.shape()))
+        })?;
+        let mut actor = self
+            .actor
+            .lock()
+            .map_err(|_| PolicyError::new_err("the actor's state was poisoned by an earlier failure"))?;
         actor.torque_nm(g, s).map_err(|e| PolicyError::new_err(e.to_string()))
     }
 }

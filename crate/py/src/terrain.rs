@@ -59,6 +59,11 @@ impl PyTerrain {
     }
 
     fn __repr__(&self) -> String {
-        format!("sttw.Terrain({:?}, finish_x_m={}, time_limit_s={})", self.inner.name(), self.inner.finish_x_m(), self.inner.time_limit_s())
+        format!(
+            "sttw.Terrain({:?}, finish_x_m={}, time_limit_s={})",
+            self.inner.name(),
+            self.inner.finish_x_m(),
+            self.inner.time_limit_s()
+        )
     }
 }

@@ -6,8 +6,8 @@
 //! up. Runway is grey, brighter where it is higher; obstacles red; the
 //! finish line green; the bike a blue bar from rear to front contact.
 
-use sttw_core::env::Env;
 use glam::DVec2;
+use sttw_core::env::Env;
 
 /// Metres shown behind and ahead of the rear contact.
 const BEHIND_M: f64 = 5.0;

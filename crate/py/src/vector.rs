@@ -16,8 +16,8 @@ use crate::terrain::PyTerrain;
 use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3};
 use pyo3::prelude::*;
 use rayon::prelude::*;
-use sttw_core::env::observation::GRID_LEN;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use sttw_core::env::observation::GRID_LEN;
 use sttw_core::env::{Env, EnvError, Observation, StepInfo, S_B_LEN};
 
 /// How many vector-env steps are running now, in any thread, and the most
@@ -54,7 +54,14 @@ impl Slot {
     fn write(&mut self, obs: &Observation, info: &StepInfo, grid: &mut [f32], state: &mut [f32]) {
         grid.copy_from_slice(&obs.grid[..]);
         state.copy_from_slice(&obs.s_b);
-        self.info = [info.distance_m, info.max_distance_m, info.t_s, info.rear_contact_m.x, info.rear_contact_m.y, info.heading_rad];
+        self.info = [
+            info.distance_m,
+            info.max_distance_m,
+            info.t_s,
+            info.rear_contact_m.x,
+            info.rear_contact_m.y,
+            info.heading_rad,
+        ];
     }
 
     fn reset(&mut self, seed: u64, grid: &mut [f32], state: &mut [f32]) {
@@ -89,7 +96,11 @@ pub struct PyVectorEnv {
 }
 
 /// The mutable slice of an array the caller passed, with its expected length.
-fn slice_of<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(name: &str, a: &'a mut PyReadwriteArray<'_, T, D>, len: usize) -> PyResult<&'a mut [T]> {
+fn slice_of<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    name: &str,
+    a: &'a mut PyReadwriteArray<'_, T, D>,
+    len: usize,
+) -> PyResult<&'a mut [T]> {
     let s = a.as_slice_mut().map_err(|_| EnvConfigError::new_err(format!("`{name}` must be a C-contiguous array")))?;
     if s.len() != len {
         return Err(EnvConfigError::new_err(format!("`{name}` has {} elements; it must have {len}", s.len())));
@@ -105,14 +116,28 @@ impl PyVectorEnv {
     /// core, at most one per env).
     #[new]
     #[pyo3(signature = (terrains, reward = "r0", scenario = "none", num_threads = None))]
-    fn new(terrains: Vec<PyRef<'_, PyTerrain>>, reward: &str, scenario: &str, num_threads: Option<usize>) -> PyResult<Self> {
+    fn new(
+        terrains: Vec<PyRef<'_, PyTerrain>>,
+        reward: &str,
+        scenario: &str,
+        num_threads: Option<usize>,
+    ) -> PyResult<Self> {
         if terrains.is_empty() {
             return Err(EnvConfigError::new_err("`terrains` is empty; a vector env needs at least one env"));
         }
         let mut slots = Vec::with_capacity(terrains.len());
         for t in &terrains {
             let env = make_env(t, reward, scenario)?;
-            slots.push(Slot { env, needs_reset: false, reward: 0.0, terminated: false, truncated: false, ended: None, info: [0.0; INFO_COLUMNS.len()], error: None });
+            slots.push(Slot {
+                env,
+                needs_reset: false,
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                ended: None,
+                info: [0.0; INFO_COLUMNS.len()],
+                error: None,
+            });
         }
         let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
         let threads = num_threads.unwrap_or(cores).min(slots.len());
@@ -120,7 +145,12 @@ impl PyVectorEnv {
             return Err(EnvConfigError::new_err("`num_threads` is 0; it must be at least 1"));
         }
         let pool = if threads > 1 {
-            Some(rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| EnvConfigError::new_err(format!("starting {threads} threads failed: {e}")))?)
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| EnvConfigError::new_err(format!("starting {threads} threads failed: {e}")))?,
+            )
         } else {
             None
         };
@@ -159,23 +189,33 @@ impl PyVectorEnv {
         let n = self.slots.len();
         let seeds = seeds.as_slice().map_err(|_| EnvConfigError::new_err("`seeds` must be a C-contiguous array"))?;
         if seeds.len() != n {
-            return Err(EnvConfigError::new_err(format!("`seeds` has {} entries; the vector env has {n} envs", seeds.len())));
+            return Err(EnvConfigError::new_err(format!(
+                "`seeds` has {} entries; the vector env has {n} envs",
+                seeds.len()
+            )));
         }
         let mask = match &mask {
-            Some(m) => Some(m.as_slice().map_err(|_| EnvConfigError::new_err("`reset_mask` must be a C-contiguous array"))?),
+            Some(m) => {
+                Some(m.as_slice().map_err(|_| EnvConfigError::new_err("`reset_mask` must be a C-contiguous array"))?)
+            }
             None => None,
         };
         if let Some(m) = mask.filter(|m| m.len() != n) {
-            return Err(EnvConfigError::new_err(format!("`reset_mask` has {} entries; the vector env has {n} envs", m.len())));
+            return Err(EnvConfigError::new_err(format!(
+                "`reset_mask` has {} entries; the vector env has {n} envs",
+                m.len()
+            )));
         }
         let grid = slice_of("grid_out", &mut grid_out, n * GRID_LEN)?;
         let state = slice_of("state_out", &mut state_out, n * S_B_LEN)?;
         let (slots, pool) = (&mut self.slots, self.pool.as_ref());
-        py.detach(|| for_each_slot(pool, slots, grid, state, |i, slot, g, s| {
-            if mask.is_none_or(|m| m[i]) {
-                slot.reset(seeds[i], g, s)
-            }
-        }));
+        py.detach(|| {
+            for_each_slot(pool, slots, grid, state, |i, slot, g, s| {
+                if mask.is_none_or(|m| m[i]) {
+                    slot.reset(seeds[i], g, s)
+                }
+            })
+        });
         write_info(&self.slots, &mut info_out)
     }
 
@@ -200,7 +240,11 @@ impl PyVectorEnv {
         let actions = actions.as_slice().map_err(|_| ActionError::new_err("`actions` must be a C-contiguous array"))?;
         let seeds = seeds.as_slice().map_err(|_| EnvConfigError::new_err("`seeds` must be a C-contiguous array"))?;
         if actions.len() != n || seeds.len() != n {
-            return Err(ActionError::new_err(format!("`actions` has {} and `seeds` {} entries; the vector env has {n} envs", actions.len(), seeds.len())));
+            return Err(ActionError::new_err(format!(
+                "`actions` has {} and `seeds` {} entries; the vector env has {n} envs",
+                actions.len(),
+                seeds.len()
+            )));
         }
         // Checked before anything moves, so a bad action changes no env.
         if let Some((i, a)) = actions.iter().enumerate().find(|(i, a)| !a.is_finite() && !self.slots[*i].needs_reset) {
@@ -257,7 +301,9 @@ fn for_each_slot(
                 .for_each(|(i, ((slot, g), s))| f(i, slot, g, s))
         }),
         None => {
-            for (i, ((slot, g), s)) in slots.iter_mut().zip(grid.chunks_exact_mut(GRID_LEN)).zip(state.chunks_exact_mut(S_B_LEN)).enumerate() {
+            for (i, ((slot, g), s)) in
+                slots.iter_mut().zip(grid.chunks_exact_mut(GRID_LEN)).zip(state.chunks_exact_mut(S_B_LEN)).enumerate()
+            {
                 f(i, slot, g, s);
             }
         }
@@ -280,7 +326,16 @@ mod tests {
 
     fn slot() -> Slot {
         let env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-        Slot { env, needs_reset: false, reward: 0.0, terminated: false, truncated: false, ended: None, info: [0.0; INFO_COLUMNS.len()], error: None }
+        Slot {
+            env,
+            needs_reset: false,
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            ended: None,
+            info: [0.0; INFO_COLUMNS.len()],
+            error: None,
+        }
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! whole terrain (which the page also uses to turn clicks into map points).
 
 use super::snapshot::Snapshot;
-use sttw_core::terrain::Terrain;
 use glam::{Mat4, Vec2, Vec3};
+use sttw_core::terrain::Terrain;
 
 /// How the 3D view follows the bike.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -148,7 +148,9 @@ fn preset_eye_target(mode: CameraMode, snap: &Snapshot) -> (Vec3, Vec3, f32) {
     let left = Vec3::new(-h.sin(), h.cos(), 0.0);
     let base = snap.bike.rear_contact;
     match mode {
-        CameraMode::Chase | CameraMode::Orbit => (base - fwd * 5.5 + Vec3::Z * 2.4, base + fwd * 5.0 + Vec3::Z * 0.4, 55f32),
+        CameraMode::Chase | CameraMode::Orbit => {
+            (base - fwd * 5.5 + Vec3::Z * 2.4, base + fwd * 5.0 + Vec3::Z * 0.4, 55f32)
+        }
         CameraMode::Side => (base + fwd * 0.7 + left * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45f32),
         CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0, base + fwd * 7.0, 55f32),
     }
@@ -250,7 +252,14 @@ impl TopView {
     /// [`TopView::fit`] for a given map box (`min`, `max`): the page holds
     /// the box of the terrain as it was before an edit, so adding an item
     /// does not move the view.
-    pub fn fit_box(min: Vec2, max: Vec2, max_surface_z_m: f32, viewport: Viewport, zoom: f32, focus: Option<Vec2>) -> Self {
+    pub fn fit_box(
+        min: Vec2,
+        max: Vec2,
+        max_surface_z_m: f32,
+        viewport: Viewport,
+        zoom: f32,
+        focus: Option<Vec2>,
+    ) -> Self {
         let mut centre = (min + max) * 0.5;
         let mut half = (max - min) * 0.5 + Vec2::splat(1.5);
         let aspect = viewport.w / viewport.h.max(1.0);

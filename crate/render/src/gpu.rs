@@ -4,10 +4,12 @@
 //! uniforms, then records one render pass with one viewport per view.
 
 use super::camera::{chase_view_proj, terrain_box, viewports, CameraMode, Layout, OrbitCamera, TopView};
-use super::mesh::{colour, crosses, dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES};
+use super::mesh::{
+    colour, crosses, dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES,
+};
 use super::snapshot::Snapshot;
-use sttw_core::terrain::Terrain;
 use glam::{Mat4, Vec2, Vec3};
+use sttw_core::terrain::Terrain;
 use wgpu::util::DeviceExt;
 
 /// Vertices the dynamic buffer holds (bike, trail, grid).
@@ -154,7 +156,8 @@ impl Gpu {
             .find(|f| !f.is_srgb())
             .or_else(|| caps.formats.first().copied())
             .ok_or("the canvas offers no colour format")?;
-        let mut config = surface.get_default_config(&adapter, width, height).ok_or("the canvas is not supported by the adapter")?;
+        let mut config =
+            surface.get_default_config(&adapter, width, height).ok_or("the canvas is not supported by the adapter")?;
         config.format = format;
         surface.configure(&device, &config);
 
@@ -194,7 +197,11 @@ impl Gpu {
                     attributes: &attributes,
                 })],
             },
-            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleList, cull_mode: None, ..Default::default() },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),

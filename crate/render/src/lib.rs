@@ -6,10 +6,10 @@
 //! Everything but `gpu` is plain Rust, built and tested natively too.
 
 pub mod camera;
-pub mod mesh;
-pub mod snapshot;
 #[cfg(all(feature = "gpu", target_arch = "wasm32"))]
 pub mod gpu;
+pub mod mesh;
+pub mod snapshot;
 
 pub use camera::{CameraMode, Layout, TopView, Viewport};
 pub use mesh::{MeshBuilder, Vertex};

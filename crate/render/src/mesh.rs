@@ -3,8 +3,8 @@
 //! from a [`Snapshot`]).
 
 use super::snapshot::{CellClass, Snapshot};
-use sttw_core::terrain::{PieceSpec, Terrain};
 use glam::{DVec2, Vec3};
+use sttw_core::terrain::{PieceSpec, Terrain};
 
 /// One vertex: position, normal (zero: unlit), colour (linear-ish sRGB, alpha).
 pub type Vertex = [f32; 10];
@@ -297,13 +297,25 @@ pub fn terrain_mesh(terrain: &Terrain, selected: Selection) -> MeshBuilder {
     let mut x = ((bounds.min.x - margin) / spacing).ceil() * spacing;
     while x <= bounds.max.x + margin {
         let xf = x as f32;
-        m.flat_quad(Vec3::new(xf - lw, y0, lz), Vec3::new(xf + lw, y0, lz), Vec3::new(xf + lw, y1, lz), Vec3::new(xf - lw, y1, lz), colour::FLOOR_LINE);
+        m.flat_quad(
+            Vec3::new(xf - lw, y0, lz),
+            Vec3::new(xf + lw, y0, lz),
+            Vec3::new(xf + lw, y1, lz),
+            Vec3::new(xf - lw, y1, lz),
+            colour::FLOOR_LINE,
+        );
         x += spacing;
     }
     let mut y = ((bounds.min.y - margin) / spacing).ceil() * spacing;
     while y <= bounds.max.y + margin {
         let yf = y as f32;
-        m.flat_quad(Vec3::new(x0, yf - lw, lz), Vec3::new(x1, yf - lw, lz), Vec3::new(x1, yf + lw, lz), Vec3::new(x0, yf + lw, lz), colour::FLOOR_LINE);
+        m.flat_quad(
+            Vec3::new(x0, yf - lw, lz),
+            Vec3::new(x1, yf - lw, lz),
+            Vec3::new(x1, yf + lw, lz),
+            Vec3::new(x0, yf + lw, lz),
+            colour::FLOOR_LINE,
+        );
         y += spacing;
     }
 
@@ -374,7 +386,13 @@ pub fn terrain_mesh(terrain: &Terrain, selected: Selection) -> MeshBuilder {
                 let z = s.z_m as f32 + 0.015;
                 let col = if (k + j) % 2 == 0 { colour::FINISH_A } else { colour::FINISH_B };
                 let (xa, xb, ya, yb) = ((xc - 0.125) as f32, (xc + 0.125) as f32, y as f32, (y + step) as f32);
-                m.flat_quad(Vec3::new(xa, ya, z), Vec3::new(xb, ya, z), Vec3::new(xb, yb, z), Vec3::new(xa, yb, z), col);
+                m.flat_quad(
+                    Vec3::new(xa, ya, z),
+                    Vec3::new(xb, ya, z),
+                    Vec3::new(xb, yb, z),
+                    Vec3::new(xa, yb, z),
+                    col,
+                );
             }
         }
         y += step;
@@ -438,7 +456,12 @@ pub fn ghost_mesh(m: &mut MeshBuilder, snap: &Snapshot, trail: &[Vec3]) {
         // Keep the parts' lightness so the ghost still reads as a bike.
         let l = (vert[6] + vert[7] + vert[8]) / 3.0;
         let k = 0.5 + l;
-        vert[6..10].copy_from_slice(&[colour::GHOST[0] * k, colour::GHOST[1] * k, colour::GHOST[2] * k, colour::GHOST[3]]);
+        vert[6..10].copy_from_slice(&[
+            colour::GHOST[0] * k,
+            colour::GHOST[1] * k,
+            colour::GHOST[2] * k,
+            colour::GHOST[3],
+        ]);
     }
     m.vertices.extend(g.vertices);
 }
@@ -454,7 +477,10 @@ pub fn crosses(m: &mut MeshBuilder, points: &[Vec3], half_m: f32, col: [f32; 4])
     let lift = Vec3::Z * DRAW.mark_lift_m;
     let w = DRAW.mark_half_width_m;
     for &p in points {
-        for (a, b) in [(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)), (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0))] {
+        for (a, b) in [
+            (Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)),
+            (Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0)),
+        ] {
             let (s, e) = (p + a * half_m + lift, p + b * half_m + lift);
             let side = Vec3::new(-(e - s).y, (e - s).x, 0.0).normalize_or_zero() * w;
             m.flat_quad(s - side, e - side, e + side, s + side, col);
@@ -503,7 +529,13 @@ fn force_arrow(m: &mut MeshBuilder, snap: &Snapshot) {
     for across in [Vec3::Z, Vec3::new(-dir.y, dir.x, 0.0)] {
         let w = across * DRAW.force_shaft_half_m;
         m.flat_quad(tail - w, neck - w, neck + w, tail + w, colour::FORCE);
-        m.tri(neck - across * DRAW.force_head_half_m, tip, neck + across * DRAW.force_head_half_m, Vec3::ZERO, colour::FORCE);
+        m.tri(
+            neck - across * DRAW.force_head_half_m,
+            tip,
+            neck + across * DRAW.force_head_half_m,
+            Vec3::ZERO,
+            colour::FORCE,
+        );
     }
 }
 
@@ -565,7 +597,14 @@ mod tests {
 
     #[test]
     fn ear_clip_triangulates_a_concave_outline() {
-        let l = [DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.0), DVec2::new(2.0, 1.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 2.0), DVec2::new(0.0, 2.0)];
+        let l = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 2.0),
+            DVec2::new(0.0, 2.0),
+        ];
         let tris = ear_clip(&l);
         assert_eq!(tris.len(), 4);
         let area: f64 = tris.iter().map(|t| 0.5 * (l[t[1]] - l[t[0]]).perp_dot(l[t[2]] - l[t[0]]).abs()).sum();
@@ -575,15 +614,19 @@ mod tests {
     #[test]
     fn planned_path_is_drawn_in_dashes_half_its_length() {
         // 10 m straight, points every 0.3 m (not a multiple of the dash).
-        let pts: Vec<Vec3> = (0..=33).map(|i| Vec3::new(0.3 * i as f32, 0.0, 1.0)).chain([Vec3::new(10.0, 0.0, 1.0)]).collect();
+        let pts: Vec<Vec3> =
+            (0..=33).map(|i| Vec3::new(0.3 * i as f32, 0.0, 1.0)).chain([Vec3::new(10.0, 0.0, 1.0)]).collect();
         let mut m = MeshBuilder::new();
         dashed_ribbon(&mut m, &pts, 0.5, 0.035, colour::PLAN);
         // Two triangles a quad; a quad's length is along x.
         let quads: Vec<&[Vertex]> = m.vertices.chunks(6).collect();
-        let drawn_m: f32 = quads.iter().map(|q| {
-            let xs = q.iter().map(|v| v[0]);
-            xs.clone().fold(f32::MIN, f32::max) - xs.fold(f32::MAX, f32::min)
-        }).sum();
+        let drawn_m: f32 = quads
+            .iter()
+            .map(|q| {
+                let xs = q.iter().map(|v| v[0]);
+                xs.clone().fold(f32::MIN, f32::max) - xs.fold(f32::MAX, f32::min)
+            })
+            .sum();
         assert!((drawn_m - 5.0).abs() < 1e-3, "drawn {drawn_m} m of 10 m");
         assert!(m.vertices.iter().all(|v| v[1].abs() <= 0.035 + 1e-6 && v[2] > 1.0));
     }
@@ -606,17 +649,25 @@ mod tests {
 
     #[test]
     fn the_runway_sides_darken_down_to_the_floor_and_higher_road_is_lighter() {
-        let t = Terrain::from_json(r#"{"version": 1, "name": "h", "pieces": [
+        let t = Terrain::from_json(
+            r#"{"version": 1, "name": "h", "pieces": [
             {"kind": "road", "centerline_m": [[-3, 0, 3], [20, 0, 3]], "width_m": 1.0},
             {"kind": "platform", "z_m": 6, "polygon_m": [[30, -1], [34, -1], [34, 1], [30, 1]]}],
-          "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 10, "time_limit_s": 5}"#).unwrap();
+          "obstacles": [], "start": {"x_m": 0, "y_m": 0}, "finish_x_m": 10, "time_limit_s": 5}"#,
+        )
+        .unwrap();
         let m = terrain_mesh(&t, Selection::None);
         let side_low = scaled(colour::SIDE, DRAW.side_floor_shade);
         assert!(has_colour(&m, side_low) > 0 && has_colour(&m, colour::SIDE) > 0);
         // Every vertex at the floor of a side face is the dark shade.
         assert!(m.vertices.iter().filter(|v| v[6..10] == side_low).all(|v| v[2] <= t.ground_z_m() as f32 + 1e-4));
-        let top_of = |x: f32| m.vertices.iter().find(|v| v[5] > 0.9 && (v[0] - x).abs() < 0.6 && v[2] > 1.0).map(|v| v[6]).unwrap();
-        assert!(top_of(30.0) / colour::PLATFORM_TOP[0] > top_of(20.0) / colour::ROAD_TOP[0], "the 6 m platform is lighter than the 3 m road");
+        let top_of = |x: f32| {
+            m.vertices.iter().find(|v| v[5] > 0.9 && (v[0] - x).abs() < 0.6 && v[2] > 1.0).map(|v| v[6]).unwrap()
+        };
+        assert!(
+            top_of(30.0) / colour::PLATFORM_TOP[0] > top_of(20.0) / colour::ROAD_TOP[0],
+            "the 6 m platform is lighter than the 3 m road"
+        );
         assert!(has_colour(&m, colour::FLOOR_LINE) > 0);
     }
 
@@ -628,7 +679,9 @@ mod tests {
         assert!(!shadow.is_empty());
         // On the road under the bike, between (and a little past) its contacts.
         let b = calm.bike;
-        assert!(shadow.iter().all(|v| (v[2] - b.rear_contact.z).abs() < 0.05 && v[0] > b.rear_contact.x - 0.5 && v[0] < b.front_contact.x + 0.5));
+        assert!(shadow.iter().all(|v| (v[2] - b.rear_contact.z).abs() < 0.05
+            && v[0] > b.rear_contact.x - 0.5
+            && v[0] < b.front_contact.x + 0.5));
         assert_eq!(has_colour(&m, colour::FORCE), 0, "no force, no arrow");
         let pushed = snapshot_on("straight", sttw_core::env::Scenario::Force, 5);
         assert!(pushed.lateral_force_n.abs() > DRAW.force_min_n, "{}", pushed.lateral_force_n);
@@ -646,7 +699,10 @@ mod tests {
         let mut m = MeshBuilder::new();
         failure_marks(&mut m, &[Vec3::new(10.0, 0.5, 3.0), Vec3::new(40.0, -1.0, 0.0)], 0.6);
         assert_eq!(m.len(), 2 * 2 * 6, "two arms of two triangles each, per mark");
-        assert!(m.vertices.iter().all(|v| v[6..10] == colour::FAIL_MARK && ((v[2] - 3.06).abs() < 1e-4 || (v[2] - 0.06).abs() < 1e-4)));
+        assert!(m
+            .vertices
+            .iter()
+            .all(|v| v[6..10] == colour::FAIL_MARK && ((v[2] - 3.06).abs() < 1e-4 || (v[2] - 0.06).abs() < 1e-4)));
         assert!(m.vertices[..12].iter().all(|v| (v[0] - 10.0).abs() <= 0.7 && (v[1] - 0.5).abs() <= 0.7));
     }
 

@@ -5,11 +5,11 @@
 //! environment's public state (its info, the bike's configuration) and the
 //! grid the agent saw.
 
+use glam::{DVec3, Vec3};
 use sttw_core::dynamics::Whipple;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_core::env::{surface_plane_axes, Env};
 use sttw_core::terrain::{SensorPose, Terrain};
-use glam::{DVec3, Vec3};
 
 /// How a sensor cell is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -136,7 +136,8 @@ impl Snapshot {
     pub fn fallen(&self, lean_now_rad: f32, fall: FallPose) -> Snapshot {
         let b = &self.bike;
         let axis = (b.front_contact - b.rear_contact).normalize_or_zero();
-        let axis = if axis == Vec3::ZERO { Vec3::new(self.heading_rad.cos(), self.heading_rad.sin(), 0.0) } else { axis };
+        let axis =
+            if axis == Vec3::ZERO { Vec3::new(self.heading_rad.cos(), self.heading_rad.sin(), 0.0) } else { axis };
         // A turn about the forward axis by a positive angle takes up to
         // the right (map −y): the bike's positive roll.
         let bike = b.moved(b.rear_contact, axis, fall.lean_rad - lean_now_rad, -Vec3::Z * fall.drop_m);
@@ -179,7 +180,11 @@ impl Snapshot {
         let params = env.params();
         let origin = DVec3::new(q[0], q[1], 0.0);
         let (grade, bank) = terrain.surface_at(q[0], -q[1]).map_or((0.0, 0.0), |s| (s.grade_rad, s.bank_rad));
-        let to_map = ModelToMap { contact_model: origin, contact_map: DVec3::new(q[0], -q[1], z), axes: surface_plane_axes(grade, bank) };
+        let to_map = ModelToMap {
+            contact_model: origin,
+            contact_map: DVec3::new(q[0], -q[1], z),
+            axes: surface_plane_axes(grade, bank),
+        };
         let model_dir = |v: DVec3| to_map.dir(v).as_vec3();
         let front_rel = env.bike().positions(q).front_contact;
         let bike = BikePose {

@@ -96,7 +96,6 @@ fn profile_update_pieces() {
     eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));
 }
 
-
 fn main() {
     profile_tract_actor_inference();
     profile_update_pieces();

@@ -107,7 +107,11 @@ pub fn save_sorted(vs: &VarStore, path: &Path) -> Result<(), TrainError> {
 }
 
 /// Loads what [`save_stores`] wrote.
-pub fn load_stores(dir: &Path, stores: &mut [(&mut VarStore, &str)], opts: &mut [(&mut Adam, &str)]) -> Result<(), TrainError> {
+pub fn load_stores(
+    dir: &Path,
+    stores: &mut [(&mut VarStore, &str)],
+    opts: &mut [(&mut Adam, &str)],
+) -> Result<(), TrainError> {
     for (vs, name) in stores.iter_mut() {
         let path = dir.join(*name);
         vs.load(&path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;

@@ -80,7 +80,9 @@ impl Adam {
     }
 
     pub fn load(&mut self, path: &Path) -> Result<(), TrainError> {
-        self.state.load(path).map_err(|e| TrainError::Backend(format!("loading optimiser state {}: {e}", path.display())))?;
+        self.state
+            .load(path)
+            .map_err(|e| TrainError::Backend(format!("loading optimiser state {}: {e}", path.display())))?;
         self.steps = self.steps_tensor.int64_value(&[0]).max(0) as u64;
         Ok(())
     }

@@ -85,7 +85,13 @@ impl Default for AlgoConfig {
 }
 
 /// A fresh learner of `algo` (networks initialised from tch's global seed).
-pub fn build_learner(algo: Algo, cfg: Td3Config, extra: AlgoConfig, spec: NetSpec, device: tch::Device) -> Box<dyn Learner> {
+pub fn build_learner(
+    algo: Algo,
+    cfg: Td3Config,
+    extra: AlgoConfig,
+    spec: NetSpec,
+    device: tch::Device,
+) -> Box<dyn Learner> {
     match algo {
         Algo::Td3 => Box::new(TchTd3::new(cfg, spec, device)),
         Algo::Ddpg => Box::new(TchDdpg::new(cfg, spec, device)),

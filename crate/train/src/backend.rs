@@ -7,8 +7,8 @@
 use super::net_spec::{ActorWeights, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
 
 /// What one gradient update reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

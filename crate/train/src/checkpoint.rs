@@ -99,7 +99,8 @@ mod removed_settings_tests {
         let dir = std::env::temp_dir().join(format!("sttw-removed-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         // The committed model's last checkpoint's state: none of them.
-        let ok: serde_json::Value = serde_json::from_str(include_str!("../../cli/tests/fixtures/state-before-config-files.json")).unwrap();
+        let ok: serde_json::Value =
+            serde_json::from_str(include_str!("../../cli/tests/fixtures/state-before-config-files.json")).unwrap();
         let write = |v: &serde_json::Value| std::fs::write(dir.join(STATE_JSON), v.to_string()).unwrap();
         write(&ok);
         assert!(read_state(&dir).is_ok());

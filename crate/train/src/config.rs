@@ -265,7 +265,11 @@ impl ScheduleConfig {
             ("explore_start_yaw_rad", self.explore_start_yaw_rad),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(super::TrainError::BadConfig { field, value: v, rule: "must be a non-negative finite number" });
+                return Err(super::TrainError::BadConfig {
+                    field,
+                    value: v,
+                    rule: "must be a non-negative finite number",
+                });
             }
         }
         let top = self.generated_terrain_max_difficulty;
@@ -309,13 +313,17 @@ pub fn first_generated_at_difficulty(count: u32, min_difficulty: f64, max_diffic
     if min_difficulty <= 0.0 {
         return 0;
     }
-    (0..count).find(|&i| generated_terrain_seed(i, count, max_difficulty).1 >= min_difficulty - 1e-12).unwrap_or(count.saturating_sub(1))
+    (0..count)
+        .find(|&i| generated_terrain_seed(i, count, max_difficulty).1 >= min_difficulty - 1e-12)
+        .unwrap_or(count.saturating_sub(1))
 }
 
 impl Td3Config {
     /// Checks every field's range; names the first that is wrong.
     pub fn validate(&self) -> Result<(), super::TrainError> {
-        let bad = |field: &'static str, value: f64, rule: &'static str| Err(super::TrainError::BadConfig { field, value, rule });
+        let bad = |field: &'static str, value: f64, rule: &'static str| {
+            Err(super::TrainError::BadConfig { field, value, rule })
+        };
         let unit = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
         if !unit(self.gamma) {
             return bad("gamma", self.gamma, "must be in (0, 1]");
@@ -326,7 +334,9 @@ impl Td3Config {
         if !unit(self.tau) {
             return bad("tau", self.tau, "must be in (0, 1]");
         }
-        for (field, lr) in [("actor_lr", self.actor_lr), ("critic1_lr", self.critic1_lr), ("critic2_lr", self.critic2_lr)] {
+        for (field, lr) in
+            [("actor_lr", self.actor_lr), ("critic1_lr", self.critic1_lr), ("critic2_lr", self.critic2_lr)]
+        {
             if !(lr.is_finite() && lr > 0.0) {
                 return bad(field, lr, "must be a positive learning rate");
             }
@@ -368,7 +378,11 @@ impl Td3Config {
     /// The learning rate of critic `k` (from 0): `critic1_lr` for the
     /// first, third, …, `critic2_lr` for the second, fourth, ….
     pub fn critic_lr(&self, k: usize) -> f64 {
-        if k.is_multiple_of(2) { self.critic1_lr } else { self.critic2_lr }
+        if k.is_multiple_of(2) {
+            self.critic1_lr
+        } else {
+            self.critic2_lr
+        }
     }
 
     /// Exploration std after `steps` env steps, N m.
@@ -405,7 +419,13 @@ mod tests {
         // a run that used them is refused by checkpoint::read_state.
         let mut v = serde_json::to_value(Td3Config::default()).unwrap();
         let o = v.as_object_mut().unwrap();
-        for (k, x) in [("critic_count", serde_json::json!(2)), ("critic_min", serde_json::json!("all")), ("critic_layer_norm", serde_json::json!(false)), ("control_hz", serde_json::json!(25.0)), ("episode_s", serde_json::json!(11.0))] {
+        for (k, x) in [
+            ("critic_count", serde_json::json!(2)),
+            ("critic_min", serde_json::json!("all")),
+            ("critic_layer_norm", serde_json::json!(false)),
+            ("control_hz", serde_json::json!(25.0)),
+            ("episode_s", serde_json::json!(11.0)),
+        ] {
             o.insert(k.into(), x);
         }
         assert_eq!(serde_json::from_value::<Td3Config>(v).unwrap(), Td3Config::default());

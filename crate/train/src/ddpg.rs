@@ -4,7 +4,9 @@
 //! critic, and the actor and targets update at every critic update.
 //! Exploration is the trainer's Gaussian noise, as for TD3.
 
-use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{
+    actor, critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
+};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
 use super::config::{AdamConfig, Td3Config};
@@ -12,11 +14,12 @@ use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
 use tch::Device;
 
-const FILES: [&str; 6] = ["actor.ot", "actor_target.ot", "critic1.ot", "critic1_target.ot", "adam_actor.ot", "adam_critic1.ot"];
+const FILES: [&str; 6] =
+    ["actor.ot", "actor_target.ot", "critic1.ot", "critic1_target.ot", "adam_actor.ot", "adam_critic1.ot"];
 
 #[derive(Debug)]
 pub struct TchDdpg {
@@ -42,7 +45,18 @@ impl TchDdpg {
         let critic_opt = Adam::new(&c.vs, cfg.critic1_lr, adam);
         let actor_sync = Target::of(&at.vs, &a.vs);
         let critic_sync = Target::of(&ct.vs, &c.vs);
-        Self { cfg, device, actor: a, actor_target: at, critic: c, critic_target: ct, actor_opt, critic_opt, actor_sync, critic_sync }
+        Self {
+            cfg,
+            device,
+            actor: a,
+            actor_target: at,
+            critic: c,
+            critic_target: ct,
+            actor_opt,
+            critic_opt,
+            actor_sync,
+            critic_sync,
+        }
     }
 }
 
@@ -58,7 +72,8 @@ impl Learner for TchDdpg {
             let a2 = self.actor_target.net.forward(&t.s2_a, &t.s2_b);
             &t.r + (1.0 - &t.done) * self.cfg.gamma * self.critic_target.net.forward(&t.s2_a, &t.s2_b, &a2)
         });
-        let (critic_loss, mean_q) = regress_critics(std::slice::from_ref(&self.critic), std::slice::from_mut(&mut self.critic_opt), &t, &y);
+        let (critic_loss, mean_q) =
+            regress_critics(std::slice::from_ref(&self.critic), std::slice::from_mut(&mut self.critic_opt), &t, &y);
         let mut actor_loss = None;
         if update_actor {
             let (c, actor, opt) = (&self.critic, &self.actor, &mut self.actor_opt);
@@ -79,7 +94,12 @@ impl Learner for TchDdpg {
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let stores = [(&self.actor.vs, FILES[0]), (&self.actor_target.vs, FILES[1]), (&self.critic.vs, FILES[2]), (&self.critic_target.vs, FILES[3])];
+        let stores = [
+            (&self.actor.vs, FILES[0]),
+            (&self.actor_target.vs, FILES[1]),
+            (&self.critic.vs, FILES[2]),
+            (&self.critic_target.vs, FILES[3]),
+        ];
         save_stores(dir, &stores, &[(&self.actor_opt, FILES[4]), (&self.critic_opt, FILES[5])])
     }
 

@@ -16,8 +16,8 @@ use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, QValuesNet};
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
 use tch::{Device, Kind};
 
 const FILES: [&str; 3] = ["q.ot", "q_target.ot", "adam_q.ot"];
@@ -103,7 +103,11 @@ impl Learner for TchDdqn {
         let loss = (&y - &q).square().mean(None);
         self.opt.minimize(&loss);
         self.sync.soft_update(self.cfg.tau);
-        UpdateStats { critic_loss: loss.double_value(&[]) as f32, actor_loss: None, mean_q: q.mean(None).double_value(&[]) as f32 }
+        UpdateStats {
+            critic_loss: loss.double_value(&[]) as f32,
+            actor_loss: None,
+            mean_q: q.mean(None).double_value(&[]) as f32,
+        }
     }
 
     fn set_tau(&mut self, tau: f64) {
@@ -115,11 +119,14 @@ impl Learner for TchDdqn {
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
-        load_stores(dir, &mut [(&mut self.q.vs, FILES[0]), (&mut self.q_target.vs, FILES[1])], &mut [(&mut self.opt, FILES[2])])
+        load_stores(
+            dir,
+            &mut [(&mut self.q.vs, FILES[0]), (&mut self.q_target.vs, FILES[1])],
+            &mut [(&mut self.opt, FILES[2])],
+        )
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         Err(TrainError::Backend("DDQN is value-based: it has no actor to export (evaluate it inside training)".into()))
     }
 }
-

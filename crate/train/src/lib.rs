@@ -35,9 +35,11 @@ pub use config::{AdamConfig, ScheduleConfig, Td3Config};
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
-pub use td3::{TchTd3, NETWORK_FILES};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
-pub use train_config::{ConfigError, InitConfig, LearnerConfig, RunConfig, SelectConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE};
+pub use td3::{TchTd3, NETWORK_FILES};
+pub use train_config::{
+    ConfigError, InitConfig, LearnerConfig, RunConfig, SelectConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE,
+};
 pub use trainer::{snapshot_name, Arena, EpisodeRecord, EvalRecord, SnapshotMeta, TrainState, Trainer, ACTORS_DIR};
 
 #[cfg(test)]

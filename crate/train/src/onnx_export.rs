@@ -41,7 +41,10 @@ fn value_info(name: &str, dims: &[i64]) -> pb::ValueInfoProto {
     pb::ValueInfoProto {
         name: name.into(),
         r#type: Some(pb::TypeProto {
-            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor { elem_type: FLOAT, shape: Some(shape) })),
+            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor {
+                elem_type: FLOAT,
+                shape: Some(shape),
+            })),
             ..Default::default()
         }),
         ..Default::default()
@@ -49,11 +52,21 @@ fn value_info(name: &str, dims: &[i64]) -> pb::ValueInfoProto {
 }
 
 fn ints(name: &str, v: &[i64]) -> pb::AttributeProto {
-    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Ints as i32, ints: v.to_vec(), ..Default::default() }
+    pb::AttributeProto {
+        name: name.into(),
+        r#type: pb::attribute_proto::AttributeType::Ints as i32,
+        ints: v.to_vec(),
+        ..Default::default()
+    }
 }
 
 fn int(name: &str, v: i64) -> pb::AttributeProto {
-    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Int as i32, i: v, ..Default::default() }
+    pb::AttributeProto {
+        name: name.into(),
+        r#type: pb::attribute_proto::AttributeType::Int as i32,
+        i: v,
+        ..Default::default()
+    }
 }
 
 fn node(op: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributeProto>) -> pb::NodeProto {
@@ -142,7 +155,8 @@ pub fn ensemble_to_onnx(members: &[ActorWeights]) -> Result<Vec<u8>, super::Trai
             nodes.push(node("Sum", &refs, "ensemble.sum", vec![]));
             nodes.push(node("Div", &["ensemble.sum", ENSEMBLE_SIZE], OUTPUT_TORQUE, vec![]));
             initializer.push(tensor(ENSEMBLE_SIZE, &Dense { shape: vec![1], values: vec![members.len() as f32] }));
-            let doc = format!("ensemble of {} TD3 actors (sttw): the mean of their steering torques, N m", members.len());
+            let doc =
+                format!("ensemble of {} TD3 actors (sttw): the mean of their steering torques, N m", members.len());
             Ok(model_bytes(nodes, initializer, &doc))
         }
     }
@@ -154,15 +168,28 @@ fn actor_graph_parts(w: &ActorWeights, prefix: &str, output: &str) -> (Vec<pb::N
     let s = &w.spec;
     let k = s.conv_kernel as i64;
     let st = s.conv_stride as i64;
-    let p = |name: &str| if name == INPUT_GRID || name == INPUT_STATE || name == output { name.to_string() } else { format!("{prefix}{name}") };
+    let p = |name: &str| {
+        if name == INPUT_GRID || name == INPUT_STATE || name == output {
+            name.to_string()
+        } else {
+            format!("{prefix}{name}")
+        }
+    };
     let op = |op: &str, inputs: &[&str], out: &str, attribute: Vec<pb::AttributeProto>| {
         let inputs: Vec<String> = inputs.iter().map(|i| p(i)).collect();
         let refs: Vec<&str> = inputs.iter().map(String::as_str).collect();
         node(op, &refs, &p(out), attribute)
     };
-    let gemm = |x: &str, name: &str, out: &str| op("Gemm", &[x, &format!("{name}.weight"), &format!("{name}.bias")], out, vec![int("transB", 1)]);
+    let gemm = |x: &str, name: &str, out: &str| {
+        op("Gemm", &[x, &format!("{name}.weight"), &format!("{name}.bias")], out, vec![int("transB", 1)])
+    };
     let nodes = vec![
-        op("Conv", &[INPUT_GRID, "conv.weight", "conv.bias"], "conv", vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])]),
+        op(
+            "Conv",
+            &[INPUT_GRID, "conv.weight", "conv.bias"],
+            "conv",
+            vec![ints("kernel_shape", &[k, k]), ints("strides", &[st, st])],
+        ),
         op("Relu", &["conv"], "conv_relu", vec![]),
         // Eq. (3) as primitive ops (see `lrn_window_weights`).
         op("Mul", &["conv_relu", "conv_relu"], "lrn_sq", vec![]),

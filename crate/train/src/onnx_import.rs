@@ -27,12 +27,17 @@ fn refuse(message: String) -> TrainError {
 pub fn actor_from_onnx(bytes: &[u8], spec: NetSpec) -> Result<ActorWeights, TrainError> {
     let model = pb::ModelProto::decode(bytes).map_err(|e| refuse(format!("not an ONNX model ({e})")))?;
     let graph = model.graph.ok_or_else(|| refuse("the model has no graph".into()))?;
-    let mut by_name: HashMap<String, pb::TensorProto> = graph.initializer.into_iter().map(|t| (t.name.clone(), t)).collect();
+    let mut by_name: HashMap<String, pb::TensorProto> =
+        graph.initializer.into_iter().map(|t| (t.name.clone(), t)).collect();
     if let Some(n) = by_name.get(super::onnx_export::ENSEMBLE_SIZE).and_then(|t| t.float_data.first()) {
-        return Err(refuse(format!("the model is an ensemble of {n} actors (`sttw ensemble`), not one actor: give one of its members")));
+        return Err(refuse(format!(
+            "the model is an ensemble of {n} actors (`sttw ensemble`), not one actor: give one of its members"
+        )));
     }
     let mut take = |name: &str, shape: &[usize]| -> Result<Dense, TrainError> {
-        let t = by_name.remove(name).ok_or_else(|| refuse(format!("no initializer `{name}` (not a graph of `sttw export`)")))?;
+        let t = by_name
+            .remove(name)
+            .ok_or_else(|| refuse(format!("no initializer `{name}` (not a graph of `sttw export`)")))?;
         let got: Vec<usize> = t.dims.iter().map(|d| *d as usize).collect();
         if got != shape {
             return Err(refuse(format!("`{name}` has shape {got:?}, the net spec wants {shape:?}")));
@@ -61,7 +66,10 @@ pub fn actor_from_onnx(bytes: &[u8], spec: NetSpec) -> Result<ActorWeights, Trai
     for (name, want) in graph_constants(&spec) {
         let got = take(name, &want.shape)?;
         if got.values.iter().zip(&want.values).any(|(a, b)| (a - b).abs() > CONSTANT_TOLERANCE * b.abs().max(1.0)) {
-            return Err(refuse(format!("`{name}` differs from the net spec's ({:?} vs {:?})", got.values, want.values)));
+            return Err(refuse(format!(
+                "`{name}` differs from the net spec's ({:?} vs {:?})",
+                got.values, want.values
+            )));
         }
     }
     Ok(w)

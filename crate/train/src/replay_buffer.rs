@@ -7,9 +7,9 @@
 
 use super::net_spec::STATE_LEN;
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use rand::Rng;
 use std::io::{Read, Write};
+use sttw_core::env::observation::GRID_LEN;
 
 /// Bytes of one bit-packed grid.
 pub const GRID_BYTES: usize = GRID_LEN.div_ceil(8);
@@ -208,10 +208,14 @@ impl ReplayBuffer {
         for k in 0..other.len {
             let j = (oldest + k) % other.len;
             let i = self.take_slot();
-            self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES].copy_from_slice(&other.grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
-            self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES].copy_from_slice(&other.next_grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
-            self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(&other.s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
-            self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN].copy_from_slice(&other.next_s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
+            self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]
+                .copy_from_slice(&other.grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
+            self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]
+                .copy_from_slice(&other.next_grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
+            self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN]
+                .copy_from_slice(&other.s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
+            self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]
+                .copy_from_slice(&other.next_s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
             self.action[i] = other.action[j];
             self.reward[i] = other.reward[j];
             self.end_flags[i] = other.end_flags[j] | DEMO_BIT;
@@ -236,7 +240,8 @@ impl ReplayBuffer {
             unpack(&self.grid[i * GRID_BYTES..], &mut out.grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
             unpack(&self.next_grid[i * GRID_BYTES..], &mut out.next_grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
             out.s_b[b * STATE_LEN..(b + 1) * STATE_LEN].copy_from_slice(&self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN]);
-            out.next_s_b[b * STATE_LEN..(b + 1) * STATE_LEN].copy_from_slice(&self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]);
+            out.next_s_b[b * STATE_LEN..(b + 1) * STATE_LEN]
+                .copy_from_slice(&self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]);
             out.action[b] = self.action[i];
             out.reward[b] = self.reward[i];
             out.done[b] = (self.end_flags[i] & DONE_BIT) as f32;
@@ -332,7 +337,16 @@ mod tests {
             let g = grid_with(k);
             let g2 = grid_with(k + 1);
             let s = [k as f32; STATE_LEN];
-            buf.push(&Transition { grid: &g, s_b: &s, action: k as f32 * 0.01, reward: k as f32, next_grid: &g2, next_s_b: &s, done: k % 2 == 0, demo: k % 3 == 0 });
+            buf.push(&Transition {
+                grid: &g,
+                s_b: &s,
+                action: k as f32 * 0.01,
+                reward: k as f32,
+                next_grid: &g2,
+                next_s_b: &s,
+                done: k % 2 == 0,
+                demo: k % 3 == 0,
+            });
         }
     }
 
@@ -407,7 +421,16 @@ mod tests {
         for k in 0..3 {
             let g = grid_with(k);
             let s = [k as f32; STATE_LEN];
-            v1.push(&Transition { grid: &g, s_b: &s, action: 0.1, reward: 1.0, next_grid: &g, next_s_b: &s, done: k == 1, demo: false });
+            v1.push(&Transition {
+                grid: &g,
+                s_b: &s,
+                action: 0.1,
+                reward: 1.0,
+                next_grid: &g,
+                next_s_b: &s,
+                done: k == 1,
+                demo: false,
+            });
         }
         let mut bytes = Vec::new();
         v1.write_to(&mut bytes).unwrap();
@@ -422,17 +445,44 @@ mod tests {
         let sb = [0.0f32; STATE_LEN];
         let mut b = ReplayBuffer::new(5);
         for k in 0..7 {
-            b.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
+            b.push(&Transition {
+                grid: &g,
+                s_b: &sb,
+                action: k as f32,
+                reward: 0.0,
+                next_grid: &g,
+                next_s_b: &sb,
+                done: false,
+                demo: false,
+            });
         }
         // Holds 2..=6 with the oldest (2) at `next`.
         b.set_capacity_keep_newest(3);
         assert_eq!((b.len(), b.capacity()), (3, 3));
         assert_eq!(b.action, vec![4.0, 5.0, 6.0]);
-        b.push(&Transition { grid: &g, s_b: &sb, action: 7.0, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
+        b.push(&Transition {
+            grid: &g,
+            s_b: &sb,
+            action: 7.0,
+            reward: 0.0,
+            next_grid: &g,
+            next_s_b: &sb,
+            done: false,
+            demo: false,
+        });
         assert_eq!(b.action, vec![7.0, 5.0, 6.0], "the oldest (4) is overwritten first");
         let mut c = ReplayBuffer::new(10);
         for k in 0..4 {
-            c.push(&Transition { grid: &g, s_b: &sb, action: k as f32, reward: 0.0, next_grid: &g, next_s_b: &sb, done: false, demo: false });
+            c.push(&Transition {
+                grid: &g,
+                s_b: &sb,
+                action: k as f32,
+                reward: 0.0,
+                next_grid: &g,
+                next_s_b: &sb,
+                done: false,
+                demo: false,
+            });
         }
         c.set_capacity_keep_newest(8);
         assert_eq!((c.len(), c.capacity(), c.action.clone()), (4, 8, vec![0.0, 1.0, 2.0, 3.0]));
@@ -455,7 +505,11 @@ mod tests {
         let done: Vec<u8> = b.end_flags.iter().map(|f| f & DONE_BIT).collect();
         assert_eq!(done, vec![1, 0, 1, 0, 1, 0]);
         let demo: Vec<bool> = b.end_flags.iter().map(|f| f & DEMO_BIT != 0).collect();
-        assert_eq!(demo, vec![true, false, true, true, true, true], "the buffer's own keep their marks, the appended are all foreign");
+        assert_eq!(
+            demo,
+            vec![true, false, true, true, true, true],
+            "the buffer's own keep their marks, the appended are all foreign"
+        );
         // Past the capacity the oldest go first, as with push.
         b.append_as_foreign(&src);
         assert_eq!(b.len(), 7);

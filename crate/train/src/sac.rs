@@ -12,7 +12,9 @@
 //! Exploration samples the policy (no added noise); evaluation and the
 //! export use tanh(mean).
 
-use super::actor_critic::{regress_critics, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{
+    critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
+};
 use super::adam::Adam;
 use super::algo::AlgoConfig;
 use super::backend::{ExploreDraw, Learner, UpdateStats};
@@ -21,8 +23,8 @@ use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, CriticNet, GaussianActorNet};
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
 use tch::nn::VarStore;
 use tch::{Device, Kind, Tensor};
 
@@ -64,10 +66,25 @@ impl TchSac {
         let log_alpha = alpha_vs.root().var("log_alpha", &[1], tch::nn::Init::Const(extra.sac_init_alpha.ln()));
         let adam = AdamConfig::default();
         let actor_opt = Adam::new(&actor.vs, cfg.actor_lr, adam);
-        let critic_opts = [Adam::new(&critics[0].vs, cfg.critic1_lr, adam), Adam::new(&critics[1].vs, cfg.critic2_lr, adam)];
+        let critic_opts =
+            [Adam::new(&critics[0].vs, cfg.critic1_lr, adam), Adam::new(&critics[1].vs, cfg.critic2_lr, adam)];
         let alpha_opt = Adam::new(&alpha_vs, extra.sac_alpha_lr, adam);
-        let critic_sync = [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
-        Self { cfg, extra, device, actor, critics, critic_targets, alpha_vs, log_alpha, actor_opt, critic_opts, alpha_opt, critic_sync }
+        let critic_sync =
+            [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
+        Self {
+            cfg,
+            extra,
+            device,
+            actor,
+            critics,
+            critic_targets,
+            alpha_vs,
+            log_alpha,
+            actor_opt,
+            critic_opts,
+            alpha_opt,
+            critic_sync,
+        }
     }
 
     fn inputs(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> (Tensor, Tensor) {
@@ -143,7 +160,16 @@ impl Learner for TchSac {
             (&self.critic_targets[1].vs, FILES[4]),
             (&self.alpha_vs, FILES[5]),
         ];
-        save_stores(dir, &stores, &[(&self.actor_opt, FILES[6]), (&self.critic_opts[0], FILES[7]), (&self.critic_opts[1], FILES[8]), (&self.alpha_opt, FILES[9])])
+        save_stores(
+            dir,
+            &stores,
+            &[
+                (&self.actor_opt, FILES[6]),
+                (&self.critic_opts[0], FILES[7]),
+                (&self.critic_opts[1], FILES[8]),
+                (&self.alpha_opt, FILES[9]),
+            ],
+        )
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
@@ -158,7 +184,11 @@ impl Learner for TchSac {
             (&mut t2.vs, FILES[4]),
             (&mut self.alpha_vs, FILES[5]),
         ];
-        load_stores(dir, &mut stores, &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8]), (&mut self.alpha_opt, FILES[9])])
+        load_stores(
+            dir,
+            &mut stores,
+            &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8]), (&mut self.alpha_opt, FILES[9])],
+        )
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {

@@ -52,7 +52,8 @@ pub struct StartPool {
 /// `env`'s episode state is left reset.
 pub fn baseline_start_pool(env: &mut Env, params: &StartPoolParams) -> Result<StartPool, sttw_core::env::EnvError> {
     let plan = plan_baseline(Planner::PolygonDecomposition, env.terrain(), &PlannerParams::default());
-    let mut controller = baseline_controller(&plan, params.k_rid_deg_per_m, PurePursuitParams { lookahead_m: BASELINE_LOOKAHEAD_M });
+    let mut controller =
+        baseline_controller(&plan, params.k_rid_deg_per_m, PurePursuitParams { lookahead_m: BASELINE_LOOKAHEAD_M });
     controller.reset();
     let finish_x_m = env.terrain().spec().finish_x_m;
     let dt = env.params().control_dt_s();

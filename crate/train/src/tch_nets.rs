@@ -84,7 +84,12 @@ impl TwoBranchNet {
         let fc2 = nn::linear(vs / "fc2", (STATE_LEN + extra_inputs) as i64, spec.fc2 as i64, Default::default());
         let fc3 = nn::linear(vs / "fc3", (spec.fc1 + spec.fc2) as i64, spec.fc3 as i64, Default::default());
         let last = nn::Init::Uniform { lo: -LAST_LAYER_INIT, up: LAST_LAYER_INIT };
-        let fc4 = nn::linear(vs / "fc4", spec.fc3 as i64, outputs as i64, nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true });
+        let fc4 = nn::linear(
+            vs / "fc4",
+            spec.fc3 as i64,
+            outputs as i64,
+            nn::LinearConfig { ws_init: last, bs_init: Some(last), bias: true },
+        );
         let scale = Tensor::from_slice(&STATE_SCALE).to_device(vs.device()).view([1, STATE_LEN as i64]);
         Self { spec, conv, fc1, fc2, fc3, fc4, scale }
     }
@@ -284,7 +289,8 @@ mod tests {
         let x = Tensor::randn([3, 4, 5, 5], (Kind::Float, Device::Cpu));
         for size in [1, 2, 3, 4, 5] {
             let spec = NetSpec { lrn_alpha: 0.5, lrn_size: size, ..Default::default() };
-            let d = (local_response_norm(&x, &spec) - local_response_norm_sliced(&x, &spec)).abs().max().double_value(&[]);
+            let d =
+                (local_response_norm(&x, &spec) - local_response_norm_sliced(&x, &spec)).abs().max().double_value(&[]);
             assert!(d < 1e-6, "size {size}: {d}");
         }
     }

@@ -10,7 +10,9 @@
 //!   (1/K) Σ min_k Q_k(s, μ(s)) (the paper's G_a takes the gradient of the
 //!   minimum of both critics), and eqs. (7)–(8): soft target updates.
 
-use super::actor_critic::{regress_critics, actor, critic, load_stores, save_stores, with_frozen, BatchTensors, Owned, Target};
+use super::actor_critic::{
+    actor, critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
+};
 use super::adam::Adam;
 use super::backend::{Learner, UpdateStats};
 use super::config::{AdamConfig, Td3Config};
@@ -19,8 +21,8 @@ use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
 use super::weight_average::ACTOR_FILE;
 use super::TrainError;
-use sttw_core::env::observation::GRID_LEN;
 use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
 use tch::{Device, Tensor};
 
 /// TD3 on libtorch.
@@ -58,7 +60,20 @@ impl TchTd3 {
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = critic_targets.iter().zip(&critics).map(|(t, c)| Target::of(&t.vs, &c.vs)).collect();
-        Self { cfg, device, actor: actor_src, actor_target, critics, critic_targets, actor_opt, critic_opts, actor_sync, critic_sync, actor_frozen: false, spec }
+        Self {
+            cfg,
+            device,
+            actor: actor_src,
+            actor_target,
+            critics,
+            critic_targets,
+            actor_opt,
+            critic_opts,
+            actor_sync,
+            critic_sync,
+            actor_frozen: false,
+            spec,
+        }
     }
 
     pub fn device(&self) -> Device {
@@ -75,7 +90,8 @@ impl TchTd3 {
 const CRITICS: usize = 2;
 
 /// The networks of a checkpoint, without the optimiser states.
-pub const NETWORK_FILES: [&str; 6] = [ACTOR_FILE, ACTOR_TARGET_FILE, "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+pub const NETWORK_FILES: [&str; 6] =
+    [ACTOR_FILE, ACTOR_TARGET_FILE, "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
 
 const ACTOR_TARGET_FILE: &str = "actor_target.ot";
 const ADAM_ACTOR_FILE: &str = "adam_actor.ot";
@@ -188,7 +204,10 @@ impl Learner for TchTd3 {
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
         let files = network_files();
-        let nets = [&self.actor, &self.actor_target].into_iter().map(|a| &a.vs).chain(self.critics.iter().chain(&self.critic_targets).map(|c| &c.vs));
+        let nets = [&self.actor, &self.actor_target]
+            .into_iter()
+            .map(|a| &a.vs)
+            .chain(self.critics.iter().chain(&self.critic_targets).map(|c| &c.vs));
         let stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
         let opt_files: Vec<_> = (0..self.critics.len()).map(adam_critic_file).collect();
         let mut opts = vec![(&self.actor_opt, ADAM_ACTOR_FILE)];
@@ -226,11 +245,13 @@ impl TchTd3 {
     /// soft-update pairs still point at the same tensors).
     fn load_networks(&mut self, dir: &Path) -> Result<(), TrainError> {
         let files = network_files();
-        let nets = [&mut self.actor, &mut self.actor_target].into_iter().map(|a| &mut a.vs).chain(self.critics.iter_mut().chain(self.critic_targets.iter_mut()).map(|c| &mut c.vs));
+        let nets = [&mut self.actor, &mut self.actor_target]
+            .into_iter()
+            .map(|a| &mut a.vs)
+            .chain(self.critics.iter_mut().chain(self.critic_targets.iter_mut()).map(|c| &mut c.vs));
         let mut stores: Vec<_> = nets.zip(files.iter().map(String::as_str)).collect();
         load_stores(dir, &mut stores, &mut [])
     }
-
 }
 
 /// min_k Q_k(s, a) over the critics (clipped double Q).
@@ -256,7 +277,9 @@ pub fn actor_torque_nm(weights_dir: &Path, spec: NetSpec, grid: &[f32], s_b: &[f
     let mut a = actor(Device::Cpu, spec);
     let path = weights_dir.join(ACTOR_FILE);
     a.vs.load(&path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
-    let out = tch::no_grad(|| a.net.forward(&grid_tensor(grid, Device::Cpu), &rows_tensor(s_b, STATE_LEN, Device::Cpu))) * spec.max_torque_nm;
+    let out =
+        tch::no_grad(|| a.net.forward(&grid_tensor(grid, Device::Cpu), &rows_tensor(s_b, STATE_LEN, Device::Cpu)))
+            * spec.max_torque_nm;
     Vec::<f32>::try_from(&out.flatten(0, -1)).map_err(|e| TrainError::Backend(e.to_string()))
 }
 

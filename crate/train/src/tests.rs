@@ -2,13 +2,13 @@
 //! seconds on two shared cores (one libtorch thread).
 
 use super::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
 use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_core::env::{Env, EnvParams, Scenario};
 use sttw_core::terrain::builtin;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use std::path::PathBuf;
 
 /// A fresh (removed, not created) scratch directory for one test, unique
 /// to this process; the command-line tests use it too.
@@ -73,7 +73,10 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
 
     let mut r = resumed(&dir);
-    assert_eq!((r.state.episodes, r.state.total_steps, r.state.updates), (before.episodes, before.total_steps, before.updates));
+    assert_eq!(
+        (r.state.episodes, r.state.total_steps, r.state.updates),
+        (before.episodes, before.total_steps, before.updates)
+    );
     let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((x.episode, x.length, x.total_steps), (y.episode, y.length, y.total_steps));
@@ -127,7 +130,11 @@ fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
         assert_eq!(r.state.algo, algo);
         let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
         for (x, y) in a.iter().zip(&b) {
-            assert_eq!((x.length, x.episode_return, x.critic_loss), (y.length, y.episode_return, y.critic_loss), "{algo:?} resumed differently");
+            assert_eq!(
+                (x.length, x.episode_return, x.critic_loss),
+                (y.length, y.episode_return, y.critic_loss),
+                "{algo:?} resumed differently"
+            );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -176,7 +183,10 @@ fn exploring_starts_begin_on_the_baseline_line_and_do_not_count_as_passes() {
     assert_eq!(pool.baseline_end, sttw_core::env::Termination::Finished, "the baseline passes the training terrain");
     assert!(pool.states.len() > 50);
     let xs: Vec<f64> = pool.states.iter().map(|s| s.q[0]).collect();
-    assert!(xs.iter().any(|x| *x > 55.0) && xs.iter().all(|x| *x < 73.0 - 2.9), "pool spans the runway up to the finish");
+    assert!(
+        xs.iter().any(|x| *x > 55.0) && xs.iter().all(|x| *x < 73.0 - 2.9),
+        "pool spans the runway up to the finish"
+    );
     // Train on the straight road with starts drawn from a pool placed on it.
     let mut straight = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
     let (_, start) = straight.reset(0);
@@ -251,7 +261,8 @@ fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_r
     // Arenas 3 and 6 (generated terrains 2 and 5) have a gate.
     t.set_gates(3, 1);
     t.set_gates(6, 2);
-    let draws = |t: &mut Trainer<_>| (0..400).map(|_| t.draw_generated()).collect::<std::collections::BTreeSet<usize>>();
+    let draws =
+        |t: &mut Trainer<_>| (0..400).map(|_| t.draw_generated()).collect::<std::collections::BTreeSet<usize>>();
     t.state.schedule.generated_terrain_gate_prob = 1.0;
     assert_eq!(draws(&mut t), [3, 6].into(), "every draw keeps to the gated runways");
     t.state.schedule.generated_terrain_gate_prob = 0.5;
@@ -306,9 +317,12 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
     let state = checkpoint::read_state(&out).unwrap();
     let mut avg = TchTd3::new(state.config, state.net, tch::Device::Cpu);
     avg.load(&out).unwrap();
-    let (wa, wb, wm) = (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
+    let (wa, wb, wm) =
+        (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
     assert_ne!(wa.fc1_w.values, wb.fc1_w.values, "two seeds, two nets");
-    for (x, y, m) in [(&wa.conv_w, &wb.conv_w, &wm.conv_w), (&wa.fc1_w, &wb.fc1_w, &wm.fc1_w), (&wa.fc4_b, &wb.fc4_b, &wm.fc4_b)] {
+    for (x, y, m) in
+        [(&wa.conv_w, &wb.conv_w, &wm.conv_w), (&wa.fc1_w, &wb.fc1_w, &wm.fc1_w), (&wa.fc4_b, &wb.fc4_b, &wm.fc4_b)]
+    {
         for ((x, y), m) in x.values.iter().zip(&y.values).zip(&m.values) {
             assert!((0.5 * (x + y) - m).abs() < 1e-6, "{m} is not the mean of {x} and {y}");
         }
@@ -378,7 +392,10 @@ fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
     let exported = actor_to_onnx(&a.learner.actor_weights().unwrap());
     let mut b = trainer(&db, 42);
     let states = random_observations(8, 9);
-    assert!(states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4), "two seeds, two actors");
+    assert!(
+        states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4),
+        "two seeds, two actors"
+    );
     b.learner.init_actor(&actor_from_onnx(&exported, NetSpec::default()).unwrap()).unwrap();
     for (g, s) in &states {
         assert!((a.learner.act(g, s) - b.learner.act(g, s)).abs() <= 1e-6);
@@ -446,7 +463,10 @@ fn the_actor_learning_rate_can_change_mid_run() {
 
 /// A replay of one-step episodes (done, reward 1 whatever the action):
 /// on every state, one transition per (action, demonstration?) pair.
-fn one_step_replay(states: &[([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])], actions: &[(f32, bool)]) -> super::replay_buffer::ReplayBuffer {
+fn one_step_replay(
+    states: &[([f32; GRID_LEN], [f32; super::net_spec::STATE_LEN])],
+    actions: &[(f32, bool)],
+) -> super::replay_buffer::ReplayBuffer {
     use super::replay_buffer::{ReplayBuffer, Transition};
     let mut buf = ReplayBuffer::new(states.len() * actions.len());
     for (g, s) in states {
@@ -476,13 +496,20 @@ fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plai
     let buf = one_step_replay(&states, &[(0.6, false), (-0.9, true)]);
     let mean_action_after = |bc_alpha: f64| {
         tch::manual_seed(5);
-        let mut l = TchTd3::new(Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() }, NetSpec::default(), tch::Device::Cpu);
+        let mut l = TchTd3::new(
+            Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() },
+            NetSpec::default(),
+            tch::Device::Cpu,
+        );
         update_150_times(&mut l, &buf);
         states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
     };
     let with_bc = mean_action_after(1e-3);
     let plain = mean_action_after(0.0);
-    assert!((with_bc - 0.6).abs() < 0.1, "TD3+BC ends at {with_bc}, the actor's own replay action is 0.6 (the mix's mean -0.15)");
+    assert!(
+        (with_bc - 0.6).abs() < 0.1,
+        "TD3+BC ends at {with_bc}, the actor's own replay action is 0.6 (the mix's mean -0.15)"
+    );
     assert!((plain - 0.6).abs() > 0.2, "plain TD3 ends at {plain}: nothing pulls it to 0.6");
 }
 
@@ -520,7 +547,10 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
     assert_eq!(t.state.recent_returns.len(), averaged, "demonstrations do not enter the actor's averages");
     assert!(t.state.first_pass_episode.is_none() || t.state.first_pass_episode <= Some(off.episode));
     let log = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
-    assert!(log.lines().next().unwrap().ends_with(",from_start,demo") && log.lines().last().unwrap().ends_with(",false,true"));
+    assert!(
+        log.lines().next().unwrap().ends_with(",from_start,demo")
+            && log.lines().last().unwrap().ends_with(",false,true")
+    );
     let mut bad = t.state.schedule;
     bad.demo_episode_prob = -0.1;
     assert!(bad.validate().is_err());

@@ -168,7 +168,16 @@ pub struct TuningConfig {
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        Self::from_parts(&Td3Config::default(), &ScheduleConfig::default(), Algo::default(), AlgoConfig::default(), RewardKind::default(), "training", 0, DEFAULT_EPISODES)
+        Self::from_parts(
+            &Td3Config::default(),
+            &ScheduleConfig::default(),
+            Algo::default(),
+            AlgoConfig::default(),
+            RewardKind::default(),
+            "training",
+            0,
+            DEFAULT_EPISODES,
+        )
     }
 }
 
@@ -205,7 +214,16 @@ pub struct FixedConfig<'a> {
 
 impl TrainConfig {
     #[allow(clippy::too_many_arguments)]
-    fn from_parts(c: &Td3Config, schedule: &ScheduleConfig, algo: Algo, algo_config: AlgoConfig, reward: RewardKind, terrain: &str, seed: u64, episodes: u64) -> Self {
+    fn from_parts(
+        c: &Td3Config,
+        schedule: &ScheduleConfig,
+        algo: Algo,
+        algo_config: AlgoConfig,
+        reward: RewardKind,
+        terrain: &str,
+        seed: u64,
+        episodes: u64,
+    ) -> Self {
         Self {
             episodes,
             run: RunConfig { algo, reward, terrain: terrain.into(), seed },
@@ -241,7 +259,16 @@ impl TrainConfig {
     /// run started before config files existed is compared against (its
     /// `init` is unknown, so left default).
     pub fn from_state(state: &TrainState) -> Self {
-        Self::from_parts(&state.config, &state.schedule, state.algo, state.algo_config, state.reward, &state.terrain, state.seed, state.episodes)
+        Self::from_parts(
+            &state.config,
+            &state.schedule,
+            state.algo,
+            state.algo_config,
+            state.reward,
+            &state.terrain,
+            state.seed,
+            state.episodes,
+        )
     }
 
     /// The learner's settings ([`Td3Config`], what the learners and the
@@ -303,7 +330,11 @@ impl TrainConfig {
             return Err(invalid("run.terrain", "\"\"", "must name a built-in terrain or a terrain file"));
         }
         if self.init.actor.is_some() && self.run.algo != Algo::Td3 {
-            return Err(invalid("init.actor", self.init.actor.as_ref().map(|p| p.display().to_string()).unwrap_or_default(), "only a TD3 run can start from an exported actor"));
+            return Err(invalid(
+                "init.actor",
+                self.init.actor.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+                "only a TD3 run can start from an exported actor",
+            ));
         }
         if self.select.last_snapshots == 0 {
             return Err(invalid("select.last_snapshots", 0, "must be at least 1"));
@@ -360,9 +391,15 @@ impl TrainConfig {
 
     /// The config in `text` (no `extends`), then `sets`, validated.
     pub fn parse(text: &str, origin: &str, sets: &[String]) -> Result<Self, ConfigError> {
-        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Parse { path: origin.into(), message: e.message().to_string() })?;
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Parse {
+            path: origin.into(),
+            message: e.message().to_string(),
+        })?;
         if table.contains_key("extends") {
-            return Err(ConfigError::Shape { origin: origin.into(), message: "`extends` needs a file (use TrainConfig::load)".into() });
+            return Err(ConfigError::Shape {
+                origin: origin.into(),
+                message: "`extends` needs a file (use TrainConfig::load)".into(),
+            });
         }
         for s in sets {
             apply_set(&mut table, s)?;
@@ -378,7 +415,9 @@ impl TrainConfig {
         if let Some(k) = flatten(&toml::Value::Table(table.clone())).into_keys().find(|k| !known.contains(k)) {
             return Err(ConfigError::Shape { origin: origin.into(), message: format!("unknown key {k}") });
         }
-        let cfg: TrainConfig = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| ConfigError::Shape { origin: origin.into(), message: e.message().trim().to_string() })?;
+        let cfg: TrainConfig = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+            ConfigError::Shape { origin: origin.into(), message: e.message().trim().to_string() }
+        })?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -417,17 +456,27 @@ fn flatten(v: &toml::Value) -> std::collections::BTreeMap<String, toml::Value> {
 fn read_table(path: &Path, depth: usize) -> Result<toml::Table, ConfigError> {
     let shown = path.display().to_string();
     if depth > MAX_EXTENDS_DEPTH {
-        return Err(ConfigError::Shape { origin: shown, message: format!("`extends` goes deeper than {MAX_EXTENDS_DEPTH} files (a loop?)") });
+        return Err(ConfigError::Shape {
+            origin: shown,
+            message: format!("`extends` goes deeper than {MAX_EXTENDS_DEPTH} files (a loop?)"),
+        });
     }
-    let meta = std::fs::metadata(path).map_err(|e| ConfigError::Read { path: shown.clone(), message: e.to_string() })?;
+    let meta =
+        std::fs::metadata(path).map_err(|e| ConfigError::Read { path: shown.clone(), message: e.to_string() })?;
     if !meta.is_file() {
         return Err(ConfigError::Read { path: shown, message: "not a regular file".into() });
     }
     if meta.len() > MAX_CONFIG_BYTES {
-        return Err(ConfigError::Read { path: shown, message: format!("{} bytes; a config may have at most {MAX_CONFIG_BYTES}", meta.len()) });
+        return Err(ConfigError::Read {
+            path: shown,
+            message: format!("{} bytes; a config may have at most {MAX_CONFIG_BYTES}", meta.len()),
+        });
     }
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read { path: shown.clone(), message: e.to_string() })?;
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Parse { path: shown.clone(), message: e.message().to_string() })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| ConfigError::Read { path: shown.clone(), message: e.to_string() })?;
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse { path: shown.clone(), message: e.message().to_string() })?;
     match table.remove("extends") {
         None => Ok(table),
         Some(toml::Value::String(base)) => {
@@ -436,14 +485,17 @@ fn read_table(path: &Path, depth: usize) -> Result<toml::Table, ConfigError> {
             merge(&mut merged, table);
             Ok(merged)
         }
-        Some(other) => Err(ConfigError::Shape { origin: shown, message: format!("`extends` must be a file name, not {other}") }),
+        Some(other) => {
+            Err(ConfigError::Shape { origin: shown, message: format!("`extends` must be a file name, not {other}") })
+        }
     }
 }
 
 /// Every `section.key` of the layout: the defaults' keys and the ones unset
 /// by default.
 fn known_keys() -> std::collections::BTreeSet<String> {
-    let mut keys: std::collections::BTreeSet<String> = flatten(&toml_value(&TrainConfig::default())).into_keys().collect();
+    let mut keys: std::collections::BTreeSet<String> =
+        flatten(&toml_value(&TrainConfig::default())).into_keys().collect();
     keys.insert("init.actor".to_string());
     keys
 }
@@ -477,9 +529,14 @@ fn apply_set(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigErro
     let joined = parts.join(".");
     if !known.contains(&joined) {
         let section = parts[0];
-        let mut near: Vec<&str> = known.iter().filter(|k| k.starts_with(&format!("{section}."))).map(String::as_str).collect();
+        let mut near: Vec<&str> =
+            known.iter().filter(|k| k.starts_with(&format!("{section}."))).map(String::as_str).collect();
         near.truncate(40);
-        let hint = if near.is_empty() { "sections: episodes, run, learner, init, tuning, schedule".to_string() } else { format!("keys of [{section}]: {}", near.join(", ")) };
+        let hint = if near.is_empty() {
+            "sections: episodes, run, learner, init, tuning, schedule".to_string()
+        } else {
+            format!("keys of [{section}]: {}", near.join(", "))
+        };
         return Err(err(format!("no key {joined}; {hint}")));
     }
     let mut t = table;
@@ -499,7 +556,10 @@ mod tests {
     fn the_defaults_are_the_papers_and_round_trip_through_toml() {
         let c = TrainConfig::default();
         assert_eq!(c.td3_config(), Td3Config::default(), "the config maps back onto the learner's defaults exactly");
-        assert_eq!((c.run.algo, c.run.reward, c.run.terrain.as_str(), c.episodes), (Algo::Td3, RewardKind::R0, "training", 3000));
+        assert_eq!(
+            (c.run.algo, c.run.reward, c.run.terrain.as_str(), c.episodes),
+            (Algo::Td3, RewardKind::R0, "training", 3000)
+        );
         let back = TrainConfig::parse(&c.to_toml(), "round trip", &[]).unwrap();
         assert_eq!(back, c);
         // An empty file is the defaults.
@@ -526,7 +586,12 @@ mod tests {
 
     #[test]
     fn set_overrides_a_key_with_a_typed_value() {
-        let c = TrainConfig::parse("[tuning]\ntau = 0.005\n", "f", &["tuning.tau=0.002".into(), "run.terrain=test1".into(), "run.algo=\"sac\"".into(), "episodes=7".into()]).unwrap();
+        let c = TrainConfig::parse(
+            "[tuning]\ntau = 0.005\n",
+            "f",
+            &["tuning.tau=0.002".into(), "run.terrain=test1".into(), "run.algo=\"sac\"".into(), "episodes=7".into()],
+        )
+        .unwrap();
         assert_eq!((c.tuning.tau, c.run.terrain.as_str(), c.run.algo, c.episodes), (0.002, "test1", Algo::Sac, 7));
     }
 
@@ -538,11 +603,21 @@ mod tests {
         assert_eq!(e, "key learner.gamma differs: was 0.998, now 0.99 (a resumed run keeps its learner settings; start a new run to change it)");
         let now = TrainConfig { run: RunConfig { terrain: "test1".into(), ..was.run.clone() }, ..was.clone() };
         assert!(now.check_resume(&was, true).unwrap_err().to_string().contains("key run.terrain differs"));
-        let now = TrainConfig { init: InitConfig { actor: Some("a.onnx".into()), ..Default::default() }, ..was.clone() };
-        assert!(now.check_resume(&was, true).unwrap_err().to_string().contains("key init.actor differs: was (unset), now \"a.onnx\""));
+        let now =
+            TrainConfig { init: InitConfig { actor: Some("a.onnx".into()), ..Default::default() }, ..was.clone() };
+        assert!(now
+            .check_resume(&was, true)
+            .unwrap_err()
+            .to_string()
+            .contains("key init.actor differs: was (unset), now \"a.onnx\""));
         // Unknown init (a run from before config files): not compared.
         assert!(now.check_resume(&was, false).is_ok());
-        let now = TrainConfig { episodes: 9000, tuning: TuningConfig { tau: 0.01, ..was.tuning }, schedule: ScheduleConfig { mirror_prob: 0.5, ..was.schedule }, ..was.clone() };
+        let now = TrainConfig {
+            episodes: 9000,
+            tuning: TuningConfig { tau: 0.01, ..was.tuning },
+            schedule: ScheduleConfig { mirror_prob: 0.5, ..was.schedule },
+            ..was.clone()
+        };
         assert!(now.check_resume(&was, true).is_ok());
     }
 

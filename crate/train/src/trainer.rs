@@ -16,9 +16,6 @@ use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
 use super::TrainError;
-use sttw_core::control::{Controller, LaneKeeper};
-use sttw_core::dynamics::{idx, BikeState};
-use sttw_core::env::{Env, Episode, RewardKind, Termination};
 use rand::distr::weighted::WeightedIndex;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -28,6 +25,9 @@ use std::collections::VecDeque;
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use sttw_core::control::{Controller, LaneKeeper};
+use sttw_core::dynamics::{idx, BikeState};
+use sttw_core::env::{Env, Episode, RewardKind, Termination};
 
 /// Seed of every deterministic evaluation episode (no scenario noise is
 /// used in training, so it only fixes the episode's identity).
@@ -65,8 +65,10 @@ impl RngState {
     }
 
     pub fn restore(&self) -> Result<ChaCha8Rng, TrainError> {
-        let seed: [u8; 32] = self.seed.as_slice().try_into().map_err(|_| TrainError::Checkpoint("rng seed is not 32 bytes".into()))?;
-        let pos: u128 = self.word_pos.parse().map_err(|_| TrainError::Checkpoint("rng word position is not a number".into()))?;
+        let seed: [u8; 32] =
+            self.seed.as_slice().try_into().map_err(|_| TrainError::Checkpoint("rng seed is not 32 bytes".into()))?;
+        let pos: u128 =
+            self.word_pos.parse().map_err(|_| TrainError::Checkpoint("rng word position is not a number".into()))?;
         let mut rng = ChaCha8Rng::from_seed(seed);
         rng.set_stream(self.stream);
         rng.set_word_pos(pos);
@@ -283,21 +285,38 @@ impl<L: Learner> Trainer<L> {
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
-        Ok(Self { learner, state, arenas, buffer, foreign: ReplayBuffer::new(1), rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        Ok(Self {
+            learner,
+            state,
+            arenas,
+            buffer,
+            foreign: ReplayBuffer::new(1),
+            rng,
+            batch: Batch::default(),
+            noise: Vec::new(),
+            dir: dir.into(),
+            log,
+            started: Instant::now(),
+            wall_at_start_s: wall,
+        })
     }
 
     /// Continues the run in `dir` from its newest checkpoint; `learner` must
     /// have been built with the checkpoint's config and net (see
     /// [`checkpoint::read_state`]).
     pub fn resume(mut learner: L, env: Env, dir: &Path) -> Result<Self, TrainError> {
-        let ck = checkpoint::find(dir).ok_or_else(|| TrainError::Checkpoint(format!("no checkpoint in {}", dir.display())))?;
+        let ck = checkpoint::find(dir)
+            .ok_or_else(|| TrainError::Checkpoint(format!("no checkpoint in {}", dir.display())))?;
         let state = checkpoint::read_state(&ck)?;
         learner.load(&ck)?;
         let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
         let foreign = if ck.join(FOREIGN_BIN).is_file() {
             ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(FOREIGN_BIN))?))?
         } else if state.config.foreign_share > 0.0 {
-            return Err(TrainError::Checkpoint(format!("{} draws a share of its mini-batches from seeded transitions, and its {FOREIGN_BIN} is missing", ck.display())));
+            return Err(TrainError::Checkpoint(format!(
+                "{} draws a share of its mini-batches from seeded transitions, and its {FOREIGN_BIN} is missing",
+                ck.display()
+            )));
         } else {
             ReplayBuffer::new(1)
         };
@@ -305,7 +324,20 @@ impl<L: Learner> Trainer<L> {
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
-        Ok(Self { learner, state, arenas, buffer, foreign, rng, batch: Batch::default(), noise: Vec::new(), dir: dir.into(), log, started: Instant::now(), wall_at_start_s: wall })
+        Ok(Self {
+            learner,
+            state,
+            arenas,
+            buffer,
+            foreign,
+            rng,
+            batch: Batch::default(),
+            noise: Vec::new(),
+            dir: dir.into(),
+            log,
+            started: Instant::now(),
+            wall_at_start_s: wall,
+        })
     }
 
     /// The states the main terrain's exploring starts are drawn from.
@@ -355,7 +387,8 @@ impl<L: Learner> Trainer<L> {
         let into = if self.state.config.foreign_share == 0.0 {
             &mut self.buffer
         } else {
-            let mut grown = ReplayBuffer::new(self.foreign.len() + sources.iter().map(ReplayBuffer::len).sum::<usize>());
+            let mut grown =
+                ReplayBuffer::new(self.foreign.len() + sources.iter().map(ReplayBuffer::len).sum::<usize>());
             grown.append_as_foreign(&self.foreign);
             self.foreign = grown;
             &mut self.foreign
@@ -420,7 +453,10 @@ impl<L: Learner> Trainer<L> {
     pub fn train_episode(&mut self) -> Result<EpisodeRecord, TrainError> {
         let sched = self.state.schedule;
         let mut index = 0;
-        if sched.generated_terrain_prob > 0.0 && self.arenas.len() > 1 && self.rng.random::<f64>() < sched.generated_terrain_prob {
+        if sched.generated_terrain_prob > 0.0
+            && self.arenas.len() > 1
+            && self.rng.random::<f64>() < sched.generated_terrain_prob
+        {
             index = self.draw_generated();
         }
         let rec = self.in_arena(index, |t, arena| {
@@ -441,9 +477,16 @@ impl<L: Learner> Trainer<L> {
     pub(super) fn draw_generated(&mut self) -> usize {
         let n = self.arenas.len() - 1;
         let sched = self.state.schedule;
-        let mut lo = super::config::first_generated_at_difficulty(n as u32, sched.generated_terrain_min_difficulty, sched.generated_terrain_max_difficulty) as usize;
+        let mut lo = super::config::first_generated_at_difficulty(
+            n as u32,
+            sched.generated_terrain_min_difficulty,
+            sched.generated_terrain_max_difficulty,
+        ) as usize;
         // No draw unless mixing, so runs without it keep their stream.
-        if lo > 0 && sched.generated_terrain_min_difficulty_prob < 1.0 && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob {
+        if lo > 0
+            && sched.generated_terrain_min_difficulty_prob < 1.0
+            && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob
+        {
             lo = 0;
         }
         // No draw unless asked for, so runs without it keep their stream.
@@ -475,7 +518,11 @@ impl<L: Learner> Trainer<L> {
 
     /// Runs `f` on arena `index`, taken out of its slot for the time (so
     /// `f` may use the rest of the trainer) and put back whatever `f` returns.
-    fn in_arena<T>(&mut self, index: usize, f: impl FnOnce(&mut Self, &mut Arena) -> Result<T, TrainError>) -> Result<T, TrainError> {
+    fn in_arena<T>(
+        &mut self,
+        index: usize,
+        f: impl FnOnce(&mut Self, &mut Arena) -> Result<T, TrainError>,
+    ) -> Result<T, TrainError> {
         let mut arena = self.arenas[index].take().ok_or_else(|| TrainError::Checkpoint("arena in use".into()))?;
         let result = f(self, &mut arena);
         self.arenas[index] = Some(arena);
@@ -485,7 +532,10 @@ impl<L: Learner> Trainer<L> {
     /// An exploring start from `starts`, if the schedule draws one.
     fn draw_start(&mut self, starts: &[BikeState]) -> Option<BikeState> {
         let sched = self.state.schedule;
-        if !(sched.explore_start_prob > 0.0 && !starts.is_empty() && self.rng.random::<f64>() < sched.explore_start_prob) {
+        if !(sched.explore_start_prob > 0.0
+            && !starts.is_empty()
+            && self.rng.random::<f64>() < sched.explore_start_prob)
+        {
             return None;
         }
         let mut s = starts[self.rng.random_range(0..starts.len())];
@@ -677,7 +727,12 @@ impl<L: Learner> Trainer<L> {
         std::fs::create_dir_all(&dir)?;
         let bytes = crate::onnx_export::actor_to_onnx(&self.learner.actor_weights()?);
         let path = dir.join(snapshot_name(self.state.episodes));
-        let meta = SnapshotMeta { episodes: self.state.episodes, total_steps: self.state.total_steps, updates: self.state.updates, wall_time_s: self.wall_time_s() };
+        let meta = SnapshotMeta {
+            episodes: self.state.episodes,
+            total_steps: self.state.total_steps,
+            updates: self.state.updates,
+            wall_time_s: self.wall_time_s(),
+        };
         let json = serde_json::to_string_pretty(&meta).map_err(|e| TrainError::Checkpoint(e.to_string()))?;
         for (target, data) in [(path.with_extension("json"), json.into_bytes()), (path.clone(), bytes)] {
             let tmp = target.with_extension("tmp");
@@ -699,7 +754,11 @@ impl<L: Learner> Trainer<L> {
         while self.state.episodes < until_episode {
             let rec = self.train_episode()?;
             let ep = self.state.episodes;
-            let eval = if sched.eval_every_episodes > 0 && ep.is_multiple_of(sched.eval_every_episodes) { Some(self.evaluate()?) } else { None };
+            let eval = if sched.eval_every_episodes > 0 && ep.is_multiple_of(sched.eval_every_episodes) {
+                Some(self.evaluate()?)
+            } else {
+                None
+            };
             if sched.checkpoint_every_episodes > 0 && ep.is_multiple_of(sched.checkpoint_every_episodes) {
                 self.checkpoint()?;
             }

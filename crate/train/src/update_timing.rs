@@ -7,10 +7,10 @@ use super::config::Td3Config;
 use super::net_spec::{NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::td3::TchTd3;
-use sttw_core::env::observation::GRID_LEN;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
+use sttw_core::env::observation::GRID_LEN;
 
 /// A random mini-batch of `k` transitions (±1 grids, small states).
 pub fn synthetic_batch(k: usize, seed: u64) -> Batch {

@@ -15,7 +15,8 @@ use tch::Tensor;
 pub const ACTOR_FILE: &str = "actor.ot";
 
 fn load_named(path: &Path) -> Result<BTreeMap<String, Tensor>, TrainError> {
-    let tensors = Tensor::load_multi(path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
+    let tensors =
+        Tensor::load_multi(path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
     Ok(tensors.into_iter().collect())
 }
 
@@ -26,7 +27,10 @@ fn load_named(path: &Path) -> Result<BTreeMap<String, Tensor>, TrainError> {
 /// net), and refuses fewer than two.
 pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainError> {
     if checkpoints.len() < 2 {
-        return Err(TrainError::Checkpoint(format!("averaging needs at least two checkpoints, got {}", checkpoints.len())));
+        return Err(TrainError::Checkpoint(format!(
+            "averaging needs at least two checkpoints, got {}",
+            checkpoints.len()
+        )));
     }
     checkpoint::read_state(&checkpoints[0])?;
     let mut sum = load_named(&checkpoints[0].join(ACTOR_FILE))?;
@@ -91,7 +95,10 @@ pub fn mean_of_weights(actors: &[crate::ActorWeights]) -> Result<crate::ActorWei
         for a in &actors[1..] {
             let d = layers(a)[i];
             if d.shape != m.shape || d.values.len() != m.values.len() {
-                return Err(TrainError::Checkpoint(format!("the actors to average differ in layer {i}'s shape: {:?} and {:?}", d.shape, m.shape)));
+                return Err(TrainError::Checkpoint(format!(
+                    "the actors to average differ in layer {i}'s shape: {:?} and {:?}",
+                    d.shape, m.shape
+                )));
             }
             for (s, v) in m.values.iter_mut().zip(&d.values) {
                 *s += v;
@@ -109,7 +116,18 @@ fn layers(w: &crate::ActorWeights) -> [&crate::net_spec::Dense; 10] {
 }
 
 fn layers_mut(w: &mut crate::ActorWeights) -> [&mut crate::net_spec::Dense; 10] {
-    [&mut w.conv_w, &mut w.conv_b, &mut w.fc1_w, &mut w.fc1_b, &mut w.fc2_w, &mut w.fc2_b, &mut w.fc3_w, &mut w.fc3_b, &mut w.fc4_w, &mut w.fc4_b]
+    [
+        &mut w.conv_w,
+        &mut w.conv_b,
+        &mut w.fc1_w,
+        &mut w.fc1_b,
+        &mut w.fc2_w,
+        &mut w.fc2_b,
+        &mut w.fc3_w,
+        &mut w.fc3_b,
+        &mut w.fc4_w,
+        &mut w.fc4_b,
+    ]
 }
 
 #[cfg(test)]
@@ -120,8 +138,12 @@ mod mean_tests {
     #[test]
     fn the_mean_of_two_actors_is_elementwise_and_other_nets_are_refused() {
         tch::manual_seed(3);
-        let a = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
-        let b = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
+        let a = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu)
+            .actor_weights()
+            .unwrap();
+        let b = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu)
+            .actor_weights()
+            .unwrap();
         let m = mean_of_weights(&[a.clone(), b.clone()]).unwrap();
         for i in [0, 7, 1000] {
             assert!((m.fc1_w.values[i] - 0.5 * (a.fc1_w.values[i] + b.fc1_w.values[i])).abs() < 1e-7);

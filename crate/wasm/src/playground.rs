@@ -2,14 +2,14 @@
 //! bound for JavaScript. Every rule lives in the core; this file only
 //! converts arguments and results.
 
-use sttw_core::terrain::edit::{self, Edit};
+use glam::Vec3;
+use serde_json::json;
 use sttw_core::control::{Controller, OnnxActor};
 use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions, CONTROLLERS};
 use sttw_core::env::{run_episode, Env, EnvParams, Episode, Scenario, StepInfo, Termination};
-use sttw_render::snapshot::{self, CellClass, FallPose, Snapshot};
+use sttw_core::terrain::edit::{self, Edit};
 use sttw_core::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
-use glam::Vec3;
-use serde_json::json;
+use sttw_render::snapshot::{self, CellClass, FallPose, Snapshot};
 use wasm_bindgen::prelude::*;
 
 /// Most trail points kept (one per control step).
@@ -54,7 +54,13 @@ fn js_err(msg: impl std::fmt::Display) -> JsValue {
 /// Builds `name` from the core's registry (a baseline plans on the whole
 /// map with Table 2's K_rid, RRT* from the episode's seed `seed`, as
 /// `sttw run --seed`), with what the page draws of its plan.
-fn make_controller(name: &str, env: &Env, start: &StepInfo, actor_onnx: Option<&[u8]>, seed: u64) -> Result<Picked, String> {
+fn make_controller(
+    name: &str,
+    env: &Env,
+    start: &StepInfo,
+    actor_onnx: Option<&[u8]>,
+    seed: u64,
+) -> Result<Picked, String> {
     let options = ControllerOptions { actor_onnx, rrt_seed: seed, ..Default::default() };
     let built = build_controller(name, env, start, &options).map_err(|e| match e {
         ControllerError::NoActor => "no TD3 actor is loaded: the page loads models/td3_actor.onnx when it exists, or drop an .onnx file on the page".to_string(),
@@ -312,7 +318,8 @@ impl Playground {
             return None;
         }
         let i = &self.ep.info;
-        let drop_m = if self.ep.end == Some(Termination::FellOff) { i.surface_z_m - self.terrain.ground_z_m() } else { 0.0 };
+        let drop_m =
+            if self.ep.end == Some(Termination::FellOff) { i.surface_z_m - self.terrain.ground_z_m() } else { 0.0 };
         let lean = i.roll_from_vertical_rad as f32;
         Some((lean, FallPose::at(t_s as f32, lean, drop_m as f32)))
     }
@@ -321,7 +328,8 @@ impl Playground {
         let mut env = self.env.clone();
         // Built from the start pose, as the first controller is (the
         // environment may be mid-episode).
-        let Picked { mut controller, .. } = make_controller(name, &env, &self.start, self.actor_onnx.as_deref(), self.seed)?;
+        let Picked { mut controller, .. } =
+            make_controller(name, &env, &self.start, self.actor_onnx.as_deref(), self.seed)?;
         let ep = Episode::start(&mut env, Some(controller.as_mut()), self.seed);
         let mut g = Ghost { name: name.to_string(), planned_seed: self.seed, env, controller, ep, trail: Vec::new() };
         g.push_trail();
@@ -333,7 +341,13 @@ impl Playground {
     /// environment, `run_episode` per seed. Baselines plan as the page
     /// plans them (Table 2's K_rid); RRT* plans again for each run from its
     /// seed, as `sttw run --controller rrt --seed S` does.
-    pub fn evaluate_native(&self, name: &str, scenario: Scenario, runs: u64, seed: u64) -> Result<Vec<EvalRun>, String> {
+    pub fn evaluate_native(
+        &self,
+        name: &str,
+        scenario: Scenario,
+        runs: u64,
+        seed: u64,
+    ) -> Result<Vec<EvalRun>, String> {
         if runs == 0 || runs > EVAL_MAX_RUNS {
             return Err(format!("runs must be 1 to {EVAL_MAX_RUNS}, not {runs}"));
         }
@@ -613,7 +627,8 @@ impl Playground {
     /// A planner that finds no path is no error: it drives its partial path
     /// and `state().plan_error` says why.
     pub fn set_controller(&mut self, name: &str) -> Result<(), JsValue> {
-        let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref(), self.seed).map_err(js_err)?;
+        let picked =
+            make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref(), self.seed).map_err(js_err)?;
         self.use_controller(picked);
         self.controller_name = name.to_string();
         self.reset(self.seed);
@@ -771,7 +786,9 @@ mod tests {
         let cli = |seed: u64| {
             let mut env = Env::new(terrain.clone(), EnvParams::default(), Scenario::None).unwrap();
             let start = *env.info();
-            let mut built = build_controller("rrt", &env, &start, &ControllerOptions { rrt_seed: seed, ..Default::default() }).unwrap();
+            let mut built =
+                build_controller("rrt", &env, &start, &ControllerOptions { rrt_seed: seed, ..Default::default() })
+                    .unwrap();
             run_episode(&mut env, built.controller.as_mut(), seed, false).unwrap().distance_m
         };
         let want = [cli(7), cli(8)];

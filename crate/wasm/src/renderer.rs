@@ -1,11 +1,11 @@
 //! `Renderer`: the wgpu view of a [`Playground`], bound for JavaScript.
 
 use super::playground::Playground;
+use glam::Vec2;
+use serde_json::json;
 use sttw_render::camera::{terrain_box, viewports, CameraMode, Layout, OrbitCamera};
 use sttw_render::gpu::{Backend, FrameOptions, Gpu};
 use sttw_render::mesh::Selection;
-use glam::Vec2;
-use serde_json::json;
 use wasm_bindgen::prelude::*;
 
 /// Most failure marks drawn (an evaluation of 4 controllers × 4 scenarios ×
@@ -38,7 +38,13 @@ pub async fn create_renderer(canvas: web_sys::HtmlCanvasElement, backend: String
         other => return Err(JsValue::from_str(&format!("unknown backend `{other}`; known: webgpu, webgl2"))),
     };
     let gpu = Gpu::new(canvas, backend).await.map_err(|e| JsValue::from_str(&e))?;
-    Ok(Renderer { gpu, opts: FrameOptions::default(), fall_s: 0.0, marks: Vec::new(), step_marks: (u64::MAX, Vec::new()) })
+    Ok(Renderer {
+        gpu,
+        opts: FrameOptions::default(),
+        fall_s: 0.0,
+        marks: Vec::new(),
+        step_marks: (u64::MAX, Vec::new()),
+    })
 }
 
 #[wasm_bindgen]
@@ -189,14 +195,30 @@ impl Renderer {
             let points = steps
                 .iter()
                 .take(MAX_MARKS)
-                .map(|s| glam::Vec3::new(s.x_m as f32, s.y_m as f32, t.surface_at(s.x_m, s.y_m).map_or(t.ground_z_m(), |x| x.z_m) as f32))
+                .map(|s| {
+                    glam::Vec3::new(
+                        s.x_m as f32,
+                        s.y_m as f32,
+                        t.surface_at(s.x_m, s.y_m).map_or(t.ground_z_m(), |x| x.z_m) as f32,
+                    )
+                })
                 .collect();
             self.step_marks = (pg.generation(), points);
         }
         let ghost = pg.ghost_scene();
         let ghost_ref = ghost.as_ref().map(|(s, t)| (s, *t));
         self.gpu
-            .draw(pg.display_terrain(), pg.generation(), &snap, pg.trail(), pg.planned_path(), ghost_ref, &self.marks, &self.step_marks.1, &self.opts)
+            .draw(
+                pg.display_terrain(),
+                pg.generation(),
+                &snap,
+                pg.trail(),
+                pg.planned_path(),
+                ghost_ref,
+                &self.marks,
+                &self.step_marks.1,
+                &self.opts,
+            )
             .map_err(|e| JsValue::from_str(&e))
     }
 
@@ -205,7 +227,11 @@ impl Renderer {
     pub fn top_view_point(&self, pg: &Playground, px: f32, py: f32) -> String {
         let rear = pg.env().info().rear_contact_m;
         let focus = Some(Vec2::new(rear.x as f32, rear.y as f32));
-        match self.gpu.top_view(pg.display_terrain(), &self.opts, focus).and_then(|tv| tv.map_point(px, py).map(|p| (p, tv.m_per_px()))) {
+        match self
+            .gpu
+            .top_view(pg.display_terrain(), &self.opts, focus)
+            .and_then(|tv| tv.map_point(px, py).map(|p| (p, tv.m_per_px())))
+        {
             Some((p, m)) => json!({"x_m": p.x, "y_m": p.y, "m_per_px": m}).to_string(),
             None => "null".into(),
         }

@@ -62,7 +62,8 @@ fn grid_of(s: &str) -> Option<Box<[f32; GRID_LEN]>> {
 
 #[allow(dead_code)]
 fn s_b_of(bits: &[String]) -> Option<[f32; S_B_LEN]> {
-    let v: Vec<f32> = bits.iter().map(|b| u32::from_str_radix(b, 16).ok().map(f32::from_bits)).collect::<Option<_>>()?;
+    let v: Vec<f32> =
+        bits.iter().map(|b| u32::from_str_radix(b, 16).ok().map(f32::from_bits)).collect::<Option<_>>()?;
     v.try_into().ok()
 }
 
@@ -93,7 +94,9 @@ mod native {
     }
 
     fn actor() -> OnnxActor {
-        let bytes = std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/actor_fixture.onnx")).unwrap();
+        let bytes =
+            std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/actor_fixture.onnx"))
+                .unwrap();
         OnnxActor::from_bytes(&bytes).unwrap()
     }
 
@@ -122,7 +125,8 @@ mod native {
     /// a random offset, width and angle) with a fraction `flip` of its cells
     /// flipped, so every weight of the convolution is exercised.
     fn random_grid(rng: &mut ChaCha8Rng, flip: f64) -> Box<[f32; GRID_LEN]> {
-        let (offset_m, width_m, slope) = (rng.random_range(-1.0..1.0), rng.random_range(0.4..2.0), rng.random_range(-0.2..0.2));
+        let (offset_m, width_m, slope) =
+            (rng.random_range(-1.0..1.0), rng.random_range(0.4..2.0), rng.random_range(-0.2..0.2));
         let mut g = Box::new([-1.0f32; GRID_LEN]);
         for (k, v) in g.iter_mut().enumerate() {
             let (ahead_m, left_m) = (0.25 * (k / 41) as f64, 2.5 - 0.125 * (k % 41) as f64);
@@ -173,7 +177,8 @@ mod native {
 
     #[test]
     fn native_actor_outputs_equal_the_stored_fixture() {
-        let text = std::fs::read_to_string(fixture_path()).expect("the fixture exists (write it: cargo test --test actor_parity -- --ignored)");
+        let text = std::fs::read_to_string(fixture_path())
+            .expect("the fixture exists (write it: cargo test --test actor_parity -- --ignored)");
         let cases = stored_cases(&text);
         assert!(cases.len() > RANDOM_CASES, "random and episode observations");
         let mut actor = actor();
@@ -186,7 +191,8 @@ mod native {
             assert!((t - stored).abs() <= TOLERANCE_NM, "{}: native {t} vs stored {stored}", c.source);
         }
         // The cases exercise the actor: not one saturated constant.
-        let spread = cases.iter().map(|(c, ..)| c.torque_nm).fold(f32::MIN, f32::max) - cases.iter().map(|(c, ..)| c.torque_nm).fold(f32::MAX, f32::min);
+        let spread = cases.iter().map(|(c, ..)| c.torque_nm).fold(f32::MIN, f32::max)
+            - cases.iter().map(|(c, ..)| c.torque_nm).fold(f32::MAX, f32::min);
         assert!(spread > 0.1, "outputs spread {spread} N m");
         eprintln!("native vs fixture: largest difference {worst:e} N m over {} cases", cases.len());
     }

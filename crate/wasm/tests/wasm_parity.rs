@@ -22,7 +22,8 @@ use serde::{Deserialize, Serialize};
 
 /// The episodes of the fixture: (terrain, scenario, seed).
 #[allow(dead_code)]
-const EPISODES: [(&str, &str, u64); 3] = [("straight", "actuator", 3), ("training", "force", 5), ("test2", "perception", 11)];
+const EPISODES: [(&str, &str, u64); 3] =
+    [("straight", "actuator", 3), ("training", "force", 5), ("test2", "perception", 11)];
 /// Steps between stored grids.
 const GRID_EVERY: usize = 10;
 /// Largest |native − wasm| accepted in any trace column (SI units).
@@ -137,7 +138,8 @@ mod native {
             assert_eq!(a.termination, b.termination, "{} {}", a.terrain, a.scenario);
             assert_eq!(a.rows.len(), b.rows.len(), "{} {}", a.terrain, a.scenario);
             for (i, (ra, rb)) in a.rows.iter().zip(&b.rows).enumerate() {
-                let (ra, rb): (Vec<f64>, Vec<f64>) = (ra.iter().map(|s| unbits(s)).collect(), rb.iter().map(|s| unbits(s)).collect());
+                let (ra, rb): (Vec<f64>, Vec<f64>) =
+                    (ra.iter().map(|s| unbits(s)).collect(), rb.iter().map(|s| unbits(s)).collect());
                 assert_eq!(ra, rb, "{} {} step {i}", a.terrain, a.scenario);
             }
             assert_eq!(a.grids, b.grids, "{} {}", a.terrain, a.scenario);
@@ -191,7 +193,14 @@ mod wasm {
                 }
             }
             worst = worst.max(worst_here);
-            console_log!("{} {}: {} steps, first difference at (step, column) {:?}, largest {:e}", e.terrain, e.scenario, rows.len(), first_diff, worst_here);
+            console_log!(
+                "{} {}: {} steps, first difference at (step, column) {:?}, largest {:e}",
+                e.terrain,
+                e.scenario,
+                rows.len(),
+                first_diff,
+                worst_here
+            );
             assert!(worst_here <= TRACE_TOLERANCE, "{} {}: largest difference {worst_here:e}", e.terrain, e.scenario);
             let term: serde_json::Value = serde_json::from_str(&pg.state()).unwrap();
             assert_eq!(term["termination"].as_str().unwrap(), e.termination);

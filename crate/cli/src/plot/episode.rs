@@ -3,10 +3,10 @@
 
 use super::terrain_map::{draw_map_on, Trajectory};
 use super::{ensure_font, PlotError};
-use sttw_core::env::TraceRow;
-use sttw_core::terrain::Terrain;
 use plotters::prelude::*;
 use std::path::Path;
+use sttw_core::env::TraceRow;
+use sttw_core::terrain::Terrain;
 
 /// Draws the episode `trace` on `terrain` to a PNG at `path`.
 pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &Path) -> Result<(), PlotError> {
@@ -15,11 +15,10 @@ pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &P
     let root = super::bitmap(path, (1200, 1100))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(380);
-    let overlay = Trajectory {
-        label: "front wheel".into(),
-        points: trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
-    };
-    draw_map_on(&top, terrain, &[overlay], Some(&format!("{title} — (a) front wheel trajectory"))).map_err(|e| err(&e))?;
+    let overlay =
+        Trajectory { label: "front wheel".into(), points: trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect() };
+    draw_map_on(&top, terrain, &[overlay], Some(&format!("{title} — (a) front wheel trajectory")))
+        .map_err(|e| err(&e))?;
     let panels = bottom.split_evenly((2, 2));
     let series: [(&str, &str, fn(&TraceRow) -> f64); 4] = [
         ("(b) steering angle", "steer [deg]", |r| r.steer_rad.to_degrees()),

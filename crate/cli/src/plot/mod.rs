@@ -40,8 +40,16 @@ pub enum PlotError {
 /// `path` can be written: plotters reports an unwritable file only at the
 /// end, as Rust debug text (`Io(Os { code: 2, … })`); this names the file
 /// and the reason in words first.
-pub fn bitmap<'a>(path: &'a std::path::Path, size: (u32, u32)) -> Result<plotters::prelude::BitMapBackend<'a>, PlotError> {
-    std::fs::OpenOptions::new().write(true).create(true).truncate(true).open(path).map_err(|e| PlotError::Write { path: path.display().to_string(), reason: e.to_string() })?;
+pub fn bitmap<'a>(
+    path: &'a std::path::Path,
+    size: (u32, u32),
+) -> Result<plotters::prelude::BitMapBackend<'a>, PlotError> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(path)
+        .map_err(|e| PlotError::Write { path: path.display().to_string(), reason: e.to_string() })?;
     Ok(plotters::prelude::BitMapBackend::new(path, size))
 }
 

@@ -3,9 +3,9 @@
 //! shaded.
 
 use super::{ensure_font, PlotError};
-use sttw_core::dynamics::Eigenvalue;
 use plotters::prelude::*;
 use std::path::Path;
+use sttw_core::dynamics::Eigenvalue;
 
 /// One speed of a sweep.
 pub struct SweepPoint {
@@ -51,9 +51,11 @@ pub fn draw_root_locus(
     chart.draw_series(LineSeries::new([(v_min, 0.0), (v_max, 0.0)], BLACK.stroke_width(1))).map_err(|e| err(&e))?;
     let clip = |v: f64| v.clamp(-y_lim, y_lim);
     chart
-        .draw_series(sweep.iter().flat_map(|p| {
-            p.eigenvalues.iter().map(move |e| Circle::new((p.speed_mps, clip(e.re)), 2, BLUE.filled()))
-        }))
+        .draw_series(
+            sweep.iter().flat_map(|p| {
+                p.eigenvalues.iter().map(move |e| Circle::new((p.speed_mps, clip(e.re)), 2, BLUE.filled()))
+            }),
+        )
         .map_err(|e| err(&e))?
         .label("real part")
         .legend(|(x, y)| Circle::new((x + 7, y), 3, BLUE.filled()));

@@ -82,8 +82,7 @@ pub struct SeriesChart<'a> {
 }
 
 /// A corner of the chart for the legend.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-#[derive(clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum LegendCorner {
     UpperLeft,
     UpperRight,
@@ -106,7 +105,13 @@ impl LegendCorner {
 /// Tick labels with as many decimals as the axis span needs (none for
 /// counts over tens, so "240" and not "240.0").
 fn tick_label(span: f64) -> impl Fn(&f64) -> String {
-    let decimals = if span >= 20.0 { 0 } else if span >= 2.0 { 1 } else { 2 };
+    let decimals = if span >= 20.0 {
+        0
+    } else if span >= 2.0 {
+        1
+    } else {
+        2
+    };
     move |v: &f64| format!("{v:.decimals$}")
 }
 
@@ -133,11 +138,19 @@ pub fn draw_series(series: &[Series], chart: &SeriesChart, path: &Path) -> Resul
 }
 
 fn size_of(chart: &SeriesChart) -> (u32, u32) {
-    if chart.size_px.0 == 0 || chart.size_px.1 == 0 { (1100, 650) } else { chart.size_px }
+    if chart.size_px.0 == 0 || chart.size_px.1 == 0 {
+        (1100, 650)
+    } else {
+        chart.size_px
+    }
 }
 
 /// The chart on any plotters backend (a PNG file, or memory in the tests).
-fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, series: &[Series], chart: &SeriesChart) -> Result<(), String> {
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &[Series],
+    chart: &SeriesChart,
+) -> Result<(), String> {
     super::ensure_font();
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let pts = || series.iter().flat_map(|s| s.points.iter().copied());
@@ -170,10 +183,14 @@ fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, s
         .map_err(|e| err(&e))?;
     for (y, label) in chart.hlines {
         let ends: Vec<f64> = (0..=120).map(|k| x0 + (x1 - x0) * k as f64 / 120.0).collect();
-        c.draw_series(ends.chunks(2).filter(|d| d.len() == 2).map(|d| PathElement::new(vec![(d[0], *y), (d[1], *y)], BLACK.stroke_width(2))))
-            .map_err(|e| err(&e))?
-            .label(label.as_str())
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        c.draw_series(
+            ends.chunks(2)
+                .filter(|d| d.len() == 2)
+                .map(|d| PathElement::new(vec![(d[0], *y), (d[1], *y)], BLACK.stroke_width(2))),
+        )
+        .map_err(|e| err(&e))?
+        .label(label.as_str())
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     }
     for (k, s) in series.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
@@ -227,7 +244,14 @@ mod tests {
     fn every_line_is_drawn_in_its_own_colour_and_a_png_is_written() {
         let series = parse_series_csv("series,x,y\na,0,0\na,10,10\nb,0,10\nb,10,0\n").unwrap();
         let hlines = [(5.0, "reference".to_string())];
-        let chart = SeriesChart { title: "t", x_label: "x", y_label: "y", hlines: &hlines, size_px: (400, 300), legend: LegendCorner::UpperLeft };
+        let chart = SeriesChart {
+            title: "t",
+            x_label: "x",
+            y_label: "y",
+            hlines: &hlines,
+            size_px: (400, 300),
+            legend: LegendCorner::UpperLeft,
+        };
         let mut rgb = vec![0u8; 400 * 300 * 3];
         {
             let root = BitMapBackend::with_buffer(&mut rgb, (400, 300)).into_drawing_area();

@@ -10,11 +10,11 @@
 //! is a green arrow along the start heading, the finish a blue line.
 
 use super::{ensure_font, PlotError};
-use sttw_core::terrain::{PieceSpec, Terrain};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
+use sttw_core::terrain::{PieceSpec, Terrain};
 
 /// Picture width (px).
 const WIDTH_PX: u32 = 1800;
@@ -83,7 +83,8 @@ fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), St
     let (x0, x1, y0, y1) = extent(terrain);
     let plot_width_px = f64::from(WIDTH_PX - FRAME_PX.0);
     let stretch = y_stretch(x1 - x0, y1 - y0, plot_width_px);
-    let plot_height_px = ((y1 - y0) * stretch * plot_width_px / (x1 - x0)).clamp(MIN_PLOT_HEIGHT_PX, MAX_PLOT_HEIGHT_PX);
+    let plot_height_px =
+        ((y1 - y0) * stretch * plot_width_px / (x1 - x0)).clamp(MIN_PLOT_HEIGHT_PX, MAX_PLOT_HEIGHT_PX);
     let height_px = plot_height_px as u32 + FRAME_PX.1;
     let root = super::bitmap(path, (WIDTH_PX, height_px)).map_err(|e| e.to_string())?.into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -155,7 +156,9 @@ pub fn draw_map_on<DB: DrawingBackend>(
         if let PieceSpec::Platform(p) = piece {
             let mut pts: Vec<(f64, f64)> = p.polygon_m.iter().map(|v| (v.x, v.y)).collect();
             pts.push(pts[0]);
-            chart.draw_series(std::iter::once(PathElement::new(pts, PLATFORM_EDGE.stroke_width(2)))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(pts, PLATFORM_EDGE.stroke_width(2))))
+                .map_err(|x| e(&x))?;
         }
     }
 
@@ -182,7 +185,10 @@ pub fn draw_map_on<DB: DrawingBackend>(
     let (sin, cos) = spec.start.yaw_deg.to_radians().sin_cos();
     let tip = (spec.start.x_m + ARROW_M * cos, spec.start.y_m + ARROW_M * sin / stretch);
     chart
-        .draw_series(std::iter::once(PathElement::new(vec![(spec.start.x_m, spec.start.y_m), tip], START.stroke_width(3))))
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(spec.start.x_m, spec.start.y_m), tip],
+            START.stroke_width(3),
+        )))
         .map_err(|x| e(&x))?
         .label("start")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 15, y)], START.stroke_width(3)));
@@ -196,7 +202,11 @@ pub fn draw_map_on<DB: DrawingBackend>(
         .legend(|(x, y)| PathElement::new([(x, y), (x + 15, y)], FINISH.stroke_width(2)));
     chart
         .draw_series(std::iter::once(Polygon::new(
-            vec![(x1 - 0.6 * PAD_M, y1 - 0.6 * PAD_M), (x1 - 0.2 * PAD_M, y1 - 0.6 * PAD_M), (x1 - 0.2 * PAD_M, y1 - 0.2 * PAD_M)],
+            vec![
+                (x1 - 0.6 * PAD_M, y1 - 0.6 * PAD_M),
+                (x1 - 0.2 * PAD_M, y1 - 0.6 * PAD_M),
+                (x1 - 0.2 * PAD_M, y1 - 0.2 * PAD_M),
+            ],
             WHITE.mix(0.0).filled(),
         )))
         .map_err(|x| e(&x))?

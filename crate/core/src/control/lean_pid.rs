@@ -135,7 +135,11 @@ mod tests {
 
     fn hold(lean_ref_deg: f64) -> (Vec<f64>, f64) {
         let mut env = Env::new(wide_straight_road(), EnvParams::default(), Scenario::None).unwrap();
-        let mut c = HoldLean { pid: LeanPid::new(LeanPidParams::default()), lean_ref_rad: lean_ref_deg.to_radians(), rolls: Vec::new() };
+        let mut c = HoldLean {
+            pid: LeanPid::new(LeanPidParams::default()),
+            lean_ref_rad: lean_ref_deg.to_radians(),
+            rolls: Vec::new(),
+        };
         let out = run_episode(&mut env, &mut c, 0, true).unwrap();
         assert_eq!(out.termination, crate::env::Termination::TimeLimit, "{:?}", out.termination);
         (c.rolls, out.trace.last().unwrap().heading_rad)

@@ -59,15 +59,24 @@ impl OnnxActor {
     /// ([`super::onnx_guard`]), then given to tract, whose panics (where it
     /// offers no fallible path) come back as [`ActorError::Panicked`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, ActorError> {
-        let proto = super::onnx_guard::check_actor_model(bytes, &[("grid", &[1, 1, GRID_SIDE, GRID_SIDE]), ("state", &[1, S_B_LEN])], &super::onnx_guard::ONNX_LIMITS)?;
+        let proto = super::onnx_guard::check_actor_model(
+            bytes,
+            &[("grid", &[1, 1, GRID_SIDE, GRID_SIDE]), ("state", &[1, S_B_LEN])],
+            &super::onnx_guard::ONNX_LIMITS,
+        )?;
         std::panic::catch_unwind(|| Self::load_checked(&proto)).unwrap_or_else(|p| {
-            let what = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "a panic".into());
+            let what = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "a panic".into());
             Err(ActorError::Panicked(what.chars().take(300).collect()))
         })
     }
 
     fn load_checked(proto: &tract_onnx::pb::ModelProto) -> Result<Self, ActorError> {
-        let mut model = tract_onnx::onnx().model_for_proto_model(proto).map_err(|e| ActorError::Parse(format!("{e:#}")))?;
+        let mut model =
+            tract_onnx::onnx().model_for_proto_model(proto).map_err(|e| ActorError::Parse(format!("{e:#}")))?;
         let (n_in, n_out) = (model.inputs.len(), model.outputs.len());
         if n_in != 2 {
             return Err(ActorError::Arity { what: "inputs", found: n_in, expected: 2 });
@@ -82,9 +91,11 @@ impl OnnxActor {
                 .set_input_fact(i, InferenceFact::dt_shape(f32::datum_type(), dims))
                 .map_err(|e| ActorError::InputShape { input, shape, message: format!("{e:#}") })?;
         }
-        let typed = model
-            .into_optimized()
-            .map_err(|e| ActorError::InputShape { input: "grid and state", shape: "[1, 1, 41, 41] and [1, 10]", message: format!("{e:#}") })?;
+        let typed = model.into_optimized().map_err(|e| ActorError::InputShape {
+            input: "grid and state",
+            shape: "[1, 1, 41, 41] and [1, 10]",
+            message: format!("{e:#}"),
+        })?;
         let out_fact = typed.output_fact(0).map_err(|e| ActorError::Parse(format!("{e:#}")))?;
         let found: Vec<usize> = out_fact.shape.as_concrete().map(|s| s.to_vec()).unwrap_or_default();
         if found != [1, 1] || out_fact.datum_type != f32::datum_type() {
@@ -142,23 +153,65 @@ mod guard_tests {
 
     fn value_info(name: &str, elem_type: i32, dims: &[i64]) -> pb::ValueInfoProto {
         use pb::tensor_shape_proto::{dimension::Value, Dimension};
-        let shape = pb::TensorShapeProto { dim: dims.iter().map(|&d| Dimension { value: Some(Value::DimValue(d)), ..Default::default() }).collect() };
-        pb::ValueInfoProto { name: name.into(), r#type: Some(pb::TypeProto { value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor { elem_type, shape: Some(shape) })), ..Default::default() }), ..Default::default() }
+        let shape = pb::TensorShapeProto {
+            dim: dims.iter().map(|&d| Dimension { value: Some(Value::DimValue(d)), ..Default::default() }).collect(),
+        };
+        pb::ValueInfoProto {
+            name: name.into(),
+            r#type: Some(pb::TypeProto {
+                value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor {
+                    elem_type,
+                    shape: Some(shape),
+                })),
+                ..Default::default()
+            }),
+            ..Default::default()
+        }
     }
 
     fn int64s(name: &str, values: &[i64]) -> pb::TensorProto {
-        pb::TensorProto { name: name.into(), dims: vec![values.len() as i64], data_type: 7, int64_data: values.to_vec(), ..Default::default() }
+        pb::TensorProto {
+            name: name.into(),
+            dims: vec![values.len() as i64],
+            data_type: 7,
+            int64_data: values.to_vec(),
+            ..Default::default()
+        }
     }
 
     fn node(op: &str, inputs: &[&str], output: &str) -> pb::NodeProto {
-        pb::NodeProto { op_type: op.into(), name: output.into(), input: inputs.iter().map(|s| s.to_string()).collect(), output: vec![output.into()], ..Default::default() }
+        pb::NodeProto {
+            op_type: op.into(),
+            name: output.into(),
+            input: inputs.iter().map(|s| s.to_string()).collect(),
+            output: vec![output.into()],
+            ..Default::default()
+        }
     }
 
     /// An actor-shaped model: `grid` and `state` in, `extra` nodes, then
     /// `out` (which `nodes` must produce) out.
-    fn model(inputs: [pb::ValueInfoProto; 2], nodes: Vec<pb::NodeProto>, initializer: Vec<pb::TensorProto>, out: &str) -> Vec<u8> {
-        let graph = pb::GraphProto { node: nodes, initializer, input: inputs.to_vec(), output: vec![value_info(out, 1, &[1, 1])], name: "g".into(), ..Default::default() };
-        pb::ModelProto { ir_version: 7, opset_import: vec![pb::OperatorSetIdProto { domain: String::new(), version: 13 }], graph: Some(graph), ..Default::default() }.encode_to_vec()
+    fn model(
+        inputs: [pb::ValueInfoProto; 2],
+        nodes: Vec<pb::NodeProto>,
+        initializer: Vec<pb::TensorProto>,
+        out: &str,
+    ) -> Vec<u8> {
+        let graph = pb::GraphProto {
+            node: nodes,
+            initializer,
+            input: inputs.to_vec(),
+            output: vec![value_info(out, 1, &[1, 1])],
+            name: "g".into(),
+            ..Default::default()
+        };
+        pb::ModelProto {
+            ir_version: 7,
+            opset_import: vec![pb::OperatorSetIdProto { domain: String::new(), version: 13 }],
+            graph: Some(graph),
+            ..Default::default()
+        }
+        .encode_to_vec()
     }
 
     fn actor_inputs() -> [pb::ValueInfoProto; 2] {
@@ -168,7 +221,12 @@ mod guard_tests {
     /// ConstantOfShape to [100000, 100000, 1000]: the 257-byte model that
     /// aborted `sttw eval`.
     pub(super) fn huge_shape_model() -> Vec<u8> {
-        model(actor_inputs(), vec![node("ConstantOfShape", &["shape"], "out")], vec![int64s("shape", &[100_000, 100_000, 1000])], "out")
+        model(
+            actor_inputs(),
+            vec![node("ConstantOfShape", &["shape"], "out")],
+            vec![int64s("shape", &[100_000, 100_000, 1000])],
+            "out",
+        )
     }
 
     #[test]
@@ -178,35 +236,73 @@ mod guard_tests {
         assert!(huge.len() < 300, "{} bytes", huge.len());
         let e = OnnxActor::from_bytes(&huge).unwrap_err().to_string();
         assert!(e.contains("ConstantOfShape") || e.contains("the shape [100000, 100000, 1000]"), "{e}");
-        let expand = model(actor_inputs(), vec![node("Expand", &["state", "shape"], "out")], vec![int64s("shape", &[1000, 1000, 250])], "out");
+        let expand = model(
+            actor_inputs(),
+            vec![node("Expand", &["state", "shape"], "out")],
+            vec![int64s("shape", &[1000, 1000, 250])],
+            "out",
+        );
         assert!(matches!(OnnxActor::from_bytes(&expand).unwrap_err(), ActorError::TooLarge { .. }));
         // Expand is refused whatever its shape: its size may come from data.
-        let expand = model(actor_inputs(), vec![node("Expand", &["state", "shape"], "out")], vec![int64s("shape", &[1, 10])], "out");
+        let expand = model(
+            actor_inputs(),
+            vec![node("Expand", &["state", "shape"], "out")],
+            vec![int64s("shape", &[1, 10])],
+            "out",
+        );
         assert!(OnnxActor::from_bytes(&expand).unwrap_err().to_string().contains("Expand"));
         // A shape-like constant fed to an op that is allowed (Reshape) is
         // caught by its product.
-        let reshape = model(actor_inputs(), vec![node("Reshape", &["state", "shape"], "out")], vec![int64s("shape", &[100_000, 100_000])], "out");
+        let reshape = model(
+            actor_inputs(),
+            vec![node("Reshape", &["state", "shape"], "out")],
+            vec![int64s("shape", &[100_000, 100_000])],
+            "out",
+        );
         assert!(matches!(OnnxActor::from_bytes(&reshape).unwrap_err(), ActorError::TooLarge { .. }));
         // A big initializer (5e6 floats declared).
         let big = pb::TensorProto { name: "w".into(), dims: vec![5_000_000], data_type: 1, ..Default::default() };
-        let e = OnnxActor::from_bytes(&model(actor_inputs(), vec![node("Identity", &["state"], "out")], vec![big], "out")).unwrap_err();
+        let e =
+            OnnxActor::from_bytes(&model(actor_inputs(), vec![node("Identity", &["state"], "out")], vec![big], "out"))
+                .unwrap_err();
         assert!(matches!(e, ActorError::TooLarge { .. }), "{e}");
         // Past the file-size cap.
-        assert!(matches!(OnnxActor::from_bytes(&vec![0u8; 17 * 1024 * 1024]).unwrap_err(), ActorError::TooLarge { .. }));
+        assert!(matches!(
+            OnnxActor::from_bytes(&vec![0u8; 17 * 1024 * 1024]).unwrap_err(),
+            ActorError::TooLarge { .. }
+        ));
     }
 
     #[test]
     fn declared_input_shapes_and_types_are_checked_not_overridden_and_the_output_type_is_named() {
         let body = || vec![node("ReduceSum", &["state"], "out")];
-        let e = OnnxActor::from_bytes(&model([value_info("grid", 1, &[1, 1, 20, 20]), value_info("state", 1, &[1, 10])], body(), vec![], "out")).unwrap_err();
+        let e = OnnxActor::from_bytes(&model(
+            [value_info("grid", 1, &[1, 1, 20, 20]), value_info("state", 1, &[1, 10])],
+            body(),
+            vec![],
+            "out",
+        ))
+        .unwrap_err();
         assert!(matches!(e, ActorError::DeclaredShape { index: 0, .. }), "{e}");
         assert!(e.to_string().contains("[1, 1, 20, 20]"), "{e}");
-        let e = OnnxActor::from_bytes(&model([value_info("grid", 1, &[1, 1, 41, 41]), value_info("state", 11, &[1, 10])], body(), vec![], "out")).unwrap_err();
+        let e = OnnxActor::from_bytes(&model(
+            [value_info("grid", 1, &[1, 1, 41, 41]), value_info("state", 11, &[1, 10])],
+            body(),
+            vec![],
+            "out",
+        ))
+        .unwrap_err();
         assert!(e.to_string().contains("float64"), "{e}");
         // An int64 output: the error names the type.
         let mut cast = node("Cast", &["sum"], "out");
         cast.attribute.push(pb::AttributeProto { name: "to".into(), r#type: 2, i: 7, ..Default::default() });
-        let e = OnnxActor::from_bytes(&model(actor_inputs(), vec![node("ReduceSum", &["state"], "sum"), cast], vec![], "out")).unwrap_err();
+        let e = OnnxActor::from_bytes(&model(
+            actor_inputs(),
+            vec![node("ReduceSum", &["state"], "sum"), cast],
+            vec![],
+            "out",
+        ))
+        .unwrap_err();
         let ActorError::OutputShape { dtype, .. } = &e else { panic!("{e}") };
         assert_ne!(dtype, "f32", "{e}");
         assert!(e.to_string().starts_with(&format!("the model's output is {dtype} of shape")), "{e}");

@@ -26,12 +26,27 @@ pub struct OnnxLimits {
     pub max_nodes: usize,
 }
 
-pub const ONNX_LIMITS: OnnxLimits = OnnxLimits { max_bytes: 16 * 1024 * 1024, max_elements: 4_000_000, max_int: 4_000_000, max_nodes: 10_000 };
+pub const ONNX_LIMITS: OnnxLimits =
+    OnnxLimits { max_bytes: 16 * 1024 * 1024, max_elements: 4_000_000, max_int: 4_000_000, max_nodes: 10_000 };
 
 /// Ops that make tensors whose size comes from data (or run subgraphs):
 /// a fixed-shape actor needs none of them.
-const AMPLIFYING_OPS: [&str; 14] =
-    ["ConstantOfShape", "Expand", "Tile", "Range", "Resize", "Upsample", "Loop", "Scan", "If", "RandomNormal", "RandomUniform", "RandomNormalLike", "RandomUniformLike", "Multinomial"];
+const AMPLIFYING_OPS: [&str; 14] = [
+    "ConstantOfShape",
+    "Expand",
+    "Tile",
+    "Range",
+    "Resize",
+    "Upsample",
+    "Loop",
+    "Scan",
+    "If",
+    "RandomNormal",
+    "RandomUniform",
+    "RandomNormalLike",
+    "RandomUniformLike",
+    "Multinomial",
+];
 
 /// ONNX's FLOAT element type.
 const ONNX_FLOAT: i32 = 1;
@@ -42,14 +57,26 @@ const ONNX_INTEGERS: [i32; 8] = [6, 7, 12, 13, 5, 3, 2, 4];
 /// inputs are not an actor's (`expected`: name-free shapes in order, all
 /// float32), naming what is wrong. Returns the decoded model, for tract to
 /// read without decoding it again.
-pub fn check_actor_model(bytes: &[u8], expected: &[(&'static str, &[usize])], lim: &OnnxLimits) -> Result<pb::ModelProto, ActorError> {
+pub fn check_actor_model(
+    bytes: &[u8],
+    expected: &[(&'static str, &[usize])],
+    lim: &OnnxLimits,
+) -> Result<pb::ModelProto, ActorError> {
     if bytes.len() > lim.max_bytes {
-        return Err(ActorError::TooLarge { what: "the model file".into(), size: bytes.len() as u64, max: lim.max_bytes as u64 });
+        return Err(ActorError::TooLarge {
+            what: "the model file".into(),
+            size: bytes.len() as u64,
+            max: lim.max_bytes as u64,
+        });
     }
     let model = pb::ModelProto::decode(bytes).map_err(|e| ActorError::Parse(e.to_string()))?;
     let graph = model.graph.as_ref().ok_or_else(|| ActorError::Parse("the model has no graph".into()))?;
     if graph.node.len() > lim.max_nodes {
-        return Err(ActorError::TooLarge { what: "the graph's node count".into(), size: graph.node.len() as u64, max: lim.max_nodes as u64 });
+        return Err(ActorError::TooLarge {
+            what: "the graph's node count".into(),
+            size: graph.node.len() as u64,
+            max: lim.max_nodes as u64,
+        });
     }
     for t in &graph.initializer {
         check_tensor(&format!("initializer `{}`", t.name), t, lim)?;
@@ -60,14 +87,21 @@ pub fn check_actor_model(bytes: &[u8], expected: &[(&'static str, &[usize])], li
     for n in &graph.node {
         let who = || format!("node `{}` ({})", n.name, n.op_type);
         if AMPLIFYING_OPS.contains(&n.op_type.as_str()) {
-            return Err(ActorError::Unsupported(format!("{}: this op makes tensors whose size comes from data; an actor needs none", who())));
+            return Err(ActorError::Unsupported(format!(
+                "{}: this op makes tensors whose size comes from data; an actor needs none",
+                who()
+            )));
         }
         for a in &n.attribute {
             if a.g.is_some() || !a.graphs.is_empty() {
                 return Err(ActorError::Unsupported(format!("{}: subgraphs", who())));
             }
             if a.i.abs() > lim.max_int || a.ints.iter().any(|v| v.abs() > lim.max_int) {
-                return Err(ActorError::TooLarge { what: format!("{} attribute `{}`", who(), a.name), size: a.i.unsigned_abs().max(a.ints.iter().map(|v| v.unsigned_abs()).max().unwrap_or(0)), max: lim.max_int as u64 });
+                return Err(ActorError::TooLarge {
+                    what: format!("{} attribute `{}`", who(), a.name),
+                    size: a.i.unsigned_abs().max(a.ints.iter().map(|v| v.unsigned_abs()).max().unwrap_or(0)),
+                    max: lim.max_int as u64,
+                });
             }
             if let Some(t) = &a.t {
                 check_tensor(&format!("{} attribute `{}`", who(), a.name), t, lim)?;
@@ -95,19 +129,31 @@ fn check_tensor(what: &str, t: &pb::TensorProto, lim: &OnnxLimits) -> Result<(),
         elements = elements.saturating_mul(d as u64);
     }
     if elements > lim.max_elements {
-        return Err(ActorError::TooLarge { what: format!("{what} ({:?})", t.dims), size: elements, max: lim.max_elements });
+        return Err(ActorError::TooLarge {
+            what: format!("{what} ({:?})", t.dims),
+            size: elements,
+            max: lim.max_elements,
+        });
     }
     if ONNX_INTEGERS.contains(&t.data_type) {
         let values = integer_values(t);
         if let Some(v) = values.iter().find(|v| v.abs() > lim.max_int) {
-            return Err(ActorError::TooLarge { what: format!("{what}: integer {v}"), size: v.unsigned_abs(), max: lim.max_int as u64 });
+            return Err(ActorError::TooLarge {
+                what: format!("{what}: integer {v}"),
+                size: v.unsigned_abs(),
+                max: lim.max_int as u64,
+            });
         }
         // A short positive integer tensor may be a shape: what it would
         // make must fit too.
         if values.len() <= 8 && values.iter().all(|&v| v > 0) {
             let product = values.iter().fold(1u64, |p, &v| p.saturating_mul(v as u64));
             if product > lim.max_elements {
-                return Err(ActorError::TooLarge { what: format!("{what}: the shape {values:?}"), size: product, max: lim.max_elements });
+                return Err(ActorError::TooLarge {
+                    what: format!("{what}: the shape {values:?}"),
+                    size: product,
+                    max: lim.max_elements,
+                });
             }
         }
     }
@@ -130,9 +176,17 @@ fn integer_values(t: &pb::TensorProto) -> Vec<i64> {
     let raw = &t.raw_data;
     match t.data_type {
         7 => raw.chunks_exact(8).take(MOST).map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect(),
-        6 => raw.chunks_exact(4).take(MOST).map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as i64).collect(),
-        13 => raw.chunks_exact(8).take(MOST).map(|c| u64::from_le_bytes(c.try_into().unwrap_or([0; 8])).min(i64::MAX as u64) as i64).collect(),
-        12 => raw.chunks_exact(4).take(MOST).map(|c| u32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as i64).collect(),
+        6 => {
+            raw.chunks_exact(4).take(MOST).map(|c| i32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as i64).collect()
+        }
+        13 => raw
+            .chunks_exact(8)
+            .take(MOST)
+            .map(|c| u64::from_le_bytes(c.try_into().unwrap_or([0; 8])).min(i64::MAX as u64) as i64)
+            .collect(),
+        12 => {
+            raw.chunks_exact(4).take(MOST).map(|c| u32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as i64).collect()
+        }
         _ => Vec::new(),
     }
 }
@@ -147,7 +201,9 @@ fn check_inputs(graph: &pb::GraphProto, expected: &[(&'static str, &[usize])]) -
         return Err(ActorError::Arity { what: "inputs", found: inputs.len(), expected: expected.len() });
     }
     for (i, (&(name, want), got)) in expected.iter().zip(&inputs).enumerate() {
-        let Some(pb::type_proto::Value::TensorType(tt)) = got.r#type.as_ref().and_then(|t| t.value.as_ref()) else { continue };
+        let Some(pb::type_proto::Value::TensorType(tt)) = got.r#type.as_ref().and_then(|t| t.value.as_ref()) else {
+            continue;
+        };
         if tt.elem_type != 0 && tt.elem_type != ONNX_FLOAT {
             return Err(ActorError::InputType { index: i, input: name, found: onnx_type_name(tt.elem_type) });
         }
@@ -160,10 +216,16 @@ fn check_inputs(graph: &pb::GraphProto, expected: &[(&'static str, &[usize])]) -
                 _ => None,
             })
             .collect();
-        let fits = declared.len() == want.len() && declared.iter().zip(want.iter()).all(|(d, &w)| d.is_none_or(|d| d == w as i64));
+        let fits = declared.len() == want.len()
+            && declared.iter().zip(want.iter()).all(|(d, &w)| d.is_none_or(|d| d == w as i64));
         if !fits {
             let shown: Vec<String> = declared.iter().map(|d| d.map_or("?".into(), |d| d.to_string())).collect();
-            return Err(ActorError::DeclaredShape { index: i, input: name, found: format!("[{}]", shown.join(", ")), expected: format!("{want:?}") });
+            return Err(ActorError::DeclaredShape {
+                index: i,
+                input: name,
+                found: format!("[{}]", shown.join(", ")),
+                expected: format!("{want:?}"),
+            });
         }
     }
     Ok(())

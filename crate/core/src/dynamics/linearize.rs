@@ -52,17 +52,18 @@ impl BenchmarkMatrices {
         let g = params.gravity_mps2;
         // Roll/steer rows of the reduced forcing at upright with the given
         // roll, steer, their rates, and forward speed.
-        let forcing = |roll: f64, steer: f64, roll_rate: f64, steer_rate: f64, v: f64| -> Result<[f64; 2], DynamicsError> {
-            let mut q = [0.0; 8];
-            q[idx::ROLL] = roll;
-            q[idx::STEER] = steer;
-            q[idx::PITCH] = bike.solve_pitch(roll, steer, pitch0)?;
-            let u = [roll_rate, -v / rr, steer_rate];
-            let mut loads = Loads::gravity_only(g);
-            loads.drive = Drive::Torque(0.0);
-            let r = bike.reduced(&q, &u, &loads)?;
-            Ok([r.forcing[0], r.forcing[2]])
-        };
+        let forcing =
+            |roll: f64, steer: f64, roll_rate: f64, steer_rate: f64, v: f64| -> Result<[f64; 2], DynamicsError> {
+                let mut q = [0.0; 8];
+                q[idx::ROLL] = roll;
+                q[idx::STEER] = steer;
+                q[idx::PITCH] = bike.solve_pitch(roll, steer, pitch0)?;
+                let u = [roll_rate, -v / rr, steer_rate];
+                let mut loads = Loads::gravity_only(g);
+                loads.drive = Drive::Torque(0.0);
+                let r = bike.reduced(&q, &u, &loads)?;
+                Ok([r.forcing[0], r.forcing[2]])
+            };
         let mut q = [0.0; 8];
         q[idx::PITCH] = pitch0;
         let upright = bike.reduced(&q, &[0.0, 0.0, 0.0], &Loads::gravity_only(g))?;
@@ -101,10 +102,22 @@ impl BenchmarkMatrices {
         let k = -(minv * (self.k0 * self.gravity_mps2 + self.k2 * v_mps * v_mps));
         let c = -(minv * self.c1 * v_mps);
         Matrix4::new(
-            0.0, 0.0, 1.0, 0.0, //
-            0.0, 0.0, 0.0, 1.0, //
-            k[(0, 0)], k[(0, 1)], c[(0, 0)], c[(0, 1)], //
-            k[(1, 0)], k[(1, 1)], c[(1, 0)], c[(1, 1)],
+            0.0,
+            0.0,
+            1.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            1.0, //
+            k[(0, 0)],
+            k[(0, 1)],
+            c[(0, 0)],
+            c[(0, 1)], //
+            k[(1, 0)],
+            k[(1, 1)],
+            c[(1, 0)],
+            c[(1, 1)],
         )
     }
 

@@ -15,7 +15,7 @@ pub use bike_params::{BikeParams, BikeParamsError, MooreParams, RobotDerivation}
 pub use error::DynamicsError;
 pub use integrator::{advance, IntegratorParams};
 pub use linearize::{BenchmarkMatrices, Eigenvalue};
-pub use whipple::{idx, Drive, Loads, Whipple};
 pub use state::{BikeOutputs, BikeState};
-pub use workload::DynamicsWorkload;
 pub use validation::{validate_benchmark, ValidationReport};
+pub use whipple::{idx, Drive, Loads, Whipple};
+pub use workload::DynamicsWorkload;

@@ -426,8 +426,7 @@ impl Whipple {
         let al: [DVec3; 4] = std::array::from_fn(|i| [al_c, al_d, al_e, al_f][i] + from_qdd.w[i]);
         let acc: [DVec3; 4] = std::array::from_fn(|i| [a_co, a_do, a_eo, a_fo][i] + from_qdd.v[i]);
         let masses = [p.mc, p.md, p.me, p.mf];
-        let partial: [BodyVelocities; 3] =
-            std::array::from_fn(|j| cfg.velocities(&std::array::from_fn(|k| b[k][j])));
+        let partial: [BodyVelocities; 3] = std::array::from_fn(|j| cfg.velocities(&std::array::from_fn(|k| b[k][j])));
         let i_partial_w: [[DVec3; 4]; 3] = std::array::from_fn(|j| cfg.inertia_times(p, &partial[j].w));
         let iw = cfg.inertia_times(p, &w);
         let ial = cfg.inertia_times(p, &al);

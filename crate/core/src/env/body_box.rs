@@ -50,7 +50,12 @@ impl BodyBox {
     /// Footprints (map frame, counter-clockwise) and height ranges above the
     /// road of each slab, for a bike whose rear contact is at `origin`,
     /// heading `heading_rad` (map, CCW), leaning `lean_right_rad`.
-    pub fn slabs(&self, origin: DVec2, heading_rad: f64, lean_right_rad: f64) -> impl Iterator<Item = ([DVec2; 4], f64, f64)> + '_ {
+    pub fn slabs(
+        &self,
+        origin: DVec2,
+        heading_rad: f64,
+        lean_right_rad: f64,
+    ) -> impl Iterator<Item = ([DVec2; 4], f64, f64)> + '_ {
         let (s, c) = heading_rad.sin_cos();
         let fwd = DVec2::new(c, s);
         let left = DVec2::new(-s, c);

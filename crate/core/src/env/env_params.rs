@@ -34,7 +34,10 @@ impl std::str::FromStr for RewardKind {
     type Err = super::UnknownName;
 
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        RewardKind::ALL.into_iter().find(|r| r.as_str() == name).ok_or_else(|| super::UnknownName::new("reward", name, RewardKind::ALL.map(RewardKind::as_str)))
+        RewardKind::ALL
+            .into_iter()
+            .find(|r| r.as_str() == name)
+            .ok_or_else(|| super::UnknownName::new("reward", name, RewardKind::ALL.map(RewardKind::as_str)))
     }
 }
 

@@ -422,7 +422,8 @@ impl Env {
         let mut obs = Observation::empty();
         let b = &self.info.bike;
         let front = self.info.front_contact_m;
-        let pose = SensorPose::above_surface(&self.terrain, front.x, front.y, self.info.heading_rad, &self.params.sensor);
+        let pose =
+            SensorPose::above_surface(&self.terrain, front.x, front.y, self.info.heading_rad, &self.params.sensor);
         if self.terrain.sense(&self.params.sensor, pose, &mut obs.grid[..]).is_err() {
             // Only a non-finite pose can fail here (parameters are checked in
             // `new`), and the state is checked finite by the integrator: a

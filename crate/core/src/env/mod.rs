@@ -13,8 +13,8 @@ pub mod termination;
 
 pub use env_params::{EnvParams, RewardKind};
 pub use episode::{surface_plane_axes, Env, EnvError, StepInfo, StepResult};
-pub use rollout::{run_episode, Episode, EpisodeOutcome, TraceRow};
 pub use observation::{Observation, S_B_LEN, S_B_NAMES};
+pub use rollout::{run_episode, Episode, EpisodeOutcome, TraceRow};
 pub use scenario::Scenario;
 pub use termination::Termination;
 

@@ -113,7 +113,11 @@ mod tests {
             let m = oa.mirrored();
             let lateral_scale = 1.0 + oa.s_b.iter().map(|v| v.abs()).fold(0.0, f32::max);
             for (i, (x, y)) in m.s_b.iter().zip(ob.s_b).enumerate() {
-                assert!((x - y).abs() <= 1e-4 * lateral_scale, "step {k}, s_B[{i}] ({}): mirrored {x} vs {y}", S_B_NAMES[i]);
+                assert!(
+                    (x - y).abs() <= 1e-4 * lateral_scale,
+                    "step {k}, s_B[{i}] ({}): mirrored {x} vs {y}",
+                    S_B_NAMES[i]
+                );
             }
             // A cell centre exactly on an edge could fall either way in
             // floating point; allow a handful of the 1681.

@@ -92,7 +92,10 @@ impl std::str::FromStr for Scenario {
 
     /// The name `as_str` gives (what the CLI, the page and configs use).
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        Scenario::ALL.into_iter().find(|s| s.as_str() == name).ok_or_else(|| crate::env::UnknownName::new("scenario", name, Scenario::ALL.map(Scenario::as_str)))
+        Scenario::ALL
+            .into_iter()
+            .find(|s| s.as_str() == name)
+            .ok_or_else(|| crate::env::UnknownName::new("scenario", name, Scenario::ALL.map(Scenario::as_str)))
     }
 }
 

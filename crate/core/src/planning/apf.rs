@@ -76,13 +76,18 @@ fn nearest_on(a: Coord<f64>, b: Coord<f64>, p: DVec2) -> DVec2 {
 /// the descent crosses the finish line.
 pub fn plan_apf(free: &FreeSpace, goal: DVec2, params: &ApfParams) -> Result<Vec<DVec2>, PlanError> {
     if !(params.step_m > 0.0 && params.step_m.is_finite()) {
-        return Err(PlanError::BadParam { field: "step_m", value: params.step_m, rule: "must be a positive finite number" });
+        return Err(PlanError::BadParam {
+            field: "step_m",
+            value: params.step_m,
+            rule: "must be a positive finite number",
+        });
     }
     let start = free.start();
     if !free.contains(start) {
         return Err(PlanError::StartNotFree { x_m: start.x, y_m: start.y });
     }
-    let max_steps = ((goal - start).length() / params.step_m * params.max_steps_factor).ceil() as usize + params.stall_window;
+    let max_steps =
+        ((goal - start).length() / params.step_m * params.max_steps_factor).ceil() as usize + params.stall_window;
     let mut path = vec![start];
     let mut p = start;
     for k in 0..max_steps {

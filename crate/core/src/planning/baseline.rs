@@ -30,7 +30,8 @@ pub const BASELINE_LOOKAHEAD_M: f64 = 7.0;
 /// the paper's when its spec equals that built-in's (a user's terrain named
 /// `test3` is not test 3, and gets the default gain).
 pub fn paper_k_rid(terrain: &Terrain, planner: Planner) -> f64 {
-    let builtin_name = BUILTIN_NAMES.iter().copied().find(|n| builtin(n).is_ok_and(|b| b.spec() == terrain.spec())).unwrap_or("");
+    let builtin_name =
+        BUILTIN_NAMES.iter().copied().find(|n| builtin(n).is_ok_and(|b| b.spec() == terrain.spec())).unwrap_or("");
     let [apf, ryou, rrt] = match builtin_name {
         "training" | "test2" => [9.0, 9.0, 9.0],
         "test1" => [6.0, 5.5, 5.5],

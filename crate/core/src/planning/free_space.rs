@@ -9,7 +9,10 @@
 
 use super::error::PlanError;
 use crate::terrain::Terrain;
-use geo::{unary_union, Area, BooleanOps, BoundingRect, Buffer, Coord, Intersects, Line, LineString, MultiPolygon, Point, Polygon, Rect};
+use geo::{
+    unary_union, Area, BooleanOps, BoundingRect, Buffer, Coord, Intersects, Line, LineString, MultiPolygon, Point,
+    Polygon, Rect,
+};
 use glam::DVec2;
 use rstar::{PointDistance, RTree, AABB};
 
@@ -89,7 +92,11 @@ impl FreeSpace {
         let grown: Vec<MultiPolygon<f64>> = obstacles
             .iter()
             .map(|(footprint, height_m)| {
-                let margin = if *height_m > params.body_clearance_m { params.obstacle_margin_m } else { params.low_obstacle_margin_m };
+                let margin = if *height_m > params.body_clearance_m {
+                    params.obstacle_margin_m
+                } else {
+                    params.low_obstacle_margin_m
+                };
                 polygon(footprint).buffer(margin)
             })
             .collect();

@@ -112,7 +112,11 @@ pub fn plan(planner: Planner, free: &FreeSpace, params: &PlannerParams) -> Resul
 }
 
 /// Builds the free space of `terrain` and plans on it.
-pub fn plan_on_terrain(planner: Planner, terrain: &crate::terrain::Terrain, params: &PlannerParams) -> Result<(FreeSpace, PlannedPath), PlanError> {
+pub fn plan_on_terrain(
+    planner: Planner,
+    terrain: &crate::terrain::Terrain,
+    params: &PlannerParams,
+) -> Result<(FreeSpace, PlannedPath), PlanError> {
     let free = FreeSpace::from_terrain(terrain, &params.free_space)?;
     let path = plan(planner, &free, params)?;
     Ok((free, path))

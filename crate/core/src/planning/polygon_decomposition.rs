@@ -47,7 +47,8 @@ impl Decomposition {
             for ring in std::iter::once(poly.exterior()).chain(poly.interiors()) {
                 let mut handles = Vec::with_capacity(ring.0.len());
                 for c in &ring.0 {
-                    let h = cdt.insert(Point2::new(c.x, c.y)).map_err(|_| PlanError::NoFreeSpace { margin_m: f64::NAN })?;
+                    let h =
+                        cdt.insert(Point2::new(c.x, c.y)).map_err(|_| PlanError::NoFreeSpace { margin_m: f64::NAN })?;
                     handles.push(h);
                 }
                 for w in handles.windows(2) {

@@ -32,7 +32,14 @@ pub struct RrtStarParams {
 
 impl Default for RrtStarParams {
     fn default() -> Self {
-        Self { seed: 0, max_iterations: 60_000, step_m: 1.0, rewire_radius_m: 2.0, goal_bias: 0.05, refine_iterations: 3_000 }
+        Self {
+            seed: 0,
+            max_iterations: 60_000,
+            step_m: 1.0,
+            rewire_radius_m: 2.0,
+            goal_bias: 0.05,
+            refine_iterations: 3_000,
+        }
     }
 }
 
@@ -130,7 +137,12 @@ pub fn plan_rrt_star(free: &FreeSpace, goal: DVec2, params: &RrtStarParams) -> R
         Some(g) => Ok(branch(g)),
         None => {
             let furthest = (0..pos.len()).max_by(|&a, &b| pos[a].x.total_cmp(&pos[b].x)).unwrap_or(0);
-            Err(PlanError::NotReached { iterations, nodes: pos.len(), best_x_m: pos[furthest].x, partial: branch(furthest) })
+            Err(PlanError::NotReached {
+                iterations,
+                nodes: pos.len(),
+                best_x_m: pos[furthest].x,
+                partial: branch(furthest),
+            })
         }
     }
 }

@@ -30,7 +30,11 @@ fn offset() -> Terrain {
 fn gate(gap_m: f64) -> Terrain {
     let (c, h) = (0.4, gap_m / 2.0);
     let platform = r#"{"kind": "platform", "polygon_m": [[8,-1.5],[20,-1.5],[20,1.5],[8,1.5]], "z_m": 3.0}"#;
-    let post = |y0: f64, y1: f64| format!(r#"{{"polygon_m": [[13.5,{y0}],[14.5,{y0}],[14.5,{y1}],[13.5,{y1}]], "height_m": 1.0, "occludes": false}}"#);
+    let post = |y0: f64, y1: f64| {
+        format!(
+            r#"{{"polygon_m": [[13.5,{y0}],[14.5,{y0}],[14.5,{y1}],[13.5,{y1}]], "height_m": 1.0, "occludes": false}}"#
+        )
+    };
     let pieces = format!("{},{platform},{}", road("[[-3,0,3],[8.5,0,3]]", 1.0), road("[[19.5,0,3],[33,0,3]]", 1.0));
     map(&pieces, &format!("{},{}", post(c + h, 1.5), post(-1.5, c - h)))
 }
@@ -99,7 +103,10 @@ fn polygon_decomposition_and_rrt_star_thread_a_gate_apf_reports_where_it_stalls(
                 // Through the gap (y 0.0..0.8 at x 13.5..14.5), kept 0.29 m off the posts.
                 assert_stays_passable(&t, &path.smoothed, 0.14, planner.as_str());
                 let at_gate = path.smoothed.iter().filter(|p| (13.5..=14.5).contains(&p.x));
-                assert!(at_gate.clone().count() > 0 && at_gate.clone().all(|p| (0.29..=0.51).contains(&p.y)), "{planner:?}");
+                assert!(
+                    at_gate.clone().count() > 0 && at_gate.clone().all(|p| (0.29..=0.51).contains(&p.y)),
+                    "{planner:?}"
+                );
             }
             Err(PlanError::LocalMinimum { at, partial }) if planner == Planner::Apf => {
                 // APF may stall in front of the posts: a result, with its path so far.
@@ -129,13 +136,17 @@ fn a_gap_narrower_than_twice_the_margin_is_a_reported_failure() {
 
 #[test]
 fn a_start_inside_the_margin_is_an_error_not_a_panic() {
-    let runway = vec![vec![DVec2::new(-3.0, -0.5), DVec2::new(33.0, -0.5), DVec2::new(33.0, 0.5), DVec2::new(-3.0, 0.5)]];
+    let runway =
+        vec![vec![DVec2::new(-3.0, -0.5), DVec2::new(33.0, -0.5), DVec2::new(33.0, 0.5), DVec2::new(-3.0, 0.5)]];
     let free = FreeSpace::from_parts(&runway, &[], DVec2::new(0.0, 0.45), 30.0, &FreeSpaceParams::default()).unwrap();
     for (planner, params) in planners() {
         assert!(matches!(plan(planner, &free, &params), Err(PlanError::StartNotFree { .. })), "{planner:?}");
     }
     let too_wide = FreeSpaceParams { edge_margin_m: 0.6, ..Default::default() };
-    assert!(matches!(FreeSpace::from_parts(&runway, &[], DVec2::ZERO, 30.0, &too_wide), Err(PlanError::NoFreeSpace { .. })));
+    assert!(matches!(
+        FreeSpace::from_parts(&runway, &[], DVec2::ZERO, 30.0, &too_wide),
+        Err(PlanError::NoFreeSpace { .. })
+    ));
 }
 
 #[test]
@@ -151,7 +162,8 @@ fn rrt_star_is_deterministic_per_seed() {
 #[test]
 fn smoothing_keeps_the_ends_and_removes_kinks() {
     let free = FreeSpace::from_terrain(&straight(), &FreeSpaceParams::default()).unwrap();
-    let zigzag: Vec<DVec2> = (0..=60).map(|k| DVec2::new(k as f64 * 0.5, if k % 2 == 0 { -0.2 } else { 0.2 })).collect();
+    let zigzag: Vec<DVec2> =
+        (0..=60).map(|k| DVec2::new(k as f64 * 0.5, if k % 2 == 0 { -0.2 } else { 0.2 })).collect();
     let s = smooth_path(&free, &zigzag, &SmoothingParams::default());
     assert_eq!(s.first(), zigzag.first());
     assert_eq!(s.last(), zigzag.last());

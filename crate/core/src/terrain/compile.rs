@@ -55,7 +55,11 @@ pub fn platform_plane(p: &PlatformSpec) -> SurfacePlane {
 /// with that segment's surface plane. At an interior point the two
 /// neighbouring quadrilaterals share the mitre edge along the bisector, so
 /// the outline has no notch or overlap at a bend.
-pub fn road_quads(field: &str, r: &RoadSpec, lim: &TerrainLimits) -> Result<Vec<([DVec2; 4], SurfacePlane)>, TerrainError> {
+pub fn road_quads(
+    field: &str,
+    r: &RoadSpec,
+    lim: &TerrainLimits,
+) -> Result<Vec<([DVec2; 4], SurfacePlane)>, TerrainError> {
     let pts: Vec<DVec2> = r.centerline_m.iter().map(|p| p.truncate()).collect();
     let n = pts.len();
     let dirs: Vec<DVec2> = pts.windows(2).map(|w| (w[1] - w[0]).normalize()).collect();

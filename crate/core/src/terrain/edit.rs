@@ -22,16 +22,36 @@ pub enum ItemKind {
 #[serde(tag = "op", rename_all = "snake_case")]
 pub enum Edit {
     /// Shift a piece or obstacle by (dx, dy), m.
-    Move { kind: ItemKind, index: usize, dx_m: f64, dy_m: f64 },
+    Move {
+        kind: ItemKind,
+        index: usize,
+        dx_m: f64,
+        dy_m: f64,
+    },
     /// Set one field (see [`describe`] for the fields of each item).
-    Set { kind: ItemKind, index: usize, field: String, value: f64 },
+    Set {
+        kind: ItemKind,
+        index: usize,
+        field: String,
+        value: f64,
+    },
     /// A straight road continuing the last road, 10 m long.
     AddRoad,
     /// A 4 m × 2 m platform centred at (x, y).
-    AddPlatform { x_m: f64, y_m: f64 },
+    AddPlatform {
+        x_m: f64,
+        y_m: f64,
+    },
     /// A 0.4 m × 0.4 m obstacle, 1 m high, centred at (x, y).
-    AddObstacle { x_m: f64, y_m: f64, occludes: bool },
-    Delete { kind: ItemKind, index: usize },
+    AddObstacle {
+        x_m: f64,
+        y_m: f64,
+        occludes: bool,
+    },
+    Delete {
+        kind: ItemKind,
+        index: usize,
+    },
 }
 
 /// One editable field: its name (what [`Edit::Set`] and [`describe`]
@@ -74,7 +94,8 @@ fn centroid(poly: &[DVec2]) -> DVec2 {
 }
 
 fn extent(poly: &[DVec2]) -> (DVec2, DVec2) {
-    poly.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+    poly.iter()
+        .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
 }
 
 /// Scales `poly` about its centroid along x (`axis` 0) or y (1) so its
@@ -110,7 +131,9 @@ pub fn apply(terrain: &Terrain, edit: &Edit) -> Result<Terrain, String> {
     let n_obstacles = spec.obstacles.len();
     let check = |kind: ItemKind, index: usize| -> Result<(), String> {
         match kind {
-            ItemKind::Piece if index >= n_pieces => Err(err(format!("there is no piece {index} (the terrain has {n_pieces})"))),
+            ItemKind::Piece if index >= n_pieces => {
+                Err(err(format!("there is no piece {index} (the terrain has {n_pieces})")))
+            }
             ItemKind::Obstacle if index >= n_obstacles => {
                 Err(err(format!("there is no obstacle {index} (the terrain has {n_obstacles})")))
             }
@@ -176,7 +199,12 @@ pub fn apply(terrain: &Terrain, edit: &Edit) -> Result<Terrain, String> {
             let c = DVec2::new(finite("x_m", *x_m)?, finite("y_m", *y_m)?);
             let h = 0.2;
             spec.obstacles.push(ObstacleSpec {
-                polygon_m: vec![c + DVec2::new(-h, -h), c + DVec2::new(h, -h), c + DVec2::new(h, h), c + DVec2::new(-h, h)],
+                polygon_m: vec![
+                    c + DVec2::new(-h, -h),
+                    c + DVec2::new(h, -h),
+                    c + DVec2::new(h, h),
+                    c + DVec2::new(-h, h),
+                ],
                 height_m: 1.0,
                 occludes: *occludes,
             });
@@ -363,7 +391,8 @@ fn outline_distance_m(poly: &[DVec2], p: DVec2) -> f64 {
         .map(|k| {
             let (a, b) = (poly[k], poly[(k + 1) % n]);
             let ab = b - a;
-            let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            let t =
+                if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
             (a + ab * t - p).length()
         })
         .fold(f64::INFINITY, f64::min)

@@ -126,12 +126,15 @@ impl Window {
 }
 
 fn bounds(points: &[DVec2]) -> (DVec2, DVec2) {
-    points.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+    points
+        .iter()
+        .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
 }
 
 /// The feature at (`x_m`, `y_m`) on `spec` (see the module doc).
 pub fn feature_at(spec: &TerrainSpec, x_m: f64, y_m: f64, p: &FeatureParams) -> FeatureKind {
-    let w = Window { lo: DVec2::new(x_m - p.behind_m, y_m - p.side_m), hi: DVec2::new(x_m + p.ahead_m, y_m + p.side_m) };
+    let w =
+        Window { lo: DVec2::new(x_m - p.behind_m, y_m - p.side_m), hi: DVec2::new(x_m + p.ahead_m, y_m + p.side_m) };
     let found = features_in(spec, &w, p);
     FeatureKind::PRECEDENCE.into_iter().find(|k| found.contains(k)).unwrap_or(FeatureKind::Straight)
 }
@@ -173,7 +176,10 @@ fn features_in(spec: &TerrainSpec, w: &Window, p: &FeatureParams) -> Vec<Feature
                 let mut in_window = false;
                 for seg in r.centerline_m.windows(2) {
                     let (a, b) = (seg[0], seg[1]);
-                    let (lo, hi) = (a.truncate().min(b.truncate()) - DVec2::splat(half), a.truncate().max(b.truncate()) + DVec2::splat(half));
+                    let (lo, hi) = (
+                        a.truncate().min(b.truncate()) - DVec2::splat(half),
+                        a.truncate().max(b.truncate()) + DVec2::splat(half),
+                    );
                     if !w.overlaps(lo, hi) {
                         continue;
                     }

@@ -324,7 +324,11 @@ impl Builder<'_> {
             last.x += overlap_m;
         }
         if pts.len() >= 2 {
-            self.pieces.push(PieceSpec::Road(RoadSpec { centerline_m: pts, width_m: self.width_m, bank_deg: self.bank_deg }));
+            self.pieces.push(PieceSpec::Road(RoadSpec {
+                centerline_m: pts,
+                width_m: self.width_m,
+                bank_deg: self.bank_deg,
+            }));
         }
     }
 
@@ -455,7 +459,8 @@ impl Builder<'_> {
             grade_deg: 0.0,
             bank_deg: 0.0,
         }));
-        let (a, b) = (edge + s * self.p.occluder_edge_gap_m, edge + s * (self.p.occluder_edge_gap_m + self.p.occluder_depth_m));
+        let (a, b) =
+            (edge + s * self.p.occluder_edge_gap_m, edge + s * (self.p.occluder_edge_gap_m + self.p.occluder_depth_m));
         let height_m = self.draw(self.p.occluder_height_m);
         self.obstacles.push(ObstacleSpec {
             polygon_m: rect(x0 + 0.5, x0 + length - 0.5, a.min(b), a.max(b)),
@@ -604,12 +609,17 @@ mod tests {
         let (mut with, mut without) = (0, 0);
         for seed in 0..40 {
             let (t, gates) = generate_counting_gates(&params, seed, 0.8);
-            let sections = t.notes().split("Sections: ").nth(1).and_then(|r| r.split(". Time limit").next()).unwrap_or_default();
+            let sections =
+                t.notes().split("Sections: ").nth(1).and_then(|r| r.split(". Time limit").next()).unwrap_or_default();
             let listed = sections.split(", ").filter(|&s| s == GATE_SECTION).count();
             assert_eq!(gates, listed, "seed {seed}: {}", t.notes());
             // Each gate is two posts.
             assert!(t.spec().obstacles.len() >= 2 * gates, "seed {seed}");
-            if gates > 0 { with += 1 } else { without += 1 }
+            if gates > 0 {
+                with += 1
+            } else {
+                without += 1
+            }
         }
         assert!(with > 0 && without > 0, "both kinds at difficulty 0.8: {with} with a gate, {without} without");
     }

@@ -139,10 +139,7 @@ pub fn first_self_intersection(poly: &[DVec2]) -> Option<(usize, usize)> {
 /// neighbours (they change nothing and would make zero-area ears).
 pub fn without_collinear(poly: &[DVec2]) -> Vec<DVec2> {
     let n = poly.len();
-    (0..n)
-        .filter(|&k| orient(poly[(k + n - 1) % n], poly[k], poly[(k + 1) % n]) != 0.0)
-        .map(|k| poly[k])
-        .collect()
+    (0..n).filter(|&k| orient(poly[(k + n - 1) % n], poly[k], poly[(k + 1) % n]) != 0.0).map(|k| poly[k]).collect()
 }
 
 /// Whether a counter-clockwise polygon is convex (no right turns).
@@ -177,7 +174,8 @@ pub fn triangulate_ccw(ccw: &[DVec2]) -> Option<Vec<[usize; 3]>> {
             None => {
                 // A vertex in line with its neighbours can be dropped without
                 // losing area; anything else means the polygon is not simple.
-                let flat = (0..m).find(|&k| orient(ccw[ring[(k + m - 1) % m]], ccw[ring[k]], ccw[ring[(k + 1) % m]]) == 0.0)?;
+                let flat = (0..m)
+                    .find(|&k| orient(ccw[ring[(k + m - 1) % m]], ccw[ring[k]], ccw[ring[(k + 1) % m]]) == 0.0)?;
                 ring.remove(flat);
             }
         }

@@ -103,6 +103,11 @@ impl GridIndex {
             return None;
         }
         let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
-        Some(CellRange { x0: clamp(lo.x, self.nx), x1: clamp(hi.x, self.nx), y0: clamp(lo.y, self.ny), y1: clamp(hi.y, self.ny) })
+        Some(CellRange {
+            x0: clamp(lo.x, self.nx),
+            x1: clamp(hi.x, self.nx),
+            y0: clamp(lo.y, self.ny),
+            y1: clamp(hi.y, self.ny),
+        })
     }
 }

@@ -1,8 +1,8 @@
 //! Terrain: the runway format, built-in terrains, generator, occlusion sensor.
 
 pub mod builtins;
-pub mod edit;
 mod compile;
+pub mod edit;
 pub mod error;
 pub mod feature;
 pub mod generator;
@@ -12,13 +12,13 @@ pub mod limits;
 mod model;
 mod parts;
 mod reach;
-#[cfg(test)]
-pub(crate) mod test_terrains;
 pub mod reward;
 pub mod sensor;
 pub mod spec;
 pub mod steps;
 pub mod surface;
+#[cfg(test)]
+pub(crate) mod test_terrains;
 mod validate;
 
 pub use builtins::{builtin, BUILTIN_NAMES};

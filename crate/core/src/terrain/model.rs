@@ -61,7 +61,9 @@ impl Terrain {
         let probe: VersionProbe = serde_json::from_str(text).map_err(parse_error)?;
         match probe.version {
             Some(v) if v.as_u64() == Some(FORMAT_VERSION as u64) => {}
-            Some(v) => return Err(TerrainError::UnsupportedVersion { found: v.to_string(), supported: FORMAT_VERSION }),
+            Some(v) => {
+                return Err(TerrainError::UnsupportedVersion { found: v.to_string(), supported: FORMAT_VERSION })
+            }
             None => return Err(TerrainError::Parse { message: "missing field `version`".into() }),
         }
         let spec: TerrainSpec = serde_json::from_str(text).map_err(parse_error)?;
@@ -153,7 +155,11 @@ impl Terrain {
     /// The name as a file name's stem: names are validated (letters,
     /// digits, `-_.` and spaces), and spaces become `_`.
     pub fn file_stem(&self) -> String {
-        self.spec.name.chars().map(|c| if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' }).collect()
+        self.spec
+            .name
+            .chars()
+            .map(|c| if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' })
+            .collect()
     }
 
     pub fn spec(&self) -> &TerrainSpec {
@@ -274,7 +280,12 @@ impl Terrain {
     /// canyon floor to its top; touching counts. `None` for an empty or
     /// non-finite footprint.
     pub fn obstacle_overlaps(&self, footprint: &[DVec2], z_bottom_m: f64, z_top_m: f64) -> Option<usize> {
-        if footprint.is_empty() || !footprint.iter().all(|p| p.is_finite()) || z_bottom_m.is_nan() || z_top_m.is_nan() || z_bottom_m > z_top_m {
+        if footprint.is_empty()
+            || !footprint.iter().all(|p| p.is_finite())
+            || z_bottom_m.is_nan()
+            || z_top_m.is_nan()
+            || z_bottom_m > z_top_m
+        {
             return None;
         }
         let bbox = Aabb::from_points(footprint);
@@ -392,7 +403,12 @@ mod tests {
         let t = build(&spec_json(wide_platform(), obstacles));
         assert_eq!(t.obstacle_top_z_m(0), Some(4.0));
         let body = |x: f64, y: f64, half_w: f64| {
-            vec![DVec2::new(x - 0.8, y - half_w), DVec2::new(x + 0.8, y - half_w), DVec2::new(x + 0.8, y + half_w), DVec2::new(x - 0.8, y + half_w)]
+            vec![
+                DVec2::new(x - 0.8, y - half_w),
+                DVec2::new(x + 0.8, y - half_w),
+                DVec2::new(x + 0.8, y + half_w),
+                DVec2::new(x - 0.8, y + half_w),
+            ]
         };
         assert_eq!(t.obstacle_overlaps(&body(5.5, 0.0, 0.3), 3.2, 4.2), None);
         assert_eq!(t.obstacle_overlaps(&body(5.5, 0.0, 0.45), 3.2, 4.2), Some(0));
@@ -449,7 +465,8 @@ mod tests {
         assert_eq!(field_of(&error_of(&v)), "obstacles[0].height_m");
 
         let mut v = spec_json(straight_road(), json!([]));
-        v["reward"] = json!({ "c1_steps": [{ "up_to_x_m": 5.0, "c1": 0.0 }, { "up_to_x_m": 4.0, "c1": 1.0 }], "c1_beyond": 2.0 });
+        v["reward"] =
+            json!({ "c1_steps": [{ "up_to_x_m": 5.0, "c1": 0.0 }, { "up_to_x_m": 4.0, "c1": 1.0 }], "c1_beyond": 2.0 });
         assert_eq!(field_of(&error_of(&v)), "reward.c1_steps[1].up_to_x_m");
 
         // Reward steps so large an episode's return would overflow.
@@ -462,12 +479,22 @@ mod tests {
     fn a_large_terrain_written_by_to_json_reads_back() {
         // 999 twenty-sided obstacles beside the road: about 0.5 MB of
         // compact JSON, past the loader's limit once indented.
-        let ring = |cx: f64, cy: f64| (0..20).map(|k| { let a = k as f64 * std::f64::consts::TAU / 20.0; json!([cx + 0.3 * a.cos(), cy + 0.3 * a.sin()]) }).collect::<Vec<_>>();
+        let ring = |cx: f64, cy: f64| {
+            (0..20)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::TAU / 20.0;
+                    json!([cx + 0.3 * a.cos(), cy + 0.3 * a.sin()])
+                })
+                .collect::<Vec<_>>()
+        };
         let obstacles: Vec<Value> = (0..999).map(|i| json!({"polygon_m": ring(1.0 + (i % 100) as f64 * 0.9, 3.0 + (i / 100) as f64), "height_m": 1.0, "occludes": false})).collect();
         let v = spec_json(straight_road(), json!(obstacles));
         let t = Terrain::from_json(&v.to_string()).unwrap();
         let written = t.to_json();
-        assert!(serde_json::to_string_pretty(t.spec()).unwrap().len() > TERRAIN_LIMITS.max_json_bytes, "the test needs a terrain whose pretty JSON is past the limit");
+        assert!(
+            serde_json::to_string_pretty(t.spec()).unwrap().len() > TERRAIN_LIMITS.max_json_bytes,
+            "the test needs a terrain whose pretty JSON is past the limit"
+        );
         assert_eq!(Terrain::from_json(&written).unwrap().spec(), t.spec());
         assert_eq!(t.file_stem(), t.name());
     }
@@ -531,7 +558,10 @@ mod tests {
             { "kind": "road", "width_m": 1.0, "centerline_m": [[5.2, 0.0, 3.0], [20.0, 0.0, 3.0]] }
         ]);
         let e = error_of(&spec_json(pieces, json!([])));
-        assert!(matches!(e, TerrainError::FinishUnreachable { reached_x_m, .. } if (reached_x_m - 5.0).abs() < 0.11), "{e}");
+        assert!(
+            matches!(e, TerrainError::FinishUnreachable { reached_x_m, .. } if (reached_x_m - 5.0).abs() < 0.11),
+            "{e}"
+        );
 
         let wall = block(6.0, 6.5, -1.0, 1.0, 0.1, false);
         let e = error_of(&spec_json(straight_road(), json!([wall])));
@@ -549,7 +579,10 @@ mod tests {
         }
         // A 4 cm sliver of obstacle across the road.
         let sliver = block(6.013, 6.053, -1.0, 1.0, 0.1, false);
-        assert!(matches!(error_of(&spec_json(straight_road(), json!([sliver]))), TerrainError::FinishUnreachable { .. }));
+        assert!(matches!(
+            error_of(&spec_json(straight_road(), json!([sliver]))),
+            TerrainError::FinishUnreachable { .. }
+        ));
     }
 
     #[test]
@@ -566,7 +599,10 @@ mod tests {
         let road = json!([{ "kind": "road", "width_m": 2.0,
             "centerline_m": [[-3.0, 0.0, 3.0], [5.0, 0.0, 3.0], [5.3, 0.3, 3.0], [5.3, 3.0, 3.0]] }]);
         let e = error_of(&spec_json(road, json!([])));
-        assert!(matches!(&e, TerrainError::Degenerate { field, .. } if field.starts_with("pieces[0].centerline_m")), "{e}");
+        assert!(
+            matches!(&e, TerrainError::Degenerate { field, .. } if field.starts_with("pieces[0].centerline_m")),
+            "{e}"
+        );
         let sharp = json!([{ "kind": "road", "width_m": 1.0,
             "centerline_m": [[-3.0, 0.0, 3.0], [5.0, 0.0, 3.0], [4.0, 5.0, 3.0], [20.0, 5.0, 3.0]] }]);
         assert_eq!(field_of(&error_of(&spec_json(sharp, json!([])))), "pieces[0].centerline_m[1]");
@@ -590,7 +626,10 @@ mod tests {
         let mut pieces = straight_road();
         pieces.as_array_mut().unwrap().push(json!({ "kind": "platform", "z_m": 3.0, "polygon_m": ring }));
         let e = error_of(&spec_json(pieces, json!([])));
-        assert!(matches!(&e, TerrainError::PointCount { field, count: 300, .. } if field == "pieces[1].polygon_m"), "{e}");
+        assert!(
+            matches!(&e, TerrainError::PointCount { field, count: 300, .. } if field == "pieces[1].polygon_m"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -13,15 +13,8 @@ pub const PAPER_TRAINING_LENGTH_M: f64 = 100.0;
 
 /// The paper's C1 breakpoints on the training runway (§4.3): C1 is `c1` for
 /// `x ≤ up_to_x_m` (and above the previous breakpoint).
-pub const PAPER_C1_STEPS: [(f64, f64); 7] = [
-    (5.0, 0.0),
-    (10.0, 0.2),
-    (15.0, 0.4),
-    (23.5, 0.6),
-    (35.0, 1.2),
-    (43.5, 1.4),
-    (63.5, 2.0),
-];
+pub const PAPER_C1_STEPS: [(f64, f64); 7] =
+    [(5.0, 0.0), (10.0, 0.2), (15.0, 0.4), (23.5, 0.6), (35.0, 1.2), (43.5, 1.4), (63.5, 2.0)];
 
 /// The paper's C1 beyond its last breakpoint (x > 63.5 m).
 pub const PAPER_C1_BEYOND: f64 = 2.5;
@@ -55,20 +48,14 @@ impl RewardSpec {
     pub fn scaled_to(finish_x_m: f64) -> Self {
         let scale = finish_x_m / PAPER_TRAINING_LENGTH_M;
         Self {
-            c1_steps: PAPER_C1_STEPS
-                .iter()
-                .map(|&(x, c1)| RewardStep { up_to_x_m: x * scale, c1 })
-                .collect(),
+            c1_steps: PAPER_C1_STEPS.iter().map(|&(x, c1)| RewardStep { up_to_x_m: x * scale, c1 }).collect(),
             c1_beyond: PAPER_C1_BEYOND,
         }
     }
 
     /// C1 at position x (m).
     pub fn c1(&self, x_m: f64) -> f64 {
-        self.c1_steps
-            .iter()
-            .find(|s| x_m <= s.up_to_x_m)
-            .map_or(self.c1_beyond, |s| s.c1)
+        self.c1_steps.iter().find(|s| x_m <= s.up_to_x_m).map_or(self.c1_beyond, |s| s.c1)
     }
 }
 

@@ -22,11 +22,11 @@
 //! passable cells inside an obstacle's angular shadow and beyond its nearest
 //! point. Nothing is allocated.
 
-use super::model::Terrain;
-use super::parts::{clip_line, PartSet};
 use super::geometry::Aabb;
 use super::grid_index::GridIndex;
 use super::limits::TERRAIN_LIMITS;
+use super::model::Terrain;
+use super::parts::{clip_line, PartSet};
 use glam::DVec2;
 use std::f64::consts::FRAC_PI_2;
 use thiserror::Error;
@@ -191,7 +191,12 @@ impl Frame {
     /// Box around the sampled area.
     fn window(&self) -> Aabb {
         let w = self.half_width_m;
-        Aabb::from_points(&[self.world(0.0, w), self.world(0.0, -w), self.world(self.ahead_m, w), self.world(self.ahead_m, -w)])
+        Aabb::from_points(&[
+            self.world(0.0, w),
+            self.world(0.0, -w),
+            self.world(self.ahead_m, w),
+            self.world(self.ahead_m, -w),
+        ])
     }
 
     /// Mask of the columns whose left offset lies in `[lo, hi]`.
@@ -214,7 +219,8 @@ impl Frame {
             lo = lo.min(q);
             hi = hi.max(q);
         }
-        if hi.y < -self.half_width_m - tol || lo.y > self.half_width_m + tol || hi.x < -tol || lo.x > self.ahead_m + tol {
+        if hi.y < -self.half_width_m - tol || lo.y > self.half_width_m + tol || hi.x < -tol || lo.x > self.ahead_m + tol
+        {
             return;
         }
         let first = ((lo.x - tol) / self.row_m).ceil().max(0.0) as usize;
@@ -339,7 +345,9 @@ impl Terrain {
         if out.len() != params.cells() {
             return Err(SensorError::BufferSize { len: out.len(), expected: params.cells() });
         }
-        for (field, value) in [("x_m", pose.x_m), ("y_m", pose.y_m), ("yaw_rad", pose.yaw_rad), ("eye_z_m", pose.eye_z_m)] {
+        for (field, value) in
+            [("x_m", pose.x_m), ("y_m", pose.y_m), ("yaw_rad", pose.yaw_rad), ("eye_z_m", pose.eye_z_m)]
+        {
             if !value.is_finite() {
                 return Err(SensorError::BadPose { field, value });
             }
@@ -419,7 +427,12 @@ mod tests {
         for row in 0..41 {
             for col in 0..41 {
                 let expect = if (16..=24).contains(&col) { 1.0 } else { -1.0 };
-                assert_eq!(cell(&grid, row, col), expect, "row {row} col {col}\n{}", sensor_to_ascii(&grid, &SensorParams::default()));
+                assert_eq!(
+                    cell(&grid, row, col),
+                    expect,
+                    "row {row} col {col}\n{}",
+                    sensor_to_ascii(&grid, &SensorParams::default())
+                );
             }
         }
     }
@@ -490,7 +503,12 @@ mod tests {
                 // is below 0.5 / 4.1; it then crosses the block.
                 let hidden = ahead > 5.1 && left.abs() / ahead < 0.5 / 4.1;
                 let expect = if inside || hidden { -1.0 } else { 1.0 };
-                assert_eq!(cell(&grid, row, col), expect, "row {row} col {col}\n{}", sensor_to_ascii(&grid, &SensorParams::default()));
+                assert_eq!(
+                    cell(&grid, row, col),
+                    expect,
+                    "row {row} col {col}\n{}",
+                    sensor_to_ascii(&grid, &SensorParams::default())
+                );
             }
         }
         // Beside it and before it: still passable.

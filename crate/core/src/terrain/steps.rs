@@ -63,16 +63,21 @@ pub fn height_steps(terrain: &Terrain, max_step_m: f64, lim: &TerrainLimits) -> 
             let samples = (len / spacing_m).ceil().max(1.0) as usize;
             for i in 0..samples {
                 let p = a + (b - a) * ((i as f64 + 0.5) / samples as f64);
-                let (Some(inside), Some(outside)) =
-                    (terrain.surface_at(p.x - out.x * eps_m, p.y - out.y * eps_m), terrain.surface_at(p.x + out.x * eps_m, p.y + out.y * eps_m))
-                else {
+                let (Some(inside), Some(outside)) = (
+                    terrain.surface_at(p.x - out.x * eps_m, p.y - out.y * eps_m),
+                    terrain.surface_at(p.x + out.x * eps_m, p.y + out.y * eps_m),
+                ) else {
                     continue;
                 };
                 let step_m = (inside.z_m - outside.z_m).abs();
                 if step_m <= max_step_m || inside.piece == outside.piece {
                     continue;
                 }
-                let (low, high) = if inside.z_m < outside.z_m { (inside.piece, outside.piece) } else { (outside.piece, inside.piece) };
+                let (low, high) = if inside.z_m < outside.z_m {
+                    (inside.piece, outside.piece)
+                } else {
+                    (outside.piece, inside.piece)
+                };
                 match found.iter_mut().find(|s| s.low_piece == low && s.high_piece == high) {
                     Some(s) if s.step_m >= step_m => {}
                     Some(s) => *s = HeightStep { low_piece: low, high_piece: high, step_m, x_m: p.x, y_m: p.y },

@@ -178,7 +178,11 @@ pub fn check_values(spec: &TerrainSpec, lim: &TerrainLimits) -> Check {
     }
     name(&spec.name, lim)?;
     if spec.pieces.len() > lim.max_pieces {
-        return Err(TerrainError::TooLarge { what: "`pieces` count".into(), size: spec.pieces.len(), max: lim.max_pieces });
+        return Err(TerrainError::TooLarge {
+            what: "`pieces` count".into(),
+            size: spec.pieces.len(),
+            max: lim.max_pieces,
+        });
     }
     if spec.pieces.is_empty() {
         return Err(TerrainError::PointCount { field: "pieces".into(), count: 0, rule: "at least 1".into() });
