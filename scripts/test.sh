@@ -5,6 +5,13 @@ cd "$(dirname "$0")/.."
 source scripts/lib.sh
 ensure_wasm_target
 
+echo "== code habits: cargo fmt --check, then clippy -D warnings on every crate and target (native, and the page's wasm32 build)"
+cargo fmt --all -- --check
+# clippy compiles sttw-train, which links libtorch: torch first.
+ensure_torch
+cargo clippy -q --workspace --all-targets --features sttw-cli/train -- -D warnings
+cargo clippy -q -p sttw-wasm --target wasm32-unknown-unknown -- -D warnings
+
 echo "== native tests (sttw-core, sttw-render, sttw-wasm natively: unit, integration, doc)"
 cargo test -p sttw-core -p sttw-render -p sttw-wasm
 
