@@ -1,0 +1,27 @@
+//! The paper's networks (§3.4) in pure Rust, forward and backward by
+//! hand, on buffers allocated once: the learner's arithmetic without
+//! libtorch, natively and in WebAssembly (issue 37).
+//!
+//! * [`matmul`]: matrix products through the `gemm` crate (why that one:
+//!   its doc), the crate's only `unsafe`;
+//! * the layers, each with its backward pass: [`conv`], [`lrn`] (eq. 3,
+//!   ONNX semantics), [`dense`], [`activation`] (ReLU, tanh);
+//! * [`two_branch`]: actor and critic networks (the two branches and
+//!   their concatenation), parameters in PyTorch's order and layouts;
+//! * [`adam`]: PyTorch's Adam on a flat parameter buffer.
+
+pub mod activation;
+pub mod adam;
+pub mod conv;
+pub mod dense;
+pub mod lrn;
+pub mod matmul;
+pub mod shape;
+pub mod two_branch;
+
+#[cfg(test)]
+mod gradient_checks;
+
+pub use adam::{Adam, AdamConfig};
+pub use shape::{Arch, NetShape, GRID_LEN, GRID_SIDE, STATE_LEN};
+pub use two_branch::{Activations, Backprop, Layout, Tensor, TwoBranchNet};

@@ -1,0 +1,122 @@
+//! Cross-channel (local response) normalisation, eq. (3), with ONNX
+//! `LRN` semantics:
+//!
+//! `y_c = x_c / (K + α/n · Σ_{c' ∈ W(c)} x_{c'}²)^β`, the window
+//! `W(c) = c − ⌊(n−1)/2⌋ … c + ⌈(n−1)/2⌉`, zero-padded at the ends.
+//!
+//! α is divided by the window size `n`, as ONNX, MATLAB's
+//! `crossChannelNormalizationLayer` and PyTorch's `local_response_norm`
+//! (an average pool of x²) all do. PyTorch pads its window ⌊n/2⌋ channels
+//! before and ⌊(n−1)/2⌋ after: the same as ONNX for odd n (ours: 3), the
+//! mirror image for even n; crate/train's tch net and its ONNX export
+//! follow ONNX, and so does this.
+//!
+//! Layout: `[B, C, P]` (P positions per channel plane, contiguous), the
+//! convolution's output. One fused pass forward keeps `s^−β` and
+//! `s^−β−1` (s the denominator's base) for one fused pass backward.
+
+/// The normalisation's constants and sizes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lrn {
+    pub channels: usize,
+    /// Positions per channel plane.
+    pub plane: usize,
+    /// Window size n.
+    pub size: usize,
+    pub alpha: f32,
+    pub beta: f32,
+    pub k: f32,
+}
+
+impl Lrn {
+    /// Channels before and after `c` in its window.
+    fn reach(&self) -> (usize, usize) {
+        ((self.size - 1) / 2, self.size / 2)
+    }
+
+    /// Window of channel `c`, clipped to the channels there are.
+    fn window(&self, c: usize) -> std::ops::Range<usize> {
+        let (lo, hi) = self.reach();
+        c.saturating_sub(lo)..(c + hi + 1).min(self.channels)
+    }
+
+    fn sample_len(&self) -> usize {
+        self.channels * self.plane
+    }
+
+    /// `s^−β`: for η = 0.75 as two square roots (exact to rounding, and a
+    /// vector instruction where `powf` is a library call per element).
+    #[inline]
+    fn inv_pow(&self, s: f32) -> f32 {
+        if self.beta == 0.75 {
+            let r = s.sqrt();
+            1.0 / (r * r.sqrt())
+        } else {
+            s.powf(-self.beta)
+        }
+    }
+
+    /// `y ← lrn(x)`; keeps `inv = s^−β` and `q = s^−β−1` for
+    /// [`backward`](Self::backward). All `[B, C, P]`.
+    pub fn forward(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
+        let (n, p) = (batch * self.sample_len(), self.plane);
+        assert!(x.len() >= n && y.len() >= n && inv.len() >= n && q.len() >= n, "lrn: batch {batch} does not fit");
+        let scale = self.alpha / self.size as f32;
+        for s in 0..batch {
+            let o = s * self.sample_len();
+            for c in 0..self.channels {
+                let (yc, ic, qc) = (o + c * p, o + c * p, o + c * p);
+                // s = K + α/n Σ x², accumulated plane-wise in y.
+                let acc = &mut y[yc..yc + p];
+                acc.fill(0.0);
+                for c2 in self.window(c) {
+                    let xc2 = &x[o + c2 * p..o + (c2 + 1) * p];
+                    for (a, &v) in acc.iter_mut().zip(xc2) {
+                        *a += v * v;
+                    }
+                }
+                let xc = &x[o + c * p..o + (c + 1) * p];
+                for i in 0..p {
+                    let base = self.k + scale * y[yc + i];
+                    let r = self.inv_pow(base);
+                    inv[ic + i] = r;
+                    q[qc + i] = r / base;
+                    y[yc + i] = xc[i] * r;
+                }
+            }
+        }
+    }
+
+    /// `dx ← ∂L/∂x` from `dy`:
+    /// `dx_c' = dy_c'·s_c'^−β − (2αβ/n)·x_c'·Σ_{c: c' ∈ W(c)} dy_c·x_c·s_c^−β−1`.
+    /// `u` is scratch of one sample's length (`C·P`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn backward(&self, x: &[f32], inv: &[f32], q: &[f32], dy: &[f32], dx: &mut [f32], u: &mut [f32], batch: usize) {
+        let (len, p) = (self.sample_len(), self.plane);
+        let n = batch * len;
+        assert!(x.len() >= n && dy.len() >= n && dx.len() >= n && u.len() >= len, "lrn backward: sizes");
+        let coef = 2.0 * self.alpha * self.beta / self.size as f32;
+        for s in 0..batch {
+            let o = s * len;
+            for i in 0..len {
+                u[i] = dy[o + i] * x[o + i] * q[o + i];
+            }
+            for c2 in 0..self.channels {
+                let d = &mut dx[o + c2 * p..o + (c2 + 1) * p];
+                // Σ over the channels c whose window holds c2, plane-wise.
+                d.fill(0.0);
+                for c in 0..self.channels {
+                    if self.window(c).contains(&c2) {
+                        for (a, &v) in d.iter_mut().zip(&u[c * p..(c + 1) * p]) {
+                            *a += v;
+                        }
+                    }
+                }
+                let r = o + c2 * p;
+                for i in 0..p {
+                    d[i] = dy[r + i] * inv[r + i] - coef * x[r + i] * d[i];
+                }
+            }
+        }
+    }
+}
