@@ -54,7 +54,33 @@ impl Adam {
         let bc2 = 1.0 - self.cfg.beta2.powi(t);
         let (w1, w2) = ((1.0 - self.cfg.beta1) as f32, (1.0 - self.cfg.beta2) as f32);
         let (inv_bc2, eps, step) = ((1.0 / bc2) as f32, self.cfg.eps as f32, (-self.lr / bc1) as f32);
-        for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
+        let k = AdamKernel { params, grads, m: &mut self.m, v: &mut self.v, w1, w2, inv_bc2, eps, step };
+        pulp::Arch::new().dispatch(k);
+    }
+}
+
+/// One Adam step's buffers and scalars, for `pulp`'s dispatcher (the
+/// loop compiled for the CPU's vector extension; see crate::conv's
+/// `ConvForward`).
+struct AdamKernel<'a> {
+    params: &'a mut [f32],
+    grads: &'a [f32],
+    m: &'a mut [f32],
+    v: &'a mut [f32],
+    w1: f32,
+    w2: f32,
+    inv_bc2: f32,
+    eps: f32,
+    step: f32,
+}
+
+impl pulp::WithSimd for AdamKernel<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let (w1, w2, inv_bc2, eps, step) = (self.w1, self.w2, self.inv_bc2, self.eps, self.step);
+        for (((p, &g), m), v) in self.params.iter_mut().zip(self.grads).zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
             *m += w1 * (g - *m);
             *v += w2 * (g * g - *v);
             *p += step * *m / ((*v * inv_bc2).sqrt() + eps);

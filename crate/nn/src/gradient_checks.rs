@@ -17,7 +17,7 @@ use crate::dense::Linear;
 use crate::lrn::Lrn;
 use crate::matmul::View;
 use crate::shape::{Arch, NetShape, GRID_LEN, STATE_LEN};
-use crate::two_branch::{Activations, Backprop, Tensor, TwoBranchNet};
+use crate::two_branch::{Activations, Backprop, Grids, Tensor, TwoBranchNet};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -81,29 +81,37 @@ const LAYER_TOL: (f64, f64) = (1e-4, 5e-3);
 
 #[test]
 fn conv_weight_and_bias_gradients_match_finite_differences() {
-    let mut r = rng(1);
-    let conv = Conv::new(41, 4, 5, 3);
-    let batch = 3;
-    let x = uniform(&mut r, batch * 41 * 41, -1.0, 1.0);
-    let mut w = uniform(&mut r, conv.weight_len(), -0.3, 0.3);
-    let mut b = uniform(&mut r, 4, -0.3, 0.3);
-    let rw = uniform(&mut r, batch * conv.out_len(), -1.0, 1.0);
-    let (mut dw, mut db) = (vec![0.0; w.len()], vec![0.0; 4]);
-    conv.backward(&x, &rw, &mut dw, &mut db, batch);
-    let mut z = vec![0.0; batch * conv.out_len()];
-    let bc = b.clone();
-    let n = check("conv.weight", &mut w, &dw, 0..100, &[1e-2], LAYER_TOL, |w| {
-        conv.forward(w, &bc, &x, &mut z, batch);
-        Some(dot(&rw, &z))
-    })
-    .unwrap();
-    assert_eq!(n, 100);
-    let wc = w.clone();
-    check("conv.bias", &mut b, &db, 0..4, &[1e-2], LAYER_TOL, |b| {
-        conv.forward(&wc, b, &x, &mut z, batch);
-        Some(dot(&rw, &z))
-    })
-    .unwrap();
+    // The paper's shape, and one with five channels, stride 2 and an
+    // output row longer than one block of 16 columns.
+    for (side, channels, kernel, stride) in [(41, 4, 5, 3), (40, 5, 3, 2)] {
+        let mut r = rng(1);
+        let conv = Conv::new(side, channels, kernel, stride);
+        let batch = 3;
+        let x = uniform(&mut r, batch * side * side, -1.0, 1.0);
+        let mut w = uniform(&mut r, conv.weight_len(), -0.3, 0.3);
+        let mut b = uniform(&mut r, channels, -0.3, 0.3);
+        let rw = uniform(&mut r, batch * conv.out_len(), -1.0, 1.0);
+        let (mut dw, mut db) = (vec![0.0; w.len()], vec![0.0; channels]);
+        let mut scratch = vec![0.0; conv.scratch_len()];
+        let mut xp = vec![0.0; batch * conv.prepared_len()];
+        conv.prepare(&x, &mut xp, batch);
+        conv.backward(&xp, &rw, &mut dw, &mut db, batch, &mut scratch);
+        let mut z = vec![0.0; batch * conv.out_len()];
+        let bc = b.clone();
+        let len = w.len();
+        let n = check("conv.weight", &mut w, &dw, 0..len, &[1e-2], LAYER_TOL, |w| {
+            conv.forward(w, &bc, &xp, &mut z, batch);
+            Some(dot(&rw, &z))
+        })
+        .unwrap();
+        assert_eq!(n, len);
+        let wc = w.clone();
+        check("conv.bias", &mut b, &db, 0..channels, &[1e-2], LAYER_TOL, |b| {
+            conv.forward(&wc, b, &xp, &mut z, batch);
+            Some(dot(&rw, &z))
+        })
+        .unwrap();
+    }
 }
 
 #[test]
@@ -115,7 +123,9 @@ fn conv_equals_its_definition_for_five_channels() {
     let w = uniform(&mut r, conv.weight_len(), -1.0, 1.0);
     let b = uniform(&mut r, 5, -1.0, 1.0);
     let mut z = vec![0.0; 2 * conv.out_len()];
-    conv.forward(&w, &b, &x, &mut z, 2);
+    let mut xp = vec![0.0; 2 * conv.prepared_len()];
+    conv.prepare(&x, &mut xp, 2);
+    conv.forward(&w, &b, &xp, &mut z, 2);
     let o = conv.out_side();
     for s in 0..2 {
         for c in 0..5 {
@@ -400,8 +410,10 @@ fn check_net_once(arch: Arch, squash: bool, seed: u64) -> Result<bool, String> {
     let extra: Vec<f32> = if arch.extra_inputs == 1 { action } else { vec![] };
     let rw = uniform(&mut r, batch * arch.outputs, -1.0, 1.0);
     let mut act = Activations::new(&net.layout, batch);
-    act.inputs(&grid, &s_b, &extra);
-    net.forward(&mut act);
+    let mut grids = Grids::new(&net.layout, batch);
+    grids.set(&grid);
+    act.inputs(&s_b, &extra);
+    net.forward(&mut act, &grids);
     if squash {
         tanh(&mut act.out);
     }
@@ -410,15 +422,15 @@ fn check_net_once(arch: Arch, squash: bool, seed: u64) -> Result<bool, String> {
         tanh_backward(&mut act.d_out, &act.out);
     }
     let mut grads = vec![0.0; net.layout.len()];
-    net.backward(&mut act, Backprop::Params, &mut grads);
+    net.backward(&mut act, &grids, Backprop::Params, &mut grads);
     let layout = net.layout.clone();
     let base = kinks(&act);
     // `None` where a ReLU changed sides (see `check`).
     let loss_of = |params: &[f32], extra: &[f32]| {
         let n = TwoBranchNet { layout: layout.clone(), params: params.to_vec() };
         let mut a = Activations::new(&n.layout, batch);
-        a.inputs(&grid, &s_b, extra);
-        n.forward(&mut a);
+        a.inputs(&s_b, extra);
+        n.forward(&mut a, &grids);
         if squash {
             tanh(&mut a.out);
         }
@@ -447,7 +459,7 @@ fn check_net_once(arch: Arch, squash: bool, seed: u64) -> Result<bool, String> {
         }
         // The inputs-only backward pass gives the same ∂/∂action.
         act.d_out.copy_from_slice(&rw);
-        net.backward(&mut act, Backprop::StateInputs, &mut []);
+        net.backward(&mut act, &grids, Backprop::StateInputs, &mut []);
         let d_a2: Vec<f32> = (0..batch).map(|i| act.d_extra(i, 0)).collect();
         assert_eq!(d_a, d_a2);
     }

@@ -17,6 +17,7 @@ pub mod dense;
 pub mod lrn;
 pub mod matmul;
 pub mod shape;
+pub mod td3;
 pub mod two_branch;
 
 #[cfg(test)]
@@ -24,4 +25,4 @@ mod gradient_checks;
 
 pub use adam::{Adam, AdamConfig};
 pub use shape::{Arch, NetShape, GRID_LEN, GRID_SIDE, STATE_LEN};
-pub use two_branch::{Activations, Backprop, Layout, Tensor, TwoBranchNet};
+pub use two_branch::{Activations, Backprop, Grids, Layout, Tensor, TwoBranchNet};

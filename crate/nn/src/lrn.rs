@@ -30,38 +30,38 @@ pub struct Lrn {
 
 impl Lrn {
     /// Channels before and after `c` in its window.
+    #[inline(always)]
     fn reach(&self) -> (usize, usize) {
         ((self.size - 1) / 2, self.size / 2)
     }
 
     /// Window of channel `c`, clipped to the channels there are.
+    #[inline(always)]
     fn window(&self, c: usize) -> std::ops::Range<usize> {
         let (lo, hi) = self.reach();
         c.saturating_sub(lo)..(c + hi + 1).min(self.channels)
     }
 
+    #[inline(always)]
     fn sample_len(&self) -> usize {
         self.channels * self.plane
-    }
-
-    /// `s^−β`: for η = 0.75 as two square roots (exact to rounding, and a
-    /// vector instruction where `powf` is a library call per element).
-    #[inline]
-    fn inv_pow(&self, s: f32) -> f32 {
-        if self.beta == 0.75 {
-            let r = s.sqrt();
-            1.0 / (r * r.sqrt())
-        } else {
-            s.powf(-self.beta)
-        }
     }
 
     /// `y ← lrn(x)`; keeps `inv = s^−β` and `q = s^−β−1` for
     /// [`backward`](Self::backward). All `[B, C, P]`.
     pub fn forward(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
+        pulp::Arch::new().dispatch(LrnForward { lrn: self, x, y, inv, q, batch });
+    }
+
+    /// The loops, inlined into the dispatcher's vector-extension function.
+    #[inline(always)]
+    fn forward_loops(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
         let (n, p) = (batch * self.sample_len(), self.plane);
         assert!(x.len() >= n && y.len() >= n && inv.len() >= n && q.len() >= n, "lrn: batch {batch} does not fit");
         let scale = self.alpha / self.size as f32;
+        // s^−β for η = 0.75 as two square roots (exact to rounding, and
+        // vector instructions where `powf` is a library call per element).
+        let three_quarters = self.beta == 0.75;
         for s in 0..batch {
             let o = s * self.sample_len();
             for c in 0..self.channels {
@@ -76,12 +76,20 @@ impl Lrn {
                     }
                 }
                 let xc = &x[o + c * p..o + (c + 1) * p];
-                for i in 0..p {
-                    let base = self.k + scale * y[yc + i];
-                    let r = self.inv_pow(base);
-                    inv[ic + i] = r;
-                    q[qc + i] = r / base;
-                    y[yc + i] = xc[i] * r;
+                let (yc, ic, qc) = (&mut y[yc..yc + p], &mut inv[ic..ic + p], &mut q[qc..qc + p]);
+                if three_quarters {
+                    for i in 0..p {
+                        let base = self.k + scale * yc[i];
+                        let r = base.sqrt();
+                        let r = 1.0 / (r * r.sqrt());
+                        (ic[i], qc[i], yc[i]) = (r, r / base, xc[i] * r);
+                    }
+                } else {
+                    for i in 0..p {
+                        let base = self.k + scale * yc[i];
+                        let r = base.powf(-self.beta);
+                        (ic[i], qc[i], yc[i]) = (r, r / base, xc[i] * r);
+                    }
                 }
             }
         }
@@ -92,6 +100,21 @@ impl Lrn {
     /// `u` is scratch of one sample's length (`C·P`).
     #[allow(clippy::too_many_arguments)]
     pub fn backward(&self, x: &[f32], inv: &[f32], q: &[f32], dy: &[f32], dx: &mut [f32], u: &mut [f32], batch: usize) {
+        pulp::Arch::new().dispatch(LrnBackward { lrn: self, x, inv, q, dy, dx, u, batch });
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn backward_loops(
+        &self,
+        x: &[f32],
+        inv: &[f32],
+        q: &[f32],
+        dy: &[f32],
+        dx: &mut [f32],
+        u: &mut [f32],
+        batch: usize,
+    ) {
         let (len, p) = (self.sample_len(), self.plane);
         let n = batch * len;
         assert!(x.len() >= n && dy.len() >= n && dx.len() >= n && u.len() >= len, "lrn backward: sizes");
@@ -118,5 +141,46 @@ impl Lrn {
                 }
             }
         }
+    }
+}
+
+/// [`Lrn::forward`]'s arguments, for `pulp`'s dispatcher (see
+/// crate::conv's `ConvForward`: the loops compiled for AVX2 + FMA).
+struct LrnForward<'a> {
+    lrn: &'a Lrn,
+    x: &'a [f32],
+    y: &'a mut [f32],
+    inv: &'a mut [f32],
+    q: &'a mut [f32],
+    batch: usize,
+}
+
+impl pulp::WithSimd for LrnForward<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        self.lrn.forward_loops(self.x, self.y, self.inv, self.q, self.batch)
+    }
+}
+
+/// [`Lrn::backward`]'s arguments.
+struct LrnBackward<'a> {
+    lrn: &'a Lrn,
+    x: &'a [f32],
+    inv: &'a [f32],
+    q: &'a [f32],
+    dy: &'a [f32],
+    dx: &'a mut [f32],
+    u: &'a mut [f32],
+    batch: usize,
+}
+
+impl pulp::WithSimd for LrnBackward<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        self.lrn.backward_loops(self.x, self.inv, self.q, self.dy, self.dx, self.u, self.batch)
     }
 }

@@ -223,15 +223,17 @@ impl TwoBranchNet {
         Ok(())
     }
 
-    /// Runs the batch in `act` (its grids, states and extra inputs, set by
-    /// [`Activations::inputs`]) forward; the output is `act.out`
+    /// Runs a batch forward: its grids, prepared once for all the nets
+    /// that read them ([`Grids::set`]), and the states and extra inputs set
+    /// in `act` by [`Activations::inputs`]; the output is `act.out`
     /// `[B, outputs]`, before any squashing.
-    pub fn forward(&self, act: &mut Activations) {
+    pub fn forward(&self, act: &mut Activations, grids: &Grids) {
         let l = &self.layout;
         let b = act.batch;
         let p = &self.params;
         let w = |t| &p[l.range(t)];
-        l.conv.forward(w(Tensor::ConvW), w(Tensor::ConvB), &act.grid, &mut act.conv, b);
+        assert_eq!(grids.batch, b, "grids of {} samples for a batch of {b}", grids.batch);
+        l.conv.forward(w(Tensor::ConvW), w(Tensor::ConvB), &grids.prepared, &mut act.conv, b);
         relu(&mut act.conv);
         l.lrn.forward(&act.conv, &mut act.lrn, &mut act.lrn_inv, &mut act.lrn_q, b);
         let cat = l.arch.concat();
@@ -273,11 +275,11 @@ impl TwoBranchNet {
     }
 
     /// Back-propagates `act.d_out` (`∂L/∂out`, `[B, outputs]`) through the
-    /// last [`forward`](Self::forward) of `act`. `Backprop::Params` writes
+    /// last [`forward`](Self::forward) of `act` (on the same `grids`). `Backprop::Params` writes
     /// every parameter's gradient into `grads` (overwritten, the buffer's
     /// layout); both modes leave `∂L/∂(FC2's input)` in `act.d_state_in`
     /// `[B, 10 + extra]` (its last columns: the extra inputs', e.g. ∂L/∂a).
-    pub fn backward(&self, act: &mut Activations, mode: Backprop, grads: &mut [f32]) {
+    pub fn backward(&self, act: &mut Activations, grids: &Grids, mode: Backprop, grads: &mut [f32]) {
         let l = &self.layout;
         let b = act.batch;
         let p = &self.params;
@@ -332,7 +334,7 @@ impl TwoBranchNet {
         l.lrn.backward(&act.conv, &act.lrn_inv, &act.lrn_q, &act.d_lrn, &mut act.d_conv, &mut act.lrn_scratch, b);
         relu_backward(&mut act.d_conv, &act.conv);
         let (convw, convb) = (convw.expect("asked for"), convb.expect("asked for"));
-        l.conv.backward(&act.grid, &act.d_conv, convw, convb, b);
+        l.conv.backward(&grids.prepared, &act.d_conv, convw, convb, b, &mut act.conv_scratch);
     }
 }
 
@@ -351,13 +353,38 @@ fn split<'a>(grads: &'a mut [f32], starts: &[usize; 11], want: bool) -> [Option<
     out
 }
 
+/// A batch of grids `s_A`, prepared for the convolution
+/// ([`crate::conv::Conv::prepare`]: split by column phase), once per
+/// batch for every net that reads it.
+#[derive(Debug, Clone)]
+pub struct Grids {
+    pub batch: usize,
+    /// `[B, Conv::prepared_len]`; its padding stays zero.
+    prepared: Vec<f32>,
+    conv: crate::conv::Conv,
+}
+
+impl Grids {
+    /// Room for `batch` grids of `layout`'s convolution.
+    pub fn new(layout: &Layout, batch: usize) -> Self {
+        Self { batch, prepared: vec![0.0; batch * layout.conv.prepared_len()], conv: layout.conv }
+    }
+
+    /// Prepares `grid` `[B, 41·41]` (±1 cells, row-major).
+    ///
+    /// # Panics
+    /// If `grid` is not this batch's length.
+    pub fn set(&mut self, grid: &[f32]) {
+        assert_eq!(grid.len(), self.batch * GRID_LEN, "grids for a batch of {}", self.batch);
+        self.conv.prepare(grid, &mut self.prepared, self.batch);
+    }
+}
+
 /// Every buffer one batch needs through one network, forward and
 /// backward, allocated once for a batch size (all batch-major, row-major).
 #[derive(Debug, Clone)]
 pub struct Activations {
     pub batch: usize,
-    /// Input grids `[B, 41·41]`.
-    pub grid: Vec<f32>,
     /// FC2's input: `s_B ÷ scale` then the extra inputs, `[B, 10 + extra]`.
     pub state_in: Vec<f32>,
     /// Convolution output after ReLU, `[B, C, 13·13]`.
@@ -382,6 +409,7 @@ pub struct Activations {
     /// `∂L/∂(FC2's input)`, `[B, 10 + extra]`.
     pub d_state_in: Vec<f32>,
     lrn_scratch: Vec<f32>,
+    conv_scratch: Vec<f32>,
     state_scale: [f32; STATE_LEN],
 }
 
@@ -391,7 +419,6 @@ impl Activations {
         let conv = batch * layout.conv.out_len();
         Self {
             batch,
-            grid: vec![0.0; batch * GRID_LEN],
             state_in: vec![0.0; batch * a.state_in()],
             conv: vec![0.0; conv],
             lrn: vec![0.0; conv],
@@ -407,24 +434,19 @@ impl Activations {
             d_conv: vec![0.0; conv],
             d_state_in: vec![0.0; batch * a.state_in()],
             lrn_scratch: vec![0.0; layout.conv.out_len()],
+            conv_scratch: vec![0.0; layout.conv.scratch_len()],
             state_scale: a.shape.state_scale,
         }
     }
 
-    /// Copies a batch in: `grid` `[B, 41·41]`, raw `s_b` `[B, 10]`, and
-    /// `extra` `[B, n]` (empty for none), scaling `s_B` on the way.
+    /// FC2's inputs: raw `s_b` `[B, 10]` (scaled on the way in) and
+    /// `extra` `[B, n]` (empty for none).
     ///
     /// # Panics
     /// If the lengths are not this batch's.
-    pub fn inputs(&mut self, grid: &[f32], s_b: &[f32], extra: &[f32]) {
-        self.set_grid(grid);
+    pub fn inputs(&mut self, s_b: &[f32], extra: &[f32]) {
         self.set_state(s_b);
         self.set_extra(extra);
-    }
-
-    pub fn set_grid(&mut self, grid: &[f32]) {
-        assert_eq!(grid.len(), self.grid.len(), "grids for a batch of {}", self.batch);
-        self.grid.copy_from_slice(grid);
     }
 
     /// Raw `s_B` `[B, 10]`, divided by the scales.
