@@ -18,6 +18,8 @@
 //! wasm32). One batch of grids is prepared once and read by every net
 //! of an update.
 
+/// Largest input side the column table of [`Conv::prepare`] holds.
+pub const MAX_SIDE: usize = 256;
 /// Largest kernel (taps = side²) the tap tables hold.
 pub const MAX_TAPS: usize = 64;
 /// Channels computed together: each tap's input cells are loaded once
@@ -42,9 +44,11 @@ pub struct Conv {
 impl Conv {
     /// # Panics
     /// If the kernel does not fit the input or has more than
-    /// [`MAX_TAPS`] taps, or there are more than 16 channels.
+    /// [`MAX_TAPS`] taps, the side is above [`MAX_SIDE`], or there are more
+    /// than 16 channels.
     pub fn new(side: usize, channels: usize, kernel: usize, stride: usize) -> Self {
         assert!(kernel >= 1 && kernel <= side && stride >= 1, "conv: kernel {kernel}, stride {stride}, side {side}");
+        assert!(side <= MAX_SIDE, "conv: side {side} above {MAX_SIDE}");
         assert!(kernel * kernel <= MAX_TAPS, "conv: a {kernel}×{kernel} kernel has more than {MAX_TAPS} taps");
         assert!(channels <= GROUP * MAX_GROUPS, "conv: {channels} channels, more than {}", GROUP * MAX_GROUPS);
         Self { side, channels, kernel, stride }
@@ -114,14 +118,16 @@ impl Conv {
     pub fn prepare(&self, x: &[f32], prepared: &mut [f32], batch: usize) {
         let (input, plen, pl, st) = (self.side * self.side, self.prepared_len(), self.phase_len(), self.stride);
         assert!(x.len() >= batch * input && prepared.len() >= batch * plen, "conv prepare: batch {batch}");
+        // Where column x goes within a row's phase rows.
+        let mut to = [0usize; MAX_SIDE];
+        for (x, t) in to.iter_mut().enumerate().take(self.side) {
+            *t = (x % st) * pl + x / st;
+        }
         for s in 0..batch {
             let (xs, d) = (&x[s * input..(s + 1) * input], &mut prepared[s * plen..(s + 1) * plen]);
-            for (row, src) in xs.chunks_exact(self.side).enumerate() {
-                for phase in 0..st {
-                    let dst = &mut d[(row * st + phase) * pl..(row * st + phase + 1) * pl];
-                    for (dj, &v) in dst.iter_mut().zip(src.iter().skip(phase).step_by(st)) {
-                        *dj = v;
-                    }
+            for (src, dst) in xs.chunks_exact(self.side).zip(d.chunks_exact_mut(st * pl)) {
+                for (&v, &t) in src.iter().zip(&to) {
+                    dst[t] = v;
                 }
             }
         }
@@ -194,13 +200,21 @@ impl Conv {
                                 }
                             }
                         }
+                        // A whole block's store runs past the row into
+                        // cells written later (the next block or row of
+                        // the plane); only at a plane's end is it cut.
                         let n = BLOCK.min(o - ox0);
+                        let whole = oy * o + ox0 + BLOCK <= plane;
                         for (l, a) in acc.iter().enumerate().take(used) {
-                            let mut out = [0.0f32; BLOCK];
-                            let (lanes, _) = S::as_mut_simd_f32s(&mut out);
-                            lanes.copy_from_slice(&a[..nv]);
                             let at = (g * GROUP + l) * plane + oy * o + ox0;
-                            zs[at..at + n].copy_from_slice(&out[..n]);
+                            if whole {
+                                let (dst, _) = S::as_mut_simd_f32s(&mut zs[at..at + BLOCK]);
+                                dst.copy_from_slice(&a[..nv]);
+                            } else {
+                                let mut out = [0.0f32; BLOCK];
+                                S::as_mut_simd_f32s(&mut out).0.copy_from_slice(&a[..nv]);
+                                zs[at..at + n].copy_from_slice(&out[..n]);
+                            }
                         }
                     }
                 }
@@ -249,13 +263,30 @@ impl Conv {
                     // The block's output gradients `[oy][GROUP][BLOCK]`,
                     // zero past the row's end and the last channel.
                     let n = BLOCK.min(o - ox0);
-                    gbuf.fill(0.0);
+                    if used < GROUP {
+                        gbuf.fill(0.0);
+                    }
+                    let mut keep = [0.0f32; BLOCK];
+                    keep[..n].fill(1.0);
+                    let (keep, _) = S::as_simd_f32s(&keep);
                     for oy in 0..o {
+                        let whole = oy * o + ox0 + BLOCK <= plane;
                         for l in 0..used {
                             let at = (g * GROUP + l) * plane + oy * o + ox0;
-                            let row = &dzs[at..at + n];
-                            gbuf[(oy * GROUP + l) * BLOCK..][..n].copy_from_slice(row);
-                            db[g * GROUP + l] += row.iter().sum::<f32>();
+                            db[g * GROUP + l] += dzs[at..at + n].iter().sum::<f32>();
+                            let dst = &mut gbuf[(oy * GROUP + l) * BLOCK..][..BLOCK];
+                            if whole {
+                                // A whole block, the cells past the row
+                                // zeroed by `keep`.
+                                let (src, _) = S::as_simd_f32s(&dzs[at..at + BLOCK]);
+                                let (dst, _) = S::as_mut_simd_f32s(dst);
+                                for v in 0..nv {
+                                    dst[v] = simd.mul_f32s(src[v], keep[v]);
+                                }
+                            } else {
+                                dst[..n].copy_from_slice(&dzs[at..at + n]);
+                                dst[n..].fill(0.0);
+                            }
                         }
                     }
                     for (t, &at) in off[..taps].iter().enumerate() {

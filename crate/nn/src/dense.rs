@@ -30,8 +30,12 @@ impl Linear {
         assert!(xv.cols == self.inputs && yv.cols == self.outputs && b.len() == self.outputs, "linear: shapes");
         for i in 0..yv.rows {
             let row = yv.offset + i * yv.row_stride;
-            for (j, &bj) in b.iter().enumerate() {
-                y[row + j * yv.col_stride] = bj;
+            if yv.col_stride == 1 {
+                y[row..row + self.outputs].copy_from_slice(b);
+            } else {
+                for (j, &bj) in b.iter().enumerate() {
+                    y[row + j * yv.col_stride] = bj;
+                }
             }
         }
         matmul(y, yv, x, xv, w, self.w_view().t(), true);
@@ -56,8 +60,14 @@ impl Linear {
             db.fill(0.0);
             for i in 0..dyv.rows {
                 let row = dyv.offset + i * dyv.row_stride;
-                for (j, d) in db.iter_mut().enumerate() {
-                    *d += dy[row + j * dyv.col_stride];
+                if dyv.col_stride == 1 {
+                    for (d, &g) in db.iter_mut().zip(&dy[row..row + self.outputs]) {
+                        *d += g;
+                    }
+                } else {
+                    for (j, d) in db.iter_mut().enumerate() {
+                        *d += dy[row + j * dyv.col_stride];
+                    }
                 }
             }
         }

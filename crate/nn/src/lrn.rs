@@ -13,7 +13,7 @@
 //!
 //! Layout: `[B, C, P]` (P positions per channel plane, contiguous), the
 //! convolution's output. One fused pass forward keeps `s^−β` and
-//! `s^−β−1` (s the denominator's base) for one fused pass backward.
+//! s (the denominator's base) for one fused pass backward.
 
 /// The normalisation's constants and sizes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,8 +47,10 @@ impl Lrn {
         self.channels * self.plane
     }
 
-    /// `y ← lrn(x)`; keeps `inv = s^−β` and `q = s^−β−1` for
-    /// [`backward`](Self::backward). All `[B, C, P]`.
+    /// `y ← lrn(x)`; keeps `inv = s^−β` and the base `q = s` for
+    /// [`backward`](Self::backward) (which divides by s: forward passes
+    /// outnumber backward ones 6.5 to 2.5 in a TD3 update). All
+    /// `[B, C, P]`.
     pub fn forward(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
         pulp::Arch::new().dispatch(LrnForward { lrn: self, x, y, inv, q, batch });
     }
@@ -82,13 +84,13 @@ impl Lrn {
                         let base = self.k + scale * yc[i];
                         let r = base.sqrt();
                         let r = 1.0 / (r * r.sqrt());
-                        (ic[i], qc[i], yc[i]) = (r, r / base, xc[i] * r);
+                        (ic[i], qc[i], yc[i]) = (r, base, xc[i] * r);
                     }
                 } else {
                     for i in 0..p {
                         let base = self.k + scale * yc[i];
                         let r = base.powf(-self.beta);
-                        (ic[i], qc[i], yc[i]) = (r, r / base, xc[i] * r);
+                        (ic[i], qc[i], yc[i]) = (r, base, xc[i] * r);
                     }
                 }
             }
@@ -122,7 +124,7 @@ impl Lrn {
         for s in 0..batch {
             let o = s * len;
             for i in 0..len {
-                u[i] = dy[o + i] * x[o + i] * q[o + i];
+                u[i] = dy[o + i] * x[o + i] * inv[o + i] / q[o + i];
             }
             for c2 in 0..self.channels {
                 let d = &mut dx[o + c2 * p..o + (c2 + 1) * p];

@@ -391,7 +391,7 @@ pub struct Activations {
     pub conv: Vec<f32>,
     /// LRN output (FC1's input), `[B, C·169]`.
     pub lrn: Vec<f32>,
-    /// LRN's `s^−β` and `s^−β−1`, `[B, C·169]`.
+    /// LRN's `s^−β` and its base s, `[B, C·169]`.
     pub lrn_inv: Vec<f32>,
     pub lrn_q: Vec<f32>,
     /// The concatenation FC1 ‖ FC2 after ReLU, `[B, fc1 + fc2]`.
