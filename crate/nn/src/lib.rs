@@ -11,8 +11,10 @@
 //! * [`adam`]: PyTorch's Adam on a flat parameter buffer.
 
 pub mod activation;
+pub mod actor_critic;
 pub mod adam;
 pub mod conv;
+pub mod ddpg;
 pub mod dense;
 pub mod lrn;
 pub mod matmul;
@@ -22,6 +24,8 @@ pub mod two_branch;
 
 #[cfg(test)]
 mod gradient_checks;
+#[cfg(test)]
+mod test_batch;
 
 pub use adam::{Adam, AdamConfig};
 pub use shape::{Arch, NetShape, GRID_LEN, GRID_SIDE, STATE_LEN};

@@ -15,10 +15,11 @@
 //!
 //! Every buffer is allocated in [`Td3::new`]; an update allocates nothing.
 
-use crate::activation::{tanh, tanh_backward};
+use crate::actor_critic::{self, Work};
+pub use crate::actor_critic::{BatchRef, UpdateStats};
 use crate::adam::{soft_update, Adam, AdamConfig};
-use crate::shape::{Arch, NetShape, GRID_LEN, STATE_LEN};
-use crate::two_branch::{Activations, Backprop, Grids, TwoBranchNet};
+use crate::shape::{Arch, NetShape};
+use crate::two_branch::{Activations, Grids, TwoBranchNet};
 use rand::Rng;
 use std::cell::RefCell;
 
@@ -71,53 +72,6 @@ impl Td3Params {
     }
 }
 
-/// One mini-batch as plain slices (crate/train's `Batch`): grids
-/// `[K, 41·41]` (±1), raw `s_B` `[K, 10]`, everything else `[K]`.
-#[derive(Debug, Clone, Copy)]
-pub struct BatchRef<'a> {
-    pub grid: &'a [f32],
-    pub s_b: &'a [f32],
-    /// Normalised actions.
-    pub action: &'a [f32],
-    pub reward: &'a [f32],
-    pub next_grid: &'a [f32],
-    pub next_s_b: &'a [f32],
-    /// 1 for a real end, 0 otherwise (a time limit included).
-    pub done: &'a [f32],
-    /// 1 where the actor acted, 0 for a demonstration (TD3+BC only).
-    pub own: &'a [f32],
-}
-
-impl BatchRef<'_> {
-    pub fn len(&self) -> usize {
-        self.action.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.action.is_empty()
-    }
-
-    fn check(&self, k: usize) {
-        let ok = self.grid.len() == k * GRID_LEN
-            && self.next_grid.len() == k * GRID_LEN
-            && self.s_b.len() == k * STATE_LEN
-            && self.next_s_b.len() == k * STATE_LEN
-            && [self.action, self.reward, self.done, self.own].iter().all(|v| v.len() == k);
-        assert!(ok, "a mini-batch of {k} samples has arrays of other lengths");
-    }
-}
-
-/// What one update reports (crate/train's `UpdateStats`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct UpdateStats {
-    /// The critics' mean loss (eq. 4).
-    pub critic_loss: f32,
-    /// The actor's loss, when the actor was updated.
-    pub actor_loss: Option<f32>,
-    /// Mean Q_1(s, a) over the mini-batch.
-    pub mean_q: f32,
-}
-
 /// TD3's networks, optimisers and every buffer an update needs.
 #[derive(Debug, Clone)]
 pub struct Td3 {
@@ -136,24 +90,6 @@ pub struct Td3 {
     one: RefCell<(Grids, Activations)>,
 }
 
-/// The update's buffers, for a batch of `batch`.
-#[derive(Debug, Clone)]
-struct Work {
-    batch: usize,
-    /// The batch's grids s and s', prepared once per update.
-    grids: Grids,
-    next_grids: Grids,
-    actor: Activations,
-    critics: [Activations; 2],
-    actor_grads: Vec<f32>,
-    critic_grads: Vec<f32>,
-    /// y of eq. (5), μ'(s') smoothed, μ(s), ∂L/∂μ: `[K]` each.
-    y: Vec<f32>,
-    next_action: Vec<f32>,
-    mu: Vec<f32>,
-    d_mu: Vec<f32>,
-}
-
 impl Td3 {
     /// Fresh networks drawn from `rng` (actor, actor target, both critics,
     /// both critic targets: crate/train's order), targets then set equal
@@ -170,19 +106,7 @@ impl Td3 {
         }
         let actor_opt = Adam::new(actor.params.len(), params.actor_lr, params.adam);
         let critic_opts = [0, 1].map(|k| Adam::new(critics[k].params.len(), params.critic_lrs[k], params.adam));
-        let work = Work {
-            batch,
-            grids: Grids::new(&actor.layout, batch),
-            next_grids: Grids::new(&actor.layout, batch),
-            actor: Activations::new(&actor.layout, batch),
-            critics: [Activations::new(&critics[0].layout, batch), Activations::new(&critics[1].layout, batch)],
-            actor_grads: vec![0.0; actor.params.len()],
-            critic_grads: vec![0.0; critics[0].params.len()],
-            y: vec![0.0; batch],
-            next_action: vec![0.0; batch],
-            mu: vec![0.0; batch],
-            d_mu: vec![0.0; batch],
-        };
+        let work = Work::new(&actor, &critics[0], 2, batch);
         let one = RefCell::new((Grids::new(&actor.layout, 1), Activations::new(&actor.layout, 1)));
         Self {
             params,
@@ -253,8 +177,7 @@ impl Td3 {
 
     /// Prepares the batch's grids s and s' once for every net.
     fn set_grids(&mut self, batch: &BatchRef) {
-        self.work.grids.set(batch.grid);
-        self.work.next_grids.set(batch.next_grid);
+        self.work.set_grids(batch);
     }
 
     /// Eq. (5) into `work.y`: y = r + γ·(1 − done)·min_k Q'_k(s', ã'),
@@ -278,96 +201,17 @@ impl Td3 {
         }
     }
 
-    /// Eq. (4) for critic `j` against `work.y`: its loss
-    /// (1/K) Σ (y − Q_j(s, a))² and mean Q; the gradient into
-    /// `work.critic_grads`.
+    /// Eq. (4) for critic `j` against `work.y` (see
+    /// [`actor_critic::critic_gradient`]).
     fn critic_gradient(&mut self, j: usize, batch: &BatchRef) -> (f32, f32) {
-        let w = &mut self.work;
-        let k = w.batch;
-        let act = &mut w.critics[j];
-        act.inputs(batch.s_b, batch.action);
-        self.critics[j].forward(act, &w.grids);
-        let mut loss = 0.0f64;
-        for i in 0..k {
-            let e = w.y[i] - act.out[i];
-            loss += (e * e) as f64;
-            act.d_out[i] = -2.0 * e / k as f32;
-        }
-        let mean_q = act.out.iter().map(|q| *q as f64).sum::<f64>() / k as f64;
-        self.critics[j].backward(act, &w.grids, Backprop::Params, &mut w.critic_grads);
-        ((loss / k as f64) as f32, mean_q as f32)
+        actor_critic::critic_gradient(&self.critics[j], &mut self.work, j, batch)
     }
 
-    /// Eq. (6): the actor's loss −(1/K) Σ min_k Q_k(s, μ(s)) (TD3+BC:
-    /// scaled by λ, plus the anchor) through the critics, their weights
-    /// held fixed; the actor's gradient into `work.actor_grads`.
+    /// Eq. (6) (see [`actor_critic::actor_gradient`]): through both
+    /// critics' minimum.
     fn actor_gradient(&mut self, batch: &BatchRef) -> f32 {
-        let w = &mut self.work;
-        w.actor.inputs(batch.s_b, &[]);
-        self.actor.forward(&mut w.actor, &w.grids);
-        w.mu.copy_from_slice(&w.actor.out);
-        tanh(&mut w.mu);
-        for (net, act) in self.critics.iter().zip(w.critics.iter_mut()) {
-            act.inputs(batch.s_b, &w.mu);
-            net.forward(act, &w.grids);
-        }
-        let loss = actor_loss(w, batch, self.params.bc_alpha);
-        for (net, act) in self.critics.iter().zip(w.critics.iter_mut()) {
-            net.backward(act, &w.grids, Backprop::StateInputs, &mut []);
-        }
-        for i in 0..w.batch {
-            w.d_mu[i] += w.critics[0].d_extra(i, 0) + w.critics[1].d_extra(i, 0);
-        }
-        w.actor.d_out.copy_from_slice(&w.d_mu);
-        tanh_backward(&mut w.actor.d_out, &w.mu);
-        self.actor.backward(&mut w.actor, &w.grids, Backprop::Params, &mut w.actor_grads);
-        loss
+        actor_critic::actor_gradient(&self.actor, &self.critics, &mut self.work, batch, self.params.bc_alpha)
     }
-}
-
-/// The actor's loss from the critics' outputs on (s, μ(s)) in
-/// `w.critics[*].out`, setting each critic's `d_out` (∂L/∂Q_k, split as
-/// PyTorch's `minimum` splits it: all to the smaller, half each on a tie)
-/// and `w.d_mu` to the loss's direct part (TD3+BC's anchor).
-fn actor_loss(w: &mut Work, batch: &BatchRef, bc_alpha: f64) -> f32 {
-    let k = w.batch;
-    let q = |i: usize, w: &Work| w.critics[0].out[i].min(w.critics[1].out[i]);
-    let mean_q = (0..k).map(|i| q(i, w) as f64).sum::<f64>() / k as f64;
-    // −mean(q)·λ; λ = 1 for plain TD3, α / mean|q| for TD3+BC.
-    let lambda = if bc_alpha > 0.0 {
-        let mean_abs = (0..k).map(|i| q(i, w).abs() as f64).sum::<f64>() / k as f64;
-        bc_alpha / (mean_abs + 1e-6)
-    } else {
-        1.0
-    };
-    let dq = -(lambda as f32) / k as f32;
-    for i in 0..k {
-        let (q1, q2) = (w.critics[0].out[i], w.critics[1].out[i]);
-        let (g1, g2) = if q1 < q2 {
-            (dq, 0.0)
-        } else if q2 < q1 {
-            (0.0, dq)
-        } else {
-            (dq / 2.0, dq / 2.0)
-        };
-        w.critics[0].d_out[i] = g1;
-        w.critics[1].d_out[i] = g2;
-    }
-    w.d_mu.fill(0.0);
-    let mut loss = -mean_q * lambda;
-    if bc_alpha > 0.0 {
-        // The anchor Σ own·(μ − a)² / max(Σ own, 1), the actor's own
-        // actions only.
-        let own_n = batch.own.iter().map(|o| *o as f64).sum::<f64>().max(1.0);
-        let mut anchor = 0.0f64;
-        for i in 0..k {
-            let e = w.mu[i] - batch.action[i];
-            anchor += (e * e * batch.own[i]) as f64;
-            w.d_mu[i] = 2.0 * e * batch.own[i] / own_n as f32;
-        }
-        loss += anchor / own_n;
-    }
-    loss as f32
 }
 
 #[cfg(test)]

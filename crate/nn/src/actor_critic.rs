@@ -1,0 +1,193 @@
+//! What the actor-critic learners (TD3, DDPG) share: the mini-batch as
+//! slices, the update's statistics, the buffers an update needs, the
+//! critics' regression (eq. 4) and the actor's gradient through the
+//! critics (eq. 6), written once for one critic or two.
+
+use crate::activation::{tanh, tanh_backward};
+use crate::shape::{GRID_LEN, STATE_LEN};
+use crate::two_branch::{Activations, Backprop, Grids, TwoBranchNet};
+
+/// One mini-batch as plain slices (crate/train's `Batch`): grids
+/// `[K, 41·41]` (±1), raw `s_B` `[K, 10]`, everything else `[K]`.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchRef<'a> {
+    pub grid: &'a [f32],
+    pub s_b: &'a [f32],
+    /// Normalised actions.
+    pub action: &'a [f32],
+    pub reward: &'a [f32],
+    pub next_grid: &'a [f32],
+    pub next_s_b: &'a [f32],
+    /// 1 for a real end, 0 otherwise (a time limit included).
+    pub done: &'a [f32],
+    /// 1 where the actor acted, 0 for a demonstration (TD3+BC only).
+    pub own: &'a [f32],
+}
+
+impl BatchRef<'_> {
+    pub fn len(&self) -> usize {
+        self.action.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.action.is_empty()
+    }
+
+    pub(crate) fn check(&self, k: usize) {
+        let ok = self.grid.len() == k * GRID_LEN
+            && self.next_grid.len() == k * GRID_LEN
+            && self.s_b.len() == k * STATE_LEN
+            && self.next_s_b.len() == k * STATE_LEN
+            && [self.action, self.reward, self.done, self.own].iter().all(|v| v.len() == k);
+        assert!(ok, "a mini-batch of {k} samples has arrays of other lengths");
+    }
+}
+
+/// What one update reports (crate/train's `UpdateStats`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UpdateStats {
+    /// The critics' mean loss (eq. 4).
+    pub critic_loss: f32,
+    /// The actor's loss, when the actor was updated.
+    pub actor_loss: Option<f32>,
+    /// Mean Q_1(s, a) over the mini-batch.
+    pub mean_q: f32,
+}
+
+/// The update's buffers, for a batch of `batch`.
+#[derive(Debug, Clone)]
+pub(crate) struct Work {
+    pub(crate) batch: usize,
+    /// The batch's grids s and s', prepared once per update.
+    pub(crate) grids: Grids,
+    pub(crate) next_grids: Grids,
+    pub(crate) actor: Activations,
+    pub(crate) critics: Vec<Activations>,
+    pub(crate) actor_grads: Vec<f32>,
+    pub(crate) critic_grads: Vec<f32>,
+    /// y of eq. (5), μ'(s') smoothed, μ(s), ∂L/∂μ: `[K]` each.
+    pub(crate) y: Vec<f32>,
+    pub(crate) next_action: Vec<f32>,
+    pub(crate) mu: Vec<f32>,
+    pub(crate) d_mu: Vec<f32>,
+}
+
+impl Work {
+    /// Buffers for `critics` critics and mini-batches of `batch`.
+    pub(crate) fn new(actor: &TwoBranchNet, critic: &TwoBranchNet, critics: usize, batch: usize) -> Self {
+        Self {
+            batch,
+            grids: Grids::new(&actor.layout, batch),
+            next_grids: Grids::new(&actor.layout, batch),
+            actor: Activations::new(&actor.layout, batch),
+            critics: (0..critics).map(|_| Activations::new(&critic.layout, batch)).collect(),
+            actor_grads: vec![0.0; actor.params.len()],
+            critic_grads: vec![0.0; critic.params.len()],
+            y: vec![0.0; batch],
+            next_action: vec![0.0; batch],
+            mu: vec![0.0; batch],
+            d_mu: vec![0.0; batch],
+        }
+    }
+
+    /// Prepares the batch's grids s and s' once for every net.
+    pub(crate) fn set_grids(&mut self, batch: &BatchRef) {
+        self.grids.set(batch.grid);
+        self.next_grids.set(batch.next_grid);
+    }
+}
+
+/// Eq. (4) for critic `net` (buffers `w.critics[j]`) against `w.y`: its
+/// loss (1/K) Σ (y − Q(s, a))² and mean Q; the gradient into
+/// `w.critic_grads`.
+pub(crate) fn critic_gradient(net: &TwoBranchNet, w: &mut Work, j: usize, batch: &BatchRef) -> (f32, f32) {
+    let k = w.batch;
+    let act = &mut w.critics[j];
+    act.inputs(batch.s_b, batch.action);
+    net.forward(act, &w.grids);
+    let mut loss = 0.0f64;
+    for i in 0..k {
+        let e = w.y[i] - act.out[i];
+        loss += (e * e) as f64;
+        act.d_out[i] = -2.0 * e / k as f32;
+    }
+    let mean_q = act.out.iter().map(|q| *q as f64).sum::<f64>() / k as f64;
+    net.backward(act, &w.grids, Backprop::Params, &mut w.critic_grads);
+    ((loss / k as f64) as f32, mean_q as f32)
+}
+
+/// Eq. (6): the actor's loss −(1/K) Σ min_k Q_k(s, μ(s)) (one critic:
+/// DDPG's −(1/K) Σ Q(s, μ(s)); TD3+BC: scaled by λ, plus the anchor)
+/// through the critics, their weights held fixed; the actor's gradient
+/// into `w.actor_grads`.
+pub(crate) fn actor_gradient(
+    actor: &TwoBranchNet,
+    critics: &[TwoBranchNet],
+    w: &mut Work,
+    batch: &BatchRef,
+    bc_alpha: f64,
+) -> f32 {
+    w.actor.inputs(batch.s_b, &[]);
+    actor.forward(&mut w.actor, &w.grids);
+    w.mu.copy_from_slice(&w.actor.out);
+    tanh(&mut w.mu);
+    for (net, act) in critics.iter().zip(w.critics.iter_mut()) {
+        act.inputs(batch.s_b, &w.mu);
+        net.forward(act, &w.grids);
+    }
+    let loss = actor_loss(w, batch, bc_alpha);
+    for (net, act) in critics.iter().zip(w.critics.iter_mut()) {
+        net.backward(act, &w.grids, Backprop::StateInputs, &mut []);
+    }
+    for i in 0..w.batch {
+        w.d_mu[i] += w.critics.iter().map(|c| c.d_extra(i, 0)).sum::<f32>();
+    }
+    w.actor.d_out.copy_from_slice(&w.d_mu);
+    tanh_backward(&mut w.actor.d_out, &w.mu);
+    actor.backward(&mut w.actor, &w.grids, Backprop::Params, &mut w.actor_grads);
+    loss
+}
+
+/// The smaller of the critics' outputs for sample `i`.
+fn min_q(w: &Work, i: usize) -> f32 {
+    w.critics.iter().map(|c| c.out[i]).fold(f32::INFINITY, f32::min)
+}
+
+/// The actor's loss from the critics' outputs on (s, μ(s)) in
+/// `w.critics[*].out`, setting each critic's `d_out` (∂L/∂Q_k, split as
+/// PyTorch's `minimum` splits it: all to the smaller, half each on a tie)
+/// and `w.d_mu` to the loss's direct part (TD3+BC's anchor).
+fn actor_loss(w: &mut Work, batch: &BatchRef, bc_alpha: f64) -> f32 {
+    let k = w.batch;
+    let mean_q = (0..k).map(|i| min_q(w, i) as f64).sum::<f64>() / k as f64;
+    // −mean(q)·λ; λ = 1 for plain TD3, α / mean|q| for TD3+BC.
+    let lambda = if bc_alpha > 0.0 {
+        let mean_abs = (0..k).map(|i| min_q(w, i).abs() as f64).sum::<f64>() / k as f64;
+        bc_alpha / (mean_abs + 1e-6)
+    } else {
+        1.0
+    };
+    let dq = -(lambda as f32) / k as f32;
+    for i in 0..k {
+        let q = min_q(w, i);
+        let ties = w.critics.iter().filter(|c| c.out[i] == q).count() as f32;
+        for c in w.critics.iter_mut() {
+            c.d_out[i] = if c.out[i] == q { dq / ties } else { 0.0 };
+        }
+    }
+    w.d_mu.fill(0.0);
+    let mut loss = -mean_q * lambda;
+    if bc_alpha > 0.0 {
+        // The anchor Σ own·(μ − a)² / max(Σ own, 1), the actor's own
+        // actions only.
+        let own_n = batch.own.iter().map(|o| *o as f64).sum::<f64>().max(1.0);
+        let mut anchor = 0.0f64;
+        for i in 0..k {
+            let e = w.mu[i] - batch.action[i];
+            anchor += (e * e * batch.own[i]) as f64;
+            w.d_mu[i] = 2.0 * e * batch.own[i] / own_n as f32;
+        }
+        loss += anchor / own_n;
+    }
+    loss as f32
+}
