@@ -15,6 +15,7 @@ pub mod actor_critic;
 pub mod adam;
 pub mod conv;
 pub mod ddpg;
+pub mod ddqn;
 pub mod dense;
 pub mod lrn;
 pub mod matmul;
