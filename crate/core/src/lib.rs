@@ -6,7 +6,9 @@
 //! docs/terrain-format.md), [`env`] (reset/step, reward, ends, scenarios;
 //! docs/environment.md), [`control`] (controllers, the ONNX actor) and
 //! [`planning`] (the classical baselines; docs/baselines.md), and
-//! [`controllers`], the one registry of controllers by name.
+//! [`controllers`], the one registry of controllers by name, and [`eval`],
+//! the one evaluation path (runways × seeds, the benchmark suite, its
+//! report; docs/benchmark.md).
 //!
 //! No I/O, no clocks, no platform code: native, WASM, Python and tests all
 //! run the same path.
@@ -15,5 +17,6 @@ pub mod control;
 pub mod controllers;
 pub mod dynamics;
 pub mod env;
+pub mod eval;
 pub mod planning;
 pub mod terrain;
