@@ -19,6 +19,7 @@ pub mod ddqn;
 pub mod dense;
 pub mod lrn;
 pub mod matmul;
+pub mod sac;
 pub mod shape;
 pub mod td3;
 pub mod two_branch;
