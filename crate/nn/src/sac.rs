@@ -179,7 +179,7 @@ impl Sac {
             let std = softplus(raw) + MIN_STD;
             let z = noise[2 * i + which];
             let a = (mean + std * z).tanh();
-            let squash = (a * a * -1.0 + one).ln();
+            let squash = (one - a * a).ln();
             self.logp[i] = z * z * -0.5 - std.ln() - 0.5 * log_2pi - squash;
             self.std[i] = std;
             if next {
