@@ -1,11 +1,16 @@
 //! One TD3 update at batch 250 on one thread: ms per update (the mean of
 //! a critic-only update and an actor update, the policy delay of 2) and
-//! the GFLOP/s its matrix products and convolutions reach.
-//! `cargo bench -p sttw-nn --bench update`.
+//! the GFLOP/s its matrix products and convolutions reach; then DDPG's,
+//! SAC's and DDQN's updates (this thread's CPU time).
+//! `cargo bench -p sttw-nn --bench update`; the PyTorch reference of the
+//! TD3 update is `python3 crate/nn/benches/td3_update_torch.py`.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
+use sttw_nn::ddpg::{Ddpg, DdpgParams};
+use sttw_nn::ddqn::{Ddqn, DdqnParams};
+use sttw_nn::sac::{Sac, SacParams};
 use sttw_nn::td3::{BatchRef, Td3, Td3Params};
 use sttw_nn::{Arch, Layout, NetShape, GRID_LEN, STATE_LEN};
 
@@ -93,4 +98,36 @@ fn main() {
     if let Some(cpu) = cpu {
         println!("  per update, CPU   {cpu:7.2} ms  (this thread's CPU time, mean)  {:5.1} GFLOP/s", flop / cpu / 1e6);
     }
+
+    // The other learners, CPU ms per update (DDPG's actor every update,
+    // SAC's every second, as the trainer's policy delays).
+    let mut ddpg = Ddpg::new(DdpgParams::default(), shape, k, &mut rng);
+    let t = cpu_ms_per_update(|_| {
+        ddpg.update(&batch, true);
+    });
+    println!("DDPG update, CPU    {t:7.2} ms");
+    let mut sac = Sac::new(SacParams::default(), shape, k, &mut rng);
+    let noise2: Vec<f32> = noise.iter().chain(&noise).copied().collect();
+    let t = cpu_ms_per_update(|u| {
+        sac.update(&batch, &noise2, u % 2 == 1);
+    });
+    println!("SAC update, CPU     {t:7.2} ms");
+    let mut ddqn = Ddqn::new(DdqnParams::default(), shape, k, &mut rng);
+    let t = cpu_ms_per_update(|_| {
+        ddqn.update(&batch);
+    });
+    println!("DDQN update, CPU    {t:7.2} ms");
+}
+
+/// Mean CPU ms per call of `update(u)` over 60 calls after 4 warm-up ones.
+fn cpu_ms_per_update(mut update: impl FnMut(u64)) -> f64 {
+    for u in 0..4 {
+        update(u);
+    }
+    let t0 = cpu_seconds().unwrap_or(0.0);
+    let n = 60;
+    for u in 0..n {
+        update(u);
+    }
+    (cpu_seconds().unwrap_or(0.0) - t0) * 1e3 / n as f64
 }

@@ -1,0 +1,82 @@
+//! One TD3 learner's first updates, natively and in WebAssembly: the
+//! statistics of four updates (batch 8, fixed seed) and a few weights
+//! after them, against the values a native run gave (x86-64, AVX2 + FMA),
+//! within 1e-5 relative. The wasm32 build runs the same loops with one
+//! lane and no FMA, so its rounding differs: the tolerance says how
+//! much may.
+//!
+//! Natively: `cargo test -p sttw-nn --test native_and_wasm`. In node:
+//! `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
+//!  cargo test -p sttw-nn --target wasm32-unknown-unknown --test native_and_wasm`
+//! (headless Chromium: the same with `WASM_BINDGEN_USE_BROWSER=1`).
+//! `STTW_NN_PRINT=1` (native) prints the values to pin.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sttw_nn::td3::{BatchRef, Td3, Td3Params};
+use sttw_nn::{NetShape, Tensor, GRID_LEN, STATE_LEN};
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+
+/// Critic loss, mean Q, actor loss (0 when none) of each update, then
+/// actor and critic-1 weights.
+const PINNED: [f32; 18] = [
+    0.37998435,
+    0.0020202803,
+    0.0,
+    0.3465951,
+    -0.04212644,
+    0.1084688,
+    0.30909237,
+    -0.08885052,
+    0.0,
+    0.2640941,
+    -0.14041248,
+    0.26665124,
+    0.1262897,
+    0.022625986,
+    0.0016321997,
+    0.0008224558,
+    0.4527413,
+    -0.0047764885,
+];
+
+fn run() -> Vec<f32> {
+    let k = 8;
+    let mut rng = ChaCha8Rng::seed_from_u64(37);
+    let mut l = Td3::new(Td3Params::default(), NetShape::default(), k, &mut rng);
+    let grid = |r: &mut ChaCha8Rng| -> Vec<f32> {
+        (0..k * GRID_LEN).map(|_| if r.random_bool(0.3) { 1.0 } else { -1.0 }).collect()
+    };
+    let uni = |r: &mut ChaCha8Rng, n: usize| -> Vec<f32> { (0..n).map(|_| r.random_range(-1.0..1.0)).collect() };
+    let (g, g2) = (grid(&mut rng), grid(&mut rng));
+    let (s, s2) = (uni(&mut rng, k * STATE_LEN), uni(&mut rng, k * STATE_LEN));
+    let (a, r, noise) = (uni(&mut rng, k), uni(&mut rng, k), uni(&mut rng, k));
+    let (done, own) = (vec![0.0; k], vec![1.0; k]);
+    let batch =
+        BatchRef { grid: &g, s_b: &s, action: &a, reward: &r, next_grid: &g2, next_s_b: &s2, done: &done, own: &own };
+    let mut out = Vec::new();
+    for u in 0..4 {
+        let st = l.update(&batch, &noise, l.params.actor_turn(u));
+        out.extend([st.critic_loss, st.mean_q, st.actor_loss.unwrap_or(0.0)]);
+    }
+    for t in [Tensor::ConvW, Tensor::Fc1W, Tensor::Fc4B] {
+        out.push(l.actor.tensor(t)[0]);
+    }
+    for t in [Tensor::ConvB, Tensor::Fc2W, Tensor::Fc4W] {
+        out.push(l.critics[0].tensor(t)[1]);
+    }
+    out
+}
+
+#[test]
+fn four_td3_updates_give_the_native_values() {
+    let got = run();
+    #[cfg(not(target_arch = "wasm32"))]
+    if std::env::var_os("STTW_NN_PRINT").is_some() {
+        println!("{got:?}");
+    }
+    for (i, (g, want)) in got.iter().zip(PINNED).enumerate() {
+        assert!((g - want).abs() <= 1e-5 * want.abs().max(1e-3), "value {i}: {g} against the native {want}");
+    }
+}
