@@ -133,7 +133,7 @@ pub(crate) fn actor_gradient(
     tanh(&mut w.mu);
     for (net, act) in critics.iter().zip(w.critics.iter_mut()) {
         act.inputs(batch.s_b, &w.mu);
-        net.forward(act, &w.grids);
+        net.infer(act, &w.grids);
     }
     let loss = actor_loss(w, batch, bc_alpha);
     for (net, act) in critics.iter().zip(w.critics.iter_mut()) {

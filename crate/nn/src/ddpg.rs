@@ -83,13 +83,13 @@ impl Ddpg {
     fn target(&mut self, batch: &BatchRef) {
         let w = &mut self.work;
         w.actor.inputs(batch.next_s_b, &[]);
-        self.actor_target.forward(&mut w.actor, &w.next_grids);
+        self.actor_target.infer(&mut w.actor, &w.next_grids);
         for (a2, &o) in w.next_action.iter_mut().zip(&w.actor.out) {
             *a2 = o.tanh();
         }
         let act = &mut w.critics[0];
         act.inputs(batch.next_s_b, &w.next_action);
-        self.critic_target.forward(act, &w.next_grids);
+        self.critic_target.infer(act, &w.next_grids);
         let gamma = self.params.gamma as f32;
         for i in 0..w.batch {
             w.y[i] = batch.reward[i] + (1.0 - batch.done[i]) * gamma * act.out[i];

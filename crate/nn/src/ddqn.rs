@@ -99,9 +99,9 @@ impl Ddqn {
         self.next_grids.set(batch.next_grid);
         // y = r + γ·(1 − done)·Q'(s', argmax_a Q(s', a)).
         self.online.inputs(batch.next_s_b, &[]);
-        self.q.forward(&mut self.online, &self.next_grids);
+        self.q.infer(&mut self.online, &self.next_grids);
         self.target.inputs(batch.next_s_b, &[]);
-        self.q_target.forward(&mut self.target, &self.next_grids);
+        self.q_target.infer(&mut self.target, &self.next_grids);
         let gamma = self.params.gamma as f32;
         for i in 0..k {
             let best = argmax(&self.online.out[i * n..(i + 1) * n]);

@@ -8,7 +8,15 @@
 //!   ONNX semantics), [`dense`], [`activation`] (ReLU, tanh);
 //! * [`two_branch`]: actor and critic networks (the two branches and
 //!   their concatenation), parameters in PyTorch's order and layouts;
-//! * [`adam`]: PyTorch's Adam on a flat parameter buffer.
+//! * [`adam`]: PyTorch's Adam on a flat parameter buffer, and the soft
+//!   target update;
+//! * the learners, each an update on a mini-batch of plain slices:
+//!   [`td3`] (on [`actor_critic`]'s shared pieces), [`ddpg`], [`sac`],
+//!   [`ddqn`].
+//!
+//! Element-wise loops and the convolution run in `pulp`'s dispatcher,
+//! compiled for the CPU's vector extension at run time (AVX2 + FMA on
+//! x86-64; plain scalar code on wasm32, where the crate builds as is).
 
 pub mod activation;
 pub mod actor_critic;

@@ -52,24 +52,42 @@ impl Lrn {
     /// outnumber backward ones 6.5 to 2.5 in a TD3 update). All
     /// `[B, C, P]`.
     pub fn forward(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
-        pulp::Arch::new().dispatch(LrnForward { lrn: self, x, y, inv, q, batch });
+        pulp::Arch::new().dispatch(LrnForward { lrn: self, x, y, kept: Some((inv, q)), batch });
+    }
+
+    /// `y ← lrn(x)` keeping nothing, for a pass no backward pass follows
+    /// (target networks; 5 of a TD3 update's 6.5 forward passes through
+    /// the LRN).
+    pub fn infer(&self, x: &[f32], y: &mut [f32], batch: usize) {
+        pulp::Arch::new().dispatch(LrnForward { lrn: self, x, y, kept: None, batch });
     }
 
     /// The loops, inlined into the dispatcher's vector-extension function.
     #[inline(always)]
-    fn forward_loops(&self, x: &[f32], y: &mut [f32], inv: &mut [f32], q: &mut [f32], batch: usize) {
+    fn forward_loops(&self, x: &[f32], y: &mut [f32], mut kept: Option<(&mut [f32], &mut [f32])>, batch: usize) {
         let (n, p) = (batch * self.sample_len(), self.plane);
-        assert!(x.len() >= n && y.len() >= n && inv.len() >= n && q.len() >= n, "lrn: batch {batch} does not fit");
+        assert!(x.len() >= n && y.len() >= n, "lrn: batch {batch} does not fit");
+        if let Some((inv, q)) = &kept {
+            assert!(inv.len() >= n && q.len() >= n, "lrn: batch {batch} does not fit its kept values");
+        }
         let scale = self.alpha / self.size as f32;
         // s^−β for η = 0.75 as two square roots (exact to rounding, and
         // vector instructions where `powf` is a library call per element).
         let three_quarters = self.beta == 0.75;
+        let inv_pow = |base: f32| {
+            if three_quarters {
+                let r = base.sqrt();
+                1.0 / (r * r.sqrt())
+            } else {
+                base.powf(-self.beta)
+            }
+        };
         for s in 0..batch {
             let o = s * self.sample_len();
             for c in 0..self.channels {
-                let (yc, ic, qc) = (o + c * p, o + c * p, o + c * p);
+                let at = o + c * p;
                 // s = K + α/n Σ x², accumulated plane-wise in y.
-                let acc = &mut y[yc..yc + p];
+                let acc = &mut y[at..at + p];
                 acc.fill(0.0);
                 for c2 in self.window(c) {
                     let xc2 = &x[o + c2 * p..o + (c2 + 1) * p];
@@ -77,20 +95,20 @@ impl Lrn {
                         *a += v * v;
                     }
                 }
-                let xc = &x[o + c * p..o + (c + 1) * p];
-                let (yc, ic, qc) = (&mut y[yc..yc + p], &mut inv[ic..ic + p], &mut q[qc..qc + p]);
-                if three_quarters {
-                    for i in 0..p {
-                        let base = self.k + scale * yc[i];
-                        let r = base.sqrt();
-                        let r = 1.0 / (r * r.sqrt());
-                        (ic[i], qc[i], yc[i]) = (r, base, xc[i] * r);
+                let (xc, yc) = (&x[at..at + p], &mut y[at..at + p]);
+                match &mut kept {
+                    Some((inv, q)) => {
+                        let (ic, qc) = (&mut inv[at..at + p], &mut q[at..at + p]);
+                        for i in 0..p {
+                            let base = self.k + scale * yc[i];
+                            let r = inv_pow(base);
+                            (ic[i], qc[i], yc[i]) = (r, base, xc[i] * r);
+                        }
                     }
-                } else {
-                    for i in 0..p {
-                        let base = self.k + scale * yc[i];
-                        let r = base.powf(-self.beta);
-                        (ic[i], qc[i], yc[i]) = (r, base, xc[i] * r);
+                    None => {
+                        for i in 0..p {
+                            yc[i] = xc[i] * inv_pow(self.k + scale * yc[i]);
+                        }
                     }
                 }
             }
@@ -152,8 +170,7 @@ struct LrnForward<'a> {
     lrn: &'a Lrn,
     x: &'a [f32],
     y: &'a mut [f32],
-    inv: &'a mut [f32],
-    q: &'a mut [f32],
+    kept: Option<(&'a mut [f32], &'a mut [f32])>,
     batch: usize,
 }
 
@@ -162,7 +179,7 @@ impl pulp::WithSimd for LrnForward<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        self.lrn.forward_loops(self.x, self.y, self.inv, self.q, self.batch)
+        self.lrn.forward_loops(self.x, self.y, self.kept, self.batch)
     }
 }
 

@@ -194,12 +194,12 @@ impl Sac {
     /// `work.y`.
     fn target(&mut self, batch: &BatchRef, noise: &[f32], alpha: f32) {
         self.work.actor.inputs(batch.next_s_b, &[]);
-        self.actor.forward(&mut self.work.actor, &self.work.next_grids);
+        self.actor.infer(&mut self.work.actor, &self.work.next_grids);
         self.sample(noise, 0, true);
         let w = &mut self.work;
         for (net, act) in self.critic_targets.iter().zip(w.critics.iter_mut()) {
             act.inputs(batch.next_s_b, &w.next_action);
-            net.forward(act, &w.next_grids);
+            net.infer(act, &w.next_grids);
         }
         let gamma = self.params.gamma as f32;
         for i in 0..w.batch {
@@ -219,7 +219,7 @@ impl Sac {
         let k = w.batch;
         for (net, act) in self.critics.iter().zip(w.critics.iter_mut()) {
             act.inputs(batch.s_b, &w.mu);
-            net.forward(act, &w.grids);
+            net.infer(act, &w.grids);
         }
         let inv_k = 1.0 / k as f32;
         let mut loss = 0.0f64;

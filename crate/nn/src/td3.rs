@@ -13,7 +13,17 @@
 //!   through the just-updated, frozen critics (optionally TD3+BC's
 //!   anchor), and eqs. (7)–(8): soft target updates.
 //!
-//! Every buffer is allocated in [`Td3::new`]; an update allocates nothing.
+//! Every buffer is allocated in [`Td3::new`]; an update allocates nothing
+//! of its own (the `gemm` crate takes its packing buffers from the
+//! allocator inside each product).
+//!
+//! Speed (benches/update.rs against benches/td3_update_torch.py, the same
+//! update op for op in PyTorch 2.13, one thread, batch 250, run one after
+//! the other on this 2-core machine while other builds ran, CPU time):
+//! 15.4–17.3 ms against 48–55 ms (3.1–3.3×); on a quieter run 13.6 ms
+//! against 39.4 ms (2.9×). ≈ 0.73 GFLOP per update (products and
+//! convolutions) at 45–54 GFLOP/s; the machine's single-core GEMM rate
+//! (PyTorch, 250×676×128) is ≈ 78 GFLOP/s.
 
 use crate::actor_critic::{self, Work};
 pub use crate::actor_critic::{BatchRef, UpdateStats};
@@ -128,7 +138,7 @@ impl Td3 {
         let (g, a) = &mut *one;
         g.set(grid);
         a.inputs(s_b, &[]);
-        self.actor.forward(a, g);
+        self.actor.infer(a, g);
         a.out[0].tanh()
     }
 
@@ -185,14 +195,14 @@ impl Td3 {
     fn target(&mut self, batch: &BatchRef, noise: &[f32]) {
         let (p, w) = (self.params, &mut self.work);
         w.actor.inputs(batch.next_s_b, &[]);
-        self.actor_target.forward(&mut w.actor, &w.next_grids);
+        self.actor_target.infer(&mut w.actor, &w.next_grids);
         let (sigma, c) = (p.target_noise_std as f32, p.target_noise_clip as f32);
         for ((a2, &o), &z) in w.next_action.iter_mut().zip(&w.actor.out).zip(noise) {
             *a2 = (o.tanh() + (z * sigma).clamp(-c, c)).clamp(-1.0, 1.0);
         }
         for (net, act) in self.critic_targets.iter().zip(w.critics.iter_mut()) {
             act.inputs(batch.next_s_b, &w.next_action);
-            net.forward(act, &w.next_grids);
+            net.infer(act, &w.next_grids);
         }
         let gamma = p.gamma as f32;
         for i in 0..w.batch {

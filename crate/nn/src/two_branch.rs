@@ -228,6 +228,17 @@ impl TwoBranchNet {
     /// in `act` by [`Activations::inputs`]; the output is `act.out`
     /// `[B, outputs]`, before any squashing.
     pub fn forward(&self, act: &mut Activations, grids: &Grids) {
+        self.run_forward(act, grids, true);
+    }
+
+    /// [`forward`](Self::forward) for a pass no backward pass through the
+    /// grid branch follows (target networks, a frozen critic's ∂Q/∂a):
+    /// the LRN keeps nothing.
+    pub fn infer(&self, act: &mut Activations, grids: &Grids) {
+        self.run_forward(act, grids, false);
+    }
+
+    fn run_forward(&self, act: &mut Activations, grids: &Grids, keep: bool) {
         let l = &self.layout;
         let b = act.batch;
         let p = &self.params;
@@ -235,7 +246,11 @@ impl TwoBranchNet {
         assert_eq!(grids.batch, b, "grids of {} samples for a batch of {b}", grids.batch);
         l.conv.forward(w(Tensor::ConvW), w(Tensor::ConvB), &grids.prepared, &mut act.conv, b);
         relu(&mut act.conv);
-        l.lrn.forward(&act.conv, &mut act.lrn, &mut act.lrn_inv, &mut act.lrn_q, b);
+        if keep {
+            l.lrn.forward(&act.conv, &mut act.lrn, &mut act.lrn_inv, &mut act.lrn_q, b);
+        } else {
+            l.lrn.infer(&act.conv, &mut act.lrn, b);
+        }
         let cat = l.arch.concat();
         let (f1, f2) = (l.fc1.outputs, l.fc2.outputs);
         l.fc1.forward(
