@@ -99,6 +99,18 @@ fn main() {
         println!("  per update, CPU   {cpu:7.2} ms  (this thread's CPU time, mean)  {:5.1} GFLOP/s", flop / cpu / 1e6);
     }
 
+    // Two threads: the critics side by side (wall time, median of pairs).
+    l.threads = 2;
+    let mut two = Vec::new();
+    for _ in 0..pairs {
+        let t = Instant::now();
+        l.update(&batch, &noise, false);
+        l.update(&batch, &noise, true);
+        two.push(t.elapsed().as_secs_f64() * 1e3 / 2.0);
+    }
+    let t2 = median(&mut two);
+    println!("  two threads       {t2:7.2} ms  (wall, median; {:.2}× one thread's)", per_update / t2);
+
     // The other learners, CPU ms per update (DDPG's actor every update,
     // SAC's every second, as the trainer's policy delays).
     let mut ddpg = Ddpg::new(DdpgParams::default(), shape, k, &mut rng);

@@ -64,7 +64,8 @@ pub(crate) struct Work {
     pub(crate) actor: Activations,
     pub(crate) critics: Vec<Activations>,
     pub(crate) actor_grads: Vec<f32>,
-    pub(crate) critic_grads: Vec<f32>,
+    /// One gradient buffer per critic (two critics may run at once).
+    pub(crate) critic_grads: Vec<Vec<f32>>,
     /// y of eq. (5), μ'(s') smoothed, μ(s), ∂L/∂μ: `[K]` each.
     pub(crate) y: Vec<f32>,
     pub(crate) next_action: Vec<f32>,
@@ -82,7 +83,7 @@ impl Work {
             actor: Activations::new(&actor.layout, batch),
             critics: (0..critics).map(|_| Activations::new(&critic.layout, batch)).collect(),
             actor_grads: vec![0.0; actor.params.len()],
-            critic_grads: vec![0.0; critic.params.len()],
+            critic_grads: (0..critics).map(|_| vec![0.0; critic.params.len()]).collect(),
             y: vec![0.0; batch],
             next_action: vec![0.0; batch],
             mu: vec![0.0; batch],
@@ -99,45 +100,118 @@ impl Work {
 
 /// Eq. (4) for critic `net` (buffers `w.critics[j]`) against `w.y`: its
 /// loss (1/K) Σ (y − Q(s, a))² and mean Q; the gradient into
-/// `w.critic_grads`.
+/// `w.critic_grads[j]`.
 pub(crate) fn critic_gradient(net: &TwoBranchNet, w: &mut Work, j: usize, batch: &BatchRef) -> (f32, f32) {
-    let k = w.batch;
-    let act = &mut w.critics[j];
+    regress(net, &mut w.critics[j], &mut w.critic_grads[j], &w.grids, &w.y, batch)
+}
+
+/// [`critic_gradient`] on its buffers alone, so that two critics can run
+/// on two threads.
+pub(crate) fn regress(
+    net: &TwoBranchNet,
+    act: &mut Activations,
+    grads: &mut [f32],
+    grids: &Grids,
+    y: &[f32],
+    batch: &BatchRef,
+) -> (f32, f32) {
+    let k = act.batch;
     act.inputs(batch.s_b, batch.action);
-    net.forward(act, &w.grids);
+    net.forward(act, grids);
     let mut loss = 0.0f64;
-    for i in 0..k {
-        let e = w.y[i] - act.out[i];
+    for ((d, &q), &yi) in act.d_out.iter_mut().zip(&act.out).zip(y) {
+        let e = yi - q;
         loss += (e * e) as f64;
-        act.d_out[i] = -2.0 * e / k as f32;
+        *d = -2.0 * e / k as f32;
     }
     let mean_q = act.out.iter().map(|q| *q as f64).sum::<f64>() / k as f64;
-    net.backward(act, &w.grids, Backprop::Params, &mut w.critic_grads);
+    net.backward(act, grids, Backprop::Params, grads);
     ((loss / k as f64) as f32, mean_q as f32)
+}
+
+/// Runs `a` and `b`, on two threads when `threads` ≥ 2 (natively; wasm32
+/// has no threads here), and returns both results. The two touch
+/// disjoint buffers, so the results are the same bits either way.
+pub(crate) fn in_parallel<A: Send, B: Send>(
+    threads: usize,
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(not(target_arch = "wasm32"))]
+    if threads >= 2 {
+        return std::thread::scope(|s| {
+            let other = s.spawn(b);
+            let ra = a();
+            (ra, other.join().expect("a learner's worker thread panicked"))
+        });
+    }
+    let _ = threads;
+    (a(), b())
+}
+
+/// Each of two critics' forward pass at (s, `actions`) (`train`: keeping
+/// what a backward pass needs, else [`TwoBranchNet::infer`]), on two
+/// threads when `threads` ≥ 2.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn two_critics_forward(
+    threads: usize,
+    nets: &[TwoBranchNet],
+    acts: &mut [Activations],
+    grids: &Grids,
+    s_b: &[f32],
+    actions: &[f32],
+    train: bool,
+) {
+    let run = |n: &TwoBranchNet, a: &mut Activations| {
+        a.inputs(s_b, actions);
+        if train {
+            n.forward(a, grids)
+        } else {
+            n.infer(a, grids)
+        }
+    };
+    match (nets, acts) {
+        ([n0, n1], [a0, a1]) => {
+            in_parallel(threads, || run(n0, a0), || run(n1, a1));
+        }
+        (nets, acts) => {
+            for (n, a) in nets.iter().zip(acts.iter_mut()) {
+                run(n, a);
+            }
+        }
+    }
 }
 
 /// Eq. (6): the actor's loss −(1/K) Σ min_k Q_k(s, μ(s)) (one critic:
 /// DDPG's −(1/K) Σ Q(s, μ(s)); TD3+BC: scaled by λ, plus the anchor)
 /// through the critics, their weights held fixed; the actor's gradient
-/// into `w.actor_grads`.
+/// into `w.actor_grads`. The two critics run on two threads when
+/// `threads` ≥ 2.
 pub(crate) fn actor_gradient(
     actor: &TwoBranchNet,
     critics: &[TwoBranchNet],
     w: &mut Work,
     batch: &BatchRef,
     bc_alpha: f64,
+    threads: usize,
 ) -> f32 {
     w.actor.inputs(batch.s_b, &[]);
     actor.forward(&mut w.actor, &w.grids);
     w.mu.copy_from_slice(&w.actor.out);
     tanh(&mut w.mu);
-    for (net, act) in critics.iter().zip(w.critics.iter_mut()) {
-        act.inputs(batch.s_b, &w.mu);
-        net.infer(act, &w.grids);
-    }
+    two_critics_forward(threads, critics, &mut w.critics, &w.grids, batch.s_b, &w.mu, false);
     let loss = actor_loss(w, batch, bc_alpha);
-    for (net, act) in critics.iter().zip(w.critics.iter_mut()) {
-        net.backward(act, &w.grids, Backprop::StateInputs, &mut []);
+    let grids = &w.grids;
+    let back = |n: &TwoBranchNet, a: &mut Activations| n.backward(a, grids, Backprop::StateInputs, &mut []);
+    match (critics, &mut w.critics[..]) {
+        ([n0, n1], [a0, a1]) => {
+            in_parallel(threads, || back(n0, a0), || back(n1, a1));
+        }
+        (nets, acts) => {
+            for (n, a) in nets.iter().zip(acts.iter_mut()) {
+                back(n, a);
+            }
+        }
     }
     for i in 0..w.batch {
         w.d_mu[i] += w.critics.iter().map(|c| c.d_extra(i, 0)).sum::<f32>();

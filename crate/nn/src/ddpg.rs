@@ -67,11 +67,11 @@ impl Ddpg {
         self.work.set_grids(batch);
         self.target(batch);
         let (critic_loss, mean_q) = actor_critic::critic_gradient(&self.critic, &mut self.work, 0, batch);
-        self.critic_opt.step(&mut self.critic.params, &self.work.critic_grads);
+        self.critic_opt.step(&mut self.critic.params, &self.work.critic_grads[0]);
         let mut actor_loss = None;
         if update_actor {
             let critics = std::slice::from_ref(&self.critic);
-            actor_loss = Some(actor_critic::actor_gradient(&self.actor, critics, &mut self.work, batch, 0.0));
+            actor_loss = Some(actor_critic::actor_gradient(&self.actor, critics, &mut self.work, batch, 0.0, 1));
             self.actor_opt.step(&mut self.actor.params, &self.work.actor_grads);
             soft_update(&mut self.actor_target.params, &self.actor.params, self.params.tau);
             soft_update(&mut self.critic_target.params, &self.critic.params, self.params.tau);

@@ -151,7 +151,7 @@ impl Sac {
             if j == 0 {
                 stats.mean_q = mean_q;
             }
-            self.critic_opts[j].step(&mut self.critics[j].params, &self.work.critic_grads);
+            self.critic_opts[j].step(&mut self.critics[j].params, &self.work.critic_grads[j]);
         }
         if update_actor {
             stats.actor_loss = Some(self.actor_gradient(batch, noise, alpha));

@@ -95,6 +95,10 @@ pub struct Td3 {
     /// While frozen, updates train the critics and move the targets but
     /// leave the actor (crate/train's `set_actor_frozen`).
     pub actor_frozen: bool,
+    /// Threads an update may use: 1 (the default), or 2 to run the two
+    /// critics (their targets, regressions and ∂Q/∂a) side by side; the
+    /// weights come out bit for bit the same. Ignored on wasm32.
+    pub threads: usize,
     work: Work,
     /// Batch-1 buffers for [`act`](Self::act) (behind `&self`).
     one: RefCell<(Grids, Activations)>,
@@ -127,6 +131,7 @@ impl Td3 {
             actor_opt,
             critic_opts,
             actor_frozen: false,
+            threads: 1,
             work,
             one,
         }
@@ -160,14 +165,9 @@ impl Td3 {
         self.target(batch, noise);
         // Eq. (4): each critic regresses onto y, one Adam step each.
         let mut stats = UpdateStats::default();
-        for j in 0..2 {
-            let (loss, mean_q) = self.critic_gradient(j, batch);
-            stats.critic_loss += loss / 2.0;
-            if j == 0 {
-                stats.mean_q = mean_q;
-            }
-            self.critic_opts[j].step(&mut self.critics[j].params, &self.work.critic_grads);
-        }
+        let ((l0, q0), (l1, _)) = self.regress_critics(batch);
+        stats.critic_loss = l0 / 2.0 + l1 / 2.0;
+        stats.mean_q = q0;
         if update_actor && !self.actor_frozen {
             // Eq. (6).
             stats.actor_loss = Some(self.actor_gradient(batch));
@@ -200,10 +200,16 @@ impl Td3 {
         for ((a2, &o), &z) in w.next_action.iter_mut().zip(&w.actor.out).zip(noise) {
             *a2 = (o.tanh() + (z * sigma).clamp(-c, c)).clamp(-1.0, 1.0);
         }
-        for (net, act) in self.critic_targets.iter().zip(w.critics.iter_mut()) {
-            act.inputs(batch.next_s_b, &w.next_action);
-            net.infer(act, &w.next_grids);
-        }
+        let (nets, acts) = (&self.critic_targets, &mut w.critics);
+        actor_critic::two_critics_forward(
+            self.threads,
+            nets,
+            acts,
+            &w.next_grids,
+            batch.next_s_b,
+            &w.next_action,
+            false,
+        );
         let gamma = p.gamma as f32;
         for i in 0..w.batch {
             let q = w.critics[0].out[i].min(w.critics[1].out[i]);
@@ -211,8 +217,29 @@ impl Td3 {
         }
     }
 
+    /// Eq. (4): both critics regress onto `work.y`, one Adam step each,
+    /// on two threads when [`threads`](Self::threads) ≥ 2; each critic's
+    /// (loss, mean Q).
+    fn regress_critics(&mut self, batch: &BatchRef) -> ((f32, f32), (f32, f32)) {
+        let w = &mut self.work;
+        let (grids, y) = (&w.grids, &w.y[..]);
+        let [n0, n1] = &mut self.critics;
+        let [o0, o1] = &mut self.critic_opts;
+        let ([a0, a1], [g0, g1]) = (&mut w.critics[..], &mut w.critic_grads[..]) else {
+            unreachable!("TD3 has two critics' buffers")
+        };
+        let job = |n: &mut TwoBranchNet, o: &mut Adam, a: &mut Activations, g: &mut Vec<f32>| {
+            let r = actor_critic::regress(n, a, g, grids, y, batch);
+            o.step(&mut n.params, g);
+            r
+        };
+        actor_critic::in_parallel(self.threads, || job(n0, o0, a0, g0), || job(n1, o1, a1, g1))
+    }
+
     /// Eq. (4) for critic `j` against `work.y` (see
-    /// [`actor_critic::critic_gradient`]).
+    /// [`actor_critic::critic_gradient`]), without the Adam step: for the
+    /// gradient check.
+    #[cfg(test)]
     fn critic_gradient(&mut self, j: usize, batch: &BatchRef) -> (f32, f32) {
         actor_critic::critic_gradient(&self.critics[j], &mut self.work, j, batch)
     }
@@ -220,7 +247,14 @@ impl Td3 {
     /// Eq. (6) (see [`actor_critic::actor_gradient`]): through both
     /// critics' minimum.
     fn actor_gradient(&mut self, batch: &BatchRef) -> f32 {
-        actor_critic::actor_gradient(&self.actor, &self.critics, &mut self.work, batch, self.params.bc_alpha)
+        actor_critic::actor_gradient(
+            &self.actor,
+            &self.critics,
+            &mut self.work,
+            batch,
+            self.params.bc_alpha,
+            self.threads,
+        )
     }
 }
 

@@ -45,6 +45,19 @@ fn the_same_seed_gives_the_same_weights_bit_for_bit() {
 }
 
 #[test]
+fn two_threads_give_the_weights_of_one_bit_for_bit() {
+    let k = 16;
+    let run = |threads: usize| {
+        let mut l = learner(12, k, Td3Params::default());
+        l.threads = threads;
+        let b = OwnedBatch::new(k, &mut ChaCha8Rng::seed_from_u64(13));
+        let stats: Vec<_> = (0..4).map(|u| l.update(&b.view(), &b.noise, l.params.actor_turn(u))).collect();
+        (stats, l.actor.params, l.critics[1].params.clone(), l.critic_targets[0].params.clone())
+    };
+    assert!(run(1) == run(2), "one and two threads differ");
+}
+
+#[test]
 fn targets_start_equal_and_follow_their_sources_with_tau_on_the_actors_turn() {
     let k = 8;
     let mut l = learner(6, k, Td3Params { tau: 0.25, ..Td3Params::default() });
@@ -115,7 +128,7 @@ fn the_critic_loss_gradient_matches_finite_differences() {
     l.set_grids(&view);
     l.target(&view, &b.noise);
     l.critic_gradient(1, &view);
-    let analytic = l.work.critic_grads.clone();
+    let analytic = l.work.critic_grads[1].clone();
     check_loss_gradient(&mut l, &analytic, |l| &mut l.critics[1].params, |l| l.critic_gradient(1, &view).0 as f64);
 }
 
