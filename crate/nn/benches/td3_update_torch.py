@@ -5,7 +5,8 @@ measures libtorch's per-op overhead plus Python's, a little above tch's).
 
     python3 crate/nn/benches/td3_update_torch.py
 
-Prints wall and CPU (this process's) ms per update, the mean of a
+Prints wall (mean, and the fastest pair: on a shared machine the least
+disturbed) and CPU (this process's) ms per update, the mean of a
 critic-only update and an actor update (policy delay 2).
 """
 import time
@@ -116,9 +117,15 @@ for i in range(6):
     update(i % 2 == 1)
 pairs = 30
 w0, c0 = time.perf_counter(), time.process_time()
+fastest = float("inf")
 for _ in range(pairs):
+    t = time.perf_counter()
     update(False)
     update(True)
+    fastest = min(fastest, (time.perf_counter() - t) * 1e3 / 2)
 wall = (time.perf_counter() - w0) * 1e3 / (2 * pairs)
 cpu = (time.process_time() - c0) * 1e3 / (2 * pairs)
-print(f"PyTorch {torch.__version__} TD3 update, batch {B}, one thread: {wall:.2f} ms wall, {cpu:.2f} ms CPU per update")
+print(
+    f"PyTorch {torch.__version__} TD3 update, batch {B}, one thread: {wall:.2f} ms wall (mean), "
+    f"{fastest:.2f} ms wall (fastest pair), {cpu:.2f} ms CPU per update"
+)

@@ -73,6 +73,8 @@ fn main() {
         with_actor.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) * 1e3 / (2 * pairs) as f64);
+    // The fastest pair: on a shared machine, the least disturbed.
+    let fastest = critic_only.iter().zip(&with_actor).map(|(a, b)| (a + b) / 2.0).fold(f64::INFINITY, f64::min);
     let median = |v: &mut Vec<f64>| {
         v.sort_by(|a, b| a.total_cmp(b));
         v[v.len() / 2]
@@ -95,6 +97,7 @@ fn main() {
         flop / 1e9,
         flop / per_update / 1e6
     );
+    println!("  fastest pair      {fastest:7.2} ms  (wall, per update)  {:5.1} GFLOP/s", flop / fastest / 1e6);
     if let Some(cpu) = cpu {
         println!("  per update, CPU   {cpu:7.2} ms  (this thread's CPU time, mean)  {:5.1} GFLOP/s", flop / cpu / 1e6);
     }
