@@ -185,6 +185,23 @@ impl Td3 {
         stats
     }
 
+    /// The gradients of eq. (4)'s two critic losses and of eq. (6)'s
+    /// actor loss at the current weights, without a step: `[critic 1,
+    /// critic 2, actor]`, each in its net's buffer layout. For checking
+    /// against another implementation (tests/td3_reference.py against
+    /// PyTorch's autograd).
+    pub fn gradients(&mut self, batch: &BatchRef, noise: &[f32]) -> [Vec<f32>; 3] {
+        batch.check(self.work.batch);
+        self.set_grids(batch);
+        self.target(batch, noise);
+        for j in 0..2 {
+            actor_critic::critic_gradient(&self.critics[j], &mut self.work, j, batch);
+        }
+        self.actor_gradient(batch);
+        let w = &self.work;
+        [w.critic_grads[0].clone(), w.critic_grads[1].clone(), w.actor_grads.clone()]
+    }
+
     /// Prepares the batch's grids s and s' once for every net.
     fn set_grids(&mut self, batch: &BatchRef) {
         self.work.set_grids(batch);
