@@ -25,8 +25,10 @@ pub const MAX_TAPS: usize = 64;
 /// Channels computed together: each tap's input cells are loaded once
 /// for all of them.
 const GROUP: usize = 4;
-/// Most channel groups the tap tables hold (16 channels).
+/// Most channel groups the tap tables hold.
 const MAX_GROUPS: usize = 4;
+/// Most output channels (the tap tables' groups).
+pub const MAX_CHANNELS: usize = GROUP * MAX_GROUPS;
 /// Output columns computed together: two 256-bit vectors (the paper's
 /// 13-wide rows in one block).
 const BLOCK: usize = 16;

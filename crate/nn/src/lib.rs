@@ -38,5 +38,5 @@ mod gradient_checks;
 mod test_batch;
 
 pub use adam::{Adam, AdamConfig};
-pub use shape::{Arch, NetShape, GRID_LEN, GRID_SIDE, STATE_LEN};
+pub use shape::{Arch, NetShape, ShapeError, GRID_LEN, GRID_SIDE, STATE_LEN};
 pub use two_branch::{Activations, Backprop, Grids, Layout, Tensor, TwoBranchNet};

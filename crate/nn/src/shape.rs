@@ -62,7 +62,53 @@ impl Default for NetShape {
     }
 }
 
+/// A [`NetShape`] the hand-written layers do not implement.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    #[error("conv_kernel {kernel} with conv_stride {stride}: the kernel must be 1 ..= {max_kernel} (taps ≤ {max_taps}) and no wider than the {GRID_SIDE}-cell grid, the stride ≥ 1")]
+    Kernel { kernel: usize, stride: usize, max_kernel: usize, max_taps: usize },
+    #[error("conv_channels {0}: 1 ..= {max} channels are supported", max = crate::conv::MAX_CHANNELS)]
+    Channels(usize),
+    #[error("lrn_size {0}: the window must be at least 1 channel")]
+    LrnSize(usize),
+    #[error("{field} = 0: every layer needs at least one unit")]
+    EmptyLayer { field: &'static str },
+    #[error("lrn_beta {beta}, lrn_k {k}: the LRN needs K > 0 and α ≥ 0 (got α = {alpha})")]
+    LrnConstants { alpha: f32, beta: f32, k: f32 },
+}
+
 impl NetShape {
+    /// Whether the hand-written layers implement this shape; a learner's
+    /// `new` panics on one this refuses, so a config is checked here
+    /// first, with the field and the supported range named.
+    pub fn check(&self) -> Result<(), ShapeError> {
+        let max_taps = crate::conv::MAX_TAPS;
+        let max_kernel = (max_taps as f64).sqrt() as usize;
+        if self.conv_kernel == 0 || self.conv_kernel > max_kernel.min(GRID_SIDE) || self.conv_stride == 0 {
+            return Err(ShapeError::Kernel {
+                kernel: self.conv_kernel,
+                stride: self.conv_stride,
+                max_kernel,
+                max_taps,
+            });
+        }
+        if self.conv_channels == 0 || self.conv_channels > crate::conv::MAX_CHANNELS {
+            return Err(ShapeError::Channels(self.conv_channels));
+        }
+        if self.lrn_size == 0 {
+            return Err(ShapeError::LrnSize(self.lrn_size));
+        }
+        for (field, n) in [("fc1", self.fc1), ("fc2", self.fc2), ("fc3", self.fc3)] {
+            if n == 0 {
+                return Err(ShapeError::EmptyLayer { field });
+            }
+        }
+        if !(self.lrn_k > 0.0 && self.lrn_alpha >= 0.0 && self.lrn_beta.is_finite()) {
+            return Err(ShapeError::LrnConstants { alpha: self.lrn_alpha, beta: self.lrn_beta, k: self.lrn_k });
+        }
+        Ok(())
+    }
+
     /// Side of the convolution's output planes (13).
     pub fn conv_out_side(&self) -> usize {
         (GRID_SIDE - self.conv_kernel) / self.conv_stride + 1
@@ -106,5 +152,30 @@ impl Arch {
     /// Width of the concatenation (FC1 ‖ FC2).
     pub fn concat(&self) -> usize {
         self.shape.fc1 + self.shape.fc2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_papers_shape_passes_and_unsupported_ones_are_refused_by_field() {
+        assert_eq!(NetShape::default().check(), Ok(()));
+        let bad = [
+            NetShape { conv_kernel: 9, ..NetShape::default() },
+            NetShape { conv_stride: 0, ..NetShape::default() },
+            NetShape { conv_channels: 17, ..NetShape::default() },
+            NetShape { lrn_size: 0, ..NetShape::default() },
+            NetShape { fc2: 0, ..NetShape::default() },
+            NetShape { lrn_k: 0.0, ..NetShape::default() },
+        ];
+        let said: Vec<String> = bad.iter().map(|s| s.check().unwrap_err().to_string()).collect();
+        for (msg, field) in
+            said.iter().zip(["conv_kernel 9", "conv_stride 0", "conv_channels 17", "lrn_size 0", "fc2", "lrn_k"])
+        {
+            assert!(msg.contains(field), "{msg:?} does not name {field}");
+        }
+        assert!(said[0].contains("1 ..= 8"), "{}", said[0]);
     }
 }
