@@ -80,3 +80,30 @@ fn four_td3_updates_give_the_native_values() {
         assert!((g - want).abs() <= 1e-5 * want.abs().max(1e-3), "value {i}: {g} against the native {want}");
     }
 }
+
+/// How long one TD3 update at the paper's batch of 250 takes in
+/// WebAssembly (printed with `-- --nocapture`; nothing asserted): what
+/// training in the page would cost per update. Measured in node on the
+/// 2-core machine under load (2026-12-22): 727 ms, and 788 ms built with
+/// `+simd128` (the `gemm` crate has no wasm SIMD kernels: its products
+/// run scalar there), against ≈ 15 ms natively.
+#[cfg(target_arch = "wasm32")]
+#[test]
+fn a_td3_update_at_batch_250_in_webassembly_takes() {
+    let k = 250;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut l = Td3::new(Td3Params::default(), NetShape::default(), k, &mut rng);
+    let g: Vec<f32> = (0..k * GRID_LEN).map(|_| if rng.random_bool(0.3) { 1.0 } else { -1.0 }).collect();
+    let v: Vec<f32> = (0..k * STATE_LEN).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let a: Vec<f32> = (0..k).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let (done, own) = (vec![0.0; k], vec![1.0; k]);
+    let batch =
+        BatchRef { grid: &g, s_b: &v, action: &a, reward: &a, next_grid: &g, next_s_b: &v, done: &done, own: &own };
+    l.update(&batch, &a, false);
+    let t0 = js_sys::Date::now();
+    for u in 0..4 {
+        l.update(&batch, &a, u % 2 == 1);
+    }
+    let ms = (js_sys::Date::now() - t0) / 4.0;
+    wasm_bindgen_test::console_log!("TD3 update, batch 250, WebAssembly (one thread, no SIMD): {ms:.1} ms");
+}
