@@ -1,15 +1,21 @@
 //! `sttw eval`: an exported actor on terrains under a robustness scenario
 //! (§5.1–5.2), with per-run plots (Fig. 8) and, for several runs, all
-//! trajectories of a terrain on one map (Figs. 12–14).
+//! trajectories of a terrain on one map (Figs. 12–14); with `--suite`, a
+//! split of the benchmark. The runs are [`sttw_core::eval`]'s: this reads
+//! the files, times the runs, draws the plots and prints.
 
 use super::terrain_arg::{load_terrain, StepWarner};
 use crate::plot::terrain_map::{draw_terrain_map, Trajectory};
+use crate::suite;
 use anyhow::{Context, Result};
-use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sttw_core::control::OnnxActor;
-use sttw_core::env::{run_episode, Env, EnvParams, Scenario};
+use sttw_core::env::{EnvParams, Scenario, TraceRow};
+use sttw_core::eval::{
+    evaluate_runway, evaluate_suite, Driver, Evaluation, Run, RunObserver, TerrainReport, TerrainRun,
+};
+use sttw_core::terrain::Terrain;
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -46,24 +52,6 @@ pub struct EvalArgs {
     pub plot_dir: Option<PathBuf>,
 }
 
-/// One evaluation episode.
-#[derive(Debug, Serialize)]
-pub struct EvalRun {
-    pub terrain: String,
-    pub scenario: &'static str,
-    pub seed: u64,
-    pub completed: bool,
-    pub termination: &'static str,
-    pub distance_m: f64,
-    pub sim_time_s: f64,
-    pub wall_time_s: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    runs: Vec<EvalRun>,
-}
-
 pub fn run(args: &EvalArgs) -> Result<()> {
     run_warning_to(args, &mut std::io::stderr())
 }
@@ -79,87 +67,103 @@ pub fn run_warning_to(args: &EvalArgs, warnings: &mut impl std::io::Write) -> Re
         anyhow::bail!("--controller {}: without --suite, eval drives the TD3 actor (use `sttw run --controller` or `sttw table2` for the baselines)", args.controller);
     }
     let bytes = super::files::read_policy(&args.policy)?;
-    let mut actor = OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?;
+    OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?;
     if let Some(d) = &args.plot_dir {
         std::fs::create_dir_all(d)?;
     }
-    // Seeds S … S + runs − 1 must all exist (no wrap to 0).
-    if args.seed.checked_add(args.runs.max(1) - 1).is_none() {
-        anyhow::bail!(
-            "--seed {} with --runs {}: the seeds would pass {} (u64's largest)",
-            args.seed,
-            args.runs,
-            u64::MAX
-        );
-    }
-    let mut runs = Vec::new();
-    let params = EnvParams::default();
+    let job = Evaluation {
+        driver: Driver { controller: "td3", actor_onnx: Some(&bytes) },
+        scenario: args.scenario,
+        seeds: suite::seeds(args.seed, args.runs)?,
+    };
+    let mut report = TerrainReport::default();
     let mut warner = StepWarner::default();
     for name in &args.terrain {
         let terrain = load_terrain(name)?;
-        warner.warn(warnings, name, &terrain, params.max_step_m);
-        let tname = terrain.name().to_string();
-        let mut env = Env::new(terrain, params, args.scenario).with_context(|| format!("environment on {name}"))?;
-        let mut overlays = Vec::new();
-        for k in 0..args.runs.max(1) {
-            let seed = args.seed + k;
-            let t0 = Instant::now();
-            let out = run_episode(&mut env, &mut actor, seed, args.plot_dir.is_some())?;
-            let wall = t0.elapsed().as_secs_f64();
-            if let Some(d) = &args.plot_dir {
-                let path = d.join(format!("{}_{}_{seed}.png", env.terrain().file_stem(), args.scenario.as_str()));
-                let title = format!(
-                    "td3 on {tname}, scenario {}, seed {seed}: {}",
-                    args.scenario.as_str(),
-                    out.termination.as_str()
-                );
-                crate::plot::episode::draw_episode(env.terrain(), &out.trace, &title, &path)?;
-                overlays.push(Trajectory {
-                    label: format!("seed {seed}: {}", out.termination.as_str()),
-                    points: out.trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
-                });
-            }
-            runs.push(EvalRun {
-                terrain: tname.clone(),
-                scenario: args.scenario.as_str(),
-                seed,
-                completed: out.completed,
-                termination: out.termination.as_str(),
-                distance_m: out.distance_m,
-                sim_time_s: out.sim_time_s,
-                wall_time_s: wall,
-            });
+        warner.warn(warnings, name, &terrain, EnvParams::default().max_step_m);
+        let mut observer = Observer::new(&terrain, args);
+        let runs =
+            evaluate_runway(&terrain, 0, &job, &mut observer).with_context(|| format!("evaluating on {name}"))?;
+        if let Some(e) = observer.error {
+            return Err(e);
+        }
+        for (run, wall_s) in runs.iter().zip(&observer.wall_s) {
+            report.runs.push(TerrainRun::of(run, terrain.name(), args.scenario, *wall_s));
         }
         // Figs. 12–14: every run's front-wheel trajectory on one map.
-        if let (Some(d), true) = (&args.plot_dir, overlays.len() > 1) {
-            let path = d.join(format!("{}_{}_all.png", env.terrain().file_stem(), args.scenario.as_str()));
-            draw_terrain_map(env.terrain(), &path, &overlays)?;
+        if let (Some(d), true) = (&args.plot_dir, observer.overlays.len() > 1) {
+            let path = d.join(format!("{}_{}_all.png", terrain.file_stem(), args.scenario.as_str()));
+            draw_terrain_map(&terrain, &path, &observer.overlays)?;
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string(&Report { runs })?);
+        println!("{}", serde_json::to_string(&report)?);
     } else {
-        for r in &runs {
-            println!(
-                "{:<10} {:<10} seed {:<3} {:<10} x = {:6.1} m after {:5.2} s ({:.0} ms wall)",
-                r.terrain,
-                r.scenario,
-                r.seed,
-                r.termination,
-                r.distance_m,
-                r.sim_time_s,
-                r.wall_time_s * 1e3
-            );
-        }
-        let passed = runs.iter().filter(|r| r.completed).count();
-        println!("passed {passed} of {}", runs.len());
+        print!("{}", report.table());
     }
     Ok(())
 }
 
+/// Times each run and, with `--plot-dir`, draws it (Fig. 8) and keeps its
+/// trajectory for the map of all runs.
+struct Observer<'a> {
+    terrain: &'a Terrain,
+    plot_dir: Option<&'a Path>,
+    scenario: Scenario,
+    started: Option<Instant>,
+    wall_s: Vec<f64>,
+    overlays: Vec<Trajectory>,
+    /// The first plot that could not be written.
+    error: Option<anyhow::Error>,
+}
+
+impl<'a> Observer<'a> {
+    fn new(terrain: &'a Terrain, args: &'a EvalArgs) -> Self {
+        Self {
+            terrain,
+            plot_dir: args.plot_dir.as_deref(),
+            scenario: args.scenario,
+            started: None,
+            wall_s: Vec::new(),
+            overlays: Vec::new(),
+            error: None,
+        }
+    }
+
+    fn plot(&mut self, run: &Run, trace: &[TraceRow], dir: &Path) -> Result<()> {
+        let (seed, scenario, end) = (run.seed, self.scenario.as_str(), run.termination.as_str());
+        let path = dir.join(format!("{}_{scenario}_{seed}.png", self.terrain.file_stem()));
+        let title = format!("td3 on {}, scenario {scenario}, seed {seed}: {end}", self.terrain.name());
+        crate::plot::episode::draw_episode(self.terrain, trace, &title, &path)?;
+        self.overlays.push(Trajectory {
+            label: format!("seed {seed}: {end}"),
+            points: trace.iter().map(|r| (r.front_x_m, r.front_y_m)).collect(),
+        });
+        Ok(())
+    }
+}
+
+impl RunObserver for Observer<'_> {
+    fn keeps_trace(&self) -> bool {
+        self.plot_dir.is_some()
+    }
+
+    fn before_run(&mut self, _runway: usize, _seed: u64) {
+        self.started = Some(Instant::now());
+    }
+
+    fn after_run(&mut self, run: &Run, trace: &[TraceRow]) {
+        self.wall_s.push(self.started.take().map_or(0.0, |t| t.elapsed().as_secs_f64()));
+        if let (Some(dir), None) = (self.plot_dir, &self.error) {
+            if let Err(e) = self.plot(run, trace, dir) {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
 /// `sttw eval --suite DIR`.
-fn run_suite(args: &EvalArgs, dir: &std::path::Path) -> Result<()> {
-    use crate::suite;
+fn run_suite(args: &EvalArgs, dir: &Path) -> Result<()> {
     sttw_core::controllers::controller_info(&args.controller)?;
     if args.plot_dir.is_some() {
         anyhow::bail!("--plot-dir: not with --suite (plot single runways with --terrain FILE)");
@@ -172,26 +176,15 @@ fn run_suite(args: &EvalArgs, dir: &std::path::Path) -> Result<()> {
         OnnxActor::from_bytes(b).with_context(|| format!("loading {}", args.policy.display()))?;
     }
     let s = suite::load_suite(dir)?;
-    let driver = suite::Driver { controller: &args.controller, actor_onnx: bytes.as_deref() };
-    let runs = suite::evaluate(
-        &suite::entries(&s),
-        &driver,
-        args.scenario,
-        args.runs,
-        args.seed,
-        args.threads.unwrap_or_else(suite::default_threads),
-    )?;
-    let report = suite::SuiteReport {
-        suite: dir.display().to_string(),
-        split: s.index.split.clone(),
-        controller: args.controller.clone(),
-        policy: bytes.is_some().then(|| args.policy.display().to_string()),
-        scenario: args.scenario.as_str(),
-        runs_per_runway: args.runs.max(1),
-        seed: args.seed,
-        groups: suite::summarise(&s.index, &runs),
-        runs,
+    let job = Evaluation {
+        driver: Driver { controller: &args.controller, actor_onnx: bytes.as_deref() },
+        scenario: args.scenario,
+        seeds: suite::seeds(args.seed, args.runs)?,
     };
+    let policy = bytes.is_some().then(|| args.policy.display().to_string());
+    let threads = args.threads.unwrap_or_else(suite::default_threads);
+    let report = evaluate_suite(&s, &dir.display().to_string(), policy.as_deref(), &job, threads)
+        .map_err(|e| suite::named(e, |i| s.index.runways.get(i).map(|r| r.file.clone())))?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {

@@ -35,9 +35,3 @@ pub(crate) fn scratch(name: &str) -> std::path::PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     d
 }
-
-/// Property-test cases: `STTW_FUZZ_CASES` where set (docs/limits.md), else `default`.
-#[cfg(test)]
-pub(crate) fn fuzz_cases(default: u32) -> u32 {
-    std::env::var("STTW_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
-}

@@ -147,9 +147,9 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
     let options =
         ControllerOptions { k_rid_deg_per_m: Some(args.k_rid), rrt_seed: args.seed, actor_onnx: actor.as_deref() };
     let built = build_controller(&args.controller, env, env.info(), &options).map_err(|e| match e {
-        ControllerError::NoActor => {
-            anyhow::anyhow!("--controller td3 needs --policy FILE.onnx (e.g. models/td3_actor.onnx)")
-        }
+        // The registry's one message, with the flag that gives the actor.
+        ControllerError::NoActor => anyhow::Error::new(e)
+            .context("--controller td3: give the actor with --policy FILE.onnx (e.g. models/td3_actor.onnx)"),
         e => e.into(),
     })?;
     if let Some(Err(e)) = built.plan.as_ref().map(|p| &p.result) {
