@@ -8,6 +8,7 @@ use std::process::Command;
 use sttw_core::env::Scenario;
 use sttw_core::eval::{
     evaluate_runway, evaluate_suite, parse_index, parse_runway, Driver, Evaluation, NoObserver, Seeds, Suite,
+    TerrainReport, TerrainRun,
 };
 use sttw_core::terrain::builtin;
 
@@ -15,10 +16,24 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn sttw_json(args: &[&str]) -> serde_json::Value {
+/// What `sttw ARGS` prints (one JSON line), as text: compared as text, a
+/// number is compared to the last digit (serde_json's parser may round).
+fn sttw_json(args: &[&str]) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_sttw")).current_dir(repo()).args(args).output().unwrap();
     assert!(out.status.success(), "sttw {args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
+    String::from_utf8(out.stdout).unwrap().trim_end().to_string()
+}
+
+/// `text` without its `"wall_time_s":…` fields (the one thing a clock sets).
+fn without_wall_time(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find(",\"wall_time_s\":") {
+        out += &rest[..i];
+        rest = &rest[i + 1..];
+        rest = &rest[rest.find(['}', ',']).unwrap()..];
+    }
+    out + rest
 }
 
 fn paper_suite() -> Suite {
@@ -49,14 +64,14 @@ fn sttw_eval_suite_json_is_the_cores_report_on_the_same_runways_and_seeds() {
         if let Some(p) = policy {
             args.extend(["--policy", p]);
         }
-        assert_eq!(sttw_json(&args), serde_json::to_value(&core).unwrap(), "{controller}");
+        assert_eq!(sttw_json(&args), serde_json::to_string(&core).unwrap(), "{controller}");
     }
 }
 
 #[test]
 fn sttw_eval_json_is_the_cores_runs_but_for_the_wall_clock() {
     let actor = std::fs::read(repo().join("models/td3_actor.onnx")).unwrap();
-    let mut cli = sttw_json(&[
+    let cli = sttw_json(&[
         "eval",
         "--policy",
         "models/td3_actor.onnx",
@@ -70,27 +85,18 @@ fn sttw_eval_json_is_the_cores_runs_but_for_the_wall_clock() {
         "5",
         "--json",
     ]);
-    let runs = cli["runs"].as_array_mut().unwrap();
-    assert_eq!(runs.len(), 4);
+    assert_eq!(cli.matches("\"wall_time_s\":").count(), 4, "{cli}");
     let job = Evaluation {
         driver: Driver { controller: "td3", actor_onnx: Some(&actor) },
         scenario: Scenario::Force,
         seeds: Seeds::new(5, 2).unwrap(),
     };
-    let mut core = Vec::new();
+    let mut core = TerrainReport::default();
     for name in ["test1", "test4"] {
         let t = builtin(name).unwrap();
-        core.extend(
-            evaluate_runway(&t, 0, &job, &mut NoObserver).unwrap().into_iter().map(|r| (t.name().to_string(), r)),
-        );
+        for r in evaluate_runway(&t, 0, &job, &mut NoObserver).unwrap() {
+            core.runs.push(TerrainRun::of(&r, t.name(), Scenario::Force, 0.0));
+        }
     }
-    for (c, (terrain, r)) in runs.iter_mut().zip(&core) {
-        assert!(c["wall_time_s"].as_f64().unwrap() > 0.0);
-        c.as_object_mut().unwrap().remove("wall_time_s");
-        let want = serde_json::json!({
-            "terrain": terrain, "scenario": "force", "seed": r.seed, "completed": r.completed,
-            "termination": r.termination, "distance_m": r.distance_m, "sim_time_s": r.sim_time_s,
-        });
-        assert_eq!(*c, want);
-    }
+    assert_eq!(without_wall_time(&cli), without_wall_time(&serde_json::to_string(&core).unwrap()));
 }
