@@ -92,7 +92,7 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
 mod tests {
     use super::*;
     use sttw_train::onnx_export::actor_to_onnx;
-    use sttw_train::{Learner, TchTd3, Td3Config};
+    use sttw_train::{Learner, LearnerConfig, TchTd3};
 
     fn scratch(name: &str) -> PathBuf {
         let d = crate::scratch(&format!("ensemble-{name}"));
@@ -107,7 +107,8 @@ mod tests {
         let mut members = Vec::new();
         for seed in 0..2 {
             tch::manual_seed(200 + seed);
-            let w = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
+            let w =
+                TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
             let p = dir.join(format!("a{seed}.onnx"));
             std::fs::write(&p, actor_to_onnx(&w)).unwrap();
             members.push(p);

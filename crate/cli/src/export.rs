@@ -71,7 +71,7 @@ pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8
 /// The learner of the checkpoint `ck`, loaded (on the CPU).
 pub fn load_learner(ck: &Path) -> Result<(sttw_train::TrainState, Box<dyn Learner>)> {
     let state = checkpoint::read_state(ck)?;
-    let mut learner = build_learner(state.algo, state.config, state.algo_config, state.net, tch::Device::Cpu);
+    let mut learner = build_learner(&state.config, state.net, tch::Device::Cpu);
     learner.load(ck)?;
     Ok((state, learner))
 }
@@ -129,13 +129,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
         None => None,
     };
-    // The recipe the run went on with (runs from before config files: what
-    // their state records).
-    let run_dir = ck.parent().filter(|d| checkpoint::find(d).is_some()).unwrap_or(&ck);
-    let recipe = match super::train::run_config(run_dir)? {
-        Some(c) => c,
-        None => sttw_train::TrainConfig::from_state(&state),
-    };
+    // The recipe the checkpoint was trained with (its state keeps it).
+    let recipe = &state.config;
     let s = state.net;
     let meta = serde_json::json!({
         "model": args.out.file_name().map(|n| n.to_string_lossy().to_string()),
@@ -148,10 +143,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             s.conv_out_len(), s.fc1, s.fc2, s.fc1 + s.fc2, s.fc3, s.max_torque_nm
         ),
         "net": s,
-        "algo": state.algo,
-        "reward": state.reward,
+        "algo": recipe.run.algo,
+        "reward": recipe.run.reward,
         "recipe": recipe,
-        "seed": state.seed,
+        "seed": recipe.run.seed,
         "terrain": state.terrain,
         "episodes": state.episodes,
         "total_steps": state.total_steps,
@@ -164,7 +159,6 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "avg30_max_distance_m": state.avg_max_distance_m(),
         "export_max_error_nm": err,
         "averaged_checkpoints": averaged,
-        "init_actor": state.init_actor,
         "evaluation_file": evaluation_file,
     });
     let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));

@@ -108,7 +108,7 @@ fn passes(s: &Suite, onnx: &[u8], threads: usize) -> Result<u64> {
 }
 
 pub fn run(args: &SelectArgs) -> Result<()> {
-    let Some(cfg) = super::train::run_config(&args.run)? else {
+    let Some(cfg) = sttw_train::setup::run_config(&args.run)? else {
         bail!("{}: no config.toml (a run of `sttw train --config`)", args.run.display());
     };
     let rule = cfg.select.clone();

@@ -168,7 +168,7 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
         for (arm, (path, _)) in arms.iter().zip(&configs) {
             k += 1;
             let dir = run_dir(&args.out, arm, seed);
-            let done = super::train::episodes_done(&dir);
+            let done = sttw_train::setup::episodes_done(&dir);
             if done >= args.episodes {
                 eprintln!("[{k}/{total}] {} seed {seed}: done ({done} episodes)", arm.name);
                 continue;
@@ -277,7 +277,7 @@ fn report(args: &StudyArgs) -> Result<()> {
     let out_dir = args.report_dir.clone().unwrap_or_else(|| args.out.clone());
     std::fs::create_dir_all(&out_dir)?;
     let mut rows = Vec::new();
-    let mut bands: Vec<(String, Vec<(f64, f64, f64)>, Vec<(f64, f64, f64)>)> = Vec::new();
+    let mut bands: Vec<(String, Band, Band)> = Vec::new();
     for arm in &arms {
         let mut runs = Vec::new();
         for seed in 0..args.seeds {

@@ -5,14 +5,14 @@
 use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_train::td3::TchTd3;
-use sttw_train::{onnx_export, tch_nets, update_timing, Learner, NetSpec, Td3Config};
+use sttw_train::{onnx_export, tch_nets, update_timing, Learner, LearnerConfig, NetSpec};
 
 /// Profile of the tract actor : the whole
 /// graph, then with the cross-channel normalisation bypassed.
 fn profile_tract_actor_inference() {
     use prost::Message;
     tch::manual_seed(1);
-    let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
     let bytes = onnx_export::actor_to_onnx(&learner.actor_weights().unwrap());
     let mut model = tract_onnx::pb::ModelProto::decode(bytes.as_slice()).unwrap();
     let g = model.graph.as_mut().unwrap();
@@ -77,7 +77,7 @@ fn profile_update_pieces() {
     eprintln!("LRN (definition) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm_sliced(&x, &spec)));
     eprintln!("no LRN (identity) fwd+bwd: {:.3} ms", time(&|| &x * 1.0));
     let vs = tch::nn::VarStore::new(Device::Cpu);
-    let critic = tch_nets::CriticNet::new(&vs.root(), spec, false);
+    let critic = tch_nets::CriticNet::new(&vs.root(), spec);
     let batch = update_timing::synthetic_batch(250, 1);
     let g = tch_nets::grid_tensor(&batch.grid, Device::Cpu);
     let sb = tch_nets::rows_tensor(&batch.s_b, 10, Device::Cpu);
@@ -93,7 +93,7 @@ fn profile_update_pieces() {
         let _ = tch::no_grad(|| critic.forward(&g, &sb, &a));
     }
     eprintln!("critic fwd (no grad): {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
-    eprintln!("one update: {:.2} ms", update_timing::median_update_ms(Td3Config::default(), spec, 9));
+    eprintln!("one update: {:.2} ms", update_timing::median_update_ms(LearnerConfig::default(), spec, 9));
 }
 
 fn main() {

@@ -7,11 +7,11 @@ use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_train::onnx_export::actor_to_onnx;
 use sttw_train::update_timing::UpdateWorkload;
-use sttw_train::{Learner, NetSpec, Td3Config};
+use sttw_train::{Learner, LearnerConfig, NetSpec};
 
 fn td3(c: &mut Criterion) {
     tch::set_num_threads(1);
-    let mut w = UpdateWorkload::new(Td3Config::default(), NetSpec::default());
+    let mut w = UpdateWorkload::new(LearnerConfig::default(), NetSpec::default());
     c.bench_function("td3_update_batch250", |b| b.iter(|| w.step()));
     let bytes = actor_to_onnx(&w.learner.actor_weights().expect("the actor's weights"));
     let mut actor = OnnxActor::from_bytes(&bytes).expect("exported actor loads");

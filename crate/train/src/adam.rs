@@ -2,11 +2,26 @@
 //! cannot save its moment estimates: with them in a `VarStore` a resumed
 //! run continues exactly, with nothing reset.
 
-use super::config::AdamConfig;
 use super::TrainError;
 use std::path::Path;
 use tch::nn::VarStore;
 use tch::Tensor;
+
+/// Adam's constants (PyTorch's and MATLAB's defaults; the paper names only
+/// the learning rates, which are config keys: `tuning.actor_lr`,
+/// `learner.critic1_lr`, `learner.critic2_lr`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdamParams {
+    pub beta1: f64,
+    pub beta2: f64,
+    pub eps: f64,
+}
+
+impl Default for AdamParams {
+    fn default() -> Self {
+        Self { beta1: 0.9, beta2: 0.999, eps: 1e-8 }
+    }
+}
 
 /// Adam over a fixed list of parameters.
 #[derive(Debug)]
@@ -19,14 +34,14 @@ pub struct Adam {
     state: VarStore,
     steps_tensor: Tensor,
     lr: f64,
-    cfg: AdamConfig,
+    constants: AdamParams,
     /// Steps taken (bias correction).
     pub steps: u64,
 }
 
 impl Adam {
     /// Adam for every trainable variable of `vs`.
-    pub fn new(vs: &VarStore, lr: f64, cfg: AdamConfig) -> Self {
+    pub fn new(vs: &VarStore, lr: f64, constants: AdamParams) -> Self {
         let params = vs.trainable_variables();
         let state = VarStore::new(vs.device());
         let root = state.root();
@@ -37,7 +52,7 @@ impl Adam {
             v.push(root.zeros_no_train(&format!("v{i}"), &p.size()));
         }
         let steps_tensor = root.add("steps", Tensor::zeros([1], (tch::Kind::Int64, vs.device())), false);
-        Self { params, m, v, state, steps_tensor, lr, cfg, steps: 0 }
+        Self { params, m, v, state, steps_tensor, lr, constants, steps: 0 }
     }
 
     /// Zeroes the gradients, back-propagates `loss`, takes one Adam step.
@@ -53,8 +68,8 @@ impl Adam {
         loss.backward();
         self.steps += 1;
         let t = self.steps as i32;
-        let bc1 = 1.0 - self.cfg.beta1.powi(t);
-        let bc2 = 1.0 - self.cfg.beta2.powi(t);
+        let bc1 = 1.0 - self.constants.beta1.powi(t);
+        let bc2 = 1.0 - self.constants.beta2.powi(t);
         tch::no_grad(|| {
             for ((p, m), v) in self.params.iter_mut().zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
                 let g = p.grad();
@@ -62,10 +77,10 @@ impl Adam {
                     continue;
                 }
                 // m ← β1 m + (1 − β1) g;  v ← β2 v + (1 − β2) g²
-                let _ = m.lerp_(&g, 1.0 - self.cfg.beta1);
-                let _ = v.lerp_(&g.square(), 1.0 - self.cfg.beta2);
+                let _ = m.lerp_(&g, 1.0 - self.constants.beta1);
+                let _ = v.lerp_(&g.square(), 1.0 - self.constants.beta2);
                 // p ← p − lr · m̂ / (√v̂ + ε)
-                let denom = (&*v / bc2).sqrt() + self.cfg.eps;
+                let denom = (&*v / bc2).sqrt() + self.constants.eps;
                 let _ = p.addcdiv_(&(&*m * (-self.lr / bc1)), &denom);
             }
         });

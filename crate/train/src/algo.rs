@@ -1,16 +1,16 @@
 //! Which algorithm trains (§5.4 compares TD3 with DDPG, SAC and DDQN on the
 //! same networks) and the settings only the others need. Every setting of
 //! the shared machinery (γ, batch, τ, learning rates, replay, noise) stays
-//! in [`super::Td3Config`], so the arms of a comparison differ only where
-//! the algorithms do.
+//! in the config's `[learner]` and `[tuning]` sections, so the arms of a
+//! comparison differ only where the algorithms do (`learner.algo`).
 
 use super::backend::Learner;
-use super::config::Td3Config;
 use super::ddpg::TchDdpg;
 use super::ddqn::TchDdqn;
 use super::net_spec::NetSpec;
 use super::sac::TchSac;
 use super::td3::TchTd3;
+use super::train_config::{LearnerConfig, TrainConfig};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -41,17 +41,18 @@ impl Algo {
 
     /// Actor updates every this many critic updates: TD3's delay from the
     /// config (§3.5: 2); the others update both every time.
-    pub fn policy_delay(self, cfg: &Td3Config) -> u64 {
+    pub fn policy_delay(self, learner: &LearnerConfig) -> u64 {
         match self {
-            Algo::Td3 => cfg.policy_delay,
+            Algo::Td3 => learner.policy_delay,
             _ => 1,
         }
     }
 }
 
-/// Settings only SAC and DDQN have (none in the paper; the usual defaults).
+/// Settings only SAC and DDQN have (none in the paper; the usual defaults):
+/// the `[learner.algo]` subsection, fixed for the life of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct AlgoConfig {
     /// SAC's initial temperature α.
     pub sac_init_alpha: f64,
@@ -84,18 +85,15 @@ impl Default for AlgoConfig {
     }
 }
 
-/// A fresh learner of `algo` (networks initialised from tch's global seed).
-pub fn build_learner(
-    algo: Algo,
-    cfg: Td3Config,
-    extra: AlgoConfig,
-    spec: NetSpec,
-    device: tch::Device,
-) -> Box<dyn Learner> {
-    match algo {
-        Algo::Td3 => Box::new(TchTd3::new(cfg, spec, device)),
-        Algo::Ddpg => Box::new(TchDdpg::new(cfg, spec, device)),
-        Algo::Sac => Box::new(TchSac::new(cfg, extra, spec, device)),
-        Algo::Ddqn => Box::new(TchDdqn::new(cfg, extra, spec, device)),
-    }
+/// A fresh learner of `cfg.run.algo` with `cfg`'s learner settings and
+/// tuning (networks initialised from tch's global seed).
+pub fn build_learner(cfg: &TrainConfig, spec: NetSpec, device: tch::Device) -> Box<dyn Learner> {
+    let mut learner: Box<dyn Learner> = match cfg.run.algo {
+        Algo::Td3 => Box::new(TchTd3::new(cfg.learner, spec, device)),
+        Algo::Ddpg => Box::new(TchDdpg::new(cfg.learner, spec, device)),
+        Algo::Sac => Box::new(TchSac::new(cfg.learner, spec, device)),
+        Algo::Ddqn => Box::new(TchDdqn::new(cfg.learner, spec, device)),
+    };
+    learner.retune(&cfg.tuning);
+    learner
 }

@@ -6,6 +6,7 @@
 
 use super::net_spec::{ActorWeights, STATE_LEN};
 use super::replay_buffer::Batch;
+use super::train_config::TuningConfig;
 use super::TrainError;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
@@ -63,16 +64,11 @@ pub trait Learner {
     /// numbers; `update_actor` follows the policy delay.
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats;
 
-    /// Changes τ of the soft target updates (a resumed run may use another).
-    fn set_tau(&mut self, tau: f64);
-
-    /// Changes the actor's learning rate (a resumed run may use another);
-    /// algorithms without a separate actor ignore it.
-    fn set_actor_lr(&mut self, _lr: f64) {}
-
-    /// Changes the TD3+BC weight ([`super::Td3Config::bc_alpha`]);
-    /// algorithms without it ignore it.
-    fn set_bc_alpha(&mut self, _alpha: f64) {}
+    /// Takes a run's [`TuningConfig`] (τ, the actor's learning rate,
+    /// TD3+BC's α: what a resumed run may change); each algorithm uses the
+    /// ones it has. The trainer calls it whenever its state's tuning is
+    /// set, so the learner always runs at the state's values.
+    fn retune(&mut self, tuning: &TuningConfig);
 
     /// Writes networks and optimiser states into the directory `dir`.
     fn save(&self, dir: &Path) -> Result<(), TrainError>;
@@ -82,19 +78,6 @@ pub trait Learner {
 
     /// The actor's weights, for export (an error for a value-based agent).
     fn actor_weights(&self) -> Result<ActorWeights, TrainError>;
-
-    /// Sets actor and target actor to `w` (a run started from an exported
-    /// actor, `sttw train --init-actor`). Only deterministic actors of the
-    /// exported structure can take it: an error for the others.
-    fn init_actor(&mut self, _w: &ActorWeights) -> Result<(), TrainError> {
-        Err(TrainError::Backend("this algorithm cannot start from an exported actor (only TD3 can)".into()))
-    }
-
-    /// While frozen, updates train the critics and move the targets but
-    /// leave the actor as it is: critics learned from scratch under a
-    /// given actor must first learn its values before their gradient may
-    /// change it. Algorithms without the option ignore it.
-    fn set_actor_frozen(&mut self, _frozen: bool) {}
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -113,14 +96,8 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
         (**self).update(batch, noise, update_actor)
     }
-    fn set_tau(&mut self, tau: f64) {
-        (**self).set_tau(tau)
-    }
-    fn set_actor_lr(&mut self, lr: f64) {
-        (**self).set_actor_lr(lr)
-    }
-    fn set_bc_alpha(&mut self, alpha: f64) {
-        (**self).set_bc_alpha(alpha)
+    fn retune(&mut self, tuning: &TuningConfig) {
+        (**self).retune(tuning)
     }
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
         (**self).save(dir)
@@ -130,11 +107,5 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         (**self).actor_weights()
-    }
-    fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
-        (**self).init_actor(w)
-    }
-    fn set_actor_frozen(&mut self, frozen: bool) {
-        (**self).set_actor_frozen(frozen)
     }
 }

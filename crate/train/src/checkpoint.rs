@@ -3,6 +3,10 @@
 //! over `RUN/checkpoint/` (the previous one kept as `checkpoint.old` until
 //! the rename is done). A run killed at any instant leaves either the old
 //! or the new checkpoint whole.
+//!
+//! `state.json` carries a `format_version` ([`STATE_FORMAT_VERSION`]); a
+//! checkpoint of any other layout is refused by name rather than
+//! translated, so a run never goes on under settings it did not have.
 
 use super::trainer::TrainState;
 use super::TrainError;
@@ -13,9 +17,11 @@ const TMP: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 pub const STATE_JSON: &str = "state.json";
 pub const REPLAY_BIN: &str = "replay.bin";
-/// Other runs' transitions a run draws a fixed share of its mini-batches
-/// from (`--seed-replay-share`), apart from its own ring.
-pub const FOREIGN_BIN: &str = "foreign.bin";
+/// The layout of `state.json` this build reads and writes. 1: every
+/// checkpoint before the state held the run's whole config (no
+/// `format_version` key; its learner and schedule in their own layouts);
+/// 2: the state holds the [`crate::TrainConfig`] as `config`.
+pub const STATE_FORMAT_VERSION: u64 = 2;
 
 /// Writes a checkpoint of `run` through `write`, which fills the directory
 /// it is given (the state file is written after it).
@@ -49,78 +55,51 @@ pub fn find(run: &Path) -> Option<PathBuf> {
     [run.join(CHECKPOINT), run.join(OLD)].into_iter().find(|d| d.join(STATE_JSON).is_file())
 }
 
-/// Reads a checkpoint's state.
+/// Reads a checkpoint's state, refusing one of another format by the name
+/// of its run.
 pub fn read_state(checkpoint: &Path) -> Result<TrainState, TrainError> {
     let path = checkpoint.join(STATE_JSON);
     let text = std::fs::read_to_string(&path)?;
     let json = |e: serde_json::Error| TrainError::Json { path: path.display().to_string(), message: e.to_string() };
     let raw: serde_json::Value = serde_json::from_str(&text).map_err(json)?;
-    if let Some(what) = removed_setting(&raw, checkpoint) {
-        return Err(TrainError::Checkpoint(format!(
-            "{} was trained with {what}, which this build no longer has (docs/log/2026-12-18-flags-removed.md); resume it with the build before the removal (commit 45c03b6)",
-            checkpoint.display()
-        )));
+    // No key: the layout before versions, format 1.
+    let found = raw.get("format_version").map_or(Some(1), serde_json::Value::as_u64).unwrap_or(0);
+    if found != STATE_FORMAT_VERSION {
+        return Err(TrainError::Format {
+            run: run_of(checkpoint).display().to_string(),
+            found,
+            wanted: STATE_FORMAT_VERSION,
+        });
     }
     serde_json::from_value(raw).map_err(json)
 }
 
-/// A setting of earlier builds, since removed, that a checkpoint's state
-/// (`raw`) uses: resuming without it would silently train another run
-/// (other critics, another anchor, other draws). `None` where it uses none.
-fn removed_setting(raw: &serde_json::Value, checkpoint: &Path) -> Option<String> {
-    let (config, schedule) = (&raw["config"], &raw["schedule"]);
-    if let Some(n) = config["critic_count"].as_u64().filter(|&n| n != 2) {
-        return Some(format!("{n} critics (--critics)"));
+/// The run directory a checkpoint directory belongs to (itself when it is
+/// not one of a run's: an averaged actor's scratch checkpoint).
+fn run_of(checkpoint: &Path) -> &Path {
+    match (checkpoint.file_name().and_then(|n| n.to_str()), checkpoint.parent()) {
+        (Some(CHECKPOINT | OLD), Some(run)) => run,
+        _ => checkpoint,
     }
-    if config["critic_min"].as_str().is_some_and(|m| m != "all") {
-        return Some("--critic-min halves".into());
-    }
-    if config["critic_layer_norm"].as_bool() == Some(true) {
-        return Some("layer-normalised critics (--critic-layer-norm)".into());
-    }
-    if schedule["generated_terrain_priority_floor"].as_f64().is_some_and(|f| f > 0.0) {
-        return Some("prioritised generated terrains (--generated-terrain-priority)".into());
-    }
-    if !schedule["explore_start_min_x_m"].is_null() {
-        return Some("an exploring-start floor (--explore-start-min-x-m)".into());
-    }
-    if !raw["bc_reference"].is_null() || checkpoint.join(super::td3::BC_REFERENCE_FILE).is_file() {
-        return Some("a fixed TD3+BC anchor (--bc-reference)".into());
-    }
-    None
 }
 
 #[cfg(test)]
-mod removed_settings_tests {
+mod format_tests {
     use super::*;
 
     #[test]
-    fn a_checkpoint_that_used_a_removed_setting_is_refused_by_name() {
-        let dir = std::env::temp_dir().join(format!("sttw-removed-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        // The committed model's last checkpoint's state: none of them.
-        let ok: serde_json::Value =
-            serde_json::from_str(include_str!("../../cli/tests/fixtures/state-before-config-files.json")).unwrap();
-        let write = |v: &serde_json::Value| std::fs::write(dir.join(STATE_JSON), v.to_string()).unwrap();
-        write(&ok);
-        assert!(read_state(&dir).is_ok());
-        for (section, key, value, named) in [
-            ("config", "critic_count", serde_json::json!(4), "4 critics"),
-            ("config", "critic_min", serde_json::json!("halves"), "--critic-min"),
-            ("config", "critic_layer_norm", serde_json::json!(true), "layer-normalised"),
-            ("schedule", "generated_terrain_priority_floor", serde_json::json!(0.05), "prioritised"),
-            ("schedule", "explore_start_min_x_m", serde_json::json!(45.0), "exploring-start floor"),
-        ] {
-            let mut v = ok.clone();
-            v[section][key] = value;
-            write(&v);
-            let e = read_state(&dir).unwrap_err().to_string();
-            assert!(e.contains(named) && e.contains("no longer has"), "{key}: {e}");
-        }
-        let mut v = ok.clone();
-        v["bc_reference"] = serde_json::json!("models/x.onnx");
-        write(&v);
-        assert!(read_state(&dir).unwrap_err().to_string().contains("fixed TD3+BC anchor"));
-        let _ = std::fs::remove_dir_all(dir);
+    fn a_checkpoint_of_another_format_is_refused_by_the_name_of_its_run() {
+        let run = std::env::temp_dir().join(format!("sttw-format-{}", std::process::id()));
+        let ck = run.join(CHECKPOINT);
+        std::fs::create_dir_all(&ck).unwrap();
+        // The layout before versions (the old chain's states): no key.
+        let v1 = r#"{"config": {"gamma": 0.998, "foreign_share": 0.5}, "schedule": {"actor_frozen_updates": 0}, "seed": 53, "terrain": "training", "episodes": 2131}"#;
+        std::fs::write(ck.join(STATE_JSON), v1).unwrap();
+        let e = read_state(&ck).unwrap_err().to_string();
+        assert_eq!(e, format!("{} was written by format 1; this build reads format 2: start a new run", run.display()));
+        std::fs::write(ck.join(STATE_JSON), r#"{"format_version": 3}"#).unwrap();
+        let e = read_state(&ck).unwrap_err().to_string();
+        assert!(e.contains("written by format 3; this build reads format 2"), "{e}");
+        let _ = std::fs::remove_dir_all(run);
     }
 }

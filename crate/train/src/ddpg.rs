@@ -7,12 +7,12 @@
 use super::actor_critic::{
     actor, critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
 };
-use super::adam::Adam;
+use super::adam::{Adam, AdamParams};
 use super::backend::{Learner, UpdateStats};
-use super::config::{AdamConfig, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
+use super::train_config::{LearnerConfig, TuningConfig};
 use super::TrainError;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
@@ -23,7 +23,8 @@ const FILES: [&str; 6] =
 
 #[derive(Debug)]
 pub struct TchDdpg {
-    cfg: Td3Config,
+    learner: LearnerConfig,
+    tuning: TuningConfig,
     device: Device,
     actor: Owned<ActorNet>,
     actor_target: Owned<ActorNet>,
@@ -36,17 +37,20 @@ pub struct TchDdpg {
 }
 
 impl TchDdpg {
-    /// Fresh networks; the critic learns at TD3's first critic rate.
-    pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
+    /// Fresh networks; the critic learns at TD3's first critic rate; the
+    /// paper's tuning until [`Learner::retune`].
+    pub fn new(learner: LearnerConfig, spec: NetSpec, device: Device) -> Self {
+        let tuning = TuningConfig::default();
         let (a, at) = (actor(device, spec), actor(device, spec));
         let (c, ct) = (critic(device, spec), critic(device, spec));
-        let adam = AdamConfig::default();
-        let actor_opt = Adam::new(&a.vs, cfg.actor_lr, adam);
-        let critic_opt = Adam::new(&c.vs, cfg.critic1_lr, adam);
+        let adam = AdamParams::default();
+        let actor_opt = Adam::new(&a.vs, tuning.actor_lr, adam);
+        let critic_opt = Adam::new(&c.vs, learner.critic1_lr, adam);
         let actor_sync = Target::of(&at.vs, &a.vs);
         let critic_sync = Target::of(&ct.vs, &c.vs);
         Self {
-            cfg,
+            learner,
+            tuning,
             device,
             actor: a,
             actor_target: at,
@@ -70,7 +74,7 @@ impl Learner for TchDdpg {
         let t = BatchTensors::of(batch, self.device);
         let y = tch::no_grad(|| {
             let a2 = self.actor_target.net.forward(&t.s2_a, &t.s2_b);
-            &t.r + (1.0 - &t.done) * self.cfg.gamma * self.critic_target.net.forward(&t.s2_a, &t.s2_b, &a2)
+            &t.r + (1.0 - &t.done) * self.learner.gamma * self.critic_target.net.forward(&t.s2_a, &t.s2_b, &a2)
         });
         let (critic_loss, mean_q) =
             regress_critics(std::slice::from_ref(&self.critic), std::slice::from_mut(&mut self.critic_opt), &t, &y);
@@ -83,14 +87,15 @@ impl Learner for TchDdpg {
                 opt.minimize(&loss);
                 loss.double_value(&[]) as f32
             }));
-            self.actor_sync.soft_update(self.cfg.tau);
-            self.critic_sync.soft_update(self.cfg.tau);
+            self.actor_sync.soft_update(self.tuning.tau);
+            self.critic_sync.soft_update(self.tuning.tau);
         }
         UpdateStats { critic_loss, actor_loss, mean_q }
     }
 
-    fn set_tau(&mut self, tau: f64) {
-        self.cfg.tau = tau;
+    fn retune(&mut self, tuning: &TuningConfig) {
+        self.tuning = *tuning;
+        self.actor_opt.set_lr(tuning.actor_lr);
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {

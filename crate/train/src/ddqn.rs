@@ -8,13 +8,13 @@
 //! steps of 0.2), so the replay buffer is shared.
 
 use super::actor_critic::{load_stores, save_stores, BatchTensors, Owned, Target};
-use super::adam::Adam;
+use super::adam::{Adam, AdamParams};
 use super::algo::AlgoConfig;
 use super::backend::{ExploreDraw, Learner, UpdateStats};
-use super::config::{AdamConfig, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, QValuesNet};
+use super::train_config::{LearnerConfig, TuningConfig};
 use super::TrainError;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
@@ -24,8 +24,10 @@ const FILES: [&str; 3] = ["q.ot", "q_target.ot", "adam_q.ot"];
 
 #[derive(Debug)]
 pub struct TchDdqn {
-    cfg: Td3Config,
+    learner: LearnerConfig,
+    /// `learner.algo` with at least two actions.
     extra: AlgoConfig,
+    tuning: TuningConfig,
     device: Device,
     q: Owned<QValuesNet>,
     q_target: Owned<QValuesNet>,
@@ -34,13 +36,17 @@ pub struct TchDdqn {
 }
 
 impl TchDdqn {
-    pub fn new(cfg: Td3Config, extra: AlgoConfig, spec: NetSpec, device: Device) -> Self {
+    /// A fresh Q network of `learner.algo`'s actions, at the paper's tuning
+    /// until [`Learner::retune`].
+    pub fn new(learner: LearnerConfig, spec: NetSpec, device: Device) -> Self {
+        let extra = learner.algo;
         let n = extra.ddqn_actions.max(2);
         let q = Owned::build(device, |p| QValuesNet::new(p, spec, n));
         let q_target = Owned::build(device, |p| QValuesNet::new(p, spec, n));
-        let opt = Adam::new(&q.vs, cfg.critic1_lr, AdamConfig::default());
+        let opt = Adam::new(&q.vs, learner.critic1_lr, AdamParams::default());
         let sync = Target::of(&q_target.vs, &q.vs);
-        Self { cfg, extra: AlgoConfig { ddqn_actions: n, ..extra }, device, q, q_target, opt, sync }
+        let extra = AlgoConfig { ddqn_actions: n, ..extra };
+        Self { learner, extra, tuning: TuningConfig::default(), device, q, q_target, opt, sync }
     }
 
     fn n(&self) -> usize {
@@ -97,12 +103,12 @@ impl Learner for TchDdqn {
         let y = tch::no_grad(|| {
             let best = self.q.net.forward(&t.s2_a, &t.s2_b).argmax(1, true);
             let q2 = self.q_target.net.forward(&t.s2_a, &t.s2_b).gather(1, &best, false);
-            &t.r + (1.0 - &t.done) * self.cfg.gamma * q2
+            &t.r + (1.0 - &t.done) * self.learner.gamma * q2
         });
         let q = self.q.net.forward(&t.s_a, &t.s_b).gather(1, &idx, false);
         let loss = (&y - &q).square().mean(None);
         self.opt.minimize(&loss);
-        self.sync.soft_update(self.cfg.tau);
+        self.sync.soft_update(self.tuning.tau);
         UpdateStats {
             critic_loss: loss.double_value(&[]) as f32,
             actor_loss: None,
@@ -110,8 +116,8 @@ impl Learner for TchDdqn {
         }
     }
 
-    fn set_tau(&mut self, tau: f64) {
-        self.cfg.tau = tau;
+    fn retune(&mut self, tuning: &TuningConfig) {
+        self.tuning = *tuning;
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {

@@ -1,11 +1,29 @@
-//! What can go wrong while training, checkpointing or exporting.
+//! What can go wrong while setting up, training, checkpointing or exporting.
 
+use super::train_config::ConfigError;
 use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum TrainError {
-    #[error("bad training setting `{field}` = {value}: {rule}")]
-    BadConfig { field: &'static str, value: f64, rule: &'static str },
+    /// A recipe that cannot be read or breaks a rule (names `section.key`).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A run directory whose checkpoint another layout of `state.json`
+    /// wrote: refused, never translated.
+    #[error("{run} was written by format {found}; this build reads format {wanted}: start a new run")]
+    Format { run: String, found: u64, wanted: u64 },
+    #[error("{dir} already holds a run; pass --resume to continue it")]
+    RunExists { dir: String },
+    #[error("a new run needs its recipe (--config, e.g. experiments/paper.toml)")]
+    NoRecipe,
+    /// A resumed run's recipe changes a key the run keeps for life.
+    #[error("resuming {dir}: {reason}")]
+    Resume { dir: String, reason: ConfigError },
+    #[error("resuming {dir}: the run trains on `{was}`, and run.terrain `{key}` is `{now}`")]
+    TerrainChanged { dir: String, was: String, key: String, now: String },
+    /// A terrain that `run.terrain` names and that cannot be read.
+    #[error("run.terrain `{name}`: {message}")]
+    Terrain { name: String, message: String },
     #[error("environment: {0}")]
     Env(#[from] sttw_core::env::EnvError),
     #[error("I/O: {0}")]

@@ -1,7 +1,7 @@
-//! Reads an actor back from the ONNX graph [`super::onnx_export`] writes, so
-//! that a run can start from a committed model (`sttw train --init-actor`)
-//! when the run directory it came from is gone: the `.onnx` is the one
-//! artefact that is kept in git.
+//! Reads an actor back from the ONNX graph [`super::onnx_export`] writes:
+//! the weights of a run's actor snapshots (`sttw select` averages them) and
+//! of the members of an output average (`sttw ensemble`). The `.onnx` is
+//! what a run keeps for good, and what git keeps of a model.
 //!
 //! Only graphs of our own exporter are accepted: the weights are found by
 //! the initializer names it uses, and every shape and constant (the LRN
@@ -20,7 +20,7 @@ use tract_onnx::pb;
 const CONSTANT_TOLERANCE: f32 = 1e-6;
 
 fn refuse(message: String) -> TrainError {
-    TrainError::Backend(format!("initial actor: {message}"))
+    TrainError::Backend(format!("exported actor: {message}"))
 }
 
 /// The actor weights of the ONNX model `bytes`, checked against `spec`.

@@ -199,43 +199,13 @@ impl ReplayBuffer {
         self.next = keep % capacity;
     }
 
-    /// Appends every transition of `other`, oldest first, marked as not
-    /// the actor's own (so TD3+BC never anchors to them): another run's
-    /// experience for the critics, a fine-tune's first replay
-    /// (`sttw train --seed-replay`). Overwrites the oldest once full.
-    pub fn append_as_foreign(&mut self, other: &ReplayBuffer) {
-        let oldest = if other.len == other.capacity { other.next } else { 0 };
-        for k in 0..other.len {
-            let j = (oldest + k) % other.len;
-            let i = self.take_slot();
-            self.grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]
-                .copy_from_slice(&other.grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
-            self.next_grid[i * GRID_BYTES..(i + 1) * GRID_BYTES]
-                .copy_from_slice(&other.next_grid[j * GRID_BYTES..(j + 1) * GRID_BYTES]);
-            self.s_b[i * STATE_LEN..(i + 1) * STATE_LEN]
-                .copy_from_slice(&other.s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
-            self.next_s_b[i * STATE_LEN..(i + 1) * STATE_LEN]
-                .copy_from_slice(&other.next_s_b[j * STATE_LEN..(j + 1) * STATE_LEN]);
-            self.action[i] = other.action[j];
-            self.reward[i] = other.reward[j];
-            self.end_flags[i] = other.end_flags[j] | DEMO_BIT;
-        }
-    }
-
     /// `k` transitions drawn uniformly with replacement (§3.5 step 4).
     pub fn sample(&self, k: usize, rng: &mut impl Rng, out: &mut Batch) {
         out.resize(k);
-        self.sample_rows(0..k, rng, out);
-    }
-
-    /// Fills rows `rows` of `out` (already [`Batch::resize`]d) with
-    /// transitions drawn uniformly with replacement: a mini-batch drawn
-    /// from two buffers in fixed shares.
-    pub fn sample_rows(&self, rows: std::ops::Range<usize>, rng: &mut impl Rng, out: &mut Batch) {
         if self.len == 0 {
             return;
         }
-        for b in rows {
+        for b in 0..k {
             let i = rng.random_range(0..self.len);
             unpack(&self.grid[i * GRID_BYTES..], &mut out.grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
             unpack(&self.next_grid[i * GRID_BYTES..], &mut out.next_grid[b * GRID_LEN..(b + 1) * GRID_LEN]);
@@ -486,38 +456,5 @@ mod tests {
         }
         c.set_capacity_keep_newest(8);
         assert_eq!((c.len(), c.capacity(), c.action.clone()), (4, 8, vec![0.0, 1.0, 2.0, 3.0]));
-    }
-
-    #[test]
-    fn another_runs_buffer_appends_in_order_and_as_foreign() {
-        // A wrapped source: capacity 4 after 6 pushes holds 2..=5.
-        let mut src = ReplayBuffer::new(4);
-        push_n(&mut src, 6);
-        let mut b = ReplayBuffer::new(7);
-        push_n(&mut b, 2);
-        b.append_as_foreign(&src);
-        assert_eq!(b.len(), 6);
-        assert_eq!(b.reward, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0], "oldest first, after what was there");
-        // Grids, states and ends travel with their transitions.
-        assert_eq!(b.grid[2 * GRID_BYTES..4 * GRID_BYTES], src.grid[2 * GRID_BYTES..]);
-        assert_eq!(b.grid[4 * GRID_BYTES..5 * GRID_BYTES], src.grid[..GRID_BYTES]);
-        assert_eq!(b.next_s_b[5 * STATE_LEN], 5.0);
-        let done: Vec<u8> = b.end_flags.iter().map(|f| f & DONE_BIT).collect();
-        assert_eq!(done, vec![1, 0, 1, 0, 1, 0]);
-        let demo: Vec<bool> = b.end_flags.iter().map(|f| f & DEMO_BIT != 0).collect();
-        assert_eq!(
-            demo,
-            vec![true, false, true, true, true, true],
-            "the buffer's own keep their marks, the appended are all foreign"
-        );
-        // Past the capacity the oldest go first, as with push.
-        b.append_as_foreign(&src);
-        assert_eq!(b.len(), 7);
-        let mut rewards = b.reward.clone();
-        rewards.sort_by(f32::total_cmp);
-        assert_eq!(rewards, vec![2.0, 3.0, 3.0, 4.0, 4.0, 5.0, 5.0]);
-        let mut sampled = Batch::default();
-        b.sample(64, &mut ChaCha8Rng::seed_from_u64(5), &mut sampled);
-        assert!(sampled.own.iter().all(|o| *o == 0.0));
     }
 }

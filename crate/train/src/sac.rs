@@ -15,13 +15,12 @@
 use super::actor_critic::{
     critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
 };
-use super::adam::Adam;
-use super::algo::AlgoConfig;
+use super::adam::{Adam, AdamParams};
 use super::backend::{ExploreDraw, Learner, UpdateStats};
-use super::config::{AdamConfig, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, CriticNet, GaussianActorNet};
+use super::train_config::{LearnerConfig, TuningConfig};
 use super::TrainError;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
@@ -43,8 +42,8 @@ const FILES: [&str; 10] = [
 
 #[derive(Debug)]
 pub struct TchSac {
-    cfg: Td3Config,
-    extra: AlgoConfig,
+    learner: LearnerConfig,
+    tuning: TuningConfig,
     device: Device,
     actor: Owned<GaussianActorNet>,
     critics: [Owned<CriticNet>; 2],
@@ -58,22 +57,25 @@ pub struct TchSac {
 }
 
 impl TchSac {
-    pub fn new(cfg: Td3Config, extra: AlgoConfig, spec: NetSpec, device: Device) -> Self {
+    /// Fresh networks and temperature (`learner.algo`'s SAC settings), at
+    /// the paper's tuning until [`Learner::retune`].
+    pub fn new(learner: LearnerConfig, spec: NetSpec, device: Device) -> Self {
+        let (tuning, extra) = (TuningConfig::default(), learner.algo);
         let actor = Owned::build(device, |p| GaussianActorNet::new(p, spec));
         let critics = [critic(device, spec), critic(device, spec)];
         let critic_targets = [critic(device, spec), critic(device, spec)];
         let alpha_vs = VarStore::new(device);
         let log_alpha = alpha_vs.root().var("log_alpha", &[1], tch::nn::Init::Const(extra.sac_init_alpha.ln()));
-        let adam = AdamConfig::default();
-        let actor_opt = Adam::new(&actor.vs, cfg.actor_lr, adam);
+        let adam = AdamParams::default();
+        let actor_opt = Adam::new(&actor.vs, tuning.actor_lr, adam);
         let critic_opts =
-            [Adam::new(&critics[0].vs, cfg.critic1_lr, adam), Adam::new(&critics[1].vs, cfg.critic2_lr, adam)];
+            [Adam::new(&critics[0].vs, learner.critic1_lr, adam), Adam::new(&critics[1].vs, learner.critic2_lr, adam)];
         let alpha_opt = Adam::new(&alpha_vs, extra.sac_alpha_lr, adam);
         let critic_sync =
             [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
         Self {
-            cfg,
-            extra,
+            learner,
+            tuning,
             device,
             actor,
             critics,
@@ -123,7 +125,7 @@ impl Learner for TchSac {
             let (a2, logp2) = self.actor.net.sample(&t.s2_a, &t.s2_b, &z_next);
             let q1 = self.critic_targets[0].net.forward(&t.s2_a, &t.s2_b, &a2);
             let q2 = self.critic_targets[1].net.forward(&t.s2_a, &t.s2_b, &a2);
-            &t.r + (1.0 - &t.done) * self.cfg.gamma * (q1.minimum(&q2) - &alpha * logp2)
+            &t.r + (1.0 - &t.done) * self.learner.gamma * (q1.minimum(&q2) - &alpha * logp2)
         });
         let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
         let mut actor_loss = None;
@@ -138,17 +140,18 @@ impl Learner for TchSac {
                 (loss.double_value(&[]) as f32, logp.detach())
             });
             actor_loss = Some(loss);
-            let alpha_loss = -(&self.log_alpha * (logp + self.extra.sac_target_entropy)).mean(Kind::Float);
+            let alpha_loss = -(&self.log_alpha * (logp + self.learner.algo.sac_target_entropy)).mean(Kind::Float);
             self.alpha_opt.minimize(&alpha_loss);
         }
         for s in self.critic_sync.iter_mut() {
-            s.soft_update(self.cfg.tau);
+            s.soft_update(self.tuning.tau);
         }
         UpdateStats { critic_loss, actor_loss, mean_q }
     }
 
-    fn set_tau(&mut self, tau: f64) {
-        self.cfg.tau = tau;
+    fn retune(&mut self, tuning: &TuningConfig) {
+        self.tuning = *tuning;
+        self.actor_opt.set_lr(tuning.actor_lr);
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {

@@ -138,9 +138,9 @@ impl TwoBranchNet {
     }
 
     /// Overwrites the weights with `w` (the inverse of
-    /// [`actor_weights`](Self::actor_weights) for a one-output net): how a
-    /// run starts from an exported actor. Shapes are checked by the caller
-    /// ([`super::onnx_import`]); a mismatch here is an error, not a panic.
+    /// [`actor_weights`](Self::actor_weights) for a one-output net): a net
+    /// given known weights, to check another implementation against this
+    /// one on the same weights. A shape mismatch is an error, not a panic.
     pub fn set_actor_weights(&mut self, w: &ActorWeights) -> Result<(), String> {
         let pairs: [(&mut Tensor, &Dense); 10] = [
             (&mut self.conv.ws, &w.conv_w),

@@ -13,12 +13,12 @@
 use super::actor_critic::{
     actor, critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
 };
-use super::adam::Adam;
+use super::adam::{Adam, AdamParams};
 use super::backend::{Learner, UpdateStats};
-use super::config::{AdamConfig, Td3Config};
 use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::tch_nets::{grid_tensor, rows_tensor, ActorNet, CriticNet};
+use super::train_config::{LearnerConfig, TuningConfig};
 use super::weight_average::ACTOR_FILE;
 use super::TrainError;
 use std::path::Path;
@@ -28,7 +28,8 @@ use tch::{Device, Tensor};
 /// TD3 on libtorch.
 #[derive(Debug)]
 pub struct TchTd3 {
-    cfg: Td3Config,
+    learner: LearnerConfig,
+    tuning: TuningConfig,
     device: Device,
     actor: Owned<ActorNet>,
     actor_target: Owned<ActorNet>,
@@ -38,30 +39,31 @@ pub struct TchTd3 {
     critic_opts: Vec<Adam>,
     actor_sync: Target,
     critic_sync: Vec<Target>,
-    /// See [`Learner::set_actor_frozen`]; not checkpointed (the trainer
-    /// sets it before every update from the schedule).
-    actor_frozen: bool,
     spec: NetSpec,
 }
 
 impl TchTd3 {
     /// Fresh networks (initialised from tch's global seed: call
-    /// `tch::manual_seed` first), targets equal to their sources.
-    pub fn new(cfg: Td3Config, spec: NetSpec, device: Device) -> Self {
+    /// `tch::manual_seed` first), targets equal to their sources, at the
+    /// paper's tuning until [`Learner::retune`] gives a run's.
+    pub fn new(learner: LearnerConfig, spec: NetSpec, device: Device) -> Self {
+        let tuning = TuningConfig::default();
         let actor_src = actor(device, spec);
         let actor_target = actor(device, spec);
         // Both critics, then both targets (the order fixes the initial
         // weights drawn from one seed).
         let critics: Vec<_> = (0..CRITICS).map(|_| critic(device, spec)).collect();
         let critic_targets: Vec<_> = (0..CRITICS).map(|_| critic(device, spec)).collect();
-        let adam = AdamConfig::default();
-        let actor_opt = Adam::new(&actor_src.vs, cfg.actor_lr, adam);
-        let critic_opts = critics.iter().enumerate().map(|(k, c)| Adam::new(&c.vs, cfg.critic_lr(k), adam)).collect();
+        let adam = AdamParams::default();
+        let actor_opt = Adam::new(&actor_src.vs, tuning.actor_lr, adam);
+        let critic_opts =
+            critics.iter().enumerate().map(|(k, c)| Adam::new(&c.vs, learner.critic_lr(k), adam)).collect();
         // θ_Q'k = θ_Qk, θ_μ' = θ_μ (§3.5).
         let actor_sync = Target::of(&actor_target.vs, &actor_src.vs);
         let critic_sync = critic_targets.iter().zip(&critics).map(|(t, c)| Target::of(&t.vs, &c.vs)).collect();
         Self {
-            cfg,
+            learner,
+            tuning,
             device,
             actor: actor_src,
             actor_target,
@@ -71,7 +73,6 @@ impl TchTd3 {
             critic_opts,
             actor_sync,
             critic_sync,
-            actor_frozen: false,
             spec,
         }
     }
@@ -117,11 +118,6 @@ fn network_files() -> Vec<String> {
     files
 }
 
-/// A checkpoint file of the fixed TD3+BC anchor that earlier builds had
-/// (`--bc-reference`, removed: docs/log/2026-12-18-flags-removed.md); a
-/// checkpoint holding one is refused ([`super::checkpoint::read_state`]).
-pub const BC_REFERENCE_FILE: &str = "bc_reference.ot";
-
 impl Learner for TchTd3 {
     fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32 {
         let g = grid_tensor(grid, self.device);
@@ -135,9 +131,9 @@ impl Learner for TchTd3 {
 
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
         let t = BatchTensors::of(batch, self.device);
-        let sigma = self.cfg.target_noise_std_nm / self.spec.max_torque_nm;
+        let sigma = self.learner.target_noise_std_nm / self.spec.max_torque_nm;
         let eps = rows_tensor(noise, 1, self.device) * sigma;
-        let (gamma, c) = (self.cfg.gamma, self.cfg.target_noise_clip_nm / self.spec.max_torque_nm);
+        let (gamma, c) = (self.learner.gamma, self.learner.target_noise_clip_nm / self.spec.max_torque_nm);
 
         // Eq. (5): the target, with target policy smoothing and clipped double Q.
         let y = tch::no_grad(|| {
@@ -149,12 +145,12 @@ impl Learner for TchTd3 {
         let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
 
         let mut actor_loss = None;
-        if update_actor && !self.actor_frozen {
+        if update_actor {
             // Eq. (6): ∇_θμ J ≈ (1/K) Σ ∇_a min_k Q_k(s, a)|_{a=μ(s)} ∇_θμ μ(s).
             // The critics' weights are held fixed: only the actor gets gradients.
             let critics = &self.critics;
             let (actor, opt) = (&self.actor, &mut self.actor_opt);
-            let bc_alpha = self.cfg.bc_alpha;
+            let bc_alpha = self.tuning.bc_alpha;
             let frozen: Vec<_> = critics.iter().map(|c| &c.vs).collect();
             let loss = with_frozen(&frozen, || {
                 let mu = actor.net.forward(&t.s_a, &t.s_b);
@@ -176,11 +172,8 @@ impl Learner for TchTd3 {
                 loss.double_value(&[]) as f32
             });
             actor_loss = Some(loss);
-        }
-        if update_actor {
-            // Eqs. (7)–(8): soft target updates (the critics' also while
-            // the actor is frozen, so that their targets learn too).
-            let tau = self.cfg.tau;
+            // Eqs. (7)–(8): soft target updates.
+            let tau = self.tuning.tau;
             self.actor_sync.soft_update(tau);
             for s in self.critic_sync.iter_mut() {
                 s.soft_update(tau);
@@ -189,17 +182,9 @@ impl Learner for TchTd3 {
         UpdateStats { critic_loss, actor_loss, mean_q }
     }
 
-    fn set_tau(&mut self, tau: f64) {
-        self.cfg.tau = tau;
-    }
-
-    fn set_bc_alpha(&mut self, alpha: f64) {
-        self.cfg.bc_alpha = alpha;
-    }
-
-    fn set_actor_lr(&mut self, lr: f64) {
-        self.cfg.actor_lr = lr;
-        self.actor_opt.set_lr(lr);
+    fn retune(&mut self, tuning: &TuningConfig) {
+        self.tuning = *tuning;
+        self.actor_opt.set_lr(tuning.actor_lr);
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
@@ -226,17 +211,6 @@ impl Learner for TchTd3 {
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         Ok(self.actor.net.weights())
-    }
-
-    fn init_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
-        self.actor.net.set_weights(w).map_err(|e| TrainError::Backend(format!("initial actor: {e}")))?;
-        // θ_μ' = θ_μ again (§3.5), as for fresh networks.
-        self.actor_sync = Target::of(&self.actor_target.vs, &self.actor.vs);
-        Ok(())
-    }
-
-    fn set_actor_frozen(&mut self, frozen: bool) {
-        self.actor_frozen = frozen;
     }
 }
 
@@ -286,12 +260,11 @@ pub fn actor_torque_nm(weights_dir: &Path, spec: NetSpec, grid: &[f32], s_b: &[f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Td3Config;
 
     #[test]
     fn the_target_and_the_actor_take_the_smaller_of_the_two_critics() {
         tch::manual_seed(4);
-        let l = TchTd3::new(Td3Config::default(), NetSpec::default(), Device::Cpu);
+        let l = TchTd3::new(LearnerConfig::default(), NetSpec::default(), Device::Cpu);
         let g = Tensor::rand([16, 1, 41, 41], (tch::Kind::Float, Device::Cpu));
         let s = Tensor::randn([16, STATE_LEN as i64], (tch::Kind::Float, Device::Cpu));
         let a = Tensor::rand([16, 1], (tch::Kind::Float, Device::Cpu)) * 2.0 - 1.0;

@@ -18,8 +18,12 @@ pub(crate) fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn small_config() -> Td3Config {
-    Td3Config { batch_size: 32, warmup_steps: 100, replay_capacity: 5_000, ..Default::default() }
+/// A small run on the straight road: batches of 32 after 100 steps.
+fn small_config() -> TrainConfig {
+    let mut c = TrainConfig::default();
+    c.run.terrain = "straight".into();
+    (c.learner.batch_size, c.learner.warmup_steps, c.tuning.replay_capacity) = (32, 100, 5_000);
+    c
 }
 
 fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
@@ -36,19 +40,20 @@ fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Tr
     t
 }
 
-fn trainer_with(dir: &std::path::Path, seed: u64, cfg: Td3Config) -> Trainer<TchTd3> {
+fn trainer_with(dir: &std::path::Path, seed: u64, mut cfg: TrainConfig) -> Trainer<TchTd3> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
+    cfg.run.seed = seed;
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = TchTd3::new(cfg, NetSpec::default(), tch::Device::Cpu);
-    let state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
+    let learner = TchTd3::new(cfg.learner, NetSpec::default(), tch::Device::Cpu);
+    let state = TrainState::new(cfg, NetSpec::default(), "straight");
     Trainer::new(learner, env, state, dir).unwrap()
 }
 
 fn resumed(dir: &std::path::Path) -> Trainer<TchTd3> {
     let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    Trainer::resume(TchTd3::new(state.config, state.net, tch::Device::Cpu), env, dir).unwrap()
+    Trainer::resume(TchTd3::new(state.config.learner, state.net, tch::Device::Cpu), env, dir).unwrap()
 }
 
 #[test]
@@ -56,7 +61,7 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let dir = scratch("resume");
     let mut t = trainer(&dir, 5);
     // Mirrored samples too, so that their draws are part of the exact resume.
-    t.state.schedule.mirror_prob = 0.5;
+    t.state.config.schedule.mirror_prob = 0.5;
     let mut last = None;
     while t.state.total_steps < 250 {
         last = Some(t.train_episode().unwrap());
@@ -84,7 +89,7 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
         assert_eq!(x.critic_loss, y.critic_loss, "the resumed run drew different numbers");
     }
     assert_eq!(r.state.updates, t.state.updates);
-    assert_eq!(r.state.schedule.mirror_prob, 0.5, "the schedule is part of the checkpoint");
+    assert_eq!(r.state.config.schedule.mirror_prob, 0.5, "the schedule is part of the checkpoint");
     // The log keeps only the checkpoint's rows plus what the resumed run added.
     let log = std::fs::read_to_string(dir.join(run_log::EPISODES_CSV)).unwrap();
     assert_eq!(log.lines().count() as u64, 1 + r.state.episodes);
@@ -94,18 +99,18 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
 fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
-    let cfg = small_config();
+    let mut cfg = small_config();
+    (cfg.run.algo, cfg.run.seed) = (algo, seed);
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let mut state = TrainState::new(cfg, NetSpec::default(), ScheduleConfig::default(), seed, "straight");
-    state.algo = algo;
-    let learner = build_learner(algo, cfg, state.algo_config, NetSpec::default(), tch::Device::Cpu);
+    let learner = build_learner(&cfg, NetSpec::default(), tch::Device::Cpu);
+    let state = TrainState::new(cfg, NetSpec::default(), "straight");
     Trainer::new(learner, env, state, dir).unwrap()
 }
 
 fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
     let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = build_learner(state.algo, state.config, state.algo_config, state.net, tch::Device::Cpu);
+    let learner = build_learner(&state.config, state.net, tch::Device::Cpu);
     Trainer::resume(learner, env, dir).unwrap()
 }
 
@@ -127,7 +132,7 @@ fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
         t.checkpoint().unwrap();
         let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
         let mut r = algo_resumed(&dir);
-        assert_eq!(r.state.algo, algo);
+        assert_eq!(r.state.config.run.algo, algo);
         let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(
@@ -143,7 +148,7 @@ fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
 #[test]
 fn ddqn_acts_only_with_its_eleven_torques() {
     tch::manual_seed(0);
-    let l = ddqn::TchDdqn::new(small_config(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let l = ddqn::TchDdqn::new(small_config().learner, NetSpec::default(), tch::Device::Cpu);
     let allowed: Vec<f32> = (0..11).map(|i| -1.0 + 0.2 * i as f32).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     for k in 0..40 {
@@ -161,7 +166,7 @@ fn ddqn_acts_only_with_its_eleven_torques() {
 fn a_sac_actor_exports_its_deterministic_action() {
     tch::set_num_threads(1);
     tch::manual_seed(12);
-    let learner = sac::TchSac::new(Td3Config::default(), AlgoConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = sac::TchSac::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
     let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for _ in 0..10 {
@@ -193,7 +198,7 @@ fn exploring_starts_begin_on_the_baseline_line_and_do_not_count_as_passes() {
     let mut s = *straight.state();
     s.q[0] = start.rear_contact_m.x + 20.0;
     t.set_main_starts(vec![s]);
-    t.state.schedule.explore_start_prob = 0.5;
+    t.state.config.schedule.explore_start_prob = 0.5;
     let recs: Vec<_> = (0..12).map(|_| t.train_episode().unwrap()).collect();
     assert!(recs.iter().any(|r| !r.from_start && (r.start_x_m - s.q[0]).abs() < 1e-9));
     assert!(recs.iter().any(|r| r.from_start && (r.start_x_m - start.rear_contact_m.x).abs() < 1e-9));
@@ -217,7 +222,7 @@ fn random_obs(rng: &mut ChaCha8Rng) -> (Box<[f32; GRID_LEN]>, [f32; 10]) {
 fn export_matches(spec: NetSpec) {
     tch::set_num_threads(1);
     tch::manual_seed(11);
-    let learner = TchTd3::new(Td3Config::default(), spec, tch::Device::Cpu);
+    let learner = TchTd3::new(LearnerConfig::default(), spec, tch::Device::Cpu);
     let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut worst = 0.0f32;
@@ -245,7 +250,7 @@ fn exported_lrn_matches_libtorch_when_it_normalises_strongly() {
 fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
     // A valid ONNX file whose grid input is 1×1×20×20: FC1 no longer fits.
     tch::manual_seed(1);
-    let learner = TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
     let mut w = learner.actor_weights().unwrap();
     w.fc1_w.shape = vec![128, 10];
     w.fc1_w.values.truncate(1280);
@@ -255,7 +260,7 @@ fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
 }
 
 #[test]
-fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_resume() {
+fn a_gate_share_draws_runways_with_a_gate_and_survives_a_resume() {
     let dir = scratch("gate-share");
     let mut t = trainer_with_arenas(&dir, 23, 8);
     // Arenas 3 and 6 (generated terrains 2 and 5) have a gate.
@@ -263,43 +268,20 @@ fn a_gate_share_draws_runways_with_a_gate_within_the_difficulty_and_survives_a_r
     t.set_gates(6, 2);
     let draws =
         |t: &mut Trainer<_>| (0..400).map(|_| t.draw_generated()).collect::<std::collections::BTreeSet<usize>>();
-    t.state.schedule.generated_terrain_gate_prob = 1.0;
+    t.state.config.schedule.generated_terrain_gate_prob = 1.0;
     assert_eq!(draws(&mut t), [3, 6].into(), "every draw keeps to the gated runways");
-    t.state.schedule.generated_terrain_gate_prob = 0.5;
+    t.state.config.schedule.generated_terrain_gate_prob = 0.5;
     assert_eq!(draws(&mut t), (1..=8).collect(), "half of them: the rest take any");
-    // Within the minimum difficulty (arenas 5–8), only arena 6.
-    t.state.schedule.generated_terrain_gate_prob = 1.0;
-    t.state.schedule.generated_terrain_min_difficulty = 0.6;
-    assert_eq!(draws(&mut t), [6].into());
-    // No gated runway at that difficulty: the draw takes any rather than none.
+    // No gated runway: the draw takes any rather than none.
+    t.state.config.schedule.generated_terrain_gate_prob = 1.0;
+    t.set_gates(3, 0);
     t.set_gates(6, 0);
-    assert_eq!(draws(&mut t), [5, 6, 7, 8].into());
+    assert_eq!(draws(&mut t), (1..=8).collect());
     t.checkpoint().unwrap();
-    assert_eq!(resumed(&dir).state.schedule.generated_terrain_gate_prob, 1.0);
-    let mut bad = t.state.schedule;
-    bad.generated_terrain_gate_prob = 1.5;
-    assert!(format!("{}", bad.validate().unwrap_err()).contains("generated_terrain_gate_prob"));
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn a_minimum_difficulty_draws_only_the_hard_generated_terrains_and_survives_a_resume() {
-    use super::config::{first_generated_at_difficulty, generated_terrain_seed};
-    // 8 terrains over 0.2–0.9: 0.2, 0.3, …, 0.9; 0.6 and up are indices 4–7.
-    assert_eq!(first_generated_at_difficulty(8, 0.0, 0.9), 0);
-    assert_eq!(first_generated_at_difficulty(8, 0.6, 0.9), 4);
-    assert!(generated_terrain_seed(4, 8, 0.9).1 >= 0.6 - 1e-12 && generated_terrain_seed(3, 8, 0.9).1 < 0.6);
-    assert_eq!(first_generated_at_difficulty(8, 0.95, 0.9), 7, "above the top: the hardest one, not none");
-
-    let dir = scratch("min-difficulty");
-    let mut t = trainer_with_arenas(&dir, 22, 8);
-    let all: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
-    assert_eq!(all, (1..=8).collect(), "without a minimum every terrain is drawn");
-    t.state.schedule.generated_terrain_min_difficulty = 0.6;
-    let hard: std::collections::BTreeSet<usize> = (0..400).map(|_| t.draw_generated()).collect();
-    assert_eq!(hard, (5..=8).collect(), "arenas 5–8 hold generated terrains 4–7");
-    t.checkpoint().unwrap();
-    assert_eq!(resumed(&dir).state.schedule.generated_terrain_min_difficulty, 0.6);
+    assert_eq!(resumed(&dir).state.config.schedule.generated_terrain_gate_prob, 1.0);
+    let mut bad = t.state.config.clone();
+    bad.schedule.generated_terrain_gate_prob = 1.5;
+    assert!(format!("{}", bad.validate().unwrap_err()).contains("schedule.generated_terrain_gate_prob"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -315,7 +297,7 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
     average_actors(&[ca.clone(), cb.clone()], &out).unwrap();
     assert!(!out.join("replay.bin").exists(), "an average is not a checkpoint to resume");
     let state = checkpoint::read_state(&out).unwrap();
-    let mut avg = TchTd3::new(state.config, state.net, tch::Device::Cpu);
+    let mut avg = TchTd3::new(state.config.learner, state.net, tch::Device::Cpu);
     avg.load(&out).unwrap();
     let (wa, wb, wm) =
         (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
@@ -334,8 +316,8 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
     let dc = scratch("avg-c");
     let spec = NetSpec { fc1: NetSpec::default().fc1 * 2, ..NetSpec::default() };
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let state = TrainState::new(small_config(), spec, ScheduleConfig::default(), 33, "straight");
-    let mut c = Trainer::new(TchTd3::new(small_config(), spec, tch::Device::Cpu), env, state, &dc).unwrap();
+    let state = TrainState::new(small_config(), spec, "straight");
+    let mut c = Trainer::new(TchTd3::new(small_config().learner, spec, tch::Device::Cpu), env, state, &dc).unwrap();
     c.checkpoint().unwrap();
     let refused = scratch("avg-refused");
     let err = average_actors(&[ca.clone(), checkpoint::find(&dc).unwrap()], &refused).unwrap_err();
@@ -362,78 +344,18 @@ fn random_observations(n: usize, seed: u64) -> Vec<([f32; GRID_LEN], [f32; super
 }
 
 #[test]
-fn a_mixed_curriculum_draws_the_hard_end_that_often_and_the_rest_otherwise() {
-    let dir = scratch("mixed-curriculum");
-    let mut t = trainer_with_arenas(&dir, 23, 8);
-    t.state.schedule.generated_terrain_min_difficulty = 0.6;
-    t.state.schedule.generated_terrain_min_difficulty_prob = 0.5;
-    let draws: Vec<usize> = (0..2000).map(|_| t.draw_generated()).collect();
-    let all: std::collections::BTreeSet<usize> = draws.iter().copied().collect();
-    assert_eq!(all, (1..=8).collect(), "the draws that do not keep to the minimum reach the easy terrains");
-    // Half keep to arenas 5–8, half are uniform over 1–8: 3/4 land on 5–8.
-    let hard = draws.iter().filter(|&&a| a >= 5).count() as f64 / draws.len() as f64;
-    assert!((hard - 0.75).abs() < 0.04, "share of the hard end {hard}");
-    let mut bad = t.state.schedule;
-    bad.generated_terrain_min_difficulty_prob = 1.5;
-    assert!(bad.validate().is_err());
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn a_run_starts_from_an_exported_actor_and_holds_it_while_the_critics_learn() {
-    use super::onnx_export::actor_to_onnx;
-    use super::onnx_import::actor_from_onnx;
-    let (da, db) = (scratch("init-a"), scratch("init-b"));
-    let mut a = trainer(&da, 41);
-    // Move A's actor off its initialisation so that a copy is not trivially close.
-    while a.state.updates < 40 {
-        a.train_episode().unwrap();
-    }
-    let exported = actor_to_onnx(&a.learner.actor_weights().unwrap());
-    let mut b = trainer(&db, 42);
-    let states = random_observations(8, 9);
-    assert!(
-        states.iter().any(|(g, s)| (a.learner.act(g, s) - b.learner.act(g, s)).abs() > 1e-4),
-        "two seeds, two actors"
-    );
-    b.learner.init_actor(&actor_from_onnx(&exported, NetSpec::default()).unwrap()).unwrap();
-    for (g, s) in &states {
-        assert!((a.learner.act(g, s) - b.learner.act(g, s)).abs() <= 1e-6);
-    }
-    // Held: the critics learn, the actor does not move.
-    let held = b.learner.actor_weights().unwrap();
-    b.state.schedule.actor_frozen_updates = u64::MAX;
-    let mut actor_losses = 0;
-    while b.state.updates < 60 {
-        let rec = b.train_episode().unwrap();
-        assert!(rec.critic_loss.is_none_or(f32::is_finite));
-        actor_losses += rec.actor_loss.is_some() as u32;
-    }
-    assert_eq!(b.learner.actor_weights().unwrap(), held, "the actor moved while held");
-    assert_eq!(actor_losses, 0, "no actor loss while held");
-    // Released (the hold counts updates from the run's start): it trains.
-    b.state.schedule.actor_frozen_updates = b.state.updates;
-    let before = b.state.updates;
-    while b.state.updates < before + 20 {
-        b.train_episode().unwrap();
-    }
-    assert_ne!(b.learner.actor_weights().unwrap(), held, "the actor never trained after its release");
-    let _ = (std::fs::remove_dir_all(&da), std::fs::remove_dir_all(&db));
-}
-
-#[test]
 fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
     use super::onnx_export::actor_to_onnx;
     use super::onnx_import::actor_from_onnx;
     tch::set_num_threads(1);
     let other = NetSpec { fc1: 64, ..NetSpec::default() };
-    let bytes = actor_to_onnx(&TchTd3::new(small_config(), other, tch::Device::Cpu).actor_weights().unwrap());
+    let bytes = actor_to_onnx(&TchTd3::new(small_config().learner, other, tch::Device::Cpu).actor_weights().unwrap());
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("fc1.weight"), "{e}");
     let e = actor_from_onnx(b"not a model", NetSpec::default()).unwrap_err().to_string();
-    assert!(e.contains("initial actor"), "{e}");
+    assert!(e.contains("exported actor") && e.contains("not an ONNX model"), "{e}");
     let lrn = NetSpec { lrn_k: 1.0, ..NetSpec::default() };
-    let bytes = actor_to_onnx(&TchTd3::new(small_config(), lrn, tch::Device::Cpu).actor_weights().unwrap());
+    let bytes = actor_to_onnx(&TchTd3::new(small_config().learner, lrn, tch::Device::Cpu).actor_weights().unwrap());
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("lrn.k"), "{e}");
 }
@@ -442,7 +364,8 @@ fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
 fn the_actor_learning_rate_can_change_mid_run() {
     let dir = scratch("actor-lr");
     let mut t = trainer(&dir, 43);
-    t.learner.set_actor_lr(0.0);
+    let tuning = t.state.config.tuning;
+    t.learner.retune(&TuningConfig { actor_lr: 0.0, ..tuning });
     while t.state.updates < 40 {
         t.train_episode().unwrap();
     }
@@ -452,7 +375,7 @@ fn the_actor_learning_rate_can_change_mid_run() {
         t.train_episode().unwrap();
     }
     assert_eq!(t.learner.actor_weights().unwrap(), still, "a zero learning rate moved the actor");
-    t.learner.set_actor_lr(1e-3);
+    t.learner.retune(&TuningConfig { actor_lr: 1e-3, ..tuning });
     let before = t.state.updates;
     while t.state.updates < before + 20 {
         t.train_episode().unwrap();
@@ -496,11 +419,9 @@ fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plai
     let buf = one_step_replay(&states, &[(0.6, false), (-0.9, true)]);
     let mean_action_after = |bc_alpha: f64| {
         tch::manual_seed(5);
-        let mut l = TchTd3::new(
-            Td3Config { batch_size: 64, actor_lr: 3e-3, bc_alpha, ..small_config() },
-            NetSpec::default(),
-            tch::Device::Cpu,
-        );
+        let c = small_config();
+        let mut l = TchTd3::new(LearnerConfig { batch_size: 64, ..c.learner }, NetSpec::default(), tch::Device::Cpu);
+        l.retune(&TuningConfig { actor_lr: 3e-3, bc_alpha, ..c.tuning });
         update_150_times(&mut l, &buf);
         states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
     };
@@ -518,8 +439,8 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
     let dir = scratch("demo");
     let mut t = trainer(&dir, 29);
     // Noise-free, so the episode must be exactly the baseline's own run.
-    t.state.config.noise_std_nm = 0.0;
-    t.state.config.noise_std_min_nm = 0.0;
+    t.state.config.tuning.noise_std_nm = 0.0;
+    t.state.config.tuning.noise_std_min_nm = 0.0;
     let mut env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
     let pool = baseline_start_pool(&mut env, &StartPoolParams::default()).unwrap();
     assert_eq!(pool.baseline_end, sttw_core::env::Termination::Finished);
@@ -535,7 +456,7 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
     // Off: no episode is a demonstration (and none is drawn for).
     let off = t.train_episode().unwrap();
     assert!(!off.demo && off.from_start);
-    t.state.schedule.demo_episode_prob = 1.0;
+    t.state.config.schedule.demo_episode_prob = 1.0;
     let averaged = t.state.recent_returns.len();
     let recs: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
     for r in &recs {
@@ -551,9 +472,9 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
         log.lines().next().unwrap().ends_with(",from_start,demo")
             && log.lines().last().unwrap().ends_with(",false,true")
     );
-    let mut bad = t.state.schedule;
-    bad.demo_episode_prob = -0.1;
-    assert!(bad.validate().is_err());
+    let mut bad = t.state.config.clone();
+    bad.schedule.demo_episode_prob = -0.1;
+    assert!(bad.validate().unwrap_err().to_string().contains("schedule.demo_episode_prob"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -565,7 +486,7 @@ fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     let members: Vec<_> = (0..3)
         .map(|seed| {
             tch::manual_seed(100 + seed);
-            TchTd3::new(small_config(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap()
+            TchTd3::new(small_config().learner, NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap()
         })
         .collect();
     let mut parts: Vec<OnnxActor> = members.iter().map(|w| OnnxActor::from_bytes(&actor_to_onnx(w)).unwrap()).collect();
@@ -585,7 +506,23 @@ fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     assert!(largest_spread > 1e-3, "the members agree to {largest_spread} N m: the test cannot tell them apart");
     assert_eq!(ensemble_to_onnx(&members[..1]).unwrap(), actor_to_onnx(&members[0]));
     assert!(ensemble_to_onnx(&[]).unwrap_err().to_string().contains("at least one member"));
-    // An ensemble cannot start a run as one actor.
+    // An ensemble is not one actor.
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("ensemble of 3 actors"), "{e}");
+}
+
+#[test]
+fn an_actor_takes_another_actors_weights_exactly_and_refuses_other_shapes() {
+    tch::set_num_threads(1);
+    tch::manual_seed(51);
+    let a = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let mut b = actor_critic::actor(tch::Device::Cpu, NetSpec::default());
+    let w = a.actor_weights().unwrap();
+    assert_ne!(b.net.weights(), w, "two draws, two nets");
+    b.net.set_weights(&w).unwrap();
+    assert_eq!(b.net.weights(), w);
+    let mut wide = a.actor_weights().unwrap();
+    wide.fc1_w.shape = vec![128, 10];
+    wide.fc1_w.values.truncate(1280);
+    assert!(b.net.set_weights(&wide).unwrap_err().contains("cannot take weights of shape"));
 }

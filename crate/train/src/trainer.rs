@@ -8,13 +8,12 @@
 //! seeds) comes from one ChaCha8 stream whose position is checkpointed, so
 //! a resumed run continues with exactly the numbers it would have drawn.
 
-use super::algo::{Algo, AlgoConfig};
 use super::backend::{ExploreDraw, Learner, UpdateStats};
-use super::checkpoint::{self, FOREIGN_BIN, REPLAY_BIN};
-use super::config::{ScheduleConfig, Td3Config};
+use super::checkpoint::{self, REPLAY_BIN, STATE_FORMAT_VERSION};
 use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
+use super::train_config::TrainConfig;
 use super::TrainError;
 use rand::distr::weighted::WeightedIndex;
 use rand::{Rng, SeedableRng};
@@ -27,7 +26,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sttw_core::control::{Controller, LaneKeeper};
 use sttw_core::dynamics::{idx, BikeState};
-use sttw_core::env::{Env, Episode, RewardKind, Termination};
+use sttw_core::env::{Env, Episode, Termination};
 
 /// Seed of every deterministic evaluation episode (no scenario noise is
 /// used in training, so it only fixes the episode's identity).
@@ -76,22 +75,19 @@ impl RngState {
     }
 }
 
-/// Everything about a run that is not a tensor or the replay buffer.
+/// Everything about a run that is not a tensor or the replay buffer
+/// (`state.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainState {
-    pub config: Td3Config,
+    /// [`STATE_FORMAT_VERSION`] when written; a checkpoint of another is
+    /// refused ([`checkpoint::read_state`]).
+    pub format_version: u64,
+    /// The recipe the run goes on with: its fixed part is the run's for
+    /// life, the rest is the last start's or resume's.
+    pub config: TrainConfig,
     pub net: NetSpec,
-    pub schedule: ScheduleConfig,
-    pub seed: u64,
+    /// The main terrain's name (what `run.terrain` read as at the start).
     pub terrain: String,
-    /// The algorithm (runs from before §5.4's comparison were TD3).
-    #[serde(default)]
-    pub algo: Algo,
-    #[serde(default)]
-    pub algo_config: AlgoConfig,
-    /// The reward the environment pays (§5.5; the paper's r0 by default).
-    #[serde(default)]
-    pub reward: RewardKind,
     /// Training episodes finished.
     pub episodes: u64,
     pub total_steps: u64,
@@ -103,10 +99,8 @@ pub struct TrainState {
     pub wall_time_s: f64,
     /// Of it, in gradient updates (drawing the mini-batch included), s:
     /// the share the loop spends in learning (`sttw train`'s progress line).
-    #[serde(default)]
     pub update_wall_s: f64,
     /// Of that, inside the learner's libtorch update alone, s.
-    #[serde(default)]
     pub learner_update_wall_s: f64,
     /// First training episode that reached the finish line.
     pub first_pass_episode: Option<u64>,
@@ -117,31 +111,18 @@ pub struct TrainState {
     pub recent_returns: VecDeque<f64>,
     pub recent_max_distance_m: VecDeque<f64>,
     pub rng: RngState,
-    /// The model the run started from, if any: the exported actor
-    /// (`--init-actor`; its path and what its metadata says it is) and/or
-    /// the checkpoint whose networks it took (`--init-networks`). The
-    /// field keeps its name so that older checkpoints still read.
-    #[serde(default)]
-    pub init_actor: Option<String>,
-    /// Other runs' replay files this run's replay started with
-    /// (`--seed-replay`; their transitions are marked foreign), each with
-    /// its transition count.
-    #[serde(default)]
-    pub seed_replay: Vec<String>,
 }
 
 impl TrainState {
-    /// A fresh run.
-    pub fn new(config: Td3Config, net: NetSpec, schedule: ScheduleConfig, seed: u64, terrain: &str) -> Self {
+    /// A fresh run of `config` on the main terrain named `terrain`, its
+    /// random stream seeded from `run.seed`.
+    pub fn new(config: TrainConfig, net: NetSpec, terrain: &str) -> Self {
+        let rng = RngState::of(&ChaCha8Rng::seed_from_u64(config.run.seed));
         Self {
+            format_version: STATE_FORMAT_VERSION,
             config,
             net,
-            schedule,
-            seed,
             terrain: terrain.into(),
-            algo: Algo::Td3,
-            algo_config: AlgoConfig::default(),
-            reward: RewardKind::R0,
             episodes: 0,
             total_steps: 0,
             updates: 0,
@@ -154,9 +135,7 @@ impl TrainState {
             first_eval_pass_episode: None,
             recent_returns: VecDeque::new(),
             recent_max_distance_m: VecDeque::new(),
-            rng: RngState::of(&ChaCha8Rng::seed_from_u64(seed)),
-            init_actor: None,
-            seed_replay: Vec::new(),
+            rng,
         }
     }
 
@@ -204,7 +183,7 @@ pub struct EpisodeRecord {
     /// as passes and enter the moving averages.
     pub from_start: bool,
     /// Driven by the arena's demonstrator, not the actor
-    /// (`ScheduleConfig::demo_episode_prob`).
+    /// (`schedule.demo_episode_prob`).
     pub demo: bool,
 }
 
@@ -250,7 +229,7 @@ pub struct Arena {
     /// The classical controller that drives demonstration episodes here
     /// (set only where it finishes the terrain).
     pub demonstrator: Option<LaneKeeper>,
-    /// Gates on the terrain (for `ScheduleConfig::generated_terrain_gate_prob`).
+    /// Gates on the terrain (for `schedule.generated_terrain_gate_prob`).
     pub gates: usize,
 }
 
@@ -262,9 +241,6 @@ pub struct Trainer<L: Learner> {
     /// `None` only while its episode runs.
     arenas: Vec<Option<Arena>>,
     buffer: ReplayBuffer,
-    /// Other runs' transitions drawn in a fixed share of each mini-batch
-    /// (`Td3Config::foreign_share` > 0); empty otherwise.
-    foreign: ReplayBuffer,
     rng: ChaCha8Rng,
     batch: Batch,
     noise: Vec<f32>,
@@ -275,13 +251,14 @@ pub struct Trainer<L: Learner> {
 }
 
 impl<L: Learner> Trainer<L> {
-    /// A fresh run in `dir` (its logs are started anew).
-    pub fn new(learner: L, env: Env, state: TrainState, dir: &Path) -> Result<Self, TrainError> {
+    /// A fresh run in `dir` (its logs are started anew); `learner` is set
+    /// to the state's tuning.
+    pub fn new(mut learner: L, env: Env, state: TrainState, dir: &Path) -> Result<Self, TrainError> {
         state.config.validate()?;
-        state.schedule.validate()?;
         std::fs::create_dir_all(dir)?;
         let rng = state.rng.restore()?;
-        let buffer = ReplayBuffer::new(state.config.replay_capacity);
+        let buffer = ReplayBuffer::new(state.config.tuning.replay_capacity);
+        learner.retune(&state.config.tuning);
         let log = RunLog::open(dir, 0)?;
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
@@ -290,7 +267,6 @@ impl<L: Learner> Trainer<L> {
             state,
             arenas,
             buffer,
-            foreign: ReplayBuffer::new(1),
             rng,
             batch: Batch::default(),
             noise: Vec::new(),
@@ -309,17 +285,8 @@ impl<L: Learner> Trainer<L> {
             .ok_or_else(|| TrainError::Checkpoint(format!("no checkpoint in {}", dir.display())))?;
         let state = checkpoint::read_state(&ck)?;
         learner.load(&ck)?;
+        learner.retune(&state.config.tuning);
         let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
-        let foreign = if ck.join(FOREIGN_BIN).is_file() {
-            ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(FOREIGN_BIN))?))?
-        } else if state.config.foreign_share > 0.0 {
-            return Err(TrainError::Checkpoint(format!(
-                "{} draws a share of its mini-batches from seeded transitions, and its {FOREIGN_BIN} is missing",
-                ck.display()
-            )));
-        } else {
-            ReplayBuffer::new(1)
-        };
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
         let wall = state.wall_time_s;
@@ -329,7 +296,6 @@ impl<L: Learner> Trainer<L> {
             state,
             arenas,
             buffer,
-            foreign,
             rng,
             batch: Batch::default(),
             noise: Vec::new(),
@@ -376,33 +342,28 @@ impl<L: Learner> Trainer<L> {
     /// Shrinks (or grows) the replay buffer, keeping the newest transitions.
     pub fn set_replay_capacity(&mut self, capacity: usize) {
         self.buffer.set_capacity_keep_newest(capacity);
-        self.state.config.replay_capacity = self.buffer.capacity();
+        self.state.config.tuning.replay_capacity = self.buffer.capacity();
     }
 
-    /// Adds other runs' transitions, in the order given, marked foreign
-    /// (see [`ReplayBuffer::append_as_foreign`]): into the ring, or, with a
-    /// foreign share, to the buffer that share is drawn from (sized to hold
-    /// them: it is never overwritten).
-    pub fn seed_replay(&mut self, sources: &[ReplayBuffer]) {
-        let into = if self.state.config.foreign_share == 0.0 {
-            &mut self.buffer
-        } else {
-            let mut grown =
-                ReplayBuffer::new(self.foreign.len() + sources.iter().map(ReplayBuffer::len).sum::<usize>());
-            grown.append_as_foreign(&self.foreign);
-            self.foreign = grown;
-            &mut self.foreign
-        };
-        for s in sources {
-            into.append_as_foreign(s);
+    /// Goes on with `config`, a resumed run's (its fixed part checked
+    /// against the run's by [`TrainConfig::check_resume`]): the budget,
+    /// tuning, schedule and selection rule take its values, the replay is
+    /// resized to its capacity (keeping the newest) and the learner is
+    /// retuned.
+    pub fn go_on_with(&mut self, config: TrainConfig) -> Result<(), TrainError> {
+        config.validate()?;
+        let capacity = config.tuning.replay_capacity;
+        let had = self.state.config.tuning.replay_capacity;
+        self.state.config = config;
+        self.state.config.tuning.replay_capacity = had;
+        if capacity != had {
+            self.set_replay_capacity(capacity);
         }
+        self.learner.retune(&self.state.config.tuning);
+        Ok(())
     }
 
-    /// Seeded transitions held apart from the ring (a foreign share's).
-    pub fn foreign_len(&self) -> usize {
-        self.foreign.len()
-    }
-
+    /// Transitions in the replay.
     pub fn replay_len(&self) -> usize {
         self.buffer.len()
     }
@@ -414,15 +375,10 @@ impl<L: Learner> Trainer<L> {
     /// One gradient update from a fresh mini-batch.
     fn update(&mut self) -> UpdateStats {
         let t0 = Instant::now();
-        let cfg = self.state.config;
-        // A fixed share from other runs' transitions (all of it while the
-        // ring is empty), the rest from the run's own.
-        let k = cfg.batch_size;
-        let from_foreign = foreign_rows(k, cfg.foreign_share, self.foreign.len(), self.buffer.len());
-        self.batch.resize(k);
-        self.foreign.sample_rows(0..from_foreign, &mut self.rng, &mut self.batch);
-        self.buffer.sample_rows(from_foreign..k, &mut self.rng, &mut self.batch);
-        let mirror_prob = self.state.schedule.mirror_prob;
+        let learner = self.state.config.learner;
+        let k = learner.batch_size;
+        self.buffer.sample(k, &mut self.rng, &mut self.batch);
+        let mirror_prob = self.state.config.schedule.mirror_prob;
         if mirror_prob > 0.0 {
             for b in 0..self.batch.len {
                 if self.rng.random::<f64>() < mirror_prob {
@@ -431,13 +387,12 @@ impl<L: Learner> Trainer<L> {
             }
         }
         self.noise.clear();
-        for _ in 0..cfg.batch_size * self.learner.noise_per_sample() {
+        for _ in 0..k * self.learner.noise_per_sample() {
             let z: f64 = StandardNormal.sample(&mut self.rng);
             self.noise.push(z as f32);
         }
-        let delay = self.state.algo.policy_delay(&cfg).max(1);
+        let delay = self.state.config.run.algo.policy_delay(&learner).max(1);
         let update_actor = self.state.updates % delay == delay - 1;
-        self.learner.set_actor_frozen(self.state.updates < self.state.schedule.actor_frozen_updates);
         self.state.updates += 1;
         let t1 = Instant::now();
         let stats = self.learner.update(&self.batch, &self.noise, update_actor);
@@ -451,7 +406,7 @@ impl<L: Learner> Trainer<L> {
     /// generated terrain or an exploring start (no draw is made for a
     /// probability of 0, so runs without them keep their random stream).
     pub fn train_episode(&mut self) -> Result<EpisodeRecord, TrainError> {
-        let sched = self.state.schedule;
+        let sched = self.state.config.schedule;
         let mut index = 0;
         if sched.generated_terrain_prob > 0.0
             && self.arenas.len() > 1
@@ -471,48 +426,31 @@ impl<L: Learner> Trainer<L> {
         Ok(rec)
     }
 
-    /// A generated terrain's arena index, uniform among those at or above
-    /// the schedule's minimum difficulty (and, for the gate share, with a
-    /// gate).
+    /// A generated terrain's arena index, uniform among them (or, for the
+    /// gate share, among those with a gate).
     pub(super) fn draw_generated(&mut self) -> usize {
-        let n = self.arenas.len() - 1;
-        let sched = self.state.schedule;
-        let mut lo = super::config::first_generated_at_difficulty(
-            n as u32,
-            sched.generated_terrain_min_difficulty,
-            sched.generated_terrain_max_difficulty,
-        ) as usize;
-        // No draw unless mixing, so runs without it keep their stream.
-        if lo > 0
-            && sched.generated_terrain_min_difficulty_prob < 1.0
-            && self.rng.random::<f64>() >= sched.generated_terrain_min_difficulty_prob
-        {
-            lo = 0;
-        }
+        let gate_prob = self.state.config.schedule.generated_terrain_gate_prob;
         // No draw unless asked for, so runs without it keep their stream.
-        if sched.generated_terrain_gate_prob > 0.0 && self.rng.random::<f64>() < sched.generated_terrain_gate_prob {
+        if gate_prob > 0.0 && self.rng.random::<f64>() < gate_prob {
             let gated: Vec<bool> = self.arenas.iter().map(|a| a.as_ref().is_some_and(|a| a.gates > 0)).collect();
-            if gated[1 + lo..].contains(&true) {
-                return self.draw_generated_among(lo, |i| gated[i]);
+            if gated[1..].contains(&true) {
+                return self.draw_generated_among(|i| gated[i]);
             }
         }
-        self.draw_generated_among(lo, |_| true)
+        self.draw_generated_among(|_| true)
     }
 
-    /// A generated terrain's arena index at or above `1 + lo` where `keep`
-    /// holds, uniformly.
-    fn draw_generated_among(&mut self, lo: usize, keep: impl Fn(usize) -> bool) -> usize {
-        if (1 + lo..self.arenas.len()).all(&keep) {
-            // With no minimum, `1 + 0..`: the earlier runs' stream.
-            return self.rng.random_range(1 + lo..self.arenas.len());
+    /// A generated terrain's arena index where `keep` holds, uniformly.
+    fn draw_generated_among(&mut self, keep: impl Fn(usize) -> bool) -> usize {
+        if (1..self.arenas.len()).all(&keep) {
+            return self.rng.random_range(1..self.arenas.len());
         }
-        let n = self.arenas.len() - 1;
-        let weights = (0..n).map(|i| if i < lo || !keep(1 + i) { 0.0 } else { 1.0 });
+        let weights = (1..self.arenas.len()).map(|i| if keep(i) { 1.0 } else { 0.0 });
         match WeightedIndex::new(weights) {
             Ok(w) => 1 + w.sample(&mut self.rng),
             // Unreachable (gated draws only where a runway has a gate);
             // uniform rather than a panic.
-            Err(_) => self.rng.random_range(1 + lo..self.arenas.len()),
+            Err(_) => self.rng.random_range(1..self.arenas.len()),
         }
     }
 
@@ -531,7 +469,7 @@ impl<L: Learner> Trainer<L> {
 
     /// An exploring start from `starts`, if the schedule draws one.
     fn draw_start(&mut self, starts: &[BikeState]) -> Option<BikeState> {
-        let sched = self.state.schedule;
+        let sched = self.state.config.schedule;
         if !(sched.explore_start_prob > 0.0
             && !starts.is_empty()
             && self.rng.random::<f64>() < sched.explore_start_prob)
@@ -557,7 +495,7 @@ impl<L: Learner> Trainer<L> {
         start: Option<BikeState>,
         mut demo: Option<&mut LaneKeeper>,
     ) -> Result<EpisodeRecord, TrainError> {
-        let cfg = self.state.config;
+        let (learner, tuning) = (self.state.config.learner, self.state.config.tuning);
         let max_torque = env.params().max_steer_torque_nm;
         let seed: u64 = self.rng.random();
         let (mut obs, first) = match start {
@@ -573,13 +511,13 @@ impl<L: Learner> Trainer<L> {
         let mut info = first;
         let mut ret = 0.0;
         let mut sums = StatSums::default();
-        let noise_std_nm = cfg.noise_std_after(self.state.total_steps);
-        let theta = cfg.noise_ou_theta.clamp(0.0, 1.0);
+        let noise_std_nm = tuning.noise_std_after(self.state.total_steps);
+        let theta = tuning.noise_ou_theta.clamp(0.0, 1.0);
         let mut ou = 0.0f64;
         loop {
             // Step 1: a = μ(s) + N (uniform random during the warm-up),
             // or the demonstrator's torque + N.
-            let action = if demo.is_none() && self.state.total_steps < cfg.warmup_steps {
+            let action = if demo.is_none() && self.state.total_steps < learner.warmup_steps {
                 self.learner.project(self.rng.random_range(-1.0f32..=1.0))
             } else {
                 let mut z: f64 = StandardNormal.sample(&mut self.rng);
@@ -589,7 +527,7 @@ impl<L: Learner> Trainer<L> {
                     z = ou;
                 }
                 let u: f64 = self.rng.random();
-                let noise_std = cfg.noise_std_after(self.state.total_steps) / max_torque;
+                let noise_std = tuning.noise_std_after(self.state.total_steps) / max_torque;
                 match demo.as_deref_mut() {
                     Some(d) => ((d.act(&obs, &info) / max_torque) as f32 + (noise_std * z) as f32).clamp(-1.0, 1.0),
                     None => {
@@ -614,8 +552,8 @@ impl<L: Learner> Trainer<L> {
             self.state.total_steps += 1;
             ret += step.reward;
             // Steps 4–7.
-            if self.state.total_steps > cfg.warmup_steps && self.buffer.len() + self.foreign.len() >= cfg.batch_size {
-                self.state.update_credit += cfg.updates_per_step;
+            if self.state.total_steps > learner.warmup_steps && self.buffer.len() >= learner.batch_size {
+                self.state.update_credit += tuning.updates_per_step;
                 while self.state.update_credit >= 1.0 {
                     self.state.update_credit -= 1.0;
                     let s = self.update();
@@ -634,7 +572,7 @@ impl<L: Learner> Trainer<L> {
                     self.state.first_pass_wall_time_s = Some(wall);
                 }
                 if from_start {
-                    let window = self.state.schedule.average_window.max(1);
+                    let window = self.state.config.schedule.average_window.max(1);
                     push_window(&mut self.state.recent_returns, ret, window);
                     push_window(&mut self.state.recent_max_distance_m, info.max_distance_m, window);
                 }
@@ -699,22 +637,12 @@ impl<L: Learner> Trainer<L> {
     pub fn checkpoint(&mut self) -> Result<(), TrainError> {
         self.state.wall_time_s = self.wall_time_s();
         self.state.rng = RngState::of(&self.rng);
-        let (learner, buffer, foreign) = (&self.learner, &self.buffer, &self.foreign);
-        // The seeded transitions never change: the last checkpoint's copy
-        // is linked rather than written again (hundreds of MB), where it
-        // exists and the file system allows.
-        let last_foreign = checkpoint::find(&self.dir).map(|ck| ck.join(FOREIGN_BIN)).filter(|f| f.is_file());
+        let (learner, buffer) = (&self.learner, &self.buffer);
         checkpoint::write_atomically(&self.dir, &self.state, |d| {
             learner.save(d)?;
             let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
             buffer.write_to(&mut w)?;
             w.flush()?;
-            let linked = || last_foreign.as_ref().is_some_and(|f| std::fs::hard_link(f, d.join(FOREIGN_BIN)).is_ok());
-            if !foreign.is_empty() && !linked() {
-                let mut w = BufWriter::new(std::fs::File::create(d.join(FOREIGN_BIN))?);
-                foreign.write_to(&mut w)?;
-                w.flush()?;
-            }
             Ok(())
         })
     }
@@ -750,7 +678,7 @@ impl<L: Learner> Trainer<L> {
         until_episode: u64,
         on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState),
     ) -> Result<(), TrainError> {
-        let sched = self.state.schedule;
+        let sched = self.state.config.schedule;
         while self.state.episodes < until_episode {
             let rec = self.train_episode()?;
             let ep = self.state.episodes;
@@ -771,34 +699,9 @@ impl<L: Learner> Trainer<L> {
     }
 }
 
-/// How many of a mini-batch's `k` rows come from the seeded transitions:
-/// `share` of them, all while the run has none of its own, none without
-/// seeded ones.
-fn foreign_rows(k: usize, share: f64, foreign_len: usize, own_len: usize) -> usize {
-    match (foreign_len, own_len) {
-        (0, _) => 0,
-        (_, 0) => k,
-        _ => ((k as f64 * share).round() as usize).min(k),
-    }
-}
-
 fn push_window(v: &mut VecDeque<f64>, x: f64, window: usize) {
     v.push_back(x);
     while v.len() > window {
         v.pop_front();
-    }
-}
-
-#[cfg(test)]
-mod foreign_share_tests {
-    use super::foreign_rows;
-
-    #[test]
-    fn a_mini_batch_takes_its_share_of_seeded_rows_and_all_or_none_at_the_edges() {
-        assert_eq!(foreign_rows(250, 0.5, 1000, 10), 125);
-        assert_eq!(foreign_rows(250, 0.25, 1000, 10), 63, "rounded");
-        assert_eq!(foreign_rows(250, 0.5, 1000, 0), 250, "the run has none of its own yet");
-        assert_eq!(foreign_rows(250, 0.5, 0, 10), 0, "nothing seeded");
-        assert_eq!(foreign_rows(250, 0.0, 1000, 10), 0);
     }
 }

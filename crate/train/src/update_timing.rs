@@ -3,10 +3,10 @@
 //! `sttw bench` reports as `td3_update_ms` and the criterion bench runs.
 
 use super::backend::Learner;
-use super::config::Td3Config;
 use super::net_spec::{NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
 use super::td3::TchTd3;
+use super::train_config::LearnerConfig;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -32,7 +32,8 @@ pub fn synthetic_batch(k: usize, seed: u64) -> Batch {
     }
 }
 
-/// A learner with `spec` and a batch of `cfg.batch_size` to time.
+/// A TD3 learner of `learner` and `spec` (at the paper's tuning) and a
+/// batch of `learner.batch_size` to time.
 pub struct UpdateWorkload {
     pub learner: TchTd3,
     pub batch: Batch,
@@ -41,11 +42,15 @@ pub struct UpdateWorkload {
 }
 
 impl UpdateWorkload {
-    pub fn new(cfg: Td3Config, spec: NetSpec) -> Self {
+    pub fn new(learner: LearnerConfig, spec: NetSpec) -> Self {
         tch::manual_seed(0);
-        let learner = TchTd3::new(cfg, spec, tch::Device::Cpu);
-        let batch = synthetic_batch(cfg.batch_size, 3);
-        Self { learner, noise: vec![0.25; cfg.batch_size], batch, n: 0 }
+        let k = learner.batch_size;
+        Self {
+            learner: TchTd3::new(learner, spec, tch::Device::Cpu),
+            noise: vec![0.25; k],
+            batch: synthetic_batch(k, 3),
+            n: 0,
+        }
     }
 
     /// One update, the actor's every second time.
@@ -56,8 +61,8 @@ impl UpdateWorkload {
 }
 
 /// Median milliseconds per update over `batches` batches of 2 updates.
-pub fn median_update_ms(cfg: Td3Config, spec: NetSpec, batches: usize) -> f64 {
-    let mut w = UpdateWorkload::new(cfg, spec);
+pub fn median_update_ms(learner: LearnerConfig, spec: NetSpec, batches: usize) -> f64 {
+    let mut w = UpdateWorkload::new(learner, spec);
     for _ in 0..4 {
         w.step();
     }

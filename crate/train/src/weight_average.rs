@@ -5,7 +5,7 @@
 //! apart); the mean of their weights is one more candidate, often flatter
 //! and steadier than any of them, chosen or not by the same validation rule.
 
-use super::checkpoint::{self, FOREIGN_BIN, REPLAY_BIN, STATE_JSON};
+use super::checkpoint::{self, REPLAY_BIN, STATE_JSON};
 use super::TrainError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -65,9 +65,9 @@ pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainEr
     for entry in std::fs::read_dir(&checkpoints[0])? {
         let entry = entry?;
         let name = entry.file_name();
-        // No replay buffers (training resumes from the run's own checkpoints,
+        // No replay buffer (training resumes from the run's own checkpoints,
         // never from an average); the actor and the state are written below.
-        let skip = [REPLAY_BIN, FOREIGN_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
+        let skip = [REPLAY_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
         if entry.file_type()?.is_file() && !skip {
             std::fs::copy(entry.path(), out.join(&name))?;
         }
@@ -133,15 +133,15 @@ fn layers_mut(w: &mut crate::ActorWeights) -> [&mut crate::net_spec::Dense; 10] 
 #[cfg(test)]
 mod mean_tests {
     use super::*;
-    use crate::{Learner, NetSpec, Td3Config};
+    use crate::{Learner, LearnerConfig, NetSpec};
 
     #[test]
     fn the_mean_of_two_actors_is_elementwise_and_other_nets_are_refused() {
         tch::manual_seed(3);
-        let a = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu)
+        let a = crate::td3::TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu)
             .actor_weights()
             .unwrap();
-        let b = crate::td3::TchTd3::new(Td3Config::default(), NetSpec::default(), tch::Device::Cpu)
+        let b = crate::td3::TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu)
             .actor_weights()
             .unwrap();
         let m = mean_of_weights(&[a.clone(), b.clone()]).unwrap();
