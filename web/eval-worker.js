@@ -1,7 +1,7 @@
 // The terrain's question, asked off the page's thread: N seeded runs of
 // each controller under each scenario, as `sttw eval` runs them (one
 // environment, run_episode per seed: the core's Playground.evaluate). The
-// page stays responsive while it runs.
+// page stays responsive while it runs (js/evaluation.js posts the jobs).
 
 import init, { Playground } from './pkg/sttw.js';
 
@@ -20,7 +20,7 @@ self.onmessage = async ({ data }) => {
       const t = performance.now();
       let out;
       try {
-        out = { runs: JSON.parse(pg.evaluate(controller, scenario, BigInt(runs), BigInt(seed))) };
+        out = { runs: pg.evaluate(controller, scenario, BigInt(runs), BigInt(seed)) };
       } catch (e) {
         out = { error: String(e) };
       }

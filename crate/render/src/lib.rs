@@ -9,6 +9,7 @@ pub mod camera;
 #[cfg(all(feature = "gpu", target_arch = "wasm32"))]
 pub mod gpu;
 pub mod mesh;
+pub mod page_session;
 pub mod snapshot;
 
 pub use camera::{CameraMode, Layout, TopView, Viewport};

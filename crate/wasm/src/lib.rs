@@ -1,10 +1,12 @@
-//! The browser playground's bindings (wasm-bindgen): [`Playground`]
-//! (environment + controller) and `Renderer` (sttw-render's wgpu renderer
-//! into a canvas). Only bindings live here; what they call is sttw-core
-//! (the terrain edits are `sttw_core::terrain::edit`, tested natively).
-//! Built with `wasm-pack build --target web` (scripts/lib.sh build_wasm),
-//! tested with `wasm-pack test --node` / `--headless --chrome`.
+//! The browser playground's bindings (wasm-bindgen): [`Playground`] (the
+//! page's session: environment, controller, episode, ghost) and `Renderer`
+//! (sttw-render's wgpu renderer into a canvas). Only bindings live here:
+//! they convert JavaScript values, call `sttw_render::page_session` and
+//! sttw-core, and return typed values. Built with `wasm-pack build --target
+//! web` (scripts/lib.sh build_wasm), tested with `wasm-pack test --node` /
+//! `--headless --chrome`.
 
+mod js;
 mod playground;
 #[cfg(target_arch = "wasm32")]
 mod renderer;

@@ -1,16 +1,15 @@
-//! `Renderer`: the wgpu view of a [`Playground`], bound for JavaScript.
+//! `Renderer`: the wgpu view of a [`Playground`]'s session, bound for
+//! JavaScript: the GPU state and the view's options (camera, layout, the
+//! fall's clock); what it draws comes from the session.
 
+use super::js::{js_err, to_js};
 use super::playground::Playground;
 use glam::Vec2;
-use serde_json::json;
+use serde::Serialize;
 use sttw_render::camera::{terrain_box, viewports, CameraMode, Layout, OrbitCamera};
 use sttw_render::gpu::{Backend, FrameOptions, Gpu};
 use sttw_render::mesh::Selection;
 use wasm_bindgen::prelude::*;
-
-/// Most failure marks drawn (an evaluation of 4 controllers × 4 scenarios ×
-/// 25 runs fails at most 400 times).
-const MAX_MARKS: usize = 2000;
 
 /// Draws a playground into a canvas.
 #[wasm_bindgen]
@@ -20,11 +19,24 @@ pub struct Renderer {
     /// Seconds since the episode ended in a fall (the page's wall clock):
     /// how far the bike is drawn into it.
     fall_s: f64,
-    /// Where the last evaluation's runs failed (map frame, on the surface).
-    marks: Vec<glam::Vec3>,
-    /// Where pieces meet with a step a wheel cannot roll over, and which
-    /// terrain generation they were found on.
-    step_marks: (u64, Vec<glam::Vec3>),
+}
+
+/// The camera in use and the orbit's state.
+#[derive(Serialize)]
+struct CameraState {
+    mode: &'static str,
+    yaw_rad: f32,
+    pitch_rad: f32,
+    distance_m: f32,
+    pan_m: [f32; 3],
+}
+
+/// A map point under a pixel of the top view, with the metres per pixel there.
+#[derive(Serialize)]
+struct MapPoint {
+    x_m: f32,
+    y_m: f32,
+    m_per_px: f32,
 }
 
 /// Sets up drawing into `canvas` with `backend` (`webgpu` or `webgl2`).
@@ -35,16 +47,10 @@ pub async fn create_renderer(canvas: web_sys::HtmlCanvasElement, backend: String
     let backend = match backend.as_str() {
         "webgpu" => Backend::WebGpu,
         "webgl2" | "webgl" => Backend::WebGl2,
-        other => return Err(JsValue::from_str(&format!("unknown backend `{other}`; known: webgpu, webgl2"))),
+        other => return Err(js_err(format!("unknown backend `{other}`; known: webgpu, webgl2"))),
     };
-    let gpu = Gpu::new(canvas, backend).await.map_err(|e| JsValue::from_str(&e))?;
-    Ok(Renderer {
-        gpu,
-        opts: FrameOptions::default(),
-        fall_s: 0.0,
-        marks: Vec::new(),
-        step_marks: (u64::MAX, Vec::new()),
-    })
+    let gpu = Gpu::new(canvas, backend).await.map_err(js_err)?;
+    Ok(Renderer { gpu, opts: FrameOptions::default(), fall_s: 0.0 })
 }
 
 #[wasm_bindgen]
@@ -66,20 +72,25 @@ impl Renderer {
     /// `chase`, `side`, `bird` (presets) or `orbit`. Switching to the
     /// orbit starts it where the current preset looks from.
     pub fn set_camera(&mut self, name: &str, pg: &Playground) -> Result<(), JsValue> {
-        let mode = CameraMode::parse(name).ok_or_else(|| JsValue::from_str("camera: chase, side, bird or orbit"))?;
+        let mode = CameraMode::parse(name).ok_or_else(|| js_err("camera: chase, side, bird or orbit"))?;
         if mode == CameraMode::Orbit && self.opts.camera != CameraMode::Orbit {
-            self.opts.orbit = OrbitCamera::from_view(self.opts.camera, &pg.snapshot());
+            self.opts.orbit = OrbitCamera::from_view(self.opts.camera, &pg.session().snapshot());
         }
         self.opts.camera = mode;
         Ok(())
     }
 
-    /// The camera in use and the orbit's state (JSON).
-    pub fn camera_state(&self) -> String {
+    /// The camera in use and the orbit's state: `{mode, yaw_rad,
+    /// pitch_rad, distance_m, pan_m: [x, y, z]}`.
+    pub fn camera_state(&self) -> Result<JsValue, JsValue> {
         let o = &self.opts.orbit;
-        json!({"mode": self.opts.camera.as_str(), "yaw_rad": o.yaw_rad, "pitch_rad": o.pitch_rad, "distance_m": o.distance_m,
-               "pan_m": [o.pan_m.x, o.pan_m.y, o.pan_m.z]})
-        .to_string()
+        to_js(&CameraState {
+            mode: self.opts.camera.as_str(),
+            yaw_rad: o.yaw_rad,
+            pitch_rad: o.pitch_rad,
+            distance_m: o.distance_m,
+            pan_m: o.pan_m.to_array(),
+        })
     }
 
     /// Orbit by a drag of (dx, dy) pixels (switches to the orbit camera).
@@ -102,7 +113,7 @@ impl Renderer {
 
     fn enter_orbit(&mut self, pg: &Playground) {
         if self.opts.camera != CameraMode::Orbit {
-            self.opts.orbit = OrbitCamera::from_view(self.opts.camera, &pg.snapshot());
+            self.opts.orbit = OrbitCamera::from_view(self.opts.camera, &pg.session().snapshot());
             self.opts.camera = CameraMode::Orbit;
         }
     }
@@ -123,23 +134,8 @@ impl Renderer {
     /// Holds the top view on the terrain's box as it is now (`true`: edits
     /// then do not move the view), or lets it fit each terrain (`false`).
     pub fn hold_top_view(&mut self, hold: bool, pg: &Playground) {
-        self.opts.top_box = hold.then(|| self.opts.top_box.unwrap_or_else(|| terrain_box(pg.display_terrain())));
-    }
-
-    /// Marks where runs failed: `xy` holds x, y pairs (map frame, m); each is
-    /// drawn on the surface there (the floor off the runway). At most
-    /// [`MAX_MARKS`] are kept.
-    pub fn set_marks(&mut self, xy: &[f32], pg: &Playground) {
-        let t = pg.terrain();
-        self.marks = xy
-            .chunks_exact(2)
-            .filter(|p| p[0].is_finite() && p[1].is_finite())
-            .take(MAX_MARKS)
-            .map(|p| {
-                let z = t.surface_at(p[0] as f64, p[1] as f64).map_or(t.ground_z_m(), |s| s.z_m);
-                glam::Vec3::new(p[0], p[1], z as f32)
-            })
-            .collect();
+        self.opts.top_box =
+            hold.then(|| self.opts.top_box.unwrap_or_else(|| terrain_box(pg.session().display_terrain())));
     }
 
     /// Seconds since the episode ended (0 while it runs): a fall is drawn
@@ -148,18 +144,15 @@ impl Renderer {
         self.fall_s = if seconds.is_finite() { seconds.max(0.0) } else { 0.0 };
     }
 
-    /// The drawn fall now: `{"lean_rad", "drop_m"}` JSON, or `null` when
-    /// the bike is not falling.
-    pub fn fall_pose(&self, pg: &Playground) -> String {
-        match pg.fall_pose(self.fall_s) {
-            Some((_, f)) => serde_json::to_string(&f).unwrap_or_else(|_| "null".into()),
-            None => "null".into(),
-        }
+    /// The drawn fall now: `{lean_rad, drop_m}`, or `null` when the bike
+    /// is not falling.
+    pub fn fall_pose(&self, pg: &Playground) -> Result<JsValue, JsValue> {
+        to_js(&pg.session().fall_pose(self.fall_s).map(|(_, f)| f))
     }
 
     /// `split`, `3d` or `top`.
     pub fn set_layout(&mut self, name: &str) -> Result<(), JsValue> {
-        self.opts.layout = Layout::parse(name).ok_or_else(|| JsValue::from_str("layout: split, 3d or top"))?;
+        self.opts.layout = Layout::parse(name).ok_or_else(|| js_err("layout: split, 3d or top"))?;
         Ok(())
     }
 
@@ -184,56 +177,38 @@ impl Renderer {
     /// Draws one frame of `pg` (a fall as far along as `set_fall_s` says,
     /// the ghost if one drives, a drag's preview terrain).
     pub fn draw(&mut self, pg: &Playground) -> Result<(), JsValue> {
-        let mut snap = pg.snapshot();
-        if let Some((lean, fall)) = pg.fall_pose(self.fall_s) {
+        let s = pg.session();
+        let mut snap = s.snapshot();
+        if let Some((lean, fall)) = s.fall_pose(self.fall_s) {
             snap = snap.fallen(lean, fall);
         }
-        if self.step_marks.0 != pg.generation() {
-            // Found again whenever the terrain changes (a drag's preview included).
-            let t = pg.display_terrain();
-            let steps = t.height_steps(pg.env().params().max_step_m);
-            let points = steps
-                .iter()
-                .take(MAX_MARKS)
-                .map(|s| {
-                    glam::Vec3::new(
-                        s.x_m as f32,
-                        s.y_m as f32,
-                        t.surface_at(s.x_m, s.y_m).map_or(t.ground_z_m(), |x| x.z_m) as f32,
-                    )
-                })
-                .collect();
-            self.step_marks = (pg.generation(), points);
-        }
-        let ghost = pg.ghost_scene();
-        let ghost_ref = ghost.as_ref().map(|(s, t)| (s, *t));
+        let ghost = s.ghost_scene();
+        let ghost_ref = ghost.as_ref().map(|(g, t)| (g, *t));
         self.gpu
             .draw(
-                pg.display_terrain(),
-                pg.generation(),
+                s.display_terrain(),
+                s.generation(),
                 &snap,
-                pg.trail(),
-                pg.planned_path(),
+                s.trail(),
+                s.planned_path(),
                 ghost_ref,
-                &self.marks,
-                &self.step_marks.1,
+                s.fail_marks(),
+                s.step_marks(),
                 &self.opts,
             )
-            .map_err(|e| JsValue::from_str(&e))
+            .map_err(js_err)
     }
 
     /// The map point under canvas pixel (px, py) in the top view, with the
-    /// metres per pixel there: `{"x_m", "y_m", "m_per_px"}` JSON or `null`.
-    pub fn top_view_point(&self, pg: &Playground, px: f32, py: f32) -> String {
-        let rear = pg.env().info().rear_contact_m;
+    /// metres per pixel there: `{x_m, y_m, m_per_px}`, or `null` off the top view.
+    pub fn top_view_point(&self, pg: &Playground, px: f32, py: f32) -> Result<JsValue, JsValue> {
+        let s = pg.session();
+        let rear = s.info().rear_contact_m;
         let focus = Some(Vec2::new(rear.x as f32, rear.y as f32));
-        match self
+        let point = self
             .gpu
-            .top_view(pg.display_terrain(), &self.opts, focus)
-            .and_then(|tv| tv.map_point(px, py).map(|p| (p, tv.m_per_px())))
-        {
-            Some((p, m)) => json!({"x_m": p.x, "y_m": p.y, "m_per_px": m}).to_string(),
-            None => "null".into(),
-        }
+            .top_view(s.display_terrain(), &self.opts, focus)
+            .and_then(|tv| tv.map_point(px, py).map(|p| MapPoint { x_m: p.x, y_m: p.y, m_per_px: tv.m_per_px() }));
+        to_js(&point)
     }
 }

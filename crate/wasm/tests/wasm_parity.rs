@@ -202,8 +202,7 @@ mod wasm {
                 worst_here
             );
             assert!(worst_here <= TRACE_TOLERANCE, "{} {}: largest difference {worst_here:e}", e.terrain, e.scenario);
-            let term: serde_json::Value = serde_json::from_str(&pg.state()).unwrap();
-            assert_eq!(term["termination"].as_str().unwrap(), e.termination);
+            assert_eq!(pg.session().readout().termination, Some(e.termination.as_str()));
             assert_eq!(grids, e.grids, "{} {}: sensor grids", e.terrain, e.scenario);
         }
         console_log!("wasm vs native: bit-identical = {exact}, largest difference = {worst:e}");
