@@ -142,10 +142,14 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
+/// A runway `sttw suite build` writes: its file name, where it came from,
+/// the terrain.
+type NewRunway = (String, RunwaySource, Terrain);
+
 /// Writes the three splits (see [`BuildArgs`]).
 pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
-    let splits: [(&str, &str, Vec<(String, RunwaySource, Terrain)>); 3] = [
+    let splits: [(&str, &str, Vec<NewRunway>); 3] = [
         (
             "validation",
             "choosing checkpoints and recipes (sttw select)",
@@ -202,7 +206,7 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
     Ok(())
 }
 
-fn generated(seed_base: u64, count: usize, difficulties: &[f64]) -> Result<Vec<(String, RunwaySource, Terrain)>> {
+fn generated(seed_base: u64, count: usize, difficulties: &[f64]) -> Result<Vec<NewRunway>> {
     if difficulties.is_empty() {
         bail!("no difficulties to generate at");
     }
@@ -216,7 +220,7 @@ fn generated(seed_base: u64, count: usize, difficulties: &[f64]) -> Result<Vec<(
         .collect())
 }
 
-fn paper() -> Result<Vec<(String, RunwaySource, Terrain)>> {
+fn paper() -> Result<Vec<NewRunway>> {
     ["training", "test1", "test2", "test3", "test4"]
         .into_iter()
         .map(|n| Ok((format!("{n}.json"), RunwaySource::Builtin { name: n.into() }, builtin(n)?)))

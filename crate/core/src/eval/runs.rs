@@ -107,6 +107,9 @@ pub fn build_draws_from_seed(controller: &str) -> bool {
     controller == "rrt"
 }
 
+/// One runway's runs, by its index.
+type RunwayRuns = (usize, Result<Vec<Run>, EvalError>);
+
 /// Runs `job` on every runway of `terrains` on `threads` threads (at least
 /// one; one runs on the caller's thread). Runs come in runway order, then
 /// seed order, whatever the thread count; an error is the first runway's
@@ -121,7 +124,7 @@ pub fn evaluate<T: Borrow<Terrain> + Sync>(
         terrains.iter().enumerate().map(|(i, t)| evaluate_runway(t.borrow(), i, job, &mut NoObserver)).collect()
     } else {
         let next = std::sync::atomic::AtomicUsize::new(0);
-        let done: Vec<Vec<(usize, Result<Vec<Run>, EvalError>)>> = std::thread::scope(|s| {
+        let done: Vec<Vec<RunwayRuns>> = std::thread::scope(|s| {
             let handles: Vec<_> = (0..threads)
                 .map(|_| {
                     s.spawn(|| {
@@ -136,7 +139,7 @@ pub fn evaluate<T: Borrow<Terrain> + Sync>(
                 .collect();
             handles.into_iter().map(|h| h.join().unwrap_or_else(|_| vec![(0, Err(EvalError::Panicked))])).collect()
         });
-        let mut all: Vec<(usize, Result<Vec<Run>, EvalError>)> = done.into_iter().flatten().collect();
+        let mut all: Vec<RunwayRuns> = done.into_iter().flatten().collect();
         all.sort_by_key(|(i, _)| *i);
         all.into_iter().map(|(_, r)| r).collect()
     };
