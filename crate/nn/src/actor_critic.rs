@@ -222,6 +222,34 @@ pub(crate) fn actor_gradient(
     loss
 }
 
+/// [`critic_gradient`]'s loss alone (a forward pass): what a
+/// finite-difference check differentiates.
+#[cfg(test)]
+pub(crate) fn critic_objective(net: &TwoBranchNet, w: &mut Work, j: usize, batch: &BatchRef) -> f32 {
+    let act = &mut w.critics[j];
+    act.inputs(batch.s_b, batch.action);
+    net.infer(act, &w.grids);
+    let sum: f64 = act.out.iter().zip(&w.y).map(|(q, y)| ((y - q) * (y - q)) as f64).sum();
+    (sum / w.batch as f64) as f32
+}
+
+/// [`actor_gradient`]'s loss alone (forward passes only).
+#[cfg(test)]
+pub(crate) fn actor_objective(
+    actor: &TwoBranchNet,
+    critics: &[TwoBranchNet],
+    w: &mut Work,
+    batch: &BatchRef,
+    bc_alpha: f64,
+) -> f32 {
+    w.actor.inputs(batch.s_b, &[]);
+    actor.infer(&mut w.actor, &w.grids);
+    w.mu.copy_from_slice(&w.actor.out);
+    tanh(&mut w.mu);
+    two_critics_forward(1, critics, &mut w.critics, &w.grids, batch.s_b, &w.mu, false);
+    actor_loss(w, batch, bc_alpha)
+}
+
 /// The smaller of the critics' outputs for sample `i`.
 fn min_q(w: &Work, i: usize) -> f32 {
     w.critics.iter().map(|c| c.out[i]).fold(f32::INFINITY, f32::min)

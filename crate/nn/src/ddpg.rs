@@ -100,19 +100,19 @@ impl Ddpg {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_batch::OwnedBatch;
+    use crate::test_batch::{OwnedBatch, LEARNING_BATCH, LEARNING_UPDATES};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn ddpg_updates_on_one_batch_lower_the_critic_loss_and_move_the_actor() {
-        let k = 32;
+        let k = LEARNING_BATCH;
         let mut l = Ddpg::new(DdpgParams::default(), NetShape::default(), k, &mut ChaCha8Rng::seed_from_u64(1));
         let b = OwnedBatch::new(k, &mut ChaCha8Rng::seed_from_u64(2));
         let actor0 = l.actor.params.clone();
         let first = l.update(&b.view(), true);
         let mut last = first;
-        for _ in 1..60 {
+        for _ in 1..LEARNING_UPDATES {
             last = l.update(&b.view(), true);
         }
         assert!(last.critic_loss < 0.5 * first.critic_loss, "critic loss {first:?} → {last:?}");

@@ -142,7 +142,7 @@ fn argmax(v: &[f32]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_batch::OwnedBatch;
+    use crate::test_batch::{OwnedBatch, LEARNING_BATCH, LEARNING_UPDATES};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -161,7 +161,7 @@ mod tests {
 
     #[test]
     fn ddqn_updates_on_one_batch_lower_its_loss() {
-        let k = 32;
+        let k = LEARNING_BATCH;
         let mut l = Ddqn::new(DdqnParams::default(), NetShape::default(), k, &mut ChaCha8Rng::seed_from_u64(2));
         let mut b = OwnedBatch::new(k, &mut ChaCha8Rng::seed_from_u64(3));
         // Actions on the discrete set.
@@ -170,7 +170,7 @@ mod tests {
         }
         let first = l.update(&b.view());
         let mut last = first;
-        for _ in 1..60 {
+        for _ in 1..LEARNING_UPDATES {
             last = l.update(&b.view());
         }
         assert!(last.critic_loss < 0.5 * first.critic_loss, "loss {first:?} → {last:?}");

@@ -376,6 +376,9 @@ fn kinks(a: &Activations) -> Vec<bool> {
 const NET_TOL: (f64, f64) = (2e-4, 1e-2);
 /// Share of a tensor's largest gradient added to the absolute tolerance.
 const NET_ABS_SHARE: f64 = 2e-3;
+/// Coordinates checked per tensor of a whole net (fewer in an
+/// unoptimised build, ~30× slower).
+const NET_COORDS: usize = if cfg!(debug_assertions) { 12 } else { 40 };
 /// Steps through whole nets: see [`check`].
 const NET_STEPS: &[f32] = &[3e-3, 1e-3];
 
@@ -439,14 +442,14 @@ fn check_net_once(arch: Arch, squash: bool, seed: u64) -> Result<bool, String> {
     let mut params = net.params.clone();
     for t in Tensor::ALL {
         let range = layout.range(t);
-        let coords = spread(range.len(), 40).map(|k| range.start + k);
+        let coords = spread(range.len(), NET_COORDS).map(|k| range.start + k);
         let ex = extra.clone();
         // f32's rounding through a whole net is relative to the largest
         // gradients: the absolute tolerance scales with the tensor's.
         let largest = grads[range.clone()].iter().fold(0.0f32, |m, g| m.max(g.abs())) as f64;
         let tol = (NET_TOL.0 + NET_ABS_SHARE * largest, NET_TOL.1);
         let n = check(t.name(), &mut params, &grads, coords, NET_STEPS, tol, |p| loss_of(p, &ex))?;
-        if n * 4 < range.len().min(40) * 3 {
+        if n * 4 < range.len().min(NET_COORDS) * 3 {
             return Ok(false);
         }
     }

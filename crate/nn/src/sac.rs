@@ -258,9 +258,24 @@ impl Sac {
 }
 
 #[cfg(test)]
+impl Sac {
+    /// [`Sac::actor_gradient`]'s loss alone (forward passes only).
+    fn actor_objective(&mut self, batch: &BatchRef, noise: &[f32], alpha: f32) -> f32 {
+        self.work.actor.inputs(batch.s_b, &[]);
+        self.actor.infer(&mut self.work.actor, &self.work.grids);
+        self.sample(noise, 1, false);
+        let w = &mut self.work;
+        actor_critic::two_critics_forward(1, &self.critics, &mut w.critics, &w.grids, batch.s_b, &w.mu, false);
+        let sum: f64 =
+            (0..w.batch).map(|i| (alpha * self.logp[i] - w.critics[0].out[i].min(w.critics[1].out[i])) as f64).sum();
+        (sum / w.batch as f64) as f32
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_batch::{standard_normal, OwnedBatch};
+    use crate::test_batch::{standard_normal, OwnedBatch, FD_COORDS, LEARNING_BATCH, LEARNING_UPDATES};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -271,14 +286,14 @@ mod tests {
 
     #[test]
     fn sac_updates_on_one_batch_lower_the_critic_loss_and_move_the_temperature() {
-        let k = 32;
+        let k = LEARNING_BATCH;
         let mut l = Sac::new(SacParams::default(), NetShape::default(), k, &mut ChaCha8Rng::seed_from_u64(1));
         let b = OwnedBatch::new(k, &mut ChaCha8Rng::seed_from_u64(2));
         let z = normals(2 * k, 3);
         let alpha0 = l.alpha();
         let first = l.update(&b.view(), &z, true);
         let mut last = first;
-        for _ in 1..60 {
+        for _ in 1..LEARNING_UPDATES {
             last = l.update(&b.view(), &z, true);
         }
         assert!(last.critic_loss < 0.5 * first.critic_loss, "critic loss {first:?} → {last:?}");
@@ -308,14 +323,14 @@ mod tests {
         let analytic = l.work.actor_grads.clone();
         let largest = analytic.iter().fold(0.0f32, |m, g| m.max(g.abs())) as f64;
         let (mut checked, mut tried) = (0, 0);
-        for i in (0..analytic.len()).step_by(analytic.len() / 60) {
+        for i in (0..analytic.len()).step_by(analytic.len() / FD_COORDS) {
             tried += 1;
             let mut fd = |h: f32| {
                 let x0 = l.actor.params[i];
                 l.actor.params[i] = x0 + h;
-                let up = l.actor_gradient(&view, &z, alpha) as f64;
+                let up = l.actor_objective(&view, &z, alpha) as f64;
                 l.actor.params[i] = x0 - h;
-                let down = l.actor_gradient(&view, &z, alpha) as f64;
+                let down = l.actor_objective(&view, &z, alpha) as f64;
                 l.actor.params[i] = x0;
                 (up - down) / (2.0 * h as f64)
             };

@@ -4,6 +4,14 @@ use crate::actor_critic::BatchRef;
 use crate::shape::{GRID_LEN, STATE_LEN};
 use rand::Rng;
 
+/// Updates a learning test runs on one batch: fewer in an unoptimised
+/// (debug) build, where an update is ~30× slower.
+pub const LEARNING_UPDATES: u64 = if cfg!(debug_assertions) { 30 } else { 60 };
+/// Samples in a learning test's batch.
+pub const LEARNING_BATCH: usize = if cfg!(debug_assertions) { 16 } else { 32 };
+/// Coordinates a loss-gradient check tries per network.
+pub const FD_COORDS: usize = if cfg!(debug_assertions) { 20 } else { 60 };
+
 /// A reproducible mini-batch of `k` samples, and its target-smoothing
 /// normals.
 pub(crate) struct OwnedBatch {

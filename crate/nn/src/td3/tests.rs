@@ -5,7 +5,7 @@ use super::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::test_batch::OwnedBatch;
+use crate::test_batch::{OwnedBatch, FD_COORDS, LEARNING_BATCH, LEARNING_UPDATES};
 
 fn learner(seed: u64, k: usize, params: Td3Params) -> Td3 {
     Td3::new(params, NetShape::default(), k, &mut ChaCha8Rng::seed_from_u64(seed))
@@ -13,15 +13,15 @@ fn learner(seed: u64, k: usize, params: Td3Params) -> Td3 {
 
 #[test]
 fn updates_on_one_batch_lower_the_critic_loss() {
-    let k = 32;
+    let k = LEARNING_BATCH;
     let mut l = learner(1, k, Td3Params::default());
     let b = OwnedBatch::new(k, &mut ChaCha8Rng::seed_from_u64(2));
     let first = l.update(&b.view(), &b.noise, false).critic_loss;
     let mut last = first;
-    for u in 1..60 {
+    for u in 1..LEARNING_UPDATES {
         last = l.update(&b.view(), &b.noise, l.params.actor_turn(u)).critic_loss;
     }
-    assert!(last < 0.5 * first, "critic loss {first} → {last} after 60 updates on one batch");
+    assert!(last < 0.5 * first, "critic loss {first} → {last} after {LEARNING_UPDATES} updates on one batch");
 }
 
 #[test]
@@ -100,7 +100,7 @@ fn check_loss_gradient(
     let len = analytic.len();
     let largest = analytic.iter().fold(0.0f32, |m, g| m.max(g.abs())) as f64;
     let (mut checked, mut tried) = (0, 0);
-    for i in (0..len).step_by(len / 60) {
+    for i in (0..len).step_by(len / FD_COORDS) {
         tried += 1;
         let (n1, n2) = (central(l, i, 3e-3, get, &loss), central(l, i, 1e-3, get, &loss));
         // A kink shows as two steps disagreeing; f32 rounding as noise
@@ -129,7 +129,12 @@ fn the_critic_loss_gradient_matches_finite_differences() {
     l.target(&view, &b.noise);
     l.critic_gradient(1, &view);
     let analytic = l.work.critic_grads[1].clone();
-    check_loss_gradient(&mut l, &analytic, |l| &mut l.critics[1].params, |l| l.critic_gradient(1, &view).0 as f64);
+    check_loss_gradient(
+        &mut l,
+        &analytic,
+        |l| &mut l.critics[1].params,
+        |l| actor_critic::critic_objective(&l.critics[1], &mut l.work, 1, &view) as f64,
+    );
 }
 
 #[test]
@@ -169,7 +174,7 @@ fn the_actor_loss_gradient_through_the_smaller_critic_matches_finite_differences
             &analytic,
             |l| &mut l.actor.params,
             |l| {
-                let loss = l.actor_gradient(&view) as f64;
+                let loss = actor_critic::actor_objective(&l.actor, &l.critics, &mut l.work, &view, bc_alpha) as f64;
                 let (w, k) = (&l.work, l.work.batch);
                 let mean_q =
                     (0..k).map(|i| w.critics[0].out[i].min(w.critics[1].out[i]) as f64).sum::<f64>() / k as f64;
