@@ -84,9 +84,9 @@ fn four_td3_updates_give_the_native_values() {
 /// How long one TD3 update at the paper's batch of 250 takes in
 /// WebAssembly (printed with `-- --nocapture`; nothing asserted): what
 /// training in the page would cost per update. Measured in node on the
-/// 2-core machine under load (2026-12-22): 727 ms, and 788 ms built with
-/// `+simd128` (the `gemm` crate has no wasm SIMD kernels: its products
-/// run scalar there), against ≈ 15 ms natively.
+/// 2-core machine while other builds ran (2026-12-22): 395–727 ms, and
+/// no faster built with `+simd128` (the `gemm` crate has no wasm SIMD
+/// kernels: its products run scalar there), against ≈ 15 ms natively.
 #[cfg(target_arch = "wasm32")]
 #[test]
 fn a_td3_update_at_batch_250_in_webassembly_takes() {
