@@ -19,11 +19,13 @@
 //!
 //! Speed (benches/update.rs against benches/td3_update_torch.py, the same
 //! update op for op in PyTorch 2.13, one thread, batch 250, run one after
-//! the other on this 2-core machine while other builds ran, CPU time):
-//! 15.4–17.3 ms against 48–55 ms (3.1–3.3×); on a quieter run 13.6 ms
-//! against 39.4 ms (2.9×). ≈ 0.73 GFLOP per update (products and
-//! convolutions) at 45–54 GFLOP/s; the machine's single-core GEMM rate
-//! (PyTorch, 250×676×128) is ≈ 78 GFLOP/s.
+//! the other on this 2-core machine while other builds ran; this thread's
+//! CPU time): 13.6–23.7 ms against 39–61 ms over nine pairs of runs, a
+//! ratio of 2.1–3.8, median 2.9. ≈ 0.73 GFLOP per update (products and
+//! convolutions) at 31–54 GFLOP/s; the machine's single-core GEMM rate
+//! (PyTorch, 250×676×128) is ≈ 78–81 GFLOP/s. Half the time is in `gemm`'s
+//! micro-kernel; the convolution, the LRN and the grids' preparation take
+//! most of the rest.
 
 use crate::actor_critic::{self, Work};
 pub use crate::actor_critic::{BatchRef, UpdateStats};
