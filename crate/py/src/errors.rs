@@ -27,6 +27,12 @@ create_exception!(
     PyValueError,
     "An unknown reward or scenario name, or a bad environment parameter."
 );
+create_exception!(
+    sttw,
+    SuiteError,
+    PyValueError,
+    "A benchmark split whose index or runway files are malformed; the message names the file and the field."
+);
 create_exception!(sttw, EpisodeOverError, PyRuntimeError, "A step after the episode ended: call reset first.");
 create_exception!(
     sttw,
@@ -42,6 +48,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("EnvConfigError", py.get_type::<EnvConfigError>())?;
     m.add("EpisodeOverError", py.get_type::<EpisodeOverError>())?;
     m.add("PolicyError", py.get_type::<PolicyError>())?;
+    m.add("SuiteError", py.get_type::<SuiteError>())?;
     Ok(())
 }
 

@@ -6,14 +6,16 @@
 //! gives the same episode in all three. What is here is what Python needs
 //! on top: conversion to NumPy, errors as Python exceptions (never a panic
 //! across the boundary), a vector env that steps in Rust threads with the
-//! GIL released ([`vector`]), a software top-down view ([`top_view`]) and
-//! a native stepping loop for the benchmark ([`bench`]).
+//! GIL released ([`vector`]), the core's evaluation for `sttw.evaluate`
+//! and `sttw.eval_suite` ([`eval`]), a software top-down view
+//! ([`top_view`]) and a native stepping loop for the benchmark ([`bench`]).
 
 use pyo3::prelude::*;
 
 mod bench;
 mod env;
 mod errors;
+mod eval;
 mod info;
 mod policy;
 mod terrain;
@@ -31,12 +33,19 @@ fn _sttw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(bench::native_steps, m)?)?;
     m.add_function(wrap_pyfunction!(vector::max_concurrent_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::evaluate_terrains, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::suite_runway_files, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::evaluate_suite_texts, m)?)?;
     m.add("GRID_ROWS", GRID_ROWS)?;
     m.add("GRID_COLS", GRID_COLS)?;
     m.add("STATE_NAMES", S_B_NAMES.to_vec())?;
     m.add("MAX_STEER_TORQUE_NM", EnvParams::default().max_steer_torque_nm)?;
     m.add("BUILTIN_TERRAINS", sttw_core::terrain::BUILTIN_NAMES.to_vec())?;
     m.add("REWARDS", sttw_core::env::RewardKind::ALL.map(|r| r.as_str()).to_vec())?;
+    m.add("CONTROLLERS", sttw_core::controllers::CONTROLLERS.map(|c| c.name).to_vec())?;
+    m.add("SUITE_INDEX_FILE", sttw_core::eval::INDEX_FILE)?;
+    m.add("MAX_SUITE_INDEX_BYTES", sttw_core::eval::MAX_INDEX_BYTES)?;
+    m.add("MAX_RUNWAY_BYTES", sttw_core::eval::MAX_RUNWAY_BYTES)?;
     m.add("SCENARIOS", sttw_core::env::Scenario::ALL.map(|s| s.as_str()).to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

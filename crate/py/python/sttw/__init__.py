@@ -8,13 +8,17 @@ registers ``sttw/NarrowTerrain-v0``:
     env = gym.make("sttw/NarrowTerrain-v0", terrain="training")
     envs = gym.make_vec("sttw/NarrowTerrain-v0", num_envs=8, vectorization_mode="vector_entry_point")
 
-docs/python.md has the spaces, the ONNX contract and the benchmark.
+    sttw.evaluate("models/td3_actor.onnx", ["test1"], runs=5, scenario="force")
+    sttw.eval_suite("bench/validation", policy="models/td3_actor.onnx")
+
+docs/python.md has the spaces, the ONNX contract, evaluation and the benchmark.
 """
 
 import gymnasium as _gym
 
 from sttw._sttw import (
     BUILTIN_TERRAINS,
+    CONTROLLERS,
     GRID_COLS,
     GRID_ROWS,
     MAX_STEER_TORQUE_NM,
@@ -24,14 +28,16 @@ from sttw._sttw import (
     ActionError,
     EnvConfigError,
     EpisodeOverError,
-    OnnxPolicy,
     PolicyError,
+    SuiteError,
     Terrain,
     TerrainError,
     __version__,
 )
+from sttw.policy import OnnxPolicy
 from sttw.terrain import load_terrain, load_policy
 from sttw.env import NarrowTerrainEnv
+from sttw.evaluation import PAPER_TERRAINS, eval_suite, evaluate
 
 ENV_ID = "sttw/NarrowTerrain-v0"
 
@@ -52,6 +58,11 @@ __all__ = [
     "OnnxPolicy",
     "load_terrain",
     "load_policy",
+    "evaluate",
+    "eval_suite",
+    "PAPER_TERRAINS",
+    "CONTROLLERS",
+    "SuiteError",
     "TerrainError",
     "ActionError",
     "EnvConfigError",

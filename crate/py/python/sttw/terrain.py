@@ -8,7 +8,8 @@ import json
 import os
 from typing import Any, Union
 
-from sttw._sttw import BUILTIN_TERRAINS, OnnxPolicy, PolicyError, Terrain, TerrainError
+from sttw._sttw import BUILTIN_TERRAINS, PolicyError, Terrain, TerrainError
+from sttw.policy import OnnxPolicy
 
 # Larger than any terrain the core accepts (its own limit, TerrainLimits, is
 # checked on the text) and than any actor ONNX (the guard's file-size limit):
@@ -18,16 +19,16 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 TerrainLike = Union[str, "os.PathLike[str]", dict, Terrain]
 
 
-def _read_bounded(path: "str | os.PathLike[str]", what: str, error: type) -> bytes:
+def _read_bounded(path: "str | os.PathLike[str]", what: str, error: type, limit: int = MAX_FILE_BYTES) -> bytes:
     try:
         if not os.path.isfile(path):
             raise error(f"{what} {os.fspath(path)!r} is not a regular file")
         with open(path, "rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
+            data = f.read(limit + 1)
     except OSError as e:
         raise error(f"reading {what} {os.fspath(path)!r}: {e}") from e
-    if len(data) > MAX_FILE_BYTES:
-        raise error(f"{what} {os.fspath(path)!r} is over {MAX_FILE_BYTES} bytes")
+    if len(data) > limit:
+        raise error(f"{what} {os.fspath(path)!r} is over {limit} bytes")
     return data
 
 
@@ -85,8 +86,11 @@ def load_terrain(terrain: TerrainLike) -> Terrain:
 
 def load_policy(path: "str | os.PathLike[str]") -> OnnxPolicy:
     """An exported actor (ONNX) loaded by the same loader as ``sttw eval`` and the
-    playground; raises ``sttw.PolicyError`` naming what does not fit the contract."""
-    return OnnxPolicy(_read_bounded(path, "the policy file", PolicyError))
+    playground; raises ``sttw.PolicyError`` naming what does not fit the contract.
+    It speaks Stable-Baselines3's ``predict`` (``sttw.OnnxPolicy``)."""
+    policy = OnnxPolicy(_read_bounded(path, "the policy file", PolicyError))
+    policy.source = os.fspath(path)
+    return policy
 
 
 def terrain_list(terrain: Any, num_envs: int) -> list[Terrain]:
