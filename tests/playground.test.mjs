@@ -781,7 +781,9 @@ test('an actor exported by the Python package loads through the Actor file contr
   assert.ok(await page.isVisible('#actor-row'), 'the actor row shows');
   assert.equal(await page.inputValue('#actor'), '');
   assert.equal(await page.textContent('#actor option[value=""]'), 'file: sb3_actor.onnx');
-  // It drives in real time (Play, as a user would): the clock advances and the bike moves.
+  // It drives in real time (Reset, then Play if paused, as a user would): the clock advances and the bike moves.
+  // (Its run lasts 1.24 s: without the reset, the checks above could take the clock past 0.84 s on a busy machine.)
+  await page.click('#reset');
   if (/Play/.test(await page.textContent('#play'))) await page.click('#play');
   const t0 = await page.evaluate(() => window.playground.state().t_s);
   await page.waitForFunction((t) => window.playground.state().t_s > t + 0.4, t0, { timeout: 20000 });
