@@ -16,6 +16,7 @@ pub mod checkpoint;
 pub mod ddpg;
 pub mod ddqn;
 pub mod error;
+pub mod native;
 pub mod net_spec;
 pub mod onnx_export;
 pub mod onnx_import;

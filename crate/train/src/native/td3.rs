@@ -1,0 +1,198 @@
+//! TD3 (§3.5) on sttw-nn's hand-written networks behind the [`Learner`]
+//! trait: the same hyperparameters, noise and update as
+//! [`crate::td3::TchTd3`] (eqs. 4–8; the equivalence test in
+//! `native/tests.rs` compares the two weight by weight), without libtorch.
+
+use super::checkpoint::{adam_tensors, adam_values, net_tensors, Reader, Writer};
+use super::{actor_weights_of, net_shape, to_stats};
+use crate::backend::{Learner, UpdateStats};
+use crate::net_spec::{ActorWeights, NetSpec, STATE_LEN};
+use crate::replay_buffer::Batch;
+use crate::train_config::{LearnerConfig, TuningConfig};
+use crate::TrainError;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use sttw_core::env::observation::GRID_LEN;
+use sttw_nn::actor_critic::BatchRef;
+use sttw_nn::td3::{Td3, Td3Params};
+use sttw_nn::{AdamConfig, NetShape};
+
+/// The learner's name in its checkpoint header.
+const LEARNER: &str = "td3";
+
+/// TD3 on sttw-nn.
+#[derive(Debug)]
+pub struct NativeTd3 {
+    learner: LearnerConfig,
+    spec: NetSpec,
+    shape: NetShape,
+    td3: Td3,
+    /// The mini-batch size the update's buffers are for.
+    batch: usize,
+}
+
+/// sttw-nn's TD3 parameters from a run's learner settings and tuning,
+/// torques normalised by the spec's bound (as `TchTd3::update` does).
+pub fn td3_params(learner: &LearnerConfig, tuning: &TuningConfig, spec: &NetSpec) -> Td3Params {
+    Td3Params {
+        gamma: learner.gamma,
+        tau: tuning.tau,
+        actor_lr: tuning.actor_lr,
+        critic_lrs: [learner.critic_lr(0), learner.critic_lr(1)],
+        policy_delay: learner.policy_delay,
+        target_noise_std: learner.target_noise_std_nm / spec.max_torque_nm,
+        target_noise_clip: learner.target_noise_clip_nm / spec.max_torque_nm,
+        bc_alpha: tuning.bc_alpha,
+        adam: AdamConfig::default(),
+    }
+}
+
+impl NativeTd3 {
+    /// Fresh networks drawn from `seed`, targets equal to their sources,
+    /// at the paper's tuning until [`Learner::retune`] gives a run's
+    /// (`TchTd3::new`'s contract, with a seed instead of tch's global
+    /// one). A spec the hand-written layers do not implement is refused,
+    /// naming the field.
+    pub fn new(learner: LearnerConfig, spec: NetSpec, seed: u64) -> Result<Self, TrainError> {
+        let shape = net_shape(&spec)?;
+        let params = td3_params(&learner, &TuningConfig::default(), &spec);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let batch = learner.batch_size.max(1);
+        let td3 = Td3::new(params, shape, batch, &mut rng);
+        Ok(Self { learner, spec, shape, td3, batch })
+    }
+
+    /// The networks and optimisers (for tests and tools that copy
+    /// weights in or out).
+    pub fn inner(&self) -> &Td3 {
+        &self.td3
+    }
+
+    pub fn inner_mut(&mut self) -> &mut Td3 {
+        &mut self.td3
+    }
+
+    pub fn learner_config(&self) -> &LearnerConfig {
+        &self.learner
+    }
+
+    /// Rebuilds the update's buffers for mini-batches of `k` (the
+    /// networks, targets and optimisers kept): only when a batch of
+    /// another size than the last arrives.
+    fn fit_batch(&mut self, k: usize) {
+        if self.batch == k {
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let mut fresh = Td3::new(self.td3.params, self.shape, k, &mut rng);
+        let old = &self.td3;
+        fresh.actor = old.actor.clone();
+        fresh.actor_target = old.actor_target.clone();
+        fresh.critics = old.critics.clone();
+        fresh.critic_targets = old.critic_targets.clone();
+        fresh.actor_opt = old.actor_opt.clone();
+        fresh.critic_opts = old.critic_opts.clone();
+        fresh.actor_frozen = old.actor_frozen;
+        fresh.threads = old.threads;
+        self.td3 = fresh;
+        self.batch = k;
+    }
+}
+
+/// The six networks' set names in the checkpoint, with each one's net.
+fn nets(t: &Td3) -> [(&'static str, &sttw_nn::TwoBranchNet); 6] {
+    [
+        ("actor", &t.actor),
+        ("actor_target", &t.actor_target),
+        ("critic1", &t.critics[0]),
+        ("critic2", &t.critics[1]),
+        ("critic1_target", &t.critic_targets[0]),
+        ("critic2_target", &t.critic_targets[1]),
+    ]
+}
+
+/// The three optimisers' set names, with each one and its net.
+fn opts(t: &Td3) -> [(&'static str, &sttw_nn::Adam, &sttw_nn::TwoBranchNet); 3] {
+    [
+        ("adam_actor", &t.actor_opt, &t.actor),
+        ("adam_critic1", &t.critic_opts[0], &t.critics[0]),
+        ("adam_critic2", &t.critic_opts[1], &t.critics[1]),
+    ]
+}
+
+impl Learner for NativeTd3 {
+    fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32 {
+        self.td3.act(grid, s_b)
+    }
+
+    fn noise_per_sample(&self) -> usize {
+        1
+    }
+
+    fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
+        self.fit_batch(batch.len);
+        let b = BatchRef {
+            grid: &batch.grid,
+            s_b: &batch.s_b,
+            action: &batch.action,
+            reward: &batch.reward,
+            next_grid: &batch.next_grid,
+            next_s_b: &batch.next_s_b,
+            done: &batch.done,
+            own: &batch.own,
+        };
+        to_stats(self.td3.update(&b, noise, update_actor))
+    }
+
+    fn retune(&mut self, tuning: &TuningConfig) {
+        self.td3.params.tau = tuning.tau;
+        self.td3.params.bc_alpha = tuning.bc_alpha;
+        self.td3.set_actor_lr(tuning.actor_lr);
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), TrainError> {
+        let mut w = Writer::new(dir, LEARNER);
+        for (name, net) in nets(&self.td3) {
+            w.set(name, &net.params, net_tensors(&net.layout))?;
+        }
+        for (name, opt, net) in opts(&self.td3) {
+            w.set(name, &adam_values(opt), adam_tensors(&net.layout))?;
+            w.steps(name, opt.steps);
+        }
+        w.finish()
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
+        // Everything read and checked first; the learner changes only
+        // when all of it is good.
+        let r = Reader::open(dir, LEARNER)?;
+        let net_values = nets(&self.td3)
+            .map(|(name, net)| r.set(name, &net_tensors(&net.layout)))
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let opt_values = opts(&self.td3)
+            .map(|(name, _, net)| Ok::<_, TrainError>((r.set(name, &adam_tensors(&net.layout))?, r.steps(name)?)))
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let t = &mut self.td3;
+        // `nets` order: actor, actor target, critics 1 and 2, their targets.
+        let [c1, c2] = &mut t.critics;
+        let [t1, t2] = &mut t.critic_targets;
+        for (net, values) in [&mut t.actor, &mut t.actor_target, c1, c2, t1, t2].into_iter().zip(&net_values) {
+            net.params.copy_from_slice(values);
+        }
+        let [o1, o2] = &mut t.critic_opts;
+        for (opt, (values, steps)) in [&mut t.actor_opt, o1, o2].into_iter().zip(opt_values) {
+            let n = opt.m.len();
+            opt.m.copy_from_slice(&values[..n]);
+            opt.v.copy_from_slice(&values[n..]);
+            opt.steps = steps;
+        }
+        Ok(())
+    }
+
+    fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
+        Ok(actor_weights_of(&self.td3.actor, self.spec, 0))
+    }
+}
