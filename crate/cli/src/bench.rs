@@ -103,12 +103,18 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(us) = actor_us {
         report["actor_infer_us"] = serde_json::json!(us);
     }
+    // One TD3 update of each learner on the same synthetic mini-batch,
+    // one thread, in this run: the native learner's is `td3_update_ms`,
+    // libtorch's `td3_update_ms_libtorch`.
     #[cfg(feature = "train")]
-    let update_ms = {
+    let (native_ms, torch_ms) = {
         tch::set_num_threads(1);
-        let ms = sttw_train::update_timing::median_update_ms(Default::default(), Default::default(), args.batches);
-        report["td3_update_ms"] = serde_json::json!(ms);
-        ms
+        let native = sttw_train::native::median_update_ms(Default::default(), Default::default(), args.batches)?;
+        let torch = sttw_train::update_timing::median_update_ms(Default::default(), Default::default(), args.batches);
+        report["td3_update_ms"] = serde_json::json!(native);
+        report["td3_update_ms_libtorch"] = serde_json::json!(torch);
+        report["td3_update_speedup_vs_libtorch"] = serde_json::json!(torch / native);
+        (native, torch)
     };
     if args.json {
         println!("{report}");
@@ -124,7 +130,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             println!("trained actor (tract, batch 1): {us:.1} µs per control step");
         }
         #[cfg(feature = "train")]
-        println!("TD3 update (2 critics + half an actor update, batch 250, 1 thread): {update_ms:.1} ms");
+        println!(
+            "TD3 update (2 critics + half an actor update, batch 250, 1 thread): native {native_ms:.1} ms, libtorch {torch_ms:.1} ms ({:.2}× faster)",
+            torch_ms / native_ms
+        );
     }
     Ok(())
 }

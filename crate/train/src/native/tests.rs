@@ -140,13 +140,26 @@ fn rel(a: f32, b: f32) -> f64 {
 
 #[test]
 fn native_td3_equals_libtorch_td3_on_the_same_weights_batch_and_noise() {
+    equivalence("equiv", tuning(), false);
+}
+
+#[test]
+fn native_td3_bc_equals_libtorch_td3_bc_with_demonstrations_in_the_batch() {
+    equivalence("equiv-bc", TuningConfig { bc_alpha: 2.5, ..tuning() }, true);
+}
+
+/// TchTd3 and NativeTd3 from the same weights, fed the same batches and
+/// noise for seven updates (critic-only and the actor's): every
+/// statistic, weight and Adam moment within 1e-5 relative; `demos`
+/// marks every third sample a demonstration (TD3+BC's anchor skips it).
+fn equivalence(name: &str, tuning: TuningConfig, demos: bool) {
     tch::set_num_threads(1);
     tch::manual_seed(11);
     let mut torch = TchTd3::new(learner_config(), NetSpec::default(), tch::Device::Cpu);
-    torch.retune(&tuning());
+    torch.retune(&tuning);
     let mut native = NativeTd3::new(learner_config(), NetSpec::default(), 5).unwrap();
-    native.retune(&tuning());
-    let dir = tmp("equiv");
+    native.retune(&tuning);
+    let dir = tmp(name);
     torch.save(&dir).unwrap();
     copy_tch_weights(&dir, &mut native);
     let (d0, at0) = compare_all(&dir, &native);
@@ -165,7 +178,10 @@ fn native_td3_equals_libtorch_td3_on_the_same_weights_batch_and_noise() {
     // Critic-only updates and the actor's, as the policy delay of 2
     // alternates them, then two actor updates in a row.
     for (u, update_actor) in [false, true, false, true, true, false, true].into_iter().enumerate() {
-        let batch = synthetic_batch(K, 100 + u as u64);
+        let mut batch = synthetic_batch(K, 100 + u as u64);
+        if demos {
+            batch.own.iter_mut().step_by(3).for_each(|o| *o = 0.0);
+        }
         let noise = normals(K, &mut rng);
         let st = torch.update(&batch, &noise, update_actor);
         let sn = native.update(&batch, &noise, update_actor);
@@ -187,7 +203,7 @@ fn native_td3_equals_libtorch_td3_on_the_same_weights_batch_and_noise() {
             worst_weight = (d, format!("update {u}, {at}"));
         }
     }
-    eprintln!("largest: statistics {worst_stat:.2e}; tensors {:.2e} at {}", worst_weight.0, worst_weight.1);
+    eprintln!("{name}: largest: statistics {worst_stat:.2e}; tensors {:.2e} at {}", worst_weight.0, worst_weight.1);
     assert!(worst_weight.0 < 1e-5, "{worst_weight:?}");
 
     // The export's weights: the same arrays, the same shapes.
