@@ -5,7 +5,7 @@ then export it so `sttw eval` and the playground can drive with it:
     sttw eval --policy sb3_actor.onnx --terrain training,test1
 
 A sketch, not the committed model's recipe (that is `sttw train --config
-experiments/committed.toml`; docs/training.md).
+experiments/generalist.toml`; docs/training.md).
 """
 
 import argparse

@@ -74,7 +74,7 @@ pub fn run(args: &EigenArgs) -> Result<()> {
                 serde_json::json!({"bike": args.bike, "weave_speed_mps": weave, "capsize_speed_mps": capsize, "sweep": rows})
             );
         } else {
-            println!("{:>8}  {}", "v [m/s]", "eigenvalues [1/s]");
+            println!("{:>8}  eigenvalues [1/s]", "v [m/s]");
             for p in &sweep {
                 println!("{:8.3}  {}", p.speed_mps, format_eigs(&p.eigenvalues));
             }

@@ -8,6 +8,9 @@ use std::path::Path;
 use sttw_core::env::TraceRow;
 use sttw_core::terrain::Terrain;
 
+/// One panel of the episode plot: title, y-axis label, the quantity of a trace row.
+type Panel = (&'static str, &'static str, fn(&TraceRow) -> f64);
+
 /// Draws the episode `trace` on `terrain` to a PNG at `path`.
 pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &Path) -> Result<(), PlotError> {
     ensure_font();
@@ -20,7 +23,7 @@ pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &P
     draw_map_on(&top, terrain, &[overlay], Some(&format!("{title} — (a) front wheel trajectory")))
         .map_err(|e| err(&e))?;
     let panels = bottom.split_evenly((2, 2));
-    let series: [(&str, &str, fn(&TraceRow) -> f64); 4] = [
+    let series: [Panel; 4] = [
         ("(b) steering angle", "steer [deg]", |r| r.steer_rad.to_degrees()),
         ("(c) roll angle", "roll [deg]", |r| r.roll_rad.to_degrees()),
         ("(d) yaw angle", "yaw [deg]", |r| r.yaw_rad.to_degrees()),

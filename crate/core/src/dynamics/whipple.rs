@@ -364,7 +364,8 @@ impl Whipple {
         let cfg = self.configuration(q);
         let (dep, ind) = self.front_constraint(&cfg);
         let det = dep.determinant();
-        if !(det.abs() > 1e-12) {
+        // NaN counts as singular too.
+        if det.is_nan() || det.abs() <= 1e-12 {
             return Err(DynamicsError::SingularConstraints);
         }
         let dep_inv = dep.inverse();
@@ -524,11 +525,11 @@ mod tests {
         assert!((pitch - q[4]).abs() < 1e-12, "pitch {pitch} vs {}", q[4]);
         let u = [u_all[3], u_all[5], u_all[6]];
         let out = bike.evaluate(&q, &u, &Loads::gravity_only(9.81)).unwrap();
-        for k in 0..8 {
-            assert!((out.qd[k] - u_all[k]).abs() < 1e-10, "q̇{}: {} vs {}", k + 1, out.qd[k], u_all[k]);
+        for (k, (got, want)) in out.qd.iter().zip(u_all).enumerate() {
+            assert!((got - want).abs() < 1e-10, "q̇{}: {got} vs {want}", k + 1);
         }
-        for k in 0..8 {
-            assert!((out.qdd[k] - expected[k]).abs() < 1e-8, "u̇{}: {} vs {}", k + 1, out.qdd[k], expected[k]);
+        for (k, (got, want)) in out.qdd.iter().zip(expected).enumerate() {
+            assert!((got - want).abs() < 1e-8, "u̇{}: {got} vs {want}", k + 1);
         }
     }
 

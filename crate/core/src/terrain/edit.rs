@@ -264,7 +264,7 @@ fn set_field(spec: &mut TerrainSpec, kind: ItemKind, index: usize, field: &str, 
                 }
                 "length_m" => {
                     let now = road_length(r);
-                    if !(value > 0.0) || now <= 0.0 {
+                    if value.is_nan() || value <= 0.0 || now <= 0.0 {
                         return Err(err(format!("`length_m` must be a positive number of metres, not {value}")));
                     }
                     let k = value / now;
@@ -471,6 +471,6 @@ mod tests {
         assert_eq!(pick(&t2, s.x_m + 20.0, s.y_m), Some((ItemKind::Obstacle, k)));
         let t3 = apply(&t2, &Edit::Delete { kind: ItemKind::Obstacle, index: k }).unwrap();
         assert_eq!(t3.spec().obstacles.len(), k);
-        assert!(describe(&t3)["pieces"].as_array().unwrap().len() >= 1);
+        assert!(!describe(&t3)["pieces"].as_array().unwrap().is_empty());
     }
 }
