@@ -4,15 +4,18 @@
 //! same ONNX export ([`ActorWeights`]).
 //!
 //! * [`NativeTd3`]: TD3, equal to [`crate::TchTd3`] within f32 rounding
-//!   (the equivalence test in `native/tests.rs`).
+//!   (the equivalence test in `native/tests.rs`);
+//! * [`NativeDdpg`]: DDPG, likewise against [`crate::ddpg::TchDdpg`].
 //!
 //! An update that returns a non-finite loss ([`stats_are_finite`]) has
 //! already stepped the networks on it: the trainer stops there and keeps
 //! the last checkpoint written before it.
 
 pub mod checkpoint;
+pub mod ddpg;
 pub mod td3;
 
+pub use ddpg::NativeDdpg;
 pub use td3::NativeTd3;
 
 use crate::backend::UpdateStats;

@@ -102,21 +102,35 @@ fn adam_tensor_of(i: usize, shape: &[usize], layout: &sttw_nn::Layout) -> Tensor
 /// `native`'s: the largest relative difference of any tensor, with where.
 fn compare_all(dir: &Path, native: &NativeTd3) -> (f64, String) {
     let t = native.inner();
+    let nets: Vec<_> = TCH_NETS.iter().copied().zip(native_nets(t)).collect();
+    let opts = [
+        ("adam_actor.ot", &t.actor_opt, &t.actor),
+        ("adam_critic1.ot", &t.critic_opts[0], &t.critics[0]),
+        ("adam_critic2.ot", &t.critic_opts[1], &t.critics[1]),
+    ];
+    compare_files(dir, &nets, &opts)
+}
+
+/// The networks `nets` and optimisers `opts` against tch's files of
+/// those names in `dir`: the largest relative difference, with where.
+fn compare_files(
+    dir: &Path,
+    nets: &[(&str, &TwoBranchNet)],
+    opts: &[(&str, &sttw_nn::Adam, &TwoBranchNet)],
+) -> (f64, String) {
     let mut worst = (0.0, String::new());
     let mut note = |d: f64, what: String| {
         if d > worst.0 {
             worst = (d, what);
         }
     };
-    for (file, net) in TCH_NETS.iter().zip(native_nets(t)) {
+    for (file, net) in nets {
         let named = tch_file(&dir.join(file));
         for tensor in Tensor::ALL {
             let (_, _, values) = find(&named, tensor.name());
             note(rel_diff(net.tensor(tensor), values), format!("{file} {}", tensor.name()));
         }
     }
-    let opts = [("adam_actor.ot", &t.actor_opt, &t.actor), ("adam_critic1.ot", &t.critic_opts[0], &t.critics[0])];
-    let opts = opts.into_iter().chain([("adam_critic2.ot", &t.critic_opts[1], &t.critics[1])]);
     for (file, opt, net) in opts {
         let named = tch_file(&dir.join(file));
         let steps = find(&named, "steps").2[0];
@@ -326,4 +340,68 @@ fn an_unsupported_network_is_refused_by_field_and_other_batch_sizes_update() {
     let mut l = NativeTd3::new(learner_config(), NetSpec::default(), 0).unwrap();
     let s = l.update(&synthetic_batch(7, 1), &[0.1; 7], true);
     assert!(stats_are_finite(&s) && s.actor_loss.is_some());
+}
+
+#[test]
+fn native_ddpg_equals_libtorch_ddpg_on_the_same_weights_batch_and_noise() {
+    use crate::ddpg::TchDdpg;
+    tch::set_num_threads(1);
+    tch::manual_seed(12);
+    let mut torch = TchDdpg::new(learner_config(), NetSpec::default(), tch::Device::Cpu);
+    torch.retune(&tuning());
+    let mut native = NativeDdpg::new(learner_config(), NetSpec::default(), 5).unwrap();
+    native.retune(&tuning());
+    let dir = tmp("equiv-ddpg");
+    torch.save(&dir).unwrap();
+    let files = ["actor.ot", "actor_target.ot", "critic1.ot", "critic1_target.ot"];
+    {
+        let d = native.inner_mut();
+        for (file, net) in files.iter().zip([&mut d.actor, &mut d.actor_target, &mut d.critic, &mut d.critic_target]) {
+            let named = tch_file(&dir.join(file));
+            for tensor in Tensor::ALL {
+                net.set_tensor(tensor, &find(&named, tensor.name()).2).unwrap();
+            }
+        }
+    }
+    let batch = synthetic_batch(K, 4);
+    let grid: &[f32; sttw_core::env::observation::GRID_LEN] = batch.grid[..1681].try_into().unwrap();
+    let s_b: &[f32; STATE_LEN] = batch.s_b[..STATE_LEN].try_into().unwrap();
+    let mut worst_stat = rel(torch.act(grid, s_b), native.act(grid, s_b));
+    let mut worst_weight = (0.0, String::new());
+    for (u, update_actor) in [false, true, true, true].into_iter().enumerate() {
+        let batch = synthetic_batch(K, 200 + u as u64);
+        let (st, sn) = (torch.update(&batch, &[], update_actor), native.update(&batch, &[], update_actor));
+        assert_eq!(st.actor_loss.is_some(), sn.actor_loss.is_some());
+        worst_stat = worst_stat.max(rel(st.critic_loss, sn.critic_loss)).max(rel(st.mean_q, sn.mean_q));
+        if let (Some(a), Some(b)) = (st.actor_loss, sn.actor_loss) {
+            worst_stat = worst_stat.max(rel(a, b));
+        }
+        torch.save(&dir).unwrap();
+        let d = native.inner();
+        let nets: Vec<_> =
+            files.iter().copied().zip([&d.actor, &d.actor_target, &d.critic, &d.critic_target]).collect();
+        let opts = [("adam_actor.ot", &d.actor_opt, &d.actor), ("adam_critic1.ot", &d.critic_opt, &d.critic)];
+        let (w, at) = compare_files(&dir, &nets, &opts);
+        if w > worst_weight.0 {
+            worst_weight = (w, format!("update {u}, {at}"));
+        }
+    }
+    eprintln!("ddpg: largest: statistics {worst_stat:.2e}; tensors {:.2e} at {}", worst_weight.0, worst_weight.1);
+    // Weights within 2e-5 of their tensor's scale (measured: 1.2e-5, at
+    // the first Adam step): that step moves each weight by lr·g/(|g| + ε),
+    // so an entry whose gradient is a near-cancelling sum (|g| ≈ ε) turns
+    // f32 rounding of g into up to lr of movement.
+    assert!(worst_stat < 1e-5 && worst_weight.0 < 2e-5, "{worst_stat} {worst_weight:?}");
+    // Its own checkpoint round trip.
+    let dir2 = tmp("ddpg-roundtrip");
+    native.save(&dir2).unwrap();
+    let mut again = NativeDdpg::new(learner_config(), NetSpec::default(), 6).unwrap();
+    again.retune(&tuning());
+    again.load(&dir2).unwrap();
+    let b = synthetic_batch(K, 300);
+    assert_eq!(native.update(&b, &[], true), again.update(&b, &[], true));
+    assert_eq!(native.inner().actor.params, again.inner().actor.params);
+    assert_eq!(native.inner().critic_opt, again.inner().critic_opt);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
 }
