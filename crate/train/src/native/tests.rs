@@ -2,7 +2,7 @@
 //! batch and noise; their checkpoints; the NaN guard.
 
 use super::*;
-use crate::backend::Learner;
+use crate::backend::{ExploreDraw, Learner};
 use crate::replay_buffer::Batch;
 use crate::td3::TchTd3;
 use crate::train_config::TuningConfig;
@@ -402,6 +402,74 @@ fn native_ddpg_equals_libtorch_ddpg_on_the_same_weights_batch_and_noise() {
     assert_eq!(native.update(&b, &[], true), again.update(&b, &[], true));
     assert_eq!(native.inner().actor.params, again.inner().actor.params);
     assert_eq!(native.inner().critic_opt, again.inner().critic_opt);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
+}
+
+#[test]
+fn native_ddqn_equals_libtorch_ddqn_on_the_same_weights_and_batch() {
+    use crate::ddqn::TchDdqn;
+    tch::set_num_threads(1);
+    tch::manual_seed(13);
+    let mut torch = TchDdqn::new(learner_config(), NetSpec::default(), tch::Device::Cpu);
+    torch.retune(&tuning());
+    let mut native = NativeDdqn::new(learner_config(), NetSpec::default(), 5).unwrap();
+    native.retune(&tuning());
+    let dir = tmp("equiv-ddqn");
+    torch.save(&dir).unwrap();
+    {
+        let d = native.inner_mut();
+        for (file, net) in ["q.ot", "q_target.ot"].iter().zip([&mut d.q, &mut d.q_target]) {
+            let named = tch_file(&dir.join(file));
+            for tensor in Tensor::ALL {
+                net.set_tensor(tensor, &find(&named, tensor.name()).2).unwrap();
+            }
+        }
+    }
+    let batch = synthetic_batch(K, 4);
+    for i in 0..4 {
+        let grid: &[f32; sttw_core::env::observation::GRID_LEN] =
+            batch.grid[i * 1681..(i + 1) * 1681].try_into().unwrap();
+        let s_b: &[f32; STATE_LEN] = batch.s_b[i * STATE_LEN..(i + 1) * STATE_LEN].try_into().unwrap();
+        assert_eq!(torch.act(grid, s_b), native.act(grid, s_b));
+    }
+    for a in [-1.0, -0.95, -0.1, 0.0, 0.1, 0.3, 0.99, 1.0] {
+        assert_eq!(torch.project(a), native.project(a), "project({a})");
+    }
+    let draw = ExploreDraw { z: 0.0, u: 0.05, noise_std: 0.0, total_steps: 10 };
+    assert_eq!(
+        torch.explore(&[0.0; 1681], &[0.0; STATE_LEN], &draw),
+        native.explore(&[0.0; 1681], &[0.0; STATE_LEN], &draw)
+    );
+    let (mut worst_stat, mut worst_weight) = (0.0f64, (0.0, String::new()));
+    for u in 0..4 {
+        let batch = synthetic_batch(K, 400 + u);
+        let (st, sn) = (torch.update(&batch, &[], false), native.update(&batch, &[], false));
+        worst_stat = worst_stat.max(rel(st.critic_loss, sn.critic_loss)).max(rel(st.mean_q, sn.mean_q));
+        torch.save(&dir).unwrap();
+        let d = native.inner();
+        let (w, at) =
+            compare_files(&dir, &[("q.ot", &d.q), ("q_target.ot", &d.q_target)], &[("adam_q.ot", &d.opt, &d.q)]);
+        if w > worst_weight.0 {
+            worst_weight = (w, format!("update {u}, {at}"));
+        }
+    }
+    eprintln!("ddqn: largest: statistics {worst_stat:.2e}; tensors {:.2e} at {}", worst_weight.0, worst_weight.1);
+    // Weights within 5e-5 of their tensor's scale (measured: 3.1e-5, FC1
+    // after the first Adam step), DDPG's reason: the worst entry's
+    // gradient is 1.1e-9, below Adam's ε, a near-cancelling sum (each
+    // sample trains one of 11 outputs) whose f32 rounding is a few per
+    // cent of it, and the first step moves it by lr·g/(|g| + ε).
+    assert!(worst_stat < 1e-5 && worst_weight.0 < 5e-5, "{worst_stat} {worst_weight:?}");
+    let dir2 = tmp("ddqn-roundtrip");
+    native.save(&dir2).unwrap();
+    let mut again = NativeDdqn::new(learner_config(), NetSpec::default(), 6).unwrap();
+    again.retune(&tuning());
+    again.load(&dir2).unwrap();
+    let b = synthetic_batch(K, 500);
+    assert_eq!(native.update(&b, &[], false), again.update(&b, &[], false));
+    assert_eq!(native.inner().q.params, again.inner().q.params);
+    assert!(native.actor_weights().is_err());
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&dir2);
 }
