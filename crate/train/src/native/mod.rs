@@ -6,9 +6,8 @@
 //! * [`NativeTd3`]: TD3, equal to [`crate::TchTd3`] within f32 rounding
 //!   (the equivalence test in `native/tests.rs`);
 //! * [`NativeDdpg`]: DDPG, likewise against [`crate::ddpg::TchDdpg`];
-//! * [`NativeDdqn`]: DDQN, likewise against [`crate::ddqn::TchDdqn`].
-//!
-//! SAC is not here yet (sttw-nn has it: `sttw_nn::sac`).
+//! * [`NativeDdqn`]: DDQN, likewise against [`crate::ddqn::TchDdqn`];
+//! * [`NativeSac`]: SAC with its temperature, against [`crate::sac::TchSac`].
 //!
 //! An update that returns a non-finite loss ([`stats_are_finite`]) has
 //! already stepped the networks on it: the trainer stops there and keeps
@@ -17,10 +16,12 @@
 pub mod checkpoint;
 pub mod ddpg;
 pub mod ddqn;
+pub mod sac;
 pub mod td3;
 
 pub use ddpg::NativeDdpg;
 pub use ddqn::NativeDdqn;
+pub use sac::NativeSac;
 pub use td3::NativeTd3;
 
 use crate::backend::UpdateStats;

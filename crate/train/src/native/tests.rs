@@ -473,3 +473,86 @@ fn native_ddqn_equals_libtorch_ddqn_on_the_same_weights_and_batch() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&dir2);
 }
+
+#[test]
+fn native_sac_equals_libtorch_sac_on_the_same_weights_batch_and_noise() {
+    use crate::sac::TchSac;
+    tch::set_num_threads(1);
+    tch::manual_seed(14);
+    let mut torch = TchSac::new(learner_config(), NetSpec::default(), tch::Device::Cpu);
+    torch.retune(&tuning());
+    let mut native = NativeSac::new(learner_config(), NetSpec::default(), 5).unwrap();
+    native.retune(&tuning());
+    let dir = tmp("equiv-sac");
+    torch.save(&dir).unwrap();
+    let files = ["actor.ot", "critic1.ot", "critic2.ot", "critic1_target.ot", "critic2_target.ot"];
+    {
+        let s = native.inner_mut();
+        let [c1, c2] = &mut s.critics;
+        let [t1, t2] = &mut s.critic_targets;
+        for (file, net) in files.iter().zip([&mut s.actor, c1, c2, t1, t2]) {
+            let named = tch_file(&dir.join(file));
+            for tensor in Tensor::ALL {
+                net.set_tensor(tensor, &find(&named, tensor.name()).2).unwrap();
+            }
+        }
+        assert_eq!(tch_file(&dir.join("log_alpha.ot"))[0].2, s.log_alpha);
+    }
+    let batch = synthetic_batch(K, 4);
+    let grid: &[f32; sttw_core::env::observation::GRID_LEN] = batch.grid[..1681].try_into().unwrap();
+    let s_b: &[f32; STATE_LEN] = batch.s_b[..STATE_LEN].try_into().unwrap();
+    let mut worst_stat = rel(torch.act(grid, s_b), native.act(grid, s_b));
+    let draw = ExploreDraw { z: 0.7, u: 0.5, noise_std: 0.0, total_steps: 0 };
+    worst_stat = worst_stat.max(rel(torch.explore(grid, s_b, &draw), native.explore(grid, s_b, &draw)));
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut worst_weight = (0.0, String::new());
+    for (u, update_actor) in [true, true, true].into_iter().enumerate() {
+        let batch = synthetic_batch(K, 600 + u as u64);
+        let noise = normals(2 * K, &mut rng);
+        let (st, sn) = (torch.update(&batch, &noise, update_actor), native.update(&batch, &noise, update_actor));
+        worst_stat = worst_stat.max(rel(st.critic_loss, sn.critic_loss)).max(rel(st.mean_q, sn.mean_q));
+        if let (Some(a), Some(b)) = (st.actor_loss, sn.actor_loss) {
+            worst_stat = worst_stat.max(rel(a, b));
+        }
+        torch.save(&dir).unwrap();
+        let s = native.inner();
+        let nets: Vec<_> = files
+            .iter()
+            .copied()
+            .zip([&s.actor, &s.critics[0], &s.critics[1], &s.critic_targets[0], &s.critic_targets[1]])
+            .collect();
+        let opts = [
+            ("adam_actor.ot", &s.actor_opt, &s.actor),
+            ("adam_critic1.ot", &s.critic_opts[0], &s.critics[0]),
+            ("adam_critic2.ot", &s.critic_opts[1], &s.critics[1]),
+        ];
+        let (w, at) = compare_files(&dir, &nets, &opts);
+        if w > worst_weight.0 {
+            worst_weight = (w, format!("update {u}, {at}"));
+        }
+        let la = tch_file(&dir.join("log_alpha.ot"))[0].2[0];
+        let r = rel(la, s.log_alpha[0]);
+        eprintln!("sac update {u}: log α libtorch {la}, native {}, relative {r:.2e}", s.log_alpha[0]);
+        worst_stat = worst_stat.max(r);
+    }
+    eprintln!("sac: largest: statistics {worst_stat:.2e}; tensors {:.2e} at {}", worst_weight.0, worst_weight.1);
+    // DDPG's bound and reason for the weights (the first Adam step).
+    assert!(worst_stat < 1e-5 && worst_weight.0 < 2e-5, "{worst_stat} {worst_weight:?}");
+    let alpha_adam = tch_file(&dir.join("adam_alpha.ot"));
+    let s = native.inner();
+    assert_eq!(find(&alpha_adam, "steps").2[0] as u64, s.alpha_opt.steps);
+    assert!(rel(find(&alpha_adam, "m0").2[0], s.alpha_opt.m[0]) < 1e-5);
+    assert!(rel(find(&alpha_adam, "v0").2[0], s.alpha_opt.v[0]) < 1e-5);
+    let dir2 = tmp("sac-roundtrip");
+    native.save(&dir2).unwrap();
+    let mut again = NativeSac::new(learner_config(), NetSpec::default(), 6).unwrap();
+    again.retune(&tuning());
+    again.load(&dir2).unwrap();
+    let (b, z) = (synthetic_batch(K, 700), normals(2 * K, &mut rng));
+    assert_eq!(native.update(&b, &z, true), again.update(&b, &z, true));
+    assert_eq!(native.inner().actor.params, again.inner().actor.params);
+    assert_eq!(native.inner().log_alpha, again.inner().log_alpha);
+    assert_eq!(native.inner().alpha_opt, again.inner().alpha_opt);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
+}
