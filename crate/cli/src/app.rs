@@ -46,7 +46,7 @@ pub enum Command {
     Select(cli::select::SelectArgs),
     /// Evaluate an exported actor (or a baseline) on terrains or a benchmark suite.
     Eval(cli::eval::EvalArgs),
-    /// The frozen benchmark suite (bench/): build its splits.
+    /// The frozen benchmark suite (suites/): build its splits.
     #[command(subcommand)]
     Suite(cli::suite::SuiteCommand),
     /// Draw a run's learning curves (Fig. 16 style).

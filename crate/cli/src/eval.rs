@@ -25,8 +25,8 @@ pub struct EvalArgs {
     /// Comma-separated built-in terrain names or files.
     #[arg(long, default_value = "training,test1,test2,test3,test4", value_delimiter = ',', conflicts_with = "suite")]
     pub terrain: Vec<String>,
-    /// A split of the frozen benchmark (`bench/validation`, `bench/test`,
-    /// `bench/paper`): pass rates with 95% intervals, by difficulty and by
+    /// A split of the frozen benchmark (`suites/validation`, `suites/test`,
+    /// `suites/paper`): pass rates with 95% intervals, by difficulty and by
     /// the feature that ended failed runs, beside the baselines.
     #[arg(long)]
     pub suite: Option<PathBuf>,

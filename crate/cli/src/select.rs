@@ -118,7 +118,7 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     }
     let validation = suite::load_suite(&suite_dir)?;
     if validation.index.split == "test" {
-        bail!("--suite {}: a test split only reports; it never chooses (use bench/validation)", suite_dir.display());
+        bail!("--suite {}: a test split only reports; it never chooses (use suites/validation)", suite_dir.display());
     }
     if args.curve {
         return write_curve(args, &validation);
@@ -305,7 +305,7 @@ mod tests {
     #[test]
     fn select_ranks_snapshots_and_their_means_on_validation_and_refuses_a_test_split() {
         let base = crate::scratch("select");
-        let bench = base.join("bench");
+        let bench = base.join("suites");
         suite::build(
             &suite::BuildArgs { out: bench.clone(), validation: 3, test: 1, threads: Some(2) },
             &suite::SuitePlan::default(),

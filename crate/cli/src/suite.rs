@@ -1,4 +1,4 @@
-//! The frozen benchmark suite (`bench/`) on the command line: reading a
+//! The frozen benchmark suite (`suites/`) on the command line: reading a
 //! split's files (bounded) for [`sttw_core::eval`], which owns the index,
 //! the runs and the report, and `sttw suite build`, which writes the
 //! splits. The splits are used for one thing each: `validation` chooses
@@ -118,7 +118,7 @@ pub enum SuiteCommand {
 
 #[derive(Debug, clap::Args)]
 pub struct BuildArgs {
-    #[arg(long, default_value = "bench")]
+    #[arg(long, default_value = "suites")]
     pub out: PathBuf,
     /// Generated runways in the validation split (an equal share per difficulty).
     #[arg(long, default_value_t = 150)]

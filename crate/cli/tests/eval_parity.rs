@@ -37,7 +37,7 @@ fn without_wall_time(text: &str) -> String {
 }
 
 fn paper_suite() -> Suite {
-    let dir = repo().join("bench/paper");
+    let dir = repo().join("suites/paper");
     let index = parse_index(&std::fs::read_to_string(dir.join("suite.json")).unwrap(), "suite.json").unwrap();
     let terrains = index
         .runways
@@ -58,8 +58,8 @@ fn sttw_eval_suite_json_is_the_cores_report_on_the_same_runways_and_seeds() {
             scenario: Scenario::Actuator,
             seeds: Seeds::new(3, 2).unwrap(),
         };
-        let core = evaluate_suite(&suite, "bench/paper", policy, &job, 1).unwrap();
-        let mut args = vec!["eval", "--suite", "bench/paper", "--controller", controller];
+        let core = evaluate_suite(&suite, "suites/paper", policy, &job, 1).unwrap();
+        let mut args = vec!["eval", "--suite", "suites/paper", "--controller", controller];
         args.extend(["--scenario", "actuator", "--runs", "2", "--seed", "3", "--threads", "2", "--json"]);
         if let Some(p) = policy {
             args.extend(["--policy", p]);

@@ -45,7 +45,7 @@ fn an_index_that_escapes_its_directory_or_names_an_unknown_baseline_is_refused_b
 
 #[test]
 fn the_committed_paper_split_parses_and_a_broken_runway_names_its_file() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/paper");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../suites/paper");
     let text = std::fs::read_to_string(format!("{dir}/suite.json")).unwrap();
     let index = parse_index(&text, "suite.json").unwrap();
     assert_eq!((index.split.as_str(), index.runways.len()), ("paper", 5));
@@ -54,9 +54,9 @@ fn the_committed_paper_split_parses_and_a_broken_runway_names_its_file() {
         parse_runway(&t, i, &r.file).unwrap();
         assert_eq!(r.difficulty(), None);
     }
-    let e = parse_runway("{}", 3, "bench/x.json").unwrap_err();
+    let e = parse_runway("{}", 3, "suites/x.json").unwrap_err();
     assert!(matches!(e, SuiteError::Terrain { index: 3, .. }));
-    assert!(e.to_string().starts_with("bench/x.json: runway 3: "), "{e}");
+    assert!(e.to_string().starts_with("suites/x.json: runway 3: "), "{e}");
 }
 
 fn cases(default: u32) -> u32 {

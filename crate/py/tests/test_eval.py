@@ -27,10 +27,10 @@ def without_wall_time(report):
 @pytest.mark.parametrize("controller,scenario", [("td3", "actuator"), ("ryou", "force")])
 def test_eval_suite_equals_sttw_eval_suite(repo, sttw_bin, monkeypatch, controller, scenario):
     monkeypatch.chdir(repo)
-    args = ["--suite", "bench/paper", "--controller", controller, "--scenario", scenario, "--runs", "2", "--seed", "3"]
+    args = ["--suite", "suites/paper", "--controller", controller, "--scenario", scenario, "--runs", "2", "--seed", "3"]
     policy = "models/td3_actor.onnx" if controller == "td3" else None
     cli = cli_json(sttw_bin, repo, *args, *(["--policy", policy] if policy else []), "--threads", "2")
-    ours = sttw.eval_suite("bench/paper", policy=policy, controller=controller, scenario=scenario, runs=2, seed=3, threads=3)
+    ours = sttw.eval_suite("suites/paper", policy=policy, controller=controller, scenario=scenario, runs=2, seed=3, threads=3)
     assert ours == cli
     assert ours["groups"][0]["group"] == "all" and len(ours["runs"]) == 10
 
@@ -49,20 +49,20 @@ def test_evaluate_equals_sttw_eval_but_for_the_wall_clock(repo, sttw_bin):
 
 def test_a_missing_actor_and_a_broken_suite_are_named(tmp_path, repo):
     with pytest.raises(sttw.PolicyError, match="needs an exported actor"):
-        sttw.eval_suite(repo / "bench" / "paper")
+        sttw.eval_suite(repo / "suites" / "paper")
     with pytest.raises(sttw.PolicyError, match="takes no actor"):
-        sttw.eval_suite(repo / "bench" / "paper", policy=repo / "models" / "td3_actor.onnx", controller="ryou")
+        sttw.eval_suite(repo / "suites" / "paper", policy=repo / "models" / "td3_actor.onnx", controller="ryou")
     with pytest.raises(sttw.SuiteError, match="suite.json"):
         sttw.eval_suite(tmp_path, controller="ryou")
     split = tmp_path / "split"
-    shutil.copytree(repo / "bench" / "paper", split)
+    shutil.copytree(repo / "suites" / "paper", split)
     (split / "test2.json").write_text("{}")
     with pytest.raises(sttw.SuiteError, match=r"test2.json: runway 2"):
         sttw.eval_suite(split, controller="ryou")
     with pytest.raises(ValueError, match="at least 1"):
         sttw.evaluate("pid", ["straight"], runs=0)
     with pytest.raises(sttw.EnvConfigError, match="unknown controller"):
-        sttw.eval_suite(repo / "bench" / "paper", controller="mpc")
+        sttw.eval_suite(repo / "suites" / "paper", controller="mpc")
 
 
 def test_predict_on_one_observation_and_on_a_vector_batch_is_torque_nm(repo):

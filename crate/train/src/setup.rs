@@ -41,7 +41,7 @@ pub type TerrainLoader<'a> = &'a dyn Fn(&str) -> Result<Terrain, String>;
 /// Seed and difficulty of generated training terrain `index` (of `count`):
 /// difficulties spread evenly from [`GENERATED_DIFFICULTY`]'s low end to
 /// `max_difficulty`, seeds far from the ones `sttw terrain gen` users pick
-/// by hand (and from the benchmark's, `bench/`).
+/// by hand (and from the benchmark's, `suites/`).
 pub fn generated_terrain_seed(index: u32, count: u32, max_difficulty: f64) -> (u64, f64) {
     const SEED_BASE: u64 = 1_000_000;
     let (lo, hi) = (GENERATED_DIFFICULTY.0, max_difficulty);

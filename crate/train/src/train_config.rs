@@ -344,7 +344,7 @@ pub struct SelectConfig {
 
 impl Default for SelectConfig {
     fn default() -> Self {
-        Self { suite: "bench/validation".into(), last_snapshots: 10, average_of: 5, gate: "bench/paper".into() }
+        Self { suite: "suites/validation".into(), last_snapshots: 10, average_of: 5, gate: "suites/paper".into() }
     }
 }
 
@@ -469,7 +469,7 @@ impl TrainConfig {
             return Err(invalid("select.average_of", 0, "must be at least 1 (1: no averaged candidates)"));
         }
         if self.select.suite.trim().is_empty() {
-            return Err(invalid("select.suite", "\"\"", "must name a validation split (bench/validation)"));
+            return Err(invalid("select.suite", "\"\"", "must name a validation split (suites/validation)"));
         }
         Ok(())
     }

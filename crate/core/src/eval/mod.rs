@@ -1,5 +1,5 @@
 //! Evaluation: a controller driven on runways × seeds under a scenario,
-//! and the frozen benchmark suite (`bench/`) read from its index, with
+//! and the frozen benchmark suite (`suites/`) read from its index, with
 //! pass rates, Wilson intervals and the summary by difficulty and by the
 //! feature that ended failed runs.
 //!

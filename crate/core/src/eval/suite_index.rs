@@ -1,5 +1,5 @@
-//! A split of the frozen benchmark (`bench/validation`, `bench/test`,
-//! `bench/paper`): a directory of terrain files and a `suite.json` index
+//! A split of the frozen benchmark (`suites/validation`, `suites/test`,
+//! `suites/paper`): a directory of terrain files and a `suite.json` index
 //! recording, per runway, the generator version, seed and difficulty it
 //! came from and which baselines pass it (no noise, scenario none).
 //!

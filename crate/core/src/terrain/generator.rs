@@ -184,7 +184,7 @@ impl Default for GeneratorParams {
 }
 
 /// The generator's version: what a frozen benchmark runway records beside
-/// its seed (`bench/`). Raise it with any change that alters the runway a
+/// its seed (`suites/`). Raise it with any change that alters the runway a
 /// seed and difficulty give, so that a suite says which generator made it.
 pub const GENERATOR_VERSION: u32 = 1;
 

@@ -9,7 +9,7 @@ registers ``sttw/NarrowTerrain-v0``:
     envs = gym.make_vec("sttw/NarrowTerrain-v0", num_envs=8, vectorization_mode="vector_entry_point")
 
     sttw.evaluate("models/td3_actor.onnx", ["test1"], runs=5, scenario="force")
-    sttw.eval_suite("bench/validation", policy="models/td3_actor.onnx")
+    sttw.eval_suite("suites/validation", policy="models/td3_actor.onnx")
 
 docs/python.md has the spaces, the ONNX contract, evaluation and the benchmark.
 """

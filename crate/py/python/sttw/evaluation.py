@@ -1,13 +1,13 @@
 """``sttw.evaluate`` and ``sttw.eval_suite``: a controller on terrains x seeds, or
-on a split of the frozen benchmark (``bench/``), by the core's one evaluation
+on a split of the frozen benchmark (``suites/``), by the core's one evaluation
 path, the same as ``sttw eval``: the same runways and seeds give the same
 numbers, and the dicts have the fields of ``sttw eval --json`` (with and without
 ``--suite``). The runs go in Rust with the GIL released.
 
     import sttw
     sttw.evaluate("models/td3_actor.onnx", ["test1", "test2"], runs=5, scenario="actuator")
-    sttw.eval_suite("bench/validation", policy="models/td3_actor.onnx")["groups"][0]["all"]
-    sttw.eval_suite("bench/paper", controller="ryou")
+    sttw.eval_suite("suites/validation", policy="models/td3_actor.onnx")["groups"][0]["all"]
+    sttw.eval_suite("suites/paper", controller="ryou")
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def eval_suite(
 ) -> dict[str, Any]:
     """Drives ``controller`` (``td3`` with ``policy``: a path or an ``OnnxPolicy``; or a
     baseline: ``ryou``, ``rrt``, ``apf``, ``pid``) on every runway of the split in the
-    directory ``suite`` (``bench/validation``, ``bench/test``, ``bench/paper``), ``runs``
+    directory ``suite`` (``suites/validation``, ``suites/test``, ``suites/paper``), ``runs``
     runs each from ``seed``, under ``scenario``, on ``threads`` threads (default: every
     core; the results do not depend on it).
 
