@@ -10,8 +10,9 @@
 //! * [`NativeSac`]: SAC with its temperature, against [`crate::sac::TchSac`].
 //!
 //! An update that returns a non-finite loss ([`stats_are_finite`]) has
-//! already stepped the networks on it: the trainer stops there and keeps
-//! the last checkpoint written before it.
+//! already stepped the networks on it: the trainer is to stop there,
+//! naming the episode, update and loss, and keep the last checkpoint
+//! written before it (not wired into trainer.rs yet).
 
 pub mod checkpoint;
 pub mod ddpg;
