@@ -71,7 +71,7 @@ pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8
 /// The learner of the checkpoint `ck`, loaded (on the CPU).
 pub fn load_learner(ck: &Path) -> Result<(sttw_train::TrainState, Box<dyn Learner>)> {
     let state = checkpoint::read_state(ck)?;
-    let mut learner = build_learner(&state.config, state.net, tch::Device::Cpu);
+    let mut learner = build_learner(&state.config, state.net, tch::Device::Cpu)?;
     learner.load(ck)?;
     Ok((state, learner))
 }

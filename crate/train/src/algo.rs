@@ -7,10 +7,12 @@
 use super::backend::Learner;
 use super::ddpg::TchDdpg;
 use super::ddqn::TchDdqn;
+use super::native::{NativeDdpg, NativeDdqn, NativeSac, NativeTd3};
 use super::net_spec::NetSpec;
 use super::sac::TchSac;
 use super::td3::TchTd3;
 use super::train_config::{LearnerConfig, TrainConfig};
+use super::TrainError;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -87,13 +89,35 @@ impl Default for AlgoConfig {
 
 /// A fresh learner of `cfg.run.algo` with `cfg`'s learner settings and
 /// tuning (networks initialised from tch's global seed).
-pub fn build_learner(cfg: &TrainConfig, spec: NetSpec, device: tch::Device) -> Box<dyn Learner> {
-    let mut learner: Box<dyn Learner> = match cfg.run.algo {
-        Algo::Td3 => Box::new(TchTd3::new(cfg.learner, spec, device)),
-        Algo::Ddpg => Box::new(TchDdpg::new(cfg.learner, spec, device)),
-        Algo::Sac => Box::new(TchSac::new(cfg.learner, spec, device)),
-        Algo::Ddqn => Box::new(TchDdqn::new(cfg.learner, spec, device)),
+///
+/// `learner.backend` picks the implementation: libtorch (`device` applies)
+/// or sttw-nn's hand-written networks (CPU; seeded by `run.seed`). A
+/// network shape the native networks do not implement is refused by name.
+pub fn build_learner(cfg: &TrainConfig, spec: NetSpec, device: tch::Device) -> Result<Box<dyn Learner>, TrainError> {
+    let (l, seed) = (cfg.learner, cfg.run.seed);
+    let mut learner: Box<dyn Learner> = match (l.backend, cfg.run.algo) {
+        (Backend::Libtorch, Algo::Td3) => Box::new(TchTd3::new(l, spec, device)),
+        (Backend::Libtorch, Algo::Ddpg) => Box::new(TchDdpg::new(l, spec, device)),
+        (Backend::Libtorch, Algo::Sac) => Box::new(TchSac::new(l, spec, device)),
+        (Backend::Libtorch, Algo::Ddqn) => Box::new(TchDdqn::new(l, spec, device)),
+        (Backend::Native, Algo::Td3) => Box::new(NativeTd3::new(l, spec, seed)?),
+        (Backend::Native, Algo::Ddpg) => Box::new(NativeDdpg::new(l, spec, seed)?),
+        (Backend::Native, Algo::Sac) => Box::new(NativeSac::new(l, spec, seed)?),
+        (Backend::Native, Algo::Ddqn) => Box::new(NativeDdqn::new(l, spec, seed)?),
     };
     learner.retune(&cfg.tuning);
-    learner
+    Ok(learner)
+}
+
+/// Which implementation of the networks a run trains with (issue 37):
+/// libtorch through tch (the default while the two are compared), or
+/// sttw-nn's networks with hand-written backward passes (about 3× faster
+/// per update on one core; `sttw bench`). Their checkpoints differ, so a
+/// run keeps its backend for life.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    #[default]
+    Libtorch,
+    Native,
 }

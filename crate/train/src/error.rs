@@ -32,6 +32,10 @@ pub enum TrainError {
     Checkpoint(String),
     #[error("training backend: {0}")]
     Backend(String),
+    /// An update whose loss or mean Q is NaN or infinite: the run stops
+    /// there, before its next checkpoint, so the last good one stays.
+    #[error("episode {episode}, update {update}: the update's {what} is {value} (not finite); the run stops and keeps its last checkpoint")]
+    NonFinite { episode: u64, update: u64, what: &'static str, value: f32 },
     #[error("{path}: {message}")]
     Json { path: String, message: String },
 }

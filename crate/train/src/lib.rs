@@ -32,7 +32,7 @@ pub mod trainer;
 pub mod update_timing;
 pub mod weight_average;
 
-pub use algo::{build_learner, Algo, AlgoConfig};
+pub use algo::{build_learner, Algo, AlgoConfig, Backend};
 pub use backend::{ExploreDraw, Learner, UpdateStats};
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};

@@ -80,7 +80,7 @@ pub fn open_run(
             }
             cfg.check_resume(was).map_err(|reason| TrainError::Resume { dir: dir.clone(), reason })?;
             let env = env_for(terrain.clone(), was.run.reward)?;
-            let learner = build_learner(was, state.net, req.device);
+            let learner = build_learner(was, state.net, req.device)?;
             let mut t = Trainer::resume(learner, env, &req.dir)?;
             t.go_on_with(cfg)?;
             note(&format!(
@@ -102,7 +102,7 @@ pub fn open_run(
             // Seeds the networks' initialisation (the rest draws from the
             // trainer's own stream).
             tch::manual_seed(cfg.run.seed as i64);
-            let learner = build_learner(&cfg, NetSpec::default(), req.device);
+            let learner = build_learner(&cfg, NetSpec::default(), req.device)?;
             let env = env_for(terrain.clone(), cfg.run.reward)?;
             let state = TrainState::new(cfg, NetSpec::default(), terrain.name());
             (Trainer::new(learner, env, state, &req.dir)?, terrain)

@@ -97,12 +97,16 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
 }
 
 fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
+    algo_trainer_on(dir, algo, seed, crate::Backend::Libtorch)
+}
+
+fn algo_trainer_on(dir: &std::path::Path, algo: Algo, seed: u64, backend: crate::Backend) -> Trainer<Box<dyn Learner>> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
     let mut cfg = small_config();
-    (cfg.run.algo, cfg.run.seed) = (algo, seed);
+    (cfg.run.algo, cfg.run.seed, cfg.learner.backend) = (algo, seed, backend);
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = build_learner(&cfg, NetSpec::default(), tch::Device::Cpu);
+    let learner = build_learner(&cfg, NetSpec::default(), tch::Device::Cpu).unwrap();
     let state = TrainState::new(cfg, NetSpec::default(), "straight");
     Trainer::new(learner, env, state, dir).unwrap()
 }
@@ -110,7 +114,7 @@ fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn
 fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
     let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = build_learner(&state.config, state.net, tch::Device::Cpu);
+    let learner = build_learner(&state.config, state.net, tch::Device::Cpu).unwrap();
     Trainer::resume(learner, env, dir).unwrap()
 }
 
@@ -133,6 +137,41 @@ fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
         let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
         let mut r = algo_resumed(&dir);
         assert_eq!(r.state.config.run.algo, algo);
+        let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(
+                (x.length, x.episode_return, x.critic_loss),
+                (y.length, y.episode_return, y.critic_loss),
+                "{algo:?} resumed differently"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn every_algorithm_trains_and_resumes_exactly_on_the_native_learner() {
+    for algo in [Algo::Td3, Algo::Ddpg, Algo::Sac, Algo::Ddqn] {
+        let dir = scratch(&format!("native-{}", algo.as_str()));
+        let mut t = algo_trainer_on(&dir, algo, 3, crate::Backend::Native);
+        let mut last = None;
+        while t.state.total_steps < 200 {
+            last = Some(t.train_episode().unwrap());
+        }
+        let rec = last.unwrap();
+        assert!(t.state.updates > 0, "{algo:?}: no update ran");
+        assert!(rec.critic_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        if algo != Algo::Ddqn {
+            assert!(rec.actor_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        }
+        t.checkpoint().unwrap();
+        let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
+        let mut r = algo_resumed(&dir);
+        assert_eq!((r.state.config.run.algo, r.state.config.learner.backend), (algo, crate::Backend::Native));
+        if algo != Algo::Ddqn {
+            // The exporter's weights come out of a native checkpoint too.
+            r.learner.actor_weights().unwrap();
+        }
         let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(

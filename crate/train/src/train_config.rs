@@ -19,7 +19,7 @@
 //! from another with `extends = "other.toml"` (a path relative to the file);
 //! its own keys then replace the other's, section by section.
 
-use crate::algo::{Algo, AlgoConfig};
+use crate::algo::{Algo, AlgoConfig, Backend};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -135,6 +135,8 @@ pub struct LearnerConfig {
     pub warmup_steps: u64,
     /// The algorithms' own settings (SAC's temperature, DDQN's ε).
     pub algo: AlgoConfig,
+    /// `libtorch` (the default) or `native` (sttw-nn): see [`Backend`].
+    pub backend: Backend,
 }
 
 impl Default for LearnerConfig {
@@ -149,6 +151,7 @@ impl Default for LearnerConfig {
             target_noise_clip_nm: 0.5,
             warmup_steps: 5_000,
             algo: AlgoConfig::default(),
+            backend: Backend::Libtorch,
         }
     }
 }

@@ -557,6 +557,17 @@ impl<L: Learner> Trainer<L> {
                 while self.state.update_credit >= 1.0 {
                     self.state.update_credit -= 1.0;
                     let s = self.update();
+                    if !crate::native::stats_are_finite(&s) {
+                        let (what, value) = if !s.critic_loss.is_finite() {
+                            ("critic loss", s.critic_loss)
+                        } else if !s.mean_q.is_finite() {
+                            ("mean Q", s.mean_q)
+                        } else {
+                            ("actor loss", s.actor_loss.unwrap_or(f32::NAN))
+                        };
+                        let (episode, update) = (self.state.episodes + 1, self.state.updates);
+                        return Err(TrainError::NonFinite { episode, update, what, value });
+                    }
                     sums.add(&s);
                 }
             }
