@@ -12,8 +12,8 @@ ensure_torch
 cargo clippy -q --workspace --all-targets --features sttw-cli/train -- -D warnings
 cargo clippy -q -p sttw-wasm --target wasm32-unknown-unknown -- -D warnings
 
-echo "== native tests (sttw-core, sttw-render, sttw-wasm natively: unit, integration, doc)"
-cargo test -p sttw-core -p sttw-render -p sttw-wasm
+echo "== native tests (sttw-core, sttw-render, sttw-wasm natively; sttw-nn: finite-difference checks, pinned updates: unit, integration, doc)"
+cargo test -p sttw-core -p sttw-render -p sttw-wasm -p sttw-nn
 
 echo "== training and the CLI: sttw-train (TD3 smoke run with exact resume, ONNX export checked in tract), sttw-cli with its train commands (libtorch from torch==2.13.0)"
 ensure_torch
@@ -31,6 +31,13 @@ ensure_chromium
   # The suites are configured for node; WASM_BINDGEN_USE_BROWSER runs them in the browser too.
   WASM_BINDGEN_USE_BROWSER=1 wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- "${WASM_CARGO_CONFIG[@]}" --test wasm_parity --test actor_parity
 )
+echo "== wasm-bindgen tests of sttw-nn: four TD3 updates in WASM equal the native ones (node, then headless Chromium)"
+(
+  cd crate/nn
+  export WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/../wasm/webdriver.json"
+  wasm-pack test --node --release -- --test native_and_wasm
+  WASM_BINDGEN_USE_BROWSER=1 wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- --test native_and_wasm
+)
 
 echo "== the development server (scripts/serve.py): bad requests, HEAD, listings, symlinks, load, slow clients"
 python3 -m unittest tests/test_serve.py
@@ -44,6 +51,10 @@ ensure_py_env
 PYO3_PYTHON="$PY_VENV/bin/python" cargo test -q -p sttw-py
 cargo build -q -p sttw-cli
 STTW_BIN="$PWD/target/debug/sttw" OMP_NUM_THREADS=1 "$PY_VENV/bin/python" -m pytest -q -p no:cacheprovider crate/py/tests
+
+echo "== sttw-nn's TD3 against PyTorch's autograd: same weights and batch, gradients and three updates compared"
+cargo run -q -p sttw-nn --release --example td3_reference -- target/td3_reference.json
+OMP_NUM_THREADS=1 "$PY_VENV/bin/python" crate/nn/tests/td3_reference.py target/td3_reference.json
 
 echo "== the CLI without libtorch, and the model against the published benchmark"
 cargo run -q -p sttw-cli -- validate

@@ -118,11 +118,12 @@ fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
     Trainer::resume(learner, env, dir).unwrap()
 }
 
-#[test]
-fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
-    for algo in [Algo::Ddpg, Algo::Sac, Algo::Ddqn] {
-        let dir = scratch(algo.as_str());
-        let mut t = algo_trainer(&dir, algo, 3);
+/// Each of `algos` on `backend`: 200 steps with finite losses, a
+/// checkpoint, and a resumed run that continues exactly as the first.
+fn trains_and_resumes_exactly(algos: &[Algo], backend: crate::Backend) {
+    for &algo in algos {
+        let dir = scratch(&format!("{backend:?}-{}", algo.as_str()));
+        let mut t = algo_trainer_on(&dir, algo, 3, backend);
         let mut last = None;
         while t.state.total_steps < 200 {
             last = Some(t.train_episode().unwrap());
@@ -136,40 +137,9 @@ fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
         t.checkpoint().unwrap();
         let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
         let mut r = algo_resumed(&dir);
-        assert_eq!(r.state.config.run.algo, algo);
-        let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
-        for (x, y) in a.iter().zip(&b) {
-            assert_eq!(
-                (x.length, x.episode_return, x.critic_loss),
-                (y.length, y.episode_return, y.critic_loss),
-                "{algo:?} resumed differently"
-            );
-        }
-        let _ = std::fs::remove_dir_all(&dir);
-    }
-}
-
-#[test]
-fn every_algorithm_trains_and_resumes_exactly_on_the_native_learner() {
-    for algo in [Algo::Td3, Algo::Ddpg, Algo::Sac, Algo::Ddqn] {
-        let dir = scratch(&format!("native-{}", algo.as_str()));
-        let mut t = algo_trainer_on(&dir, algo, 3, crate::Backend::Native);
-        let mut last = None;
-        while t.state.total_steps < 200 {
-            last = Some(t.train_episode().unwrap());
-        }
-        let rec = last.unwrap();
-        assert!(t.state.updates > 0, "{algo:?}: no update ran");
-        assert!(rec.critic_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
+        assert_eq!((r.state.config.run.algo, r.state.config.learner.backend), (algo, backend));
         if algo != Algo::Ddqn {
-            assert!(rec.actor_loss.is_some_and(f32::is_finite), "{algo:?}: {rec:?}");
-        }
-        t.checkpoint().unwrap();
-        let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
-        let mut r = algo_resumed(&dir);
-        assert_eq!((r.state.config.run.algo, r.state.config.learner.backend), (algo, crate::Backend::Native));
-        if algo != Algo::Ddqn {
-            // The exporter's weights come out of a native checkpoint too.
+            // The exporter's weights come out of the checkpoint too.
             r.learner.actor_weights().unwrap();
         }
         let b: Vec<_> = (0..2).map(|_| r.train_episode().unwrap()).collect();
@@ -177,11 +147,22 @@ fn every_algorithm_trains_and_resumes_exactly_on_the_native_learner() {
             assert_eq!(
                 (x.length, x.episode_return, x.critic_loss),
                 (y.length, y.episode_return, y.critic_loss),
-                "{algo:?} resumed differently"
+                "{algo:?} on {backend:?} resumed differently"
             );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+#[test]
+fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
+    // TD3 on libtorch has its own, stricter test above.
+    trains_and_resumes_exactly(&[Algo::Ddpg, Algo::Sac, Algo::Ddqn], crate::Backend::Libtorch);
+}
+
+#[test]
+fn every_algorithm_trains_and_resumes_exactly_on_the_native_learner() {
+    trains_and_resumes_exactly(&[Algo::Td3, Algo::Ddpg, Algo::Sac, Algo::Ddqn], crate::Backend::Native);
 }
 
 #[test]
