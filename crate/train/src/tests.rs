@@ -96,10 +96,6 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-fn algo_trainer(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
-    algo_trainer_on(dir, algo, seed, crate::Backend::Libtorch)
-}
-
 fn algo_trainer_on(dir: &std::path::Path, algo: Algo, seed: u64, backend: crate::Backend) -> Trainer<Box<dyn Learner>> {
     tch::set_num_threads(1);
     tch::manual_seed(seed as i64);
