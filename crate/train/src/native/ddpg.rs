@@ -3,6 +3,7 @@
 //! (one critic at `learner.critic1_lr`, no target smoothing, no delay)
 //! and update, without libtorch.
 
+use super::batch_ref;
 use super::checkpoint::{adam_tensors, adam_values, net_tensors, Reader, Writer};
 use super::{actor_weights_of, net_shape, to_stats};
 use crate::backend::{Learner, UpdateStats};
@@ -15,7 +16,6 @@ use rand_chacha::ChaCha8Rng;
 use std::cell::RefCell;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
-use sttw_nn::actor_critic::BatchRef;
 use sttw_nn::ddpg::{Ddpg, DdpgParams};
 use sttw_nn::{Activations, AdamConfig, Grids, NetShape, TwoBranchNet};
 
@@ -107,16 +107,7 @@ impl Learner for NativeDdpg {
 
     fn update(&mut self, batch: &Batch, _noise: &[f32], update_actor: bool) -> UpdateStats {
         self.fit_batch(batch.len);
-        let b = BatchRef {
-            grid: &batch.grid,
-            s_b: &batch.s_b,
-            action: &batch.action,
-            reward: &batch.reward,
-            next_grid: &batch.next_grid,
-            next_s_b: &batch.next_s_b,
-            done: &batch.done,
-            own: &batch.own,
-        };
+        let b = batch_ref(batch);
         to_stats(self.ddpg.update(&b, update_actor))
     }
 

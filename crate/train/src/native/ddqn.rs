@@ -2,6 +2,7 @@
 //! networks behind the [`Learner`] trait: [`crate::ddqn::TchDdqn`]'s
 //! discrete actions, ε-greedy schedule and update, without libtorch.
 
+use super::batch_ref;
 use super::checkpoint::{adam_tensors, adam_values, net_tensors, Reader, Writer};
 use super::{net_shape, to_stats};
 use crate::algo::AlgoConfig;
@@ -15,7 +16,6 @@ use rand_chacha::ChaCha8Rng;
 use std::cell::RefCell;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
-use sttw_nn::actor_critic::BatchRef;
 use sttw_nn::ddqn::{Ddqn, DdqnParams};
 use sttw_nn::{Activations, AdamConfig, Grids, NetShape};
 
@@ -131,16 +131,7 @@ impl Learner for NativeDdqn {
 
     fn update(&mut self, batch: &Batch, _noise: &[f32], _update_actor: bool) -> UpdateStats {
         self.fit_batch(batch.len);
-        let b = BatchRef {
-            grid: &batch.grid,
-            s_b: &batch.s_b,
-            action: &batch.action,
-            reward: &batch.reward,
-            next_grid: &batch.next_grid,
-            next_s_b: &batch.next_s_b,
-            done: &batch.done,
-            own: &batch.own,
-        };
+        let b = batch_ref(batch);
         to_stats(self.ddqn.update(&b))
     }
 

@@ -27,6 +27,7 @@ pub use td3::NativeTd3;
 
 use crate::backend::UpdateStats;
 use crate::net_spec::{ActorWeights, Dense, NetSpec, STATE_LEN, STATE_SCALE};
+use crate::replay_buffer::Batch;
 use crate::train_config::LearnerConfig;
 use crate::TrainError;
 use std::time::Instant;
@@ -121,3 +122,18 @@ pub fn median_update_ms(learner: LearnerConfig, spec: NetSpec, batches: usize) -
 
 #[cfg(test)]
 mod tests;
+
+/// The trainer's mini-batch as sttw-nn's borrowed view (every algorithm
+/// reads the same fields).
+pub(crate) fn batch_ref(batch: &Batch) -> sttw_nn::actor_critic::BatchRef<'_> {
+    sttw_nn::actor_critic::BatchRef {
+        grid: &batch.grid,
+        s_b: &batch.s_b,
+        action: &batch.action,
+        reward: &batch.reward,
+        next_grid: &batch.next_grid,
+        next_s_b: &batch.next_s_b,
+        done: &batch.done,
+        own: &batch.own,
+    }
+}

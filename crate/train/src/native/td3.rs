@@ -3,6 +3,7 @@
 //! [`crate::td3::TchTd3`] (eqs. 4–8; the equivalence test in
 //! `native/tests.rs` compares the two weight by weight), without libtorch.
 
+use super::batch_ref;
 use super::checkpoint::{adam_tensors, adam_values, net_tensors, Reader, Writer};
 use super::{actor_weights_of, net_shape, to_stats};
 use crate::backend::{Learner, UpdateStats};
@@ -14,7 +15,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
-use sttw_nn::actor_critic::BatchRef;
 use sttw_nn::td3::{Td3, Td3Params};
 use sttw_nn::{AdamConfig, NetShape};
 
@@ -132,16 +132,7 @@ impl Learner for NativeTd3 {
 
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
         self.fit_batch(batch.len);
-        let b = BatchRef {
-            grid: &batch.grid,
-            s_b: &batch.s_b,
-            action: &batch.action,
-            reward: &batch.reward,
-            next_grid: &batch.next_grid,
-            next_s_b: &batch.next_s_b,
-            done: &batch.done,
-            own: &batch.own,
-        };
+        let b = batch_ref(batch);
         to_stats(self.td3.update(&b, noise, update_actor))
     }
 
