@@ -8,11 +8,10 @@ ensure_wasm_target() {
   fi
 }
 
-# libtorch for the `train` feature (tch 0.26 needs exactly torch 2.13.0).
+# torch for the Python package's tests (SB3, and the learner's updates
+# checked against PyTorch's): the Rust build needs none since issue 37.
 # The PyPI wheel is a CUDA build of about 4.7 GB: the first install takes
-# ~80 s on a fast link. Exports LIBTORCH_USE_PYTORCH=1 (tch's build script
-# then finds libtorch inside the Python package) and puts torch's lib/ on
-# LD_LIBRARY_PATH for the test and training binaries.
+# ~80 s on a fast link.
 TORCH_VERSION="2.13.0"
 ensure_torch() {
   local have
@@ -21,10 +20,6 @@ ensure_torch() {
     echo "== installing torch==$TORCH_VERSION (a 4.7 GB wheel, ~80 s; found '${have:-none}')"
     python3 -m pip install --quiet "torch==$TORCH_VERSION"
   fi
-  export LIBTORCH_USE_PYTORCH=1
-  local lib
-  lib="$(python3 -c 'import os, torch; print(os.path.join(os.path.dirname(torch.__file__), "lib"))' 2>/dev/null)"
-  export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 }
 
 # The wasm-bindgen CLI (wasm-bindgen and wasm-bindgen-test-runner) at the

@@ -7,7 +7,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-ensure_torch >/dev/null
 policy=$1 out=$2 split=${3:-suites/test} runs=${4:-1}
 mkdir -p "$out"
 sttw=target/release/sttw

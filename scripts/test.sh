@@ -7,17 +7,11 @@ ensure_wasm_target
 
 echo "== code habits: cargo fmt --check, then clippy -D warnings on every crate and target (native, and the page's wasm32 build)"
 cargo fmt --all -- --check
-# clippy compiles sttw-train, which links libtorch: torch first.
-ensure_torch
-cargo clippy -q --workspace --all-targets --features sttw-cli/train -- -D warnings
+cargo clippy -q --workspace --all-targets -- -D warnings
 cargo clippy -q -p sttw-wasm --target wasm32-unknown-unknown -- -D warnings
 
-echo "== native tests (sttw-core, sttw-render, sttw-wasm natively; sttw-nn: finite-difference checks, pinned updates: unit, integration, doc)"
-cargo test -p sttw-core -p sttw-render -p sttw-wasm -p sttw-nn
-
-echo "== training and the CLI: sttw-train (TD3 smoke run with exact resume, ONNX export checked in tract), sttw-cli with its train commands (libtorch from torch==2.13.0)"
-ensure_torch
-OMP_NUM_THREADS=1 cargo test -p sttw-train -p sttw-cli --features sttw-cli/train
+echo "== native tests: sttw-core, sttw-render, sttw-wasm natively, sttw-nn (finite-difference checks, pinned updates), sttw-train (every algorithm trains and resumes exactly, ONNX export checked in tract), sttw-cli (unit, integration, doc)"
+cargo test -p sttw-core -p sttw-render -p sttw-wasm -p sttw-nn -p sttw-train -p sttw-cli
 
 echo "== the playground: wasm-pack build into web/pkg (wasm-opt from npm)"
 build_wasm
@@ -46,15 +40,11 @@ echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 ensure_node_modules
 node --test --test-concurrency=1 tests/playground.test.mjs
 
-echo "== the Python package (crate/py): wheel into target/py-venv; pytest: check_env, vector env = SyncVectorEnv, Python episodes = sttw run traces, SB3 TD3 smoke run exported to ONNX driving sttw eval"
+echo "== the Python package (crate/py): wheel into target/py-venv; pytest: check_env, vector env = SyncVectorEnv, Python episodes = sttw run traces, SB3 TD3 smoke run exported to ONNX driving sttw eval, the learner's four updates against PyTorch's"
 ensure_py_env
 PYO3_PYTHON="$PY_VENV/bin/python" cargo test -q -p sttw-py
 cargo build -q -p sttw-cli
 STTW_BIN="$PWD/target/debug/sttw" OMP_NUM_THREADS=1 "$PY_VENV/bin/python" -m pytest -q -p no:cacheprovider crate/py/tests
 
-echo "== sttw-nn's TD3 against PyTorch's autograd: same weights and batch, gradients and three updates compared"
-cargo run -q -p sttw-nn --release --example td3_reference -- target/td3_reference.json
-OMP_NUM_THREADS=1 "$PY_VENV/bin/python" crate/nn/tests/td3_reference.py target/td3_reference.json
-
-echo "== the CLI without libtorch, and the model against the published benchmark"
+echo "== the model against the published benchmark"
 cargo run -q -p sttw-cli -- validate

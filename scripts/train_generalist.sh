@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
 # Launches (or resumes, where a checkpoint exists) the generalist recipe
-# for each seed given (default: 1 2), side by side, one libtorch thread
+# for each seed given (default: 1 2), side by side, one thread
 # each, in the background; logs go to runs/generalist-sS/train.log.
 #   bash scripts/train_generalist.sh [SEED...]
 # Then, per seed: target/release/sttw select --run runs/generalist-sS
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-ensure_torch
-cargo build --release -q -p sttw-cli --features train
+cargo build --release -q -p sttw-cli
 seeds=("$@")
 [ ${#seeds[@]} -gt 0 ] || seeds=(1 2)
 for s in "${seeds[@]}"; do

@@ -32,17 +32,13 @@ pub enum Command {
     Validate(cli::validate::ValidateArgs),
     /// Measure the hot paths (dynamics step, ...).
     Bench(cli::bench::BenchArgs),
-    /// Train a controller: TD3 (the paper's), DDPG, SAC or DDQN (needs the `train` feature).
-    #[cfg(feature = "train")]
+    /// Train a controller: TD3 (the paper's), DDPG, SAC or DDQN.
     Train(cli::train::TrainArgs),
-    /// Export a run's actor as ONNX (needs the `train` feature).
-    #[cfg(feature = "train")]
+    /// Export a run's actor as ONNX.
     Export(cli::export::ExportArgs),
-    /// Several exported actors as one whose torque is their mean (needs the `train` feature).
-    #[cfg(feature = "train")]
+    /// Several exported actors as one whose torque is their mean.
     Ensemble(cli::ensemble::EnsembleArgs),
-    /// A run's model, chosen by its recipe's [select] rule on a validation split (needs the `train` feature).
-    #[cfg(feature = "train")]
+    /// A run's model, chosen by its recipe's [select] rule on a validation split.
     Select(cli::select::SelectArgs),
     /// Evaluate an exported actor (or a baseline) on terrains or a benchmark suite.
     Eval(cli::eval::EvalArgs),
@@ -67,13 +63,9 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Run(a) => cli::run::run(a),
         Command::Table2(a) => cli::table2::run(a),
         Command::Terrain(c) => cli::terrain_cmd::run(c),
-        #[cfg(feature = "train")]
         Command::Train(a) => cli::train::run(a),
-        #[cfg(feature = "train")]
         Command::Export(a) => cli::export::run(a),
-        #[cfg(feature = "train")]
         Command::Ensemble(a) => cli::ensemble::run(a),
-        #[cfg(feature = "train")]
         Command::Select(a) => cli::select::run(a),
         Command::Eval(a) => cli::eval::run(a),
         Command::Suite(c) => cli::suite::run(c),

@@ -100,22 +100,16 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "dynamics_realtime_factor": 0.04e6 / dynamics_step_us,
     });
     let actor_us = actor_infer_us(args.batches)?;
-    if let Some(us) = actor_us {
-        report["actor_infer_us"] = serde_json::json!(us);
-    }
-    // One TD3 update of each learner on the same synthetic mini-batch,
-    // one thread, in this run: the native learner's is `td3_update_ms`,
-    // libtorch's `td3_update_ms_libtorch`.
-    #[cfg(feature = "train")]
-    let (native_ms, torch_ms) = {
-        tch::set_num_threads(1);
-        let native = sttw_train::native::median_update_ms(Default::default(), Default::default(), args.batches)?;
-        let torch = sttw_train::update_timing::median_update_ms(Default::default(), Default::default(), args.batches);
-        report["td3_update_ms"] = serde_json::json!(native);
-        report["td3_update_ms_libtorch"] = serde_json::json!(torch);
-        report["td3_update_speedup_vs_libtorch"] = serde_json::json!(torch / native);
-        (native, torch)
+    report["actor_infer_us"] = serde_json::json!(actor_us);
+    // One TD3 update of the learner on a synthetic mini-batch, on one
+    // thread and on two (the critics' backward passes side by side).
+    let update_ms = |threads| {
+        sttw_train::update_timing::median_update_ms(Default::default(), Default::default(), args.batches, threads)
     };
+    let (one_ms, two_ms) = (update_ms(1)?, update_ms(2)?);
+    report["td3_update_ms"] = serde_json::json!(one_ms);
+    report["td3_update_ms_2threads"] = serde_json::json!(two_ms);
+    report["td3_update_2thread_speedup"] = serde_json::json!(one_ms / two_ms);
     if args.json {
         println!("{report}");
     } else {
@@ -126,41 +120,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         println!("  one evaluation of the equations of motion: {rhs_eval_us:.3} µs ({} per step)", 4 * substeps);
         println!("  reading the outputs (s_B): {outputs_us:.3} µs");
         println!("environment: {env_step_us:.2} µs per step ({:.0}× real time); sensor grid with occlusion {sensor_us:.2} µs", 0.04e6 / env_step_us);
-        if let Some(us) = actor_us {
-            println!("trained actor (tract, batch 1): {us:.1} µs per control step");
-        }
-        #[cfg(feature = "train")]
+        println!("trained actor (tract, batch 1): {actor_us:.1} µs per control step");
         println!(
-            "TD3 update (2 critics + half an actor update, batch 250, 1 thread): native {native_ms:.1} ms, libtorch {torch_ms:.1} ms ({:.2}× faster)",
-            torch_ms / native_ms
+            "TD3 update (2 critics + half an actor update, batch 250): {one_ms:.1} ms on 1 thread, {two_ms:.1} ms on 2 ({:.2}×)",
+            one_ms / two_ms
         );
     }
     Ok(())
 }
 
 /// Median µs of one actor inference (tract, batch 1) on the committed
-/// model `models/td3_actor.onnx`, or, with the `train` feature and no
-/// model, on a freshly initialised actor of the same graph; `None` when
-/// neither is available.
-fn actor_infer_us(batches: usize) -> Result<Option<f64>> {
+/// model `models/td3_actor.onnx`, or, with no model, on a freshly
+/// initialised actor of the same graph.
+fn actor_infer_us(batches: usize) -> Result<f64> {
     let path = std::path::Path::new("models/td3_actor.onnx");
     let bytes = if path.is_file() {
         std::fs::read(path)?
     } else {
-        #[cfg(feature = "train")]
-        {
-            use sttw_train::Learner;
-            tch::manual_seed(0);
-            let l = sttw_train::TchTd3::new(Default::default(), Default::default(), tch::Device::Cpu);
-            sttw_train::onnx_export::actor_to_onnx(&l.actor_weights()?)
-        }
-        #[cfg(not(feature = "train"))]
-        return Ok(None);
+        use sttw_train::Learner;
+        let l = sttw_train::Td3Learner::new(Default::default(), Default::default(), 0)?;
+        sttw_train::onnx_export::actor_to_onnx(&l.actor_weights()?)
     };
     let mut actor = sttw_core::control::OnnxActor::from_bytes(&bytes)?;
     let grid = [1.0f32; sttw_core::env::observation::GRID_LEN];
     let s_b = [0.1f32; sttw_core::env::S_B_LEN];
-    Ok(Some(median_us(batches, 200, || {
+    Ok(median_us(batches, 200, || {
         std::hint::black_box(actor.torque_nm(&grid, &s_b).ok());
-    })))
+    }))
 }

@@ -92,7 +92,7 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
 mod tests {
     use super::*;
     use sttw_train::onnx_export::actor_to_onnx;
-    use sttw_train::{Learner, LearnerConfig, TchTd3};
+    use sttw_train::{Learner, LearnerConfig, Td3Learner};
 
     fn scratch(name: &str) -> PathBuf {
         let d = crate::scratch(&format!("ensemble-{name}"));
@@ -102,13 +102,13 @@ mod tests {
 
     #[test]
     fn members_become_one_model_with_their_metadata_and_a_bad_member_is_named() {
-        tch::set_num_threads(1);
         let dir = scratch("cli");
         let mut members = Vec::new();
         for seed in 0..2 {
-            tch::manual_seed(200 + seed);
-            let w =
-                TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap();
+            let w = Td3Learner::new(LearnerConfig::default(), NetSpec::default(), 200 + seed)
+                .unwrap()
+                .actor_weights()
+                .unwrap();
             let p = dir.join(format!("a{seed}.onnx"));
             std::fs::write(&p, actor_to_onnx(&w)).unwrap();
             members.push(p);

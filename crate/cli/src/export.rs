@@ -1,5 +1,5 @@
 //! `sttw export`: a run's actor as ONNX (plus a JSON of how it was made),
-//! checked by loading it in tract and comparing with libtorch.
+//! checked by loading it in tract and comparing with the learner's own actor.
 
 use anyhow::{bail, Context, Result};
 use rand::{Rng, SeedableRng};
@@ -33,7 +33,7 @@ pub struct ExportArgs {
     pub average_with: Vec<PathBuf>,
 }
 
-/// Largest |tract − libtorch| allowed on random inputs, N m: 1e-5 of the
+/// Largest |tract − the learner| allowed on random inputs, N m: 1e-5 of the
 /// ±10 N m bound. (Both run f32; with trained weights the two libraries'
 /// different summation orders in the 676-long FC1 dot products differ by
 /// ~2e-5 N m, above an absolute 1e-5 — the tests hold fresh networks to
@@ -57,7 +57,7 @@ pub fn random_inputs(n: usize, seed: u64) -> Vec<(Box<[f32; GRID_LEN]>, [f32; S_
         .collect()
 }
 
-/// Max |tract − libtorch| over `n` random inputs for `learner`'s actor.
+/// Max |tract − the learner| over `n` random inputs for `learner`'s actor.
 pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8], n: usize) -> Result<f32> {
     let mut actor = OnnxActor::from_bytes(onnx)?;
     let mut worst = 0.0f32;
@@ -68,10 +68,10 @@ pub fn max_export_error_nm(learner: &dyn Learner, max_torque_nm: f64, onnx: &[u8
     Ok(worst)
 }
 
-/// The learner of the checkpoint `ck`, loaded (on the CPU).
+/// The learner of the checkpoint `ck`, loaded.
 pub fn load_learner(ck: &Path) -> Result<(sttw_train::TrainState, Box<dyn Learner>)> {
     let state = checkpoint::read_state(ck)?;
-    let mut learner = build_learner(&state.config, state.net, tch::Device::Cpu)?;
+    let mut learner = build_learner(&state.config, state.net)?;
     learner.load(ck)?;
     Ok((state, learner))
 }
@@ -109,7 +109,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let bytes = actor_to_onnx(&weights);
     let err = max_export_error_nm(learner.as_ref(), state.net.max_torque_nm, &bytes, 32)?;
     if err > EXPORT_TOLERANCE_NM {
-        bail!("the exported graph differs from libtorch by {err} N m (> {EXPORT_TOLERANCE_NM})");
+        bail!("the exported graph differs from the learner by {err} N m (> {EXPORT_TOLERANCE_NM})");
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
@@ -164,7 +164,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
     std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n")?;
     println!(
-        "wrote {} ({} bytes; tract matches libtorch to {err:.1e} N m) and {}",
+        "wrote {} ({} bytes; tract matches the learner to {err:.1e} N m) and {}",
         args.out.display(),
         bytes.len(),
         meta_path.display()

@@ -6,24 +6,20 @@ pub mod app;
 pub mod bench;
 pub mod bike;
 pub mod eigen;
-#[cfg(feature = "train")]
 pub mod ensemble;
 pub mod eval;
-#[cfg(feature = "train")]
 pub mod export;
 pub mod files;
 pub mod plot;
 pub mod plot_series;
 pub mod plot_training;
 pub mod run;
-#[cfg(feature = "train")]
 pub mod select;
 pub mod study;
 pub mod suite;
 pub mod table2;
 pub mod terrain_arg;
 pub mod terrain_cmd;
-#[cfg(feature = "train")]
 pub mod train;
 pub mod validate;
 

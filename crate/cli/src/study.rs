@@ -101,18 +101,12 @@ pub fn run(args: &StudyArgs) -> Result<()> {
     train_grid(args)
 }
 
-#[cfg(not(feature = "train"))]
-fn train_grid(_: &StudyArgs) -> Result<()> {
-    bail!("running a study needs the `train` feature (cargo run --release --features train -- study ...); --report works without it")
-}
-
 /// The study's record of its arms in `out` (written when it trains, read by
 /// the report).
 fn study_file(args: &StudyArgs) -> PathBuf {
     args.out.join(format!("study-{}.json", args.name.as_str()))
 }
 
-#[cfg_attr(not(feature = "train"), allow(dead_code))]
 /// The arm's name from its file name: `02-ddpg.toml` is `ddpg`.
 fn arm_name(path: &Path) -> String {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -122,7 +116,6 @@ fn arm_name(path: &Path) -> String {
     }
 }
 
-#[cfg_attr(not(feature = "train"), allow(dead_code))]
 /// The arms' config files, in file-name order.
 fn arm_files(args: &StudyArgs) -> Result<Vec<PathBuf>> {
     let dir = args.arms.clone().unwrap_or_else(|| PathBuf::from(format!("experiments/study-{}", args.name.as_str())));
@@ -138,7 +131,6 @@ fn arm_files(args: &StudyArgs) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-#[cfg(feature = "train")]
 fn train_grid(args: &StudyArgs) -> Result<()> {
     use super::train::{train, TrainArgs};
     use anyhow::Context;
@@ -444,7 +436,6 @@ mod tests {
         assert_eq!(band(&[&a, &b]), vec![(2.0, 1.0, 3.0), (3.0, 2.0, 4.0)]);
     }
 
-    #[cfg(feature = "train")]
     #[test]
     fn every_study_has_the_papers_arms() {
         let arms = |name: StudyName| -> Vec<sttw_train::TrainConfig> {

@@ -7,18 +7,12 @@
 //! the command line and shows progress.
 
 use super::terrain_arg::load_terrain;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 use sttw_train::{open_run, RunRequest, TrainState};
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DeviceArg {
-    Cpu,
-    Cuda,
-}
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct TrainArgs {
@@ -43,11 +37,10 @@ pub struct TrainArgs {
     /// The recipe's episodes (the budget, resumed episodes included), replaced.
     #[arg(long)]
     pub episodes: Option<u64>,
-    #[arg(long, value_enum, default_value = "cpu")]
-    pub device: DeviceArg,
-    /// libtorch intra-op threads (1 when the CPU is shared: OpenMP spins).
-    #[arg(long, default_value_t = 1)]
-    pub threads: i32,
+    /// Threads per update: 2 runs TD3's two critics side by side (the same
+    /// result bit for bit; the other algorithms use 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=2))]
+    pub threads: u32,
 }
 
 impl TrainArgs {
@@ -61,7 +54,6 @@ impl TrainArgs {
             resume: false,
             seed: None,
             episodes: None,
-            device: DeviceArg::Cpu,
             threads: 1,
         }
     }
@@ -79,23 +71,14 @@ impl TrainArgs {
     }
 
     /// What sttw-train's set-up is asked to do.
-    fn request(&self) -> Result<RunRequest> {
-        let device = match self.device {
-            DeviceArg::Cpu => tch::Device::Cpu,
-            DeviceArg::Cuda => {
-                if !tch::Cuda::is_available() {
-                    bail!("--device cuda: libtorch sees no CUDA device");
-                }
-                tch::Device::Cuda(0)
-            }
-        };
-        Ok(RunRequest {
+    fn request(&self) -> RunRequest {
+        RunRequest {
             dir: self.out.clone(),
             config: self.config.clone(),
             sets: self.assignments(),
             resume: self.resume,
-            device,
-        })
+            threads: self.threads as usize,
+        }
     }
 }
 
@@ -106,9 +89,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
 /// Trains as `args` say (fresh or resumed), with a progress bar when
 /// `show_progress` and stderr is a terminal; returns the final state.
 pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
-    tch::set_num_threads(args.threads.max(1));
     let loader = |name: &str| load_terrain(name).map_err(|e| format!("{e:#}"));
-    let mut trainer = open_run(&args.request()?, &loader, &mut |line| eprintln!("{line}"))?;
+    let mut trainer = open_run(&args.request(), &loader, &mut |line| eprintln!("{line}"))?;
     let episodes = trainer.state.config.episodes;
 
     let interactive = show_progress && std::io::stderr().is_terminal();
@@ -140,7 +122,7 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         bar.set_message(msg.clone());
         if show_progress && !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
             println!(
-                "ep {} | steps {} | updates {} | {:.0} s, {:.0}% in updates ({:.0}% in libtorch's) | {msg} | first pass {:?}",
+                "ep {} | steps {} | updates {} | {:.0} s, {:.0}% in updates ({:.0}% in the learner's) | {msg} | first pass {:?}",
                 st.episodes,
                 st.total_steps,
                 st.updates,
@@ -254,7 +236,7 @@ mod tests {
             })
             .collect();
         assert!(
-            runs[0].contains_key("checkpoint/actor.ot") && runs[0].contains_key("actors/actor-000004.onnx"),
+            runs[0].contains_key("checkpoint/native_actor.f32") && runs[0].contains_key("actors/actor-000004.onnx"),
             "{:?}",
             runs[0].keys()
         );

@@ -3,8 +3,6 @@
 //! and its final actor is, byte for byte, an uninterrupted run's.
 //! `npm test` kills it a few times; `STTW_KILL_SOAK=N` kills it N times
 //! (docs/training.md, "Killed runs").
-#![cfg(feature = "train")]
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};

@@ -1,18 +1,17 @@
-//! Profiles of the actor's inference and of a TD3 update's pieces: where
-//! the time goes, printed (no statistics: `cargo bench --bench td3` has
-//! those). `cargo bench -p sttw-train --bench profile` (OMP_NUM_THREADS=1).
+//! Profile of the actor's inference in tract: where the time goes, printed
+//! (no statistics: `cargo bench --bench td3` has those; the update's pieces
+//! are crate/nn's benches). `cargo bench -p sttw-train --bench profile`.
 
 use sttw_core::control::OnnxActor;
 use sttw_core::env::observation::GRID_LEN;
-use sttw_train::td3::TchTd3;
-use sttw_train::{onnx_export, tch_nets, update_timing, Learner, LearnerConfig, NetSpec};
+use sttw_train::Td3Learner;
+use sttw_train::{onnx_export, Learner, LearnerConfig, NetSpec};
 
 /// Profile of the tract actor : the whole
 /// graph, then with the cross-channel normalisation bypassed.
 fn profile_tract_actor_inference() {
     use prost::Message;
-    tch::manual_seed(1);
-    let learner = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = Td3Learner::new(LearnerConfig::default(), NetSpec::default(), 1).unwrap();
     let bytes = onnx_export::actor_to_onnx(&learner.actor_weights().unwrap());
     let mut model = tract_onnx::pb::ModelProto::decode(bytes.as_slice()).unwrap();
     let g = model.graph.as_mut().unwrap();
@@ -55,48 +54,6 @@ fn profile_tract_actor_inference() {
     }
 }
 
-/// Profile of the pieces of an update :
-/// forward + backward of each LRN form on a batch-250 conv output, and
-/// one whole update.
-fn profile_update_pieces() {
-    use tch::{Device, Kind, Tensor};
-    tch::set_num_threads(1);
-    let spec = NetSpec::default();
-    let x = Tensor::randn([250, 4, 13, 13], (Kind::Float, Device::Cpu)).set_requires_grad(true);
-    let time = |f: &dyn Fn() -> Tensor| {
-        for _ in 0..5 {
-            f().sum(Kind::Float).backward();
-        }
-        let t = std::time::Instant::now();
-        for _ in 0..50 {
-            f().sum(Kind::Float).backward();
-        }
-        t.elapsed().as_secs_f64() * 1e3 / 50.0
-    };
-    eprintln!("LRN (fast form) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm(&x, &spec)));
-    eprintln!("LRN (definition) fwd+bwd: {:.3} ms", time(&|| tch_nets::local_response_norm_sliced(&x, &spec)));
-    eprintln!("no LRN (identity) fwd+bwd: {:.3} ms", time(&|| &x * 1.0));
-    let vs = tch::nn::VarStore::new(Device::Cpu);
-    let critic = tch_nets::CriticNet::new(&vs.root(), spec);
-    let batch = update_timing::synthetic_batch(250, 1);
-    let g = tch_nets::grid_tensor(&batch.grid, Device::Cpu);
-    let sb = tch_nets::rows_tensor(&batch.s_b, 10, Device::Cpu);
-    let a = tch_nets::rows_tensor(&batch.action, 1, Device::Cpu);
-    eprintln!("critic fwd+bwd: {:.3} ms", time(&|| critic.forward(&g, &sb, &a)));
-    let conv = tch::nn::conv2d(vs.root() / "c", 1, 4, 5, tch::nn::ConvConfig { stride: 3, ..Default::default() });
-    eprintln!("conv alone fwd+bwd: {:.3} ms", time(&|| g.apply(&conv)));
-    let fc1 = tch::nn::linear(vs.root() / "f", 676, 128, Default::default());
-    let h = Tensor::randn([250, 676], (Kind::Float, Device::Cpu));
-    eprintln!("fc1 alone fwd+bwd: {:.3} ms", time(&|| h.apply(&fc1)));
-    let t = std::time::Instant::now();
-    for _ in 0..20 {
-        let _ = tch::no_grad(|| critic.forward(&g, &sb, &a));
-    }
-    eprintln!("critic fwd (no grad): {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
-    eprintln!("one update: {:.2} ms", update_timing::median_update_ms(LearnerConfig::default(), spec, 9));
-}
-
 fn main() {
     profile_tract_actor_inference();
-    profile_update_pieces();
 }

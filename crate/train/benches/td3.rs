@@ -1,6 +1,6 @@
 //! Criterion bench of one TD3 update (both critics + half an actor update,
 //! batch 250, the default net) and of the tract actor at batch 1.
-//! `cargo bench -p sttw-train --bench td3` (OMP_NUM_THREADS=1).
+//! `cargo bench -p sttw-train --bench td3`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use sttw_core::control::OnnxActor;
@@ -10,8 +10,7 @@ use sttw_train::update_timing::UpdateWorkload;
 use sttw_train::{Learner, LearnerConfig, NetSpec};
 
 fn td3(c: &mut Criterion) {
-    tch::set_num_threads(1);
-    let mut w = UpdateWorkload::new(LearnerConfig::default(), NetSpec::default());
+    let mut w = UpdateWorkload::new(LearnerConfig::default(), NetSpec::default(), 1).expect("the paper's net");
     c.bench_function("td3_update_batch250", |b| b.iter(|| w.step()));
     let bytes = actor_to_onnx(&w.learner.actor_weights().expect("the actor's weights"));
     let mut actor = OnnxActor::from_bytes(&bytes).expect("exported actor loads");

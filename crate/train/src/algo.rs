@@ -5,14 +5,10 @@
 //! comparison differ only where the algorithms do (`learner.algo`).
 
 use super::backend::Learner;
-use super::ddpg::TchDdpg;
-use super::ddqn::TchDdqn;
-use super::native::{NativeDdpg, NativeDdqn, NativeSac, NativeTd3};
 use super::net_spec::NetSpec;
-use super::sac::TchSac;
-use super::td3::TchTd3;
 use super::train_config::{LearnerConfig, TrainConfig};
 use super::TrainError;
+use super::{DdpgLearner, DdqnLearner, SacLearner, Td3Learner};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -88,36 +84,28 @@ impl Default for AlgoConfig {
 }
 
 /// A fresh learner of `cfg.run.algo` with `cfg`'s learner settings and
-/// tuning (networks initialised from tch's global seed).
-///
-/// `learner.backend` picks the implementation: libtorch (`device` applies)
-/// or sttw-nn's hand-written networks (CPU; seeded by `run.seed`). A
-/// network shape the native networks do not implement is refused by name.
-pub fn build_learner(cfg: &TrainConfig, spec: NetSpec, device: tch::Device) -> Result<Box<dyn Learner>, TrainError> {
+/// tuning, its networks drawn from `run.seed`. A network shape the
+/// hand-written layers do not implement is refused by name.
+pub fn build_learner(cfg: &TrainConfig, spec: NetSpec) -> Result<Box<dyn Learner>, TrainError> {
     let (l, seed) = (cfg.learner, cfg.run.seed);
-    let mut learner: Box<dyn Learner> = match (l.backend, cfg.run.algo) {
-        (Backend::Libtorch, Algo::Td3) => Box::new(TchTd3::new(l, spec, device)),
-        (Backend::Libtorch, Algo::Ddpg) => Box::new(TchDdpg::new(l, spec, device)),
-        (Backend::Libtorch, Algo::Sac) => Box::new(TchSac::new(l, spec, device)),
-        (Backend::Libtorch, Algo::Ddqn) => Box::new(TchDdqn::new(l, spec, device)),
-        (Backend::Native, Algo::Td3) => Box::new(NativeTd3::new(l, spec, seed)?),
-        (Backend::Native, Algo::Ddpg) => Box::new(NativeDdpg::new(l, spec, seed)?),
-        (Backend::Native, Algo::Sac) => Box::new(NativeSac::new(l, spec, seed)?),
-        (Backend::Native, Algo::Ddqn) => Box::new(NativeDdqn::new(l, spec, seed)?),
+    let mut learner: Box<dyn Learner> = match cfg.run.algo {
+        Algo::Td3 => Box::new(Td3Learner::new(l, spec, seed)?),
+        Algo::Ddpg => Box::new(DdpgLearner::new(l, spec, seed)?),
+        Algo::Sac => Box::new(SacLearner::new(l, spec, seed)?),
+        Algo::Ddqn => Box::new(DdqnLearner::new(l, spec, seed)?),
     };
     learner.retune(&cfg.tuning);
     Ok(learner)
 }
 
-/// Which implementation of the networks a run trains with (issue 37):
-/// libtorch through tch (the default while the two are compared), or
-/// sttw-nn's networks with hand-written backward passes (about 3× faster
-/// per update on one core; `sttw bench`). Their checkpoints differ, so a
-/// run keeps its backend for life.
+/// Which implementation of the networks a run trains with. One is left:
+/// sttw-nn's, with hand-written backward passes (issue 37). libtorch's
+/// (`"libtorch"`, through tch) was compared with it and removed; the key
+/// stays so that the recipes and run folders of that comparison read as
+/// they were written (experiments/learner-equivalence/).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     #[default]
-    Libtorch,
     Native,
 }

@@ -1,8 +1,8 @@
-//! The boundary between the training loop and the DL library: the loop
+//! The boundary between the training loop and the networks: the loop
 //! (episodes, replay, noise, logs, checkpoints) talks to a [`Learner`];
-//! only its implementations ([`super::td3`], [`super::ddpg`],
-//! [`super::sac`], [`super::ddqn`]) touch tensors. A burn (or any other)
-//! backend implements this trait and nothing else changes.
+//! only its implementations (the [`super::native`] learners on sttw-nn)
+//! touch weights. Another implementation implements this trait and
+//! nothing else changes.
 
 use super::net_spec::{ActorWeights, STATE_LEN};
 use super::replay_buffer::Batch;
@@ -78,6 +78,10 @@ pub trait Learner {
 
     /// The actor's weights, for export (an error for a value-based agent).
     fn actor_weights(&self) -> Result<ActorWeights, TrainError>;
+
+    /// Threads one update may use (TD3: 2 runs its critics' passes side by
+    /// side, with the same result bit for bit); others ignore it.
+    fn set_threads(&mut self, _threads: usize) {}
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -107,5 +111,8 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
     }
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
         (**self).actor_weights()
+    }
+    fn set_threads(&mut self, threads: usize) {
+        (**self).set_threads(threads)
     }
 }

@@ -1,22 +1,21 @@
-//! Training (§3.5, §4.3), native only, behind the `train` feature.
+//! Training (§3.5, §4.3).
 //!
-//! Backend-neutral: [`train_config`] (the one recipe schema), [`setup`]
-//! (a run from a recipe: learner, trainer, start pools, demonstrators,
-//! generated runways), [`net_spec`], [`replay_buffer`], [`trainer`] (the
-//! loop, logs, evaluation), [`checkpoint`], [`onnx_export`]. The DL library
-//! (tch / libtorch) is confined to [`tch_nets`], [`adam`], [`actor_critic`]
-//! and the algorithms ([`td3`], [`ddpg`], [`sac`], [`ddqn`]), behind the
-//! [`backend::Learner`] trait.
+//! [`train_config`] (the one recipe schema), [`setup`] (a run from a
+//! recipe: learner, trainer, start pools, demonstrators, generated
+//! runways), [`net_spec`], [`replay_buffer`], [`trainer`] (the loop, logs,
+//! evaluation), [`checkpoint`], [`onnx_export`]. The networks are
+//! sttw-nn's (forward and backward by hand, no libtorch); the algorithms
+//! ([`td3`], [`ddpg`], [`sac`], [`ddqn`], with their files in
+//! [`net_files`]) sit on them behind the [`backend::Learner`] trait.
 
-pub mod actor_critic;
-pub mod adam;
 pub mod algo;
 pub mod backend;
 pub mod checkpoint;
 pub mod ddpg;
 pub mod ddqn;
 pub mod error;
-pub mod native;
+pub mod learners;
+pub mod net_files;
 pub mod net_spec;
 pub mod onnx_export;
 pub mod onnx_import;
@@ -25,7 +24,6 @@ pub mod run_log;
 pub mod sac;
 pub mod setup;
 pub mod start_states;
-pub mod tch_nets;
 pub mod td3;
 pub mod train_config;
 pub mod trainer;
@@ -34,16 +32,21 @@ pub mod weight_average;
 
 pub use algo::{build_learner, Algo, AlgoConfig, Backend};
 pub use backend::{ExploreDraw, Learner, UpdateStats};
+pub use ddpg::DdpgLearner;
+pub use ddqn::DdqnLearner;
 pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
+pub use sac::SacLearner;
 pub use setup::{open_run, RunRequest};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
-pub use td3::{TchTd3, NETWORK_FILES};
+pub use td3::Td3Learner;
 pub use train_config::{
     ConfigError, LearnerConfig, RunConfig, ScheduleConfig, SelectConfig, TrainConfig, TuningConfig, RUN_CONFIG_FILE,
 };
 pub use trainer::{snapshot_name, Arena, EpisodeRecord, EvalRecord, SnapshotMeta, TrainState, Trainer, ACTORS_DIR};
 
+#[cfg(test)]
+mod learner_tests;
 #[cfg(test)]
 pub(crate) mod tests;

@@ -87,7 +87,7 @@ fn node(op: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributePro
 /// Why not ONNX's own `LRN` op: tract evaluates it unoptimised, ≈ 200 µs
 /// of a 230 µs actor step here; so is its `Pow` (≈ 150 µs on these 676
 /// values), hence the power as `exp(β·ln(·))`. The numbers are the same
-/// (tested against libtorch).
+/// (tested against the learner's own forward pass).
 pub fn lrn_window_weights(s: &NetSpec) -> Dense {
     let c = s.conv_channels;
     let (lo, hi) = ((s.lrn_size - 1) / 2, s.lrn_size / 2);

@@ -1,114 +1,138 @@
-//! Soft actor-critic (Haarnoja et al., the paper's ref. 26) on TD3's twin
-//! critics (§5.4: "its critic networks are consistent with the networks
-//! used in this article, and its actor network adds the soft plus layer"):
-//! the actor outputs a mean and, through softplus, a std; actions are
-//! tanh(mean + std·z). Per update:
-//! * y = r + γ·(1 − done)·(min_k Q'_k(s', a') − α·log π(a'|s')), a' ~ π(·|s');
-//! * each critic regresses onto y;
-//! * the actor minimises E[α·log π(ã|s) − min_k Q_k(s, ã)], ã ~ π(·|s);
-//! * log α descends −E[log α·(log π(ã|s) + H̄)] (H̄ the target entropy);
-//! * the critic targets follow with τ.
-//!
-//! Exploration samples the policy (no added noise); evaluation and the
-//! export use tanh(mean).
+//! Soft actor-critic (Haarnoja et al.; §5.4's comparison) on sttw-nn's
+//! networks behind the [`Learner`] trait: a learned temperature
+//! (`learner.algo`'s settings), a tanh-squashed Gaussian policy.
 
-use super::actor_critic::{
-    critic, load_stores, regress_critics, save_stores, with_frozen, BatchTensors, Owned, Target,
-};
-use super::adam::{Adam, AdamParams};
-use super::backend::{ExploreDraw, Learner, UpdateStats};
-use super::net_spec::{ActorWeights, NetSpec, STATE_LEN};
-use super::replay_buffer::Batch;
-use super::tch_nets::{grid_tensor, rows_tensor, CriticNet, GaussianActorNet};
-use super::train_config::{LearnerConfig, TuningConfig};
-use super::TrainError;
+use crate::backend::{ExploreDraw, Learner, UpdateStats};
+use crate::learners::batch_ref;
+use crate::learners::{actor_weights_of, net_shape, to_stats};
+use crate::net_files::{adam_tensors, adam_values, net_tensors, Reader, Writer};
+use crate::net_spec::{ActorWeights, NetSpec, STATE_LEN};
+use crate::replay_buffer::Batch;
+use crate::train_config::{LearnerConfig, TuningConfig};
+use crate::TrainError;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::cell::RefCell;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
-use tch::nn::VarStore;
-use tch::{Device, Kind, Tensor};
+use sttw_nn::sac::{Sac, SacParams, MIN_STD};
+use sttw_nn::{Activations, AdamConfig, Grids, NetShape, TwoBranchNet};
 
-const FILES: [&str; 10] = [
-    "actor.ot",
-    "critic1.ot",
-    "critic2.ot",
-    "critic1_target.ot",
-    "critic2_target.ot",
-    "log_alpha.ot",
-    "adam_actor.ot",
-    "adam_critic1.ot",
-    "adam_critic2.ot",
-    "adam_alpha.ot",
-];
+/// The learner's name in its checkpoint header.
+const LEARNER: &str = "sac";
 
+/// Above this, softplus(x) is x (PyTorch's threshold).
+const SOFTPLUS_THRESHOLD: f32 = 20.0;
+
+/// SAC on sttw-nn.
 #[derive(Debug)]
-pub struct TchSac {
-    learner: LearnerConfig,
-    tuning: TuningConfig,
-    device: Device,
-    actor: Owned<GaussianActorNet>,
-    critics: [Owned<CriticNet>; 2],
-    critic_targets: [Owned<CriticNet>; 2],
-    alpha_vs: VarStore,
-    log_alpha: Tensor,
-    actor_opt: Adam,
-    critic_opts: [Adam; 2],
-    alpha_opt: Adam,
-    critic_sync: [Target; 2],
+pub struct SacLearner {
+    spec: NetSpec,
+    shape: NetShape,
+    sac: Sac,
+    /// The mini-batch size the update's buffers are for.
+    batch: usize,
+    /// Batch-1 buffers for [`Learner::act`] (behind `&self`).
+    one: RefCell<(Grids, Activations)>,
 }
 
-impl TchSac {
-    /// Fresh networks and temperature (`learner.algo`'s SAC settings), at
+impl SacLearner {
+    /// Fresh networks drawn from `seed` (actor, both critics, both
+    /// targets, set equal), log α = ln `learner.algo.sac_init_alpha`, at
     /// the paper's tuning until [`Learner::retune`].
-    pub fn new(learner: LearnerConfig, spec: NetSpec, device: Device) -> Self {
+    pub fn new(learner: LearnerConfig, spec: NetSpec, seed: u64) -> Result<Self, TrainError> {
+        let shape = net_shape(&spec)?;
         let (tuning, extra) = (TuningConfig::default(), learner.algo);
-        let actor = Owned::build(device, |p| GaussianActorNet::new(p, spec));
-        let critics = [critic(device, spec), critic(device, spec)];
-        let critic_targets = [critic(device, spec), critic(device, spec)];
-        let alpha_vs = VarStore::new(device);
-        let log_alpha = alpha_vs.root().var("log_alpha", &[1], tch::nn::Init::Const(extra.sac_init_alpha.ln()));
-        let adam = AdamParams::default();
-        let actor_opt = Adam::new(&actor.vs, tuning.actor_lr, adam);
-        let critic_opts =
-            [Adam::new(&critics[0].vs, learner.critic1_lr, adam), Adam::new(&critics[1].vs, learner.critic2_lr, adam)];
-        let alpha_opt = Adam::new(&alpha_vs, extra.sac_alpha_lr, adam);
-        let critic_sync =
-            [Target::of(&critic_targets[0].vs, &critics[0].vs), Target::of(&critic_targets[1].vs, &critics[1].vs)];
-        Self {
-            learner,
-            tuning,
-            device,
-            actor,
-            critics,
-            critic_targets,
-            alpha_vs,
-            log_alpha,
-            actor_opt,
-            critic_opts,
-            alpha_opt,
-            critic_sync,
+        let params = SacParams {
+            gamma: learner.gamma,
+            tau: tuning.tau,
+            actor_lr: tuning.actor_lr,
+            critic_lrs: [learner.critic1_lr, learner.critic2_lr],
+            init_alpha: extra.sac_init_alpha,
+            alpha_lr: extra.sac_alpha_lr,
+            target_entropy: extra.sac_target_entropy,
+            adam: AdamConfig::default(),
+        };
+        let batch = learner.batch_size.max(1);
+        let sac = Sac::new(params, shape, batch, &mut ChaCha8Rng::seed_from_u64(seed));
+        let layout = &sac.actor.layout;
+        let one = RefCell::new((Grids::new(layout, 1), Activations::new(layout, 1)));
+        Ok(Self { spec, shape, sac, batch, one })
+    }
+
+    pub fn inner(&self) -> &Sac {
+        &self.sac
+    }
+
+    pub fn inner_mut(&mut self) -> &mut Sac {
+        &mut self.sac
+    }
+
+    /// FC4's (mean, std) for one state (std = softplus(raw) + floor).
+    fn mean_std(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> (f32, f32) {
+        let mut one = self.one.borrow_mut();
+        let (g, a) = &mut *one;
+        g.set(grid);
+        a.inputs(s_b, &[]);
+        self.sac.actor.infer(a, g);
+        let raw = a.out[1];
+        let softplus = if raw > SOFTPLUS_THRESHOLD { raw } else { raw.exp().ln_1p() };
+        (a.out[0], softplus + MIN_STD)
+    }
+
+    fn fit_batch(&mut self, k: usize) {
+        if self.batch == k {
+            return;
         }
-    }
-
-    fn inputs(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> (Tensor, Tensor) {
-        (grid_tensor(grid, self.device), rows_tensor(s_b, STATE_LEN, self.device))
-    }
-
-    /// The current temperature α.
-    pub fn alpha(&self) -> f64 {
-        self.log_alpha.exp().double_value(&[0])
+        let old = &self.sac;
+        let mut fresh = Sac::new(old.params, self.shape, k, &mut ChaCha8Rng::seed_from_u64(0));
+        fresh.actor = old.actor.clone();
+        fresh.critics = old.critics.clone();
+        fresh.critic_targets = old.critic_targets.clone();
+        fresh.log_alpha = old.log_alpha.clone();
+        fresh.actor_opt = old.actor_opt.clone();
+        fresh.critic_opts = old.critic_opts.clone();
+        fresh.alpha_opt = old.alpha_opt.clone();
+        self.sac = fresh;
+        self.batch = k;
     }
 }
 
-impl Learner for TchSac {
+fn nets(s: &Sac) -> [(&'static str, &TwoBranchNet); 5] {
+    [
+        ("actor", &s.actor),
+        ("critic1", &s.critics[0]),
+        ("critic2", &s.critics[1]),
+        ("critic1_target", &s.critic_targets[0]),
+        ("critic2_target", &s.critic_targets[1]),
+    ]
+}
+
+fn opts(s: &Sac) -> [(&'static str, &sttw_nn::Adam, &TwoBranchNet); 3] {
+    [
+        ("adam_actor", &s.actor_opt, &s.actor),
+        ("adam_critic1", &s.critic_opts[0], &s.critics[0]),
+        ("adam_critic2", &s.critic_opts[1], &s.critics[1]),
+    ]
+}
+
+/// log α's one value, and its Adam moments'.
+fn alpha_tensors() -> Vec<(String, Vec<usize>)> {
+    vec![("log_alpha".to_string(), vec![1])]
+}
+
+fn alpha_adam_tensors() -> Vec<(String, Vec<usize>)> {
+    vec![("m.log_alpha".to_string(), vec![1]), ("v.log_alpha".to_string(), vec![1])]
+}
+
+impl Learner for SacLearner {
     fn act(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN]) -> f32 {
-        let (g, s) = self.inputs(grid, s_b);
-        tch::no_grad(|| self.actor.net.forward(&g, &s).0.tanh()).double_value(&[0, 0]) as f32
+        self.mean_std(grid, s_b).0.tanh()
     }
 
     fn explore(&self, grid: &[f32; GRID_LEN], s_b: &[f32; STATE_LEN], draw: &ExploreDraw) -> f32 {
-        let (g, s) = self.inputs(grid, s_b);
-        let z = Tensor::from_slice(&[draw.z as f32]).view([1, 1]).to_device(self.device);
-        tch::no_grad(|| self.actor.net.sample(&g, &s, &z).0).double_value(&[0, 0]) as f32
+        let (mean, std) = self.mean_std(grid, s_b);
+        (mean + std * draw.z as f32).tanh()
     }
 
     fn noise_per_sample(&self) -> usize {
@@ -116,85 +140,68 @@ impl Learner for TchSac {
     }
 
     fn update(&mut self, batch: &Batch, noise: &[f32], update_actor: bool) -> UpdateStats {
-        let t = BatchTensors::of(batch, self.device);
-        let z = Tensor::from_slice(noise).view([batch.len as i64, 2]).to_device(self.device);
-        let (z_next, z_now) = (z.narrow(1, 0, 1), z.narrow(1, 1, 1));
-        let alpha = self.log_alpha.exp().detach();
-
-        let y = tch::no_grad(|| {
-            let (a2, logp2) = self.actor.net.sample(&t.s2_a, &t.s2_b, &z_next);
-            let q1 = self.critic_targets[0].net.forward(&t.s2_a, &t.s2_b, &a2);
-            let q2 = self.critic_targets[1].net.forward(&t.s2_a, &t.s2_b, &a2);
-            &t.r + (1.0 - &t.done) * self.learner.gamma * (q1.minimum(&q2) - &alpha * logp2)
-        });
-        let (critic_loss, mean_q) = regress_critics(&self.critics, &mut self.critic_opts, &t, &y);
-        let mut actor_loss = None;
-        if update_actor {
-            let (c0, c1) = (&self.critics[0], &self.critics[1]);
-            let (actor, opt) = (&self.actor, &mut self.actor_opt);
-            let (loss, logp) = with_frozen(&[&c0.vs, &c1.vs], || {
-                let (a, logp) = actor.net.sample(&t.s_a, &t.s_b, &z_now);
-                let q = c0.net.forward(&t.s_a, &t.s_b, &a).minimum(&c1.net.forward(&t.s_a, &t.s_b, &a));
-                let loss = (&alpha * &logp - q).mean(None);
-                opt.minimize(&loss);
-                (loss.double_value(&[]) as f32, logp.detach())
-            });
-            actor_loss = Some(loss);
-            let alpha_loss = -(&self.log_alpha * (logp + self.learner.algo.sac_target_entropy)).mean(Kind::Float);
-            self.alpha_opt.minimize(&alpha_loss);
-        }
-        for s in self.critic_sync.iter_mut() {
-            s.soft_update(self.tuning.tau);
-        }
-        UpdateStats { critic_loss, actor_loss, mean_q }
+        self.fit_batch(batch.len);
+        let b = batch_ref(batch);
+        to_stats(self.sac.update(&b, noise, update_actor))
     }
 
     fn retune(&mut self, tuning: &TuningConfig) {
-        self.tuning = *tuning;
-        self.actor_opt.set_lr(tuning.actor_lr);
+        self.sac.params.tau = tuning.tau;
+        self.sac.params.actor_lr = tuning.actor_lr;
+        self.sac.actor_opt.lr = tuning.actor_lr;
     }
 
     fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let stores = [
-            (&self.actor.vs, FILES[0]),
-            (&self.critics[0].vs, FILES[1]),
-            (&self.critics[1].vs, FILES[2]),
-            (&self.critic_targets[0].vs, FILES[3]),
-            (&self.critic_targets[1].vs, FILES[4]),
-            (&self.alpha_vs, FILES[5]),
-        ];
-        save_stores(
-            dir,
-            &stores,
-            &[
-                (&self.actor_opt, FILES[6]),
-                (&self.critic_opts[0], FILES[7]),
-                (&self.critic_opts[1], FILES[8]),
-                (&self.alpha_opt, FILES[9]),
-            ],
-        )
+        let s = &self.sac;
+        let mut w = Writer::new(dir, LEARNER);
+        for (name, net) in nets(s) {
+            w.set(name, &net.params, net_tensors(&net.layout))?;
+        }
+        for (name, opt, net) in opts(s) {
+            w.set(name, &adam_values(opt), adam_tensors(&net.layout))?;
+            w.steps(name, opt.steps);
+        }
+        w.set("log_alpha", &s.log_alpha, alpha_tensors())?;
+        w.set("adam_alpha", &adam_values(&s.alpha_opt), alpha_adam_tensors())?;
+        w.steps("adam_alpha", s.alpha_opt.steps);
+        w.finish()
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), TrainError> {
-        let [c1, c2] = &mut self.critics;
-        let [t1, t2] = &mut self.critic_targets;
-        let [o1, o2] = &mut self.critic_opts;
-        let mut stores = [
-            (&mut self.actor.vs, FILES[0]),
-            (&mut c1.vs, FILES[1]),
-            (&mut c2.vs, FILES[2]),
-            (&mut t1.vs, FILES[3]),
-            (&mut t2.vs, FILES[4]),
-            (&mut self.alpha_vs, FILES[5]),
-        ];
-        load_stores(
-            dir,
-            &mut stores,
-            &mut [(&mut self.actor_opt, FILES[6]), (o1, FILES[7]), (o2, FILES[8]), (&mut self.alpha_opt, FILES[9])],
-        )
+        let r = Reader::open(dir, LEARNER)?;
+        let net_values = nets(&self.sac)
+            .map(|(name, net)| r.set(name, &net_tensors(&net.layout)))
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let opt_values = opts(&self.sac)
+            .map(|(name, _, net)| Ok::<_, TrainError>((r.set(name, &adam_tensors(&net.layout))?, r.steps(name)?)))
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let log_alpha = r.set("log_alpha", &alpha_tensors())?;
+        let alpha_adam = r.set("adam_alpha", &alpha_adam_tensors())?;
+        let alpha_steps = r.steps("adam_alpha")?;
+        let s = &mut self.sac;
+        let [c1, c2] = &mut s.critics;
+        let [t1, t2] = &mut s.critic_targets;
+        for (net, values) in [&mut s.actor, c1, c2, t1, t2].into_iter().zip(&net_values) {
+            net.params.copy_from_slice(values);
+        }
+        let [o1, o2] = &mut s.critic_opts;
+        for (opt, (values, steps)) in [&mut s.actor_opt, o1, o2].into_iter().zip(opt_values) {
+            let n = opt.m.len();
+            opt.m.copy_from_slice(&values[..n]);
+            opt.v.copy_from_slice(&values[n..]);
+            opt.steps = steps;
+        }
+        s.log_alpha.copy_from_slice(&log_alpha);
+        s.alpha_opt.m.copy_from_slice(&alpha_adam[..1]);
+        s.alpha_opt.v.copy_from_slice(&alpha_adam[1..]);
+        s.alpha_opt.steps = alpha_steps;
+        Ok(())
     }
 
     fn actor_weights(&self) -> Result<ActorWeights, TrainError> {
-        Ok(self.actor.net.weights())
+        // The exported graph is tanh of the mean: FC4's first row.
+        Ok(actor_weights_of(&self.sac.actor, self.spec, 0))
     }
 }

@@ -31,7 +31,9 @@ pub struct RunRequest {
     /// Continue the run in `dir` from its checkpoint (a run with none yet
     /// starts afresh, so a run killed before its first checkpoint resumes).
     pub resume: bool,
-    pub device: tch::Device,
+    /// Threads one update may use ([`crate::Learner::set_threads`]; the
+    /// result is the same bit for bit).
+    pub threads: usize,
 }
 
 /// Reads the terrain `run.terrain` names (a built-in name or a terrain
@@ -80,7 +82,8 @@ pub fn open_run(
             }
             cfg.check_resume(was).map_err(|reason| TrainError::Resume { dir: dir.clone(), reason })?;
             let env = env_for(terrain.clone(), was.run.reward)?;
-            let learner = build_learner(was, state.net, req.device)?;
+            let mut learner = build_learner(was, state.net)?;
+            learner.set_threads(req.threads);
             let mut t = Trainer::resume(learner, env, &req.dir)?;
             t.go_on_with(cfg)?;
             note(&format!(
@@ -99,10 +102,8 @@ pub fn open_run(
             };
             let cfg = TrainConfig::load(path, &req.sets)?;
             let terrain = read_terrain(load_terrain, &cfg.run.terrain)?;
-            // Seeds the networks' initialisation (the rest draws from the
-            // trainer's own stream).
-            tch::manual_seed(cfg.run.seed as i64);
-            let learner = build_learner(&cfg, NetSpec::default(), req.device)?;
+            let mut learner = build_learner(&cfg, NetSpec::default())?;
+            learner.set_threads(req.threads);
             let env = env_for(terrain.clone(), cfg.run.reward)?;
             let state = TrainState::new(cfg, NetSpec::default(), terrain.name());
             (Trainer::new(learner, env, state, &req.dir)?, terrain)
@@ -221,8 +222,7 @@ mod tests {
     fn a_new_run_needs_a_recipe_and_a_readable_terrain() {
         let dir = crate::tests::scratch("setup-refusals");
         let builtin = |name: &str| sttw_core::terrain::builtin(name).map_err(|e| e.to_string());
-        let req =
-            RunRequest { dir: dir.clone(), config: None, sets: Vec::new(), resume: false, device: tch::Device::Cpu };
+        let req = RunRequest { dir: dir.clone(), config: None, sets: Vec::new(), resume: false, threads: 1 };
         let e = open_run(&req, &builtin, &mut |_| {}).err().map(|e| e.to_string()).unwrap_or_default();
         assert!(e.contains("a new run needs its recipe"), "{e}");
         std::fs::create_dir_all(&dir).unwrap();

@@ -1,5 +1,5 @@
 //! End-to-end checks of training, checkpoints and export, sized to run in
-//! seconds on two shared cores (one libtorch thread).
+//! seconds on two shared cores (one thread).
 
 use super::*;
 use rand::{Rng, SeedableRng};
@@ -26,13 +26,13 @@ fn small_config() -> TrainConfig {
     c
 }
 
-fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<TchTd3> {
+fn trainer(dir: &std::path::Path, seed: u64) -> Trainer<Td3Learner> {
     trainer_with(dir, seed, small_config())
 }
 
 /// A trainer with `generated` more arenas (the straight terrain each) besides
 /// the main one, for the tests of how generated terrains are drawn.
-fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Trainer<TchTd3> {
+fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Trainer<Td3Learner> {
     let mut t = trainer(dir, seed);
     for _ in 0..generated {
         t.add_arena(Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap(), Vec::new());
@@ -40,20 +40,18 @@ fn trainer_with_arenas(dir: &std::path::Path, seed: u64, generated: usize) -> Tr
     t
 }
 
-fn trainer_with(dir: &std::path::Path, seed: u64, mut cfg: TrainConfig) -> Trainer<TchTd3> {
-    tch::set_num_threads(1);
-    tch::manual_seed(seed as i64);
+fn trainer_with(dir: &std::path::Path, seed: u64, mut cfg: TrainConfig) -> Trainer<Td3Learner> {
     cfg.run.seed = seed;
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = TchTd3::new(cfg.learner, NetSpec::default(), tch::Device::Cpu);
+    let learner = Td3Learner::new(cfg.learner, NetSpec::default(), seed).unwrap();
     let state = TrainState::new(cfg, NetSpec::default(), "straight");
     Trainer::new(learner, env, state, dir).unwrap()
 }
 
-fn resumed(dir: &std::path::Path) -> Trainer<TchTd3> {
+fn resumed(dir: &std::path::Path) -> Trainer<Td3Learner> {
     let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    Trainer::resume(TchTd3::new(state.config.learner, state.net, tch::Device::Cpu), env, dir).unwrap()
+    Trainer::resume(Td3Learner::new(state.config.learner, state.net, 0).unwrap(), env, dir).unwrap()
 }
 
 #[test]
@@ -96,13 +94,11 @@ fn smoke_training_has_finite_losses_and_a_resumed_run_continues_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-fn algo_trainer_on(dir: &std::path::Path, algo: Algo, seed: u64, backend: crate::Backend) -> Trainer<Box<dyn Learner>> {
-    tch::set_num_threads(1);
-    tch::manual_seed(seed as i64);
+fn algo_trainer_on(dir: &std::path::Path, algo: Algo, seed: u64) -> Trainer<Box<dyn Learner>> {
     let mut cfg = small_config();
-    (cfg.run.algo, cfg.run.seed, cfg.learner.backend) = (algo, seed, backend);
+    (cfg.run.algo, cfg.run.seed) = (algo, seed);
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = build_learner(&cfg, NetSpec::default(), tch::Device::Cpu).unwrap();
+    let learner = build_learner(&cfg, NetSpec::default()).unwrap();
     let state = TrainState::new(cfg, NetSpec::default(), "straight");
     Trainer::new(learner, env, state, dir).unwrap()
 }
@@ -110,16 +106,16 @@ fn algo_trainer_on(dir: &std::path::Path, algo: Algo, seed: u64, backend: crate:
 fn algo_resumed(dir: &std::path::Path) -> Trainer<Box<dyn Learner>> {
     let state = checkpoint::read_state(&checkpoint::find(dir).unwrap()).unwrap();
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
-    let learner = build_learner(&state.config, state.net, tch::Device::Cpu).unwrap();
+    let learner = build_learner(&state.config, state.net).unwrap();
     Trainer::resume(learner, env, dir).unwrap()
 }
 
-/// Each of `algos` on `backend`: 200 steps with finite losses, a
-/// checkpoint, and a resumed run that continues exactly as the first.
-fn trains_and_resumes_exactly(algos: &[Algo], backend: crate::Backend) {
+/// Each of `algos`: 200 steps with finite losses, a checkpoint, and a
+/// resumed run that continues exactly as the first.
+fn trains_and_resumes_exactly(algos: &[Algo]) {
     for &algo in algos {
-        let dir = scratch(&format!("{backend:?}-{}", algo.as_str()));
-        let mut t = algo_trainer_on(&dir, algo, 3, backend);
+        let dir = scratch(&format!("algo-{}", algo.as_str()));
+        let mut t = algo_trainer_on(&dir, algo, 3);
         let mut last = None;
         while t.state.total_steps < 200 {
             last = Some(t.train_episode().unwrap());
@@ -133,7 +129,7 @@ fn trains_and_resumes_exactly(algos: &[Algo], backend: crate::Backend) {
         t.checkpoint().unwrap();
         let a: Vec<_> = (0..2).map(|_| t.train_episode().unwrap()).collect();
         let mut r = algo_resumed(&dir);
-        assert_eq!((r.state.config.run.algo, r.state.config.learner.backend), (algo, backend));
+        assert_eq!(r.state.config.run.algo, algo);
         if algo != Algo::Ddqn {
             // The exporter's weights come out of the checkpoint too.
             r.learner.actor_weights().unwrap();
@@ -143,7 +139,7 @@ fn trains_and_resumes_exactly(algos: &[Algo], backend: crate::Backend) {
             assert_eq!(
                 (x.length, x.episode_return, x.critic_loss),
                 (y.length, y.episode_return, y.critic_loss),
-                "{algo:?} on {backend:?} resumed differently"
+                "{algo:?} resumed differently"
             );
         }
         let _ = std::fs::remove_dir_all(&dir);
@@ -152,19 +148,12 @@ fn trains_and_resumes_exactly(algos: &[Algo], backend: crate::Backend) {
 
 #[test]
 fn every_algorithm_trains_with_finite_losses_and_resumes_exactly() {
-    // TD3 on libtorch has its own, stricter test above.
-    trains_and_resumes_exactly(&[Algo::Ddpg, Algo::Sac, Algo::Ddqn], crate::Backend::Libtorch);
-}
-
-#[test]
-fn every_algorithm_trains_and_resumes_exactly_on_the_native_learner() {
-    trains_and_resumes_exactly(&[Algo::Td3, Algo::Ddpg, Algo::Sac, Algo::Ddqn], crate::Backend::Native);
+    trains_and_resumes_exactly(&Algo::ALL);
 }
 
 #[test]
 fn ddqn_acts_only_with_its_eleven_torques() {
-    tch::manual_seed(0);
-    let l = ddqn::TchDdqn::new(small_config().learner, NetSpec::default(), tch::Device::Cpu);
+    let l = DdqnLearner::new(small_config().learner, NetSpec::default(), 0).unwrap();
     let allowed: Vec<f32> = (0..11).map(|i| -1.0 + 0.2 * i as f32).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     for k in 0..40 {
@@ -180,9 +169,7 @@ fn ddqn_acts_only_with_its_eleven_torques() {
 
 #[test]
 fn a_sac_actor_exports_its_deterministic_action() {
-    tch::set_num_threads(1);
-    tch::manual_seed(12);
-    let learner = sac::TchSac::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = SacLearner::new(LearnerConfig::default(), NetSpec::default(), 12).unwrap();
     let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for _ in 0..10 {
@@ -236,9 +223,7 @@ fn random_obs(rng: &mut ChaCha8Rng) -> (Box<[f32; GRID_LEN]>, [f32; 10]) {
 }
 
 fn export_matches(spec: NetSpec) {
-    tch::set_num_threads(1);
-    tch::manual_seed(11);
-    let learner = TchTd3::new(LearnerConfig::default(), spec, tch::Device::Cpu);
+    let learner = Td3Learner::new(LearnerConfig::default(), spec, 11).unwrap();
     let mut actor = OnnxActor::from_bytes(&onnx_export::actor_to_onnx(&learner.actor_weights().unwrap())).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut worst = 0.0f32;
@@ -247,16 +232,16 @@ fn export_matches(spec: NetSpec) {
         let reference = learner.act(&g, &s) * spec.max_torque_nm as f32;
         worst = worst.max((actor.torque_nm(&g, &s).unwrap() - reference).abs());
     }
-    assert!(worst <= 1e-5, "tract differs from libtorch by {worst} N m");
+    assert!(worst <= 1e-5, "tract differs from the learner by {worst} N m");
 }
 
 #[test]
-fn exported_actor_runs_in_tract_and_matches_libtorch() {
+fn exported_actor_runs_in_tract_and_matches_the_learner() {
     export_matches(NetSpec::default());
 }
 
 #[test]
-fn exported_lrn_matches_libtorch_when_it_normalises_strongly() {
+fn exported_lrn_matches_the_learner_when_it_normalises_strongly() {
     // With MATLAB's α = 1e-4 the LRN is nearly a constant factor; a large α
     // makes a wrong window or exponent visible.
     export_matches(NetSpec { lrn_alpha: 2.0, lrn_size: 3, ..Default::default() });
@@ -265,8 +250,7 @@ fn exported_lrn_matches_libtorch_when_it_normalises_strongly() {
 #[test]
 fn an_onnx_model_with_the_wrong_inputs_is_an_error_not_a_panic() {
     // A valid ONNX file whose grid input is 1×1×20×20: FC1 no longer fits.
-    tch::manual_seed(1);
-    let learner = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
+    let learner = Td3Learner::new(LearnerConfig::default(), NetSpec::default(), 1).unwrap();
     let mut w = learner.actor_weights().unwrap();
     w.fc1_w.shape = vec![128, 10];
     w.fc1_w.values.truncate(1280);
@@ -313,7 +297,7 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
     average_actors(&[ca.clone(), cb.clone()], &out).unwrap();
     assert!(!out.join("replay.bin").exists(), "an average is not a checkpoint to resume");
     let state = checkpoint::read_state(&out).unwrap();
-    let mut avg = TchTd3::new(state.config.learner, state.net, tch::Device::Cpu);
+    let mut avg = Td3Learner::new(state.config.learner, state.net, 0).unwrap();
     avg.load(&out).unwrap();
     let (wa, wb, wm) =
         (a.learner.actor_weights().unwrap(), b.learner.actor_weights().unwrap(), avg.actor_weights().unwrap());
@@ -326,18 +310,19 @@ fn averaged_actors_are_the_elementwise_mean_and_other_nets_are_refused() {
         }
     }
     // The critics are the first checkpoint's, untouched.
-    assert_eq!(std::fs::read(ca.join("critic1.ot")).unwrap(), std::fs::read(out.join("critic1.ot")).unwrap());
+    let critic1 = "native_critic1.f32";
+    assert_eq!(std::fs::read(ca.join(critic1)).unwrap(), std::fs::read(out.join(critic1)).unwrap());
 
     // Another net (a wider FC1) or a single checkpoint: an error, nothing written.
     let dc = scratch("avg-c");
     let spec = NetSpec { fc1: NetSpec::default().fc1 * 2, ..NetSpec::default() };
     let env = Env::new(builtin("straight").unwrap(), EnvParams::default(), Scenario::None).unwrap();
     let state = TrainState::new(small_config(), spec, "straight");
-    let mut c = Trainer::new(TchTd3::new(small_config().learner, spec, tch::Device::Cpu), env, state, &dc).unwrap();
+    let mut c = Trainer::new(Td3Learner::new(small_config().learner, spec, 0).unwrap(), env, state, &dc).unwrap();
     c.checkpoint().unwrap();
     let refused = scratch("avg-refused");
     let err = average_actors(&[ca.clone(), checkpoint::find(&dc).unwrap()], &refused).unwrap_err();
-    assert!(err.to_string().contains("fc1") || err.to_string().contains("is ["), "{err}");
+    assert!(err.to_string().contains("fc1"), "{err}");
     assert!(!refused.exists());
     assert!(average_actors(&[ca], &refused).is_err());
     for d in [da, db, dc, out] {
@@ -363,15 +348,14 @@ fn random_observations(n: usize, seed: u64) -> Vec<([f32; GRID_LEN], [f32; super
 fn an_exported_actor_of_another_net_or_not_an_onnx_model_is_refused() {
     use super::onnx_export::actor_to_onnx;
     use super::onnx_import::actor_from_onnx;
-    tch::set_num_threads(1);
     let other = NetSpec { fc1: 64, ..NetSpec::default() };
-    let bytes = actor_to_onnx(&TchTd3::new(small_config().learner, other, tch::Device::Cpu).actor_weights().unwrap());
+    let bytes = actor_to_onnx(&Td3Learner::new(small_config().learner, other, 0).unwrap().actor_weights().unwrap());
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("fc1.weight"), "{e}");
     let e = actor_from_onnx(b"not a model", NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("exported actor") && e.contains("not an ONNX model"), "{e}");
     let lrn = NetSpec { lrn_k: 1.0, ..NetSpec::default() };
-    let bytes = actor_to_onnx(&TchTd3::new(small_config().learner, lrn, tch::Device::Cpu).actor_weights().unwrap());
+    let bytes = actor_to_onnx(&Td3Learner::new(small_config().learner, lrn, 0).unwrap().actor_weights().unwrap());
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("lrn.k"), "{e}");
 }
@@ -417,7 +401,7 @@ fn one_step_replay(
 }
 
 /// 150 TD3 updates (actor every time) on batches of 64 from `buf`, seeded.
-fn update_150_times(l: &mut TchTd3, buf: &super::replay_buffer::ReplayBuffer) {
+fn update_150_times(l: &mut Td3Learner, buf: &super::replay_buffer::ReplayBuffer) {
     let mut batch = super::replay_buffer::Batch::default();
     let mut r = ChaCha8Rng::seed_from_u64(4);
     for _ in 0..150 {
@@ -428,15 +412,13 @@ fn update_150_times(l: &mut TchTd3, buf: &super::replay_buffer::ReplayBuffer) {
 
 #[test]
 fn td3_bc_pulls_the_actor_to_its_own_replay_actions_not_a_demonstrators_and_plain_td3_does_not() {
-    tch::set_num_threads(1);
     let states = random_observations(64, 3);
     // The actor's own stored action is 0.6 everywhere, a demonstrator's -0.9
     // on the same states, and the reward does not depend on it.
     let buf = one_step_replay(&states, &[(0.6, false), (-0.9, true)]);
     let mean_action_after = |bc_alpha: f64| {
-        tch::manual_seed(5);
         let c = small_config();
-        let mut l = TchTd3::new(LearnerConfig { batch_size: 64, ..c.learner }, NetSpec::default(), tch::Device::Cpu);
+        let mut l = Td3Learner::new(LearnerConfig { batch_size: 64, ..c.learner }, NetSpec::default(), 5).unwrap();
         l.retune(&TuningConfig { actor_lr: 3e-3, bc_alpha, ..c.tuning });
         update_150_times(&mut l, &buf);
         states.iter().map(|(g, s)| l.act(g, s)).sum::<f32>() / states.len() as f32
@@ -498,11 +480,9 @@ fn a_demonstration_episode_is_the_baselines_run_stored_and_not_counted_as_the_ac
 fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     use super::onnx_export::{actor_to_onnx, ensemble_to_onnx};
     use super::onnx_import::actor_from_onnx;
-    tch::set_num_threads(1);
     let members: Vec<_> = (0..3)
         .map(|seed| {
-            tch::manual_seed(100 + seed);
-            TchTd3::new(small_config().learner, NetSpec::default(), tch::Device::Cpu).actor_weights().unwrap()
+            Td3Learner::new(small_config().learner, NetSpec::default(), 100 + seed).unwrap().actor_weights().unwrap()
         })
         .collect();
     let mut parts: Vec<OnnxActor> = members.iter().map(|w| OnnxActor::from_bytes(&actor_to_onnx(w)).unwrap()).collect();
@@ -525,20 +505,4 @@ fn an_ensemble_is_the_mean_of_its_members_and_of_one_member_the_actor_itself() {
     // An ensemble is not one actor.
     let e = actor_from_onnx(&bytes, NetSpec::default()).unwrap_err().to_string();
     assert!(e.contains("ensemble of 3 actors"), "{e}");
-}
-
-#[test]
-fn an_actor_takes_another_actors_weights_exactly_and_refuses_other_shapes() {
-    tch::set_num_threads(1);
-    tch::manual_seed(51);
-    let a = TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu);
-    let mut b = actor_critic::actor(tch::Device::Cpu, NetSpec::default());
-    let w = a.actor_weights().unwrap();
-    assert_ne!(b.net.weights(), w, "two draws, two nets");
-    b.net.set_weights(&w).unwrap();
-    assert_eq!(b.net.weights(), w);
-    let mut wide = a.actor_weights().unwrap();
-    wide.fc1_w.shape = vec![128, 10];
-    wide.fc1_w.values.truncate(1280);
-    assert!(b.net.set_weights(&wide).unwrap_err().contains("cannot take weights of shape"));
 }

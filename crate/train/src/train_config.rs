@@ -135,7 +135,7 @@ pub struct LearnerConfig {
     pub warmup_steps: u64,
     /// The algorithms' own settings (SAC's temperature, DDQN's ε).
     pub algo: AlgoConfig,
-    /// `libtorch` (the default) or `native` (sttw-nn): see [`Backend`].
+    /// `native` (sttw-nn), the only one left: see [`Backend`].
     pub backend: Backend,
 }
 
@@ -151,7 +151,7 @@ impl Default for LearnerConfig {
             target_noise_clip_nm: 0.5,
             warmup_steps: 5_000,
             algo: AlgoConfig::default(),
-            backend: Backend::Libtorch,
+            backend: Backend::Native,
         }
     }
 }

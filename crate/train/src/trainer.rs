@@ -100,7 +100,7 @@ pub struct TrainState {
     /// Of it, in gradient updates (drawing the mini-batch included), s:
     /// the share the loop spends in learning (`sttw train`'s progress line).
     pub update_wall_s: f64,
-    /// Of that, inside the learner's libtorch update alone, s.
+    /// Of that, inside the learner's update alone (the mini-batch drawn), s.
     pub learner_update_wall_s: f64,
     /// First training episode that reached the finish line.
     pub first_pass_episode: Option<u64>,
@@ -557,7 +557,7 @@ impl<L: Learner> Trainer<L> {
                 while self.state.update_credit >= 1.0 {
                     self.state.update_credit -= 1.0;
                     let s = self.update();
-                    if !crate::native::stats_are_finite(&s) {
+                    if !crate::learners::stats_are_finite(&s) {
                         let (what, value) = if !s.critic_loss.is_finite() {
                             ("critic loss", s.critic_loss)
                         } else if !s.mean_q.is_finite() {

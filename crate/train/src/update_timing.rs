@@ -5,8 +5,9 @@
 use super::backend::Learner;
 use super::net_spec::{NetSpec, STATE_LEN};
 use super::replay_buffer::Batch;
-use super::td3::TchTd3;
 use super::train_config::LearnerConfig;
+use super::Td3Learner;
+use super::TrainError;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -32,25 +33,21 @@ pub fn synthetic_batch(k: usize, seed: u64) -> Batch {
     }
 }
 
-/// A TD3 learner of `learner` and `spec` (at the paper's tuning) and a
-/// batch of `learner.batch_size` to time.
+/// A TD3 learner of `learner` and `spec` (at the paper's tuning, on
+/// `threads` threads) and a batch of `learner.batch_size` to time.
 pub struct UpdateWorkload {
-    pub learner: TchTd3,
+    pub learner: Td3Learner,
     pub batch: Batch,
     pub noise: Vec<f32>,
     n: u64,
 }
 
 impl UpdateWorkload {
-    pub fn new(learner: LearnerConfig, spec: NetSpec) -> Self {
-        tch::manual_seed(0);
+    pub fn new(learner: LearnerConfig, spec: NetSpec, threads: usize) -> Result<Self, TrainError> {
         let k = learner.batch_size;
-        Self {
-            learner: TchTd3::new(learner, spec, tch::Device::Cpu),
-            noise: vec![0.25; k],
-            batch: synthetic_batch(k, 3),
-            n: 0,
-        }
+        let mut l = Td3Learner::new(learner, spec, 0)?;
+        l.set_threads(threads);
+        Ok(Self { learner: l, noise: vec![0.25; k], batch: synthetic_batch(k, 3), n: 0 })
     }
 
     /// One update, the actor's every second time.
@@ -60,9 +57,15 @@ impl UpdateWorkload {
     }
 }
 
-/// Median milliseconds per update over `batches` batches of 2 updates.
-pub fn median_update_ms(learner: LearnerConfig, spec: NetSpec, batches: usize) -> f64 {
-    let mut w = UpdateWorkload::new(learner, spec);
+/// Median milliseconds per update over `batches` batches of 2 updates, on
+/// `threads` threads.
+pub fn median_update_ms(
+    learner: LearnerConfig,
+    spec: NetSpec,
+    batches: usize,
+    threads: usize,
+) -> Result<f64, TrainError> {
+    let mut w = UpdateWorkload::new(learner, spec, threads)?;
     for _ in 0..4 {
         w.step();
     }
@@ -75,5 +78,5 @@ pub fn median_update_ms(learner: LearnerConfig, spec: NetSpec, batches: usize) -
         })
         .collect();
     t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+    Ok(t[t.len() / 2])
 }

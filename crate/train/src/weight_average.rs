@@ -6,25 +6,18 @@
 //! and steadier than any of them, chosen or not by the same validation rule.
 
 use super::checkpoint::{self, REPLAY_BIN, STATE_JSON};
+use super::net_files::{self, Reader};
 use super::TrainError;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use tch::Tensor;
 
-/// The actor's parameter file in a checkpoint (TD3, DDPG and SAC alike).
-pub const ACTOR_FILE: &str = "actor.ot";
+/// The actor's set in a checkpoint's files (TD3, DDPG and SAC alike).
+pub const ACTOR_SET: &str = "actor";
 
-fn load_named(path: &Path) -> Result<BTreeMap<String, Tensor>, TrainError> {
-    let tensors =
-        Tensor::load_multi(path).map_err(|e| TrainError::Backend(format!("loading {}: {e}", path.display())))?;
-    Ok(tensors.into_iter().collect())
-}
-
-/// Writes to `out` a checkpoint that is `checkpoints[0]` (its state, net
-/// and critics, without the replay buffer) with its actor replaced by the
-/// mean of all their actors. Fails, writing nothing, unless every
-/// checkpoint has an actor with the same parameter names and shapes (one
-/// net), and refuses fewer than two.
+/// Writes to `out` a checkpoint that is `checkpoints[0]` (its state and
+/// every network and optimiser file, without the replay buffer) with its
+/// actor replaced by the mean of all their actors. Fails, writing
+/// nothing, unless every checkpoint is of the same learner and holds an
+/// actor of the same tensors (one net), and refuses fewer than two.
 pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainError> {
     if checkpoints.len() < 2 {
         return Err(TrainError::Checkpoint(format!(
@@ -32,48 +25,33 @@ pub fn average_actors(checkpoints: &[PathBuf], out: &Path) -> Result<(), TrainEr
             checkpoints.len()
         )));
     }
-    checkpoint::read_state(&checkpoints[0])?;
-    let mut sum = load_named(&checkpoints[0].join(ACTOR_FILE))?;
+    let learner = checkpoint::read_state(&checkpoints[0])?.config.run.algo.as_str();
+    let first = Reader::open(&checkpoints[0], learner)?;
+    let tensors = first.tensors(ACTOR_SET)?;
+    let actor_file = first.file(ACTOR_SET)?;
+    let mut sum: Vec<f64> = first.set(ACTOR_SET, &tensors)?.iter().map(|&v| f64::from(v)).collect();
     for ck in &checkpoints[1..] {
-        let other = load_named(&ck.join(ACTOR_FILE))?;
-        let same_names = other.len() == sum.len() && other.keys().all(|k| sum.contains_key(k));
-        if !same_names {
-            return Err(TrainError::Checkpoint(format!(
-                "{} has other actor parameters than {} (another net?)",
-                ck.display(),
-                checkpoints[0].display()
-            )));
-        }
-        for (name, t) in other {
-            let acc = &sum[&name];
-            if acc.size() != t.size() {
-                return Err(TrainError::Checkpoint(format!(
-                    "{}: `{name}` is {:?}, {:?} in {}",
-                    ck.display(),
-                    t.size(),
-                    acc.size(),
-                    checkpoints[0].display()
-                )));
-            }
-            let added = acc + t;
-            sum.insert(name, added);
+        // Reader::set refuses another learner's files and other tensors,
+        // naming the checkpoint.
+        let values = Reader::open(ck, learner)?.set(ACTOR_SET, &tensors)?;
+        for (s, v) in sum.iter_mut().zip(values) {
+            *s += f64::from(v);
         }
     }
     let k = checkpoints.len() as f64;
-    let mean: Vec<(String, Tensor)> = sum.into_iter().map(|(n, t)| (n, t / k)).collect();
+    let mean: Vec<f32> = sum.into_iter().map(|s| (s / k) as f32).collect();
     std::fs::create_dir_all(out)?;
     for entry in std::fs::read_dir(&checkpoints[0])? {
         let entry = entry?;
         let name = entry.file_name();
         // No replay buffer (training resumes from the run's own checkpoints,
         // never from an average); the actor and the state are written below.
-        let skip = [REPLAY_BIN, ACTOR_FILE, STATE_JSON].iter().any(|s| name == *s);
+        let skip = name == REPLAY_BIN || name == STATE_JSON || name == actor_file.as_str();
         if entry.file_type()?.is_file() && !skip {
             std::fs::copy(entry.path(), out.join(&name))?;
         }
     }
-    let path = out.join(ACTOR_FILE);
-    Tensor::save_multi(&mean, &path).map_err(|e| TrainError::Backend(format!("saving {}: {e}", path.display())))?;
+    net_files::write_values(&out.join(&actor_file), &mean)?;
     // The state last: a directory with a state.json is a whole checkpoint.
     std::fs::copy(checkpoints[0].join(STATE_JSON), out.join(STATE_JSON))?;
     Ok(())
@@ -137,13 +115,8 @@ mod mean_tests {
 
     #[test]
     fn the_mean_of_two_actors_is_elementwise_and_other_nets_are_refused() {
-        tch::manual_seed(3);
-        let a = crate::td3::TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu)
-            .actor_weights()
-            .unwrap();
-        let b = crate::td3::TchTd3::new(LearnerConfig::default(), NetSpec::default(), tch::Device::Cpu)
-            .actor_weights()
-            .unwrap();
+        let actor = |seed| crate::Td3Learner::new(LearnerConfig::default(), NetSpec::default(), seed).unwrap();
+        let (a, b) = (actor(3).actor_weights().unwrap(), actor(4).actor_weights().unwrap());
         let m = mean_of_weights(&[a.clone(), b.clone()]).unwrap();
         for i in [0, 7, 1000] {
             assert!((m.fc1_w.values[i] - 0.5 * (a.fc1_w.values[i] + b.fc1_w.values[i])).abs() < 1e-7);

@@ -1,8 +1,10 @@
-//! The generalist recipe trains, for one seed, the bytes the build before
-//! the one-schema change (commit 7d7ae96) trained: checkpoint tensors,
-//! replay, snapshots and both logs. In a test binary of its own, because
-//! the networks' initialisation draws from libtorch's one global generator,
-//! which tests running beside it in one process would draw from too.
+//! The generalist recipe trains, for one seed, the bytes the last build
+//! with libtorch beside the native learner (commit aec12a7) trained on the
+//! native learner: checkpoint tensors, replay, snapshots and both logs. So
+//! removing libtorch changed nothing the recipe trains, and a later change
+//! that does shows here. (The bytes are those of an x86-64 CPU with AVX2,
+//! the machines this project runs on: sttw-nn picks its vector width at
+//! run time, and another width rounds differently.)
 
 use std::path::Path;
 use sttw_train::{open_run, RunRequest};
@@ -39,26 +41,26 @@ fn without_clock(text: &str) -> String {
 }
 
 #[test]
-fn the_generalist_recipe_trains_the_bytes_the_build_before_the_one_schema_trained() {
-    // Recorded with the build of commit 7d7ae96 (two schemas, the set-up
-    // in the command line), `sttw train --config experiments/generalist.toml
-    // --seed 7 --episodes 6 --set …` with the sets above, one libtorch
-    // thread. A change here is a change of what the recipe trains.
-    const EXPECTED: [(&str, u64); 12] = [
-        ("checkpoint/actor.ot", 0x403fdfb65711d39b),
-        ("checkpoint/actor_target.ot", 0xcdbe8bc2db2d462d),
-        ("checkpoint/adam_actor.ot", 0xcf9f05f24b200c60),
-        ("checkpoint/adam_critic1.ot", 0xfac80ceeee698c14),
-        ("checkpoint/adam_critic2.ot", 0x13804953ea8156a3),
-        ("checkpoint/critic1.ot", 0xa9fe46f4de1ae73d),
-        ("checkpoint/critic1_target.ot", 0xc6c741635f1c4190),
-        ("checkpoint/critic2.ot", 0x9efc7497503e5ae7),
-        ("checkpoint/critic2_target.ot", 0x8c8966057f773e42),
-        ("checkpoint/replay.bin", 0x25fcc48ef87cd233),
-        ("actors/actor-000003.onnx", 0x3d69390a7abff626),
-        ("actors/actor-000006.onnx", 0xf4297c904a492f94),
+fn the_generalist_recipe_trains_the_bytes_the_last_build_with_libtorch_trained_natively() {
+    // Recorded with the build of commit aec12a7, `sttw train --config
+    // experiments/generalist.toml --seed 7 --episodes 6 --threads 1 --set …`
+    // with the sets above and `learner.backend=native`. A change here is a
+    // change of what the recipe trains.
+    const EXPECTED: [(&str, u64); 13] = [
+        ("checkpoint/native_actor.f32", 0xc21c7ff3f8f795a7),
+        ("checkpoint/native_actor_target.f32", 0x57a1e007e19eb80b),
+        ("checkpoint/native_adam_actor.f32", 0x1792134ebc09b4a5),
+        ("checkpoint/native_adam_critic1.f32", 0x3385d1e5d74b14f4),
+        ("checkpoint/native_adam_critic2.f32", 0x81f2a32d27858fa9),
+        ("checkpoint/native_critic1.f32", 0x41c48f415a1f5d3d),
+        ("checkpoint/native_critic1_target.f32", 0x93fdcc1dc4f7e23f),
+        ("checkpoint/native_critic2.f32", 0x1216ce0c7193df86),
+        ("checkpoint/native_critic2_target.f32", 0xe2d87e9aa1b402d9),
+        ("checkpoint/native_td3.json", 0x3e47a87f4941c907),
+        ("checkpoint/replay.bin", 0x630fe4700b8932f5),
+        ("actors/actor-000003.onnx", 0xb7ee09d502744aca),
+        ("actors/actor-000006.onnx", 0x69161a9c398d8081),
     ];
-    tch::set_num_threads(1);
     let dir = std::env::temp_dir().join(format!("sttw-generalist-bytes-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -69,7 +71,7 @@ fn the_generalist_recipe_trains_the_bytes_the_build_before_the_one_schema_traine
         config: Some(root.join("../../experiments/generalist.toml")),
         sets,
         resume: false,
-        device: tch::Device::Cpu,
+        threads: 1,
     };
     let builtin = |name: &str| sttw_core::terrain::builtin(name).map_err(|e| e.to_string());
     let mut lines = Vec::new();
@@ -80,11 +82,11 @@ fn the_generalist_recipe_trains_the_bytes_the_build_before_the_one_schema_traine
     for log in ["episodes.csv", "eval.csv"] {
         let got = without_clock(&std::fs::read_to_string(dir.join(log)).unwrap());
         let want = std::fs::read_to_string(fixtures.join(format!("generalist-small-{log}"))).unwrap();
-        assert_eq!(got, want, "{log} differs from the build before's");
+        assert_eq!(got, want, "{log} differs from the recorded build's");
     }
     for (file, want) in EXPECTED {
         let got = fnv1a(&std::fs::read(dir.join(file)).unwrap());
-        assert_eq!(got, want, "{file}: fingerprint {got:#018x}, the build before's {want:#018x}");
+        assert_eq!(got, want, "{file}: fingerprint {got:#018x}, the recorded build's {want:#018x}");
     }
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -1,36 +1,24 @@
-//! The native learners (issue 37): sttw-nn's hand-written networks and
-//! updates behind the [`Learner`](crate::Learner) trait, beside the
-//! libtorch ones, with checkpoints of their own ([`checkpoint`]) and the
-//! same ONNX export ([`ActorWeights`]).
+//! What the four learners ([`crate::Td3Learner`], [`crate::DdpgLearner`],
+//! [`crate::SacLearner`], [`crate::DdqnLearner`]) share: the network shape
+//! of a [`NetSpec`], the exporter's weights, the mini-batch view and the
+//! NaN guard.
 //!
-//! * [`NativeTd3`]: TD3, equal to [`crate::TchTd3`] within f32 rounding
-//!   (the equivalence test in `native/tests.rs`);
-//! * [`NativeDdpg`]: DDPG, likewise against [`crate::ddpg::TchDdpg`];
-//! * [`NativeDdqn`]: DDQN, likewise against [`crate::ddqn::TchDdqn`];
-//! * [`NativeSac`]: SAC with its temperature, against [`crate::sac::TchSac`].
+//! Each learner is sttw-nn's algorithm behind the [`Learner`](crate::Learner)
+//! trait, with its files in [`crate::net_files`] and the ONNX export of
+//! [`ActorWeights`]. They were checked against libtorch's (tch) learners
+//! weight by weight before those were removed (issue 37: 8.1e-6 TD3,
+//! 9.5e-6 SAC, 1.2e-5 DDPG, 3.1e-5 DDQN of each tensor's scale); the
+//! reference check is now against PyTorch, in the Python package's tests
+//! (crate/py/tests/test_learner_reference.py).
 //!
 //! An update that returns a non-finite loss ([`stats_are_finite`]) has
-//! already stepped the networks on it: the trainer is to stop there,
-//! naming the episode, update and loss, and keep the last checkpoint
-//! written before it (not wired into trainer.rs yet).
-
-pub mod checkpoint;
-pub mod ddpg;
-pub mod ddqn;
-pub mod sac;
-pub mod td3;
-
-pub use ddpg::NativeDdpg;
-pub use ddqn::NativeDdqn;
-pub use sac::NativeSac;
-pub use td3::NativeTd3;
+//! already stepped the networks on it: the trainer stops there, naming the
+//! episode, update and loss, and keeps the last checkpoint written before.
 
 use crate::backend::UpdateStats;
 use crate::net_spec::{ActorWeights, Dense, NetSpec, STATE_LEN, STATE_SCALE};
 use crate::replay_buffer::Batch;
-use crate::train_config::LearnerConfig;
 use crate::TrainError;
-use std::time::Instant;
 use sttw_nn::{NetShape, Tensor, TwoBranchNet};
 
 /// sttw-nn's shape of the networks of `spec`, refused by field (with the
@@ -69,8 +57,7 @@ pub fn stats_are_finite(s: &UpdateStats) -> bool {
 }
 
 /// The exporter's weights of `net`, keeping FC4's output row `row` (the
-/// exported graph is tanh of one output: SAC's mean is row 0), as
-/// `tch_nets::TwoBranchNet::actor_weights` gives them.
+/// exported graph is tanh of one output: SAC's mean is row 0).
 pub fn actor_weights_of(net: &TwoBranchNet, spec: NetSpec, row: usize) -> ActorWeights {
     let dense = |t: Tensor| Dense { shape: net.layout.shape(t), values: net.tensor(t).to_vec() };
     let fc4_in = net.layout.fc4.inputs;
@@ -89,39 +76,6 @@ pub fn actor_weights_of(net: &TwoBranchNet, spec: NetSpec, row: usize) -> ActorW
         fc4_b: Dense { shape: vec![1], values: vec![net.tensor(Tensor::Fc4B)[row]] },
     }
 }
-
-/// Median milliseconds per native TD3 update (the actor's every second
-/// time) over `batches` pairs, on `update_timing`'s synthetic mini-batch
-/// and noise: what `sttw bench` reports as `td3_update_ms`, beside
-/// libtorch's `update_timing::median_update_ms` on the same workload.
-pub fn median_update_ms(learner: LearnerConfig, spec: NetSpec, batches: usize) -> Result<f64, TrainError> {
-    use crate::backend::Learner;
-    let k = learner.batch_size;
-    let mut l = NativeTd3::new(learner, spec, 0)?;
-    let batch = crate::update_timing::synthetic_batch(k, 3);
-    let noise = vec![0.25; k];
-    let mut n = 0u64;
-    let mut step = || {
-        n += 1;
-        l.update(&batch, &noise, n.is_multiple_of(2));
-    };
-    for _ in 0..4 {
-        step();
-    }
-    let mut t: Vec<f64> = (0..batches.max(1))
-        .map(|_| {
-            let t0 = Instant::now();
-            step();
-            step();
-            t0.elapsed().as_secs_f64() * 1e3 / 2.0
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    Ok(t[t.len() / 2])
-}
-
-#[cfg(test)]
-mod tests;
 
 /// The trainer's mini-batch as sttw-nn's borrowed view (every algorithm
 /// reads the same fields).

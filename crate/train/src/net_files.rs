@@ -1,4 +1,4 @@
-//! The native learners' checkpoint files: each tensor set (a network's
+//! The learners' checkpoint files: each tensor set (a network's
 //! parameter buffer, an optimiser's moments) as one file of little-endian
 //! `f32`, and one small JSON header naming the format version, the
 //! learner, each file with its length and the shapes of the tensors it
@@ -76,11 +76,7 @@ impl<'a> Writer<'a> {
     /// Writes set `name` (`values`, holding `tensors`) to `native_<name>.f32`.
     pub fn set(&mut self, name: &str, values: &[f32], tensors: Vec<(String, Vec<usize>)>) -> Result<(), TrainError> {
         let file = format!("native_{name}.f32");
-        let mut bytes = Vec::with_capacity(values.len() * F32_BYTES);
-        for v in values {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        std::fs::write(self.dir.join(&file), bytes)?;
+        write_values(&self.dir.join(&file), values)?;
         self.header.sets.insert(name.to_string(), FileEntry { file, len: values.len(), tensors });
         Ok(())
     }
@@ -130,11 +126,7 @@ impl<'a> Reader<'a> {
     /// Set `name`'s values, checked against the `tensors` it must hold.
     pub fn set(&self, name: &str, tensors: &[(String, Vec<usize>)]) -> Result<Vec<f32>, TrainError> {
         let dir = self.dir.display();
-        let entry = self
-            .header
-            .sets
-            .get(name)
-            .ok_or_else(|| TrainError::Checkpoint(format!("{dir}: the header lists no set `{name}`")))?;
+        let entry = self.entry(name)?;
         if entry.tensors != tensors {
             return Err(TrainError::Checkpoint(format!(
                 "{dir}/{}: holds {:?}, this learner needs {tensors:?}",
@@ -155,11 +147,38 @@ impl<'a> Reader<'a> {
         Ok(bytes.chunks_exact(F32_BYTES).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
     }
 
+    /// The tensors set `name` holds, as its header lists them.
+    pub fn tensors(&self, name: &str) -> Result<Vec<(String, Vec<usize>)>, TrainError> {
+        Ok(self.entry(name)?.tensors.clone())
+    }
+
+    /// The file (in the checkpoint) that holds set `name`.
+    pub fn file(&self, name: &str) -> Result<String, TrainError> {
+        Ok(self.entry(name)?.file.clone())
+    }
+
+    fn entry(&self, name: &str) -> Result<&FileEntry, TrainError> {
+        self.header
+            .sets
+            .get(name)
+            .ok_or_else(|| TrainError::Checkpoint(format!("{}: the header lists no set `{name}`", self.dir.display())))
+    }
+
     pub fn steps(&self, name: &str) -> Result<u64, TrainError> {
         self.header.steps.get(name).copied().ok_or_else(|| {
             TrainError::Checkpoint(format!("{}: the header has no step count for `{name}`", self.dir.display()))
         })
     }
+}
+
+/// Writes `values` to `path` as little-endian `f32`s.
+pub fn write_values(path: &Path, values: &[f32]) -> Result<(), TrainError> {
+    let mut bytes = Vec::with_capacity(values.len() * F32_BYTES);
+    for v in values {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    std::fs::write(path, bytes)?;
+    Ok(())
 }
 
 /// Adam's moments as one buffer: m, then v.
