@@ -8,7 +8,9 @@
 //! across the boundary), a vector env that steps in Rust threads with the
 //! GIL released ([`vector`]), the core's evaluation for `sttw.evaluate`
 //! and `sttw.eval_suite` ([`eval`]), a software top-down view
-//! ([`top_view`]) and a native stepping loop for the benchmark ([`bench`]).
+//! ([`top_view`]), a native stepping loop for the benchmark ([`bench`]) and
+//! sttw-nn's learners, for checking and timing them against PyTorch
+//! ([`learner`]).
 
 use pyo3::prelude::*;
 
@@ -17,6 +19,7 @@ mod env;
 mod errors;
 mod eval;
 mod info;
+mod learner;
 mod policy;
 mod terrain;
 mod top_view;
@@ -33,6 +36,9 @@ fn _sttw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(bench::native_steps, m)?)?;
     m.add_function(wrap_pyfunction!(vector::max_concurrent_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(learner::reference_updates, m)?)?;
+    m.add_function(wrap_pyfunction!(learner::native_update_ms, m)?)?;
+    m.add("LEARNERS", learner::ALGOS.to_vec())?;
     m.add_function(wrap_pyfunction!(eval::evaluate_terrains, m)?)?;
     m.add_function(wrap_pyfunction!(eval::suite_runway_files, m)?)?;
     m.add_function(wrap_pyfunction!(eval::evaluate_suite_texts, m)?)?;

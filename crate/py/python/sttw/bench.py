@@ -11,6 +11,12 @@ Every loop draws actions with ``action_space.sample()`` (uniform over ±10 N m) 
 resets at every end; the terrain is ``training``. ``--td3`` adds SB3's TD3 on this
 env (ms per update, env steps per wall second); docs/python.md has how that is set
 against ``sttw train``.
+
+``--learner`` times learner updates instead (and only those): sttw-nn's native update
+of each learner (TD3, DDPG, SAC, DDQN) against PyTorch's update of the same networks
+(``sttw.torch_reference``, built from the native weights), at batch 250 on one thread,
+with the GFLOP/s of each against this thread's 250x676x128 matrix product rate in
+PyTorch, measured in the same run.
 """
 
 from __future__ import annotations
@@ -89,14 +95,71 @@ def bench_td3(total_steps: int, warmup_steps: int, update_batches: int, policy: 
                 torch_threads=torch.get_num_threads())
 
 
+def bench_learners(algos: list[str], cycles: int, warmup: int, batch: int = 250) -> dict:
+    """Median (and fastest) wall ms per update of sttw-nn's learner and of PyTorch's
+    twin on the same networks and mini-batch, one thread each, ``warmup`` untimed then
+    ``cycles`` timed cycles of one policy delay (TD3: a critics-only update and an
+    actor update); GFLOP per update counted from the layer shapes."""
+    import torch
+
+    from sttw import torch_reference as tr
+    from sttw._sttw import native_update_ms, reference_updates
+
+    torch.set_num_threads(1)
+    gemm = tr.gemm_gflops()
+    rows = []
+    for algo in algos:
+        # The same seed gives native_update_ms the same networks and batch.
+        doc = reference_updates(algo, seed=0, batch_size=batch, updates=0, fc4_scale=1.0)
+        native = native_update_ms(algo, batch_size=batch, cycles=cycles, warmup=warmup, seed=0)
+        learner = tr.from_reference(doc)
+        torch_ms, _ = tr.time_update_ms(learner, tr.Batch(doc["batch"], doc["noise"]), cycles, warmup)
+        flops = tr.update_flops(algo, doc["shape"], batch, actions=len(doc["params"].get("actions", [])) or 11,
+                                policy_delay=doc["params"]["policy_delay"])
+        nat, ref = float(np.median(native)), float(np.median(torch_ms))
+        rows.append(dict(algo=algo, gflop_per_update=flops / 1e9, native_ms=nat, native_min_ms=min(native),
+                         torch_ms=ref, torch_min_ms=min(torch_ms), ratio=ref / nat,
+                         native_gflops=flops / nat / 1e6, torch_gflops=flops / ref / 1e6))
+    return dict(batch=batch, cycles=cycles, warmup=warmup, torch=torch.__version__,
+                torch_threads=torch.get_num_threads(), gemm_250x676x128_gflops=gemm, learners=rows)
+
+
+def print_learners(out: dict) -> None:
+    g = out["gemm_250x676x128_gflops"]
+    print(f"# learner updates, batch {out['batch']}, one thread (PyTorch {out['torch']}, "
+          f"torch threads {out['torch_threads']}); median of {out['cycles']} cycles after {out['warmup']} warm-up; "
+          f"GEMM 250x676x128 in PyTorch: {g:.1f} GFLOP/s")
+    print("| learner | GFLOP/update | sttw-nn ms (min) | PyTorch ms (min) | PyTorch / sttw-nn | sttw-nn GFLOP/s (of GEMM) "
+          "| PyTorch GFLOP/s (of GEMM) |\n|---|---|---|---|---|---|---|")
+    for r in out["learners"]:
+        print(f"| {r['algo']} | {r['gflop_per_update']:.3f} | {r['native_ms']:.2f} ({r['native_min_ms']:.2f}) "
+              f"| {r['torch_ms']:.2f} ({r['torch_min_ms']:.2f}) | {r['ratio']:.2f} "
+              f"| {r['native_gflops']:.1f} ({r['native_gflops'] / g:.0%}) | {r['torch_gflops']:.1f} ({r['torch_gflops'] / g:.0%}) |")
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(prog="python -m sttw.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--seconds", type=float, default=3.0, help="per measurement (default 3)")
     p.add_argument("--td3", action="store_true", help="also time SB3's TD3 on this env")
     p.add_argument("--td3-steps", type=int, default=2000)
     p.add_argument("--td3-warmup", type=int, default=500)
+    p.add_argument("--learner", action="store_true",
+                   help="time learner updates only: sttw-nn's against PyTorch's, batch 250, one thread")
+    p.add_argument("--learners", default="td3,ddpg,sac,ddqn", help="with --learner: which (default all four)")
+    p.add_argument("--learner-cycles", type=int, default=20, help="with --learner: timed cycles (default 20)")
+    p.add_argument("--learner-warmup", type=int, default=2, help="with --learner: untimed cycles first (default 2)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args(argv)
+    if a.learner:
+        algos = [x for x in a.learners.split(",") if x]
+        out = bench_learners(algos, max(a.learner_cycles, 1), max(a.learner_warmup, 0))
+        out["machine"] = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+        if a.json:
+            print(json.dumps(out, indent=1))
+        else:
+            print(f"# {out['machine']}")
+            print_learners(out)
+        return
     out = dict(machine=f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
                steps=bench_env_steps(a.seconds))
     if a.td3:
