@@ -151,7 +151,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--json", action="store_true")
     a = p.parse_args(argv)
     if a.learner:
+        from sttw._sttw import LEARNERS
+
         algos = [x for x in a.learners.split(",") if x]
+        unknown = [x for x in algos if x not in LEARNERS]
+        if unknown or not algos:
+            p.error(f"--learners {a.learners!r}: a comma-separated list of {', '.join(LEARNERS)}")
         out = bench_learners(algos, max(a.learner_cycles, 1), max(a.learner_warmup, 0))
         out["machine"] = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
         if a.json:
