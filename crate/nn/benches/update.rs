@@ -2,8 +2,8 @@
 //! a critic-only update and an actor update, the policy delay of 2) and
 //! the GFLOP/s its matrix products and convolutions reach; then DDPG's,
 //! SAC's and DDQN's updates (this thread's CPU time).
-//! `cargo bench -p sttw-nn --bench update`; the PyTorch reference of the
-//! TD3 update is `python3 crate/nn/benches/td3_update_torch.py`.
+//! `cargo bench -p sttw-nn --bench update`; the same updates in PyTorch,
+//! in one run beside these, are `python -m sttw.bench --learner`.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -17,11 +17,10 @@
 //! of its own (the `gemm` crate takes its packing buffers from the
 //! allocator inside each product).
 //!
-//! Speed (benches/update.rs against benches/td3_update_torch.py, the same
-//! update op for op in PyTorch 2.13, one thread, batch 250, run one after
-//! the other on this 2-core machine while other builds ran; this thread's
-//! CPU time): 13.6–23.7 ms against 39–61 ms over nine pairs of runs, a
-//! ratio of 2.1–3.8, median 2.9. ≈ 0.73 GFLOP per update (products and
+//! Speed (`python -m sttw.bench --learner`: this update and the same one
+//! op for op in PyTorch 2.13, one thread, batch 250, in one run on this
+//! 2-core machine while two training runs shared it): 15.2 ms against
+//! 52.1 ms, 3.4× (docs/speed.md has the runs). ≈ 0.73 GFLOP per update (products and
 //! convolutions) at 31–54 GFLOP/s; the machine's single-core GEMM rate
 //! (PyTorch, 250×676×128) is ≈ 78–81 GFLOP/s. Half the time is in `gemm`'s
 //! micro-kernel; the convolution, the LRN and the grids' preparation take
@@ -190,8 +189,8 @@ impl Td3 {
     /// The gradients of eq. (4)'s two critic losses and of eq. (6)'s
     /// actor loss at the current weights, without a step: `[critic 1,
     /// critic 2, actor]`, each in its net's buffer layout. For checking
-    /// against another implementation (tests/td3_reference.py against
-    /// PyTorch's autograd).
+    /// against another implementation (PyTorch's autograd, in
+    /// crate/py/tests/test_learner_reference.py).
     pub fn gradients(&mut self, batch: &BatchRef, noise: &[f32]) -> [Vec<f32>; 3] {
         batch.check(self.work.batch);
         self.set_grids(batch);
