@@ -16,8 +16,11 @@ pub struct BenchArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Batches per figure (the median is reported).
-    #[arg(long, default_value_t = 15)]
+    /// Batches per figure (the median is reported), 1 to 1000: each batch
+    /// is one timing kept in memory, and 1000 batches of the slowest figure
+    /// (a learner update) already take minutes.
+    #[arg(long, default_value_t = 15,
+          value_parser = |s: &str| crate::files::count_in(s, 1, 1000, "batches").map(|n| n as usize))]
     pub batches: usize,
 }
 

@@ -28,14 +28,16 @@ pub struct EigenArgs {
     /// Parameter set.
     #[arg(long, value_enum, default_value = "benchmark")]
     pub bike: BikeChoice,
-    /// Forward speed, m/s.
-    #[arg(long, conflicts_with = "sweep")]
+    /// Forward speed, m/s: a finite number in [-100, 100] (the
+    /// linearised model's range; a bicycle, not a projectile).
+    #[arg(long, conflicts_with = "sweep", value_parser = speed_mps)]
     pub speed: Option<f64>,
     /// Speed sweep `from:to:step` in m/s, e.g. 0:10:0.1.
     #[arg(long)]
     pub sweep: Option<String>,
-    /// Draw the sweep (real and imaginary parts vs speed) to this PNG.
-    #[arg(long, requires = "sweep")]
+    /// Draw the sweep (real and imaginary parts vs speed) to this PNG (a
+    /// path ending in .png).
+    #[arg(long, requires = "sweep", value_parser = crate::files::png_path)]
     pub plot: Option<PathBuf>,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -107,6 +109,12 @@ fn print_critical(weave: Option<f64>, capsize: Option<f64>) {
 
 fn format_eigs(e: &[Eigenvalue; 4]) -> String {
     e.iter().map(|e| format!("{:+.6}{:+.6}i", e.re, e.im)).collect::<Vec<_>>().join("  ")
+}
+
+/// `--speed`: within ±[`MAX_LINEARISED_SPEED_MPS`](sttw_core::dynamics::linearize::MAX_LINEARISED_SPEED_MPS).
+fn speed_mps(text: &str) -> Result<f64, String> {
+    let max = sttw_core::dynamics::linearize::MAX_LINEARISED_SPEED_MPS;
+    crate::files::finite_in(text, -max, max, "m/s")
 }
 
 /// Parses `from:to:step` (m/s) into the list of speeds.

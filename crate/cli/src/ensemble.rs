@@ -3,7 +3,7 @@
 //! loading it in tract and comparing with the members run one by one.
 
 use anyhow::{bail, Context, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use sttw_core::control::OnnxActor;
 use sttw_train::net_spec::NetSpec;
 use sttw_train::onnx_export::ensemble_to_onnx;
@@ -45,14 +45,17 @@ pub fn max_ensemble_error_nm(ensemble: &[u8], members: &[Vec<u8>], n: usize) -> 
 }
 
 pub fn run(args: &EnsembleArgs) -> Result<()> {
+    let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
+    let inputs: Vec<(&str, &Path)> = args.members.iter().map(|m| ("member", m.as_path())).collect();
+    crate::files::check_distinct(&inputs, &[("--out", &args.out), ("--meta", &meta_path)])?;
     let mut bytes = Vec::new();
     let mut weights = Vec::new();
     let mut described = Vec::new();
     for m in &args.members {
-        let b = std::fs::read(m).with_context(|| format!("--members: reading {}", m.display()))?;
+        let b = crate::files::read_bounded(m, crate::files::MAX_POLICY_BYTES, "--members")?;
         weights.push(actor_from_onnx(&b, NetSpec::default()).with_context(|| format!("--members {}", m.display()))?);
         // What `sttw export` wrote beside it, if anything.
-        let meta = std::fs::read_to_string(m.with_extension("json"))
+        let meta = crate::files::read_text(&m.with_extension("json"), 16 * 1024 * 1024, "member metadata")
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
         described.push(serde_json::json!({"path": m.display().to_string(), "bytes": b.len(), "meta": meta}));
@@ -66,7 +69,7 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&args.out, &onnx).with_context(|| format!("writing {}", args.out.display()))?;
+    crate::files::write_bytes(&args.out, &onnx, "the ensemble")?;
     let meta = serde_json::json!({
         "model": args.out.file_name().map(|n| n.to_string_lossy().to_string()),
         "inputs": {"grid": [1, 1, 41, 41], "state": [1, 10]},
@@ -75,9 +78,7 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
         "members": described,
         "ensemble_max_error_nm": err,
     });
-    let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
-    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n")
-        .with_context(|| format!("writing {}", meta_path.display()))?;
+    crate::files::write_bytes(&meta_path, (serde_json::to_string_pretty(&meta)? + "\n").as_bytes(), "the metadata")?;
     println!(
         "wrote {} ({} members, {} bytes; tract matches the members' mean to {err:.1e} N m) and {}",
         args.out.display(),

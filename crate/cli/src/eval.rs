@@ -34,20 +34,25 @@ pub struct EvalArgs {
     /// (ryou, rrt, apf, pid).
     #[arg(long, default_value = "td3")]
     pub controller: String,
-    /// Threads for a suite (default: every core); results do not depend on it.
-    #[arg(long)]
+    /// Threads for a suite, 1 to 256 (default: every core); results do
+    /// not depend on it.
+    #[arg(long, value_parser = suite::threads)]
     pub threads: Option<usize>,
     #[arg(long, default_value = "none")]
     pub scenario: Scenario,
-    /// Runs per terrain (seeds S, S+1, …).
-    #[arg(long, default_value_t = 1)]
+    /// Runs per terrain (seeds S, S+1, …), 1 to 10000 (0 runs would
+    /// report nothing as a pass; 10000 seeds of a suite's 450 runways is
+    /// days of runs).
+    #[arg(long, default_value_t = 1, value_parser = suite::runs)]
     pub runs: u64,
+    /// The first run's seed (any u64 whose runs' seeds stay within u64).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Write one Fig. 8-style PNG per run here.
+    /// Write one Fig. 8-style PNG per run into this folder (created if
+    /// missing).
     #[arg(long)]
     pub plot_dir: Option<PathBuf>,
 }
@@ -69,7 +74,7 @@ pub fn run_warning_to(args: &EvalArgs, warnings: &mut impl std::io::Write) -> Re
     let bytes = super::files::read_policy(&args.policy)?;
     OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?;
     if let Some(d) = &args.plot_dir {
-        std::fs::create_dir_all(d)?;
+        super::files::create_output_dir(d, "--plot-dir")?;
     }
     let job = Evaluation {
         driver: Driver { controller: "td3", actor_onnx: Some(&bytes) },

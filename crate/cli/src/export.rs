@@ -40,6 +40,9 @@ pub struct ExportArgs {
 /// 1e-5 N m.)
 pub const EXPORT_TOLERANCE_NM: f32 = 1e-4;
 
+/// Largest `--eval-json` read, bytes (`sttw eval --json` writes a few KB).
+const MAX_EVAL_JSON_BYTES: u64 = 16 * 1024 * 1024;
+
 /// `n` random raw observations (grid, `s_B`): ±1 grids, `s_B` at up to
 /// 1.5× the scales (all grids are drawn first, then all states).
 pub fn random_inputs(n: usize, seed: u64) -> Vec<(Box<[f32; GRID_LEN]>, [f32; S_B_LEN])> {
@@ -86,6 +89,16 @@ fn resolve_checkpoint(path: &Path) -> Result<PathBuf> {
 }
 
 pub fn run(args: &ExportArgs) -> Result<()> {
+    let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
+    let eval_dest = args.out.with_extension("eval.json");
+    let mut outputs = vec![("--out", args.out.as_path()), ("--meta", meta_path.as_path())];
+    let mut inputs = vec![("checkpoint", args.checkpoint.as_path())];
+    if let Some(e) = &args.eval_json {
+        outputs.push(("the evaluation copy (--out with .eval.json)", eval_dest.as_path()));
+        inputs.push(("--eval-json", e.as_path()));
+    }
+    inputs.extend(args.average_with.iter().map(|p| ("--average-with checkpoint", p.as_path())));
+    crate::files::check_distinct(&inputs, &outputs)?;
     let ck = resolve_checkpoint(&args.checkpoint)?;
     let (state, learner, averaged) = if args.average_with.is_empty() {
         let (state, learner) = load_learner(&ck)?;
@@ -114,17 +127,18 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;
+    crate::files::write_bytes(&args.out, &bytes, "the actor")?;
     // The evaluation goes beside the model, not into its metadata.
     let evaluation_file = match &args.eval_json {
         Some(p) => {
-            let v = serde_json::from_str::<serde_json::Value>(
-                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-            )
+            let v = serde_json::from_str::<serde_json::Value>(&crate::files::read_text(
+                p,
+                MAX_EVAL_JSON_BYTES,
+                "--eval-json",
+            )?)
             .with_context(|| format!("reading {}", p.display()))?;
-            let dest = args.out.with_extension("eval.json");
-            std::fs::write(&dest, serde_json::to_string_pretty(&v)? + "\n")
-                .with_context(|| format!("writing {}", dest.display()))?;
+            let dest = &eval_dest;
+            crate::files::write_bytes(dest, (serde_json::to_string_pretty(&v)? + "\n").as_bytes(), "the evaluation")?;
             dest.file_name().map(|n| n.to_string_lossy().to_string())
         }
         None => None,
@@ -161,8 +175,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         "averaged_checkpoints": averaged,
         "evaluation_file": evaluation_file,
     });
-    let meta_path = args.meta.clone().unwrap_or_else(|| args.out.with_extension("json"));
-    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)? + "\n")?;
+    crate::files::write_bytes(&meta_path, (serde_json::to_string_pretty(&meta)? + "\n").as_bytes(), "the metadata")?;
     println!(
         "wrote {} ({} bytes; tract matches the learner to {err:.1e} N m) and {}",
         args.out.display(),

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 pub struct PlotSeriesArgs {
     /// The CSV: a header naming the columns `series`, `x` and `y`, one row per point.
     pub csv: PathBuf,
-    /// Output PNG (default: the CSV's path with `.png`).
-    #[arg(long)]
+    /// Output PNG, ending in .png (default: the CSV's path with `.png`).
+    #[arg(long, value_parser = crate::files::png_path)]
     pub out: Option<PathBuf>,
     #[arg(long, default_value = "")]
     pub title: String,
@@ -37,10 +37,12 @@ fn parse_hline(s: &str) -> Result<(f64, String)> {
 }
 
 pub fn run(args: &PlotSeriesArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&args.csv).with_context(|| format!("reading {}", args.csv.display()))?;
+    let out = args.out.clone().unwrap_or_else(|| args.csv.with_extension("png"));
+    crate::files::check_distinct(&[("CSV", &args.csv)], &[("--out", &out)])?;
+    // Bounded, regular files only: never /dev/zero or a FIFO.
+    let text = crate::files::read_text(&args.csv, crate::files::MAX_CSV_BYTES, "CSV")?;
     let series = parse_series_csv(&text).with_context(|| format!("{}", args.csv.display()))?;
     let hlines = args.hline.iter().map(|h| parse_hline(h)).collect::<Result<Vec<_>>>()?;
-    let out = args.out.clone().unwrap_or_else(|| args.csv.with_extension("png"));
     let chart = SeriesChart {
         title: &args.title,
         x_label: &args.x_label,

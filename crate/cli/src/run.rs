@@ -38,8 +38,8 @@ pub struct RunArgs {
     /// Write every step to this CSV.
     #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// Draw the Fig. 8 panels to this PNG.
-    #[arg(long)]
+    /// Draw the Fig. 8 panels to this PNG (a path ending in .png).
+    #[arg(long, value_parser = crate::files::png_path)]
     pub plot: Option<PathBuf>,
 }
 
@@ -66,6 +66,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 /// [`run`], writing the terrain's height-step warnings
 /// (`warning: <file>: …`) to `warnings`.
 pub fn run_warning_to(args: &RunArgs, warnings: &mut impl Write) -> Result<()> {
+    check_outputs(args)?;
     let terrain = load_terrain(&args.terrain)?;
     let name = terrain.name().to_string();
     let params = EnvParams { reward: args.reward, ..Default::default() };
@@ -120,6 +121,19 @@ pub fn run_warning_to(args: &RunArgs, warnings: &mut impl Write) -> Result<()> {
     Ok(())
 }
 
+/// Refuses, before anything runs, an output that is an input (the terrain
+/// file, the actor) or the other output.
+fn check_outputs(args: &RunArgs) -> Result<()> {
+    let terrain = Path::new(&args.terrain);
+    let mut inputs = vec![("terrain file", terrain)];
+    inputs.extend(args.policy.as_deref().map(|p| ("actor", p)));
+    let outputs: Vec<(&str, &Path)> = [("--trace", &args.trace), ("--plot", &args.plot)]
+        .into_iter()
+        .filter_map(|(f, p)| p.as_deref().map(|p| (f, p)))
+        .collect();
+    crate::files::check_distinct(&inputs, &outputs)
+}
+
 /// `--k-rid`: a gain a PID can have (finite, positive, at most
 /// [`MAX_K_RID_DEG_PER_M`]), not NaN or infinity.
 pub fn k_rid_deg_per_m(text: &str) -> Result<f64, String> {
@@ -150,7 +164,14 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
         // The registry's one message, with the flag that gives the actor.
         ControllerError::NoActor => anyhow::Error::new(e)
             .context("--controller td3: give the actor with --policy FILE.onnx (e.g. models/td3_actor.onnx)"),
-        e => e.into(),
+        // The actor's error once: `ControllerError::Actor` both prints its
+        // source and returns it as the source, so a chain (`{:#}`) of it
+        // would say the message twice.
+        ControllerError::Actor(a) => {
+            let p = args.policy.as_deref().unwrap_or(Path::new("")).display();
+            anyhow::anyhow!("--policy {p}: not an actor: {a}")
+        }
+        e => anyhow::anyhow!("{e}"),
     })?;
     if let Some(Err(e)) = built.plan.as_ref().map(|p| &p.result) {
         eprintln!(
@@ -164,8 +185,9 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
 
 /// Writes the trace as CSV (a header of the field names, one row a step).
 pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
-    let write = || -> std::io::Result<()> {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    // Through a temporary file: a failed write leaves `path` as it was, and
+    // every I/O error names the file (`--trace /dev/full`: "No space left").
+    crate::files::write_with(path, "the trace", |f| {
         writeln!(
             f,
             "t_s,x_m,y_m,front_x_m,front_y_m,heading_rad,speed_mps,steer_rad,roll_rad,yaw_rad,steer_torque_nm,reward"
@@ -188,10 +210,8 @@ pub fn write_trace(path: &Path, rows: &[TraceRow]) -> Result<()> {
                 r.reward
             )?;
         }
-        f.flush()
-    };
-    // Every I/O error names the file (`--trace /dev/full`: "No space left").
-    write().with_context(|| format!("writing the trace {}", path.display()))
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -25,8 +25,8 @@ pub struct SelectArgs {
     /// split is refused: it never chooses anything.
     #[arg(long)]
     pub suite: Option<PathBuf>,
-    /// Threads for the evaluations (default: every core).
-    #[arg(long)]
+    /// Threads for the evaluations, 1 to 256 (default: every core).
+    #[arg(long, value_parser = suite::threads)]
     pub threads: Option<usize>,
     /// Print the selection as JSON.
     #[arg(long)]
@@ -193,9 +193,8 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     let chosen = chosen.unwrap_or(0);
     let (pick, bytes) = &candidates[chosen];
     let meta_path = args.run.join(ACTORS_DIR).join(format!("actor-{:06}.json", pick.episode));
-    let at: SnapshotMeta = serde_json::from_str(
-        &std::fs::read_to_string(&meta_path).with_context(|| format!("reading {}", meta_path.display()))?,
-    )?;
+    let at: SnapshotMeta =
+        serde_json::from_str(&crate::files::read_text(&meta_path, MAX_META_BYTES, "snapshot metadata")?)?;
     let selection = Selection {
         run: args.run.display().to_string(),
         rule,
@@ -205,8 +204,9 @@ pub fn run(args: &SelectArgs) -> Result<()> {
         gate_passed,
         at,
     };
-    std::fs::write(args.run.join("selection.json"), serde_json::to_string_pretty(&selection)? + "\n")?;
-    std::fs::write(args.run.join("selected.onnx"), bytes)?;
+    let json = serde_json::to_string_pretty(&selection)? + "\n";
+    crate::files::write_bytes(&args.run.join("selection.json"), json.as_bytes(), "the selection")?;
+    crate::files::write_bytes(&args.run.join("selected.onnx"), bytes, "the selected actor")?;
     write_selected_meta(&args.run, &cfg, &selection)?;
     if args.json {
         println!("{}", serde_json::to_string(&selection)?);
@@ -230,6 +230,9 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     Ok(())
 }
 
+/// Largest snapshot metadata read, bytes (a snapshot's JSON is under 1 KB).
+const MAX_META_BYTES: u64 = 1024 * 1024;
+
 /// The file `--curve` writes in the run directory.
 pub const CURVE_FILE: &str = "validation_curve.csv";
 
@@ -239,7 +242,7 @@ fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
     let header = "episode,wall_time_s,total_steps,passed,total";
     // Scores already in the file (the same split: the total must match).
     let mut known = std::collections::BTreeMap::new();
-    if let Ok(text) = std::fs::read_to_string(&path) {
+    if let Ok(text) = crate::files::read_text(&path, crate::files::MAX_CSV_BYTES, "CSV") {
         for line in text.lines().skip(1) {
             let f: Vec<&str> = line.split(',').collect();
             if let (Some(Ok(ep)), Some(Ok(total))) =
@@ -257,10 +260,11 @@ fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
         let line = match known.get(&ep) {
             Some(l) => l.clone(),
             None => {
-                let meta: SnapshotMeta = serde_json::from_str(
-                    &std::fs::read_to_string(snap.with_extension("json"))
-                        .with_context(|| format!("reading {}", snap.with_extension("json").display()))?,
-                )?;
+                let meta: SnapshotMeta = serde_json::from_str(&crate::files::read_text(
+                    &snap.with_extension("json"),
+                    MAX_META_BYTES,
+                    "snapshot metadata",
+                )?)?;
                 let p = passes(validation, &crate::files::read_policy(&snap)?, threads)?;
                 eprintln!("  episode {ep}: {p}/{}", validation.terrains.len());
                 format!("{ep},{:.1},{},{p},{}", meta.wall_time_s, meta.total_steps, validation.terrains.len())
@@ -268,7 +272,7 @@ fn write_curve(args: &SelectArgs, validation: &Suite) -> Result<()> {
         };
         lines.push(line);
     }
-    std::fs::write(&path, lines.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))?;
+    crate::files::write_bytes(&path, (lines.join("\n") + "\n").as_bytes(), "the validation curve")?;
     println!("{} snapshots scored -> {}", lines.len() - 1, path.display());
     Ok(())
 }
@@ -293,7 +297,8 @@ fn write_selected_meta(run: &Path, cfg: &TrainConfig, s: &Selection) -> Result<(
         "averaged_snapshots": pick.snapshots,
         "selection_file": "selection.json",
     });
-    std::fs::write(run.join("selected.json"), serde_json::to_string_pretty(&meta)? + "\n")?;
+    let json = serde_json::to_string_pretty(&meta)? + "\n";
+    crate::files::write_bytes(&run.join("selected.json"), json.as_bytes(), "the selected actor's metadata")?;
     Ok(())
 }
 

@@ -54,11 +54,14 @@ struct Arm {
 pub struct StudyArgs {
     #[arg(long, value_enum)]
     pub name: StudyName,
-    /// Episodes per run (the paper trained ~3000; say so when fewer).
-    #[arg(long, default_value_t = 400)]
+    /// Episodes per run, 1 to 500000 (the paper trained ~3000; say so when
+    /// fewer; at the top a run's episodes.csv is still under the 64 MiB the
+    /// report reads).
+    #[arg(long, default_value_t = 400, value_parser = episodes)]
     pub episodes: u64,
-    /// Seeds per arm (0, 1, …).
-    #[arg(long, default_value_t = 3)]
+    /// Seeds per arm (0, 1, …), 1 to 100 (a grid of arms × seeds runs, each
+    /// trained one after another).
+    #[arg(long, default_value_t = 3, value_parser = seeds)]
     pub seeds: u64,
     /// Study directory (one run per configuration and seed:
     /// OUT/ALGO-REWARD-gGAMMA/seed-S; studies may share it).
@@ -79,9 +82,20 @@ pub struct StudyArgs {
     /// Replace a key in every arm's config (`section.key=value`, repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Moving-average window of the figures (the paper's 30).
-    #[arg(long, default_value_t = 30)]
+    /// Moving-average window of the figures, 1 to 100000 episodes (the
+    /// paper's 30).
+    #[arg(long, default_value_t = 30, value_parser = crate::plot_training::window)]
     pub window: usize,
+}
+
+/// `--episodes`: 1 to 500 000.
+fn episodes(text: &str) -> Result<u64, String> {
+    crate::files::count_in(text, 1, 500_000, "episodes")
+}
+
+/// `--seeds`: 1 to 100.
+fn seeds(text: &str) -> Result<u64, String> {
+    crate::files::count_in(text, 1, 100, "seeds")
 }
 
 /// A run's directory, named by its configuration rather than its arm, so
@@ -153,7 +167,11 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
         "name": args.name.as_str(), "episodes": args.episodes, "seeds": args.seeds, "arms": arms,
         "configs": configs.iter().map(|(p, c)| serde_json::json!({"file": p.display().to_string(), "config": c})).collect::<Vec<_>>(),
     });
-    std::fs::write(study_file(args), serde_json::to_string_pretty(&record)?)?;
+    crate::files::write_bytes(
+        &study_file(args),
+        serde_json::to_string_pretty(&record)?.as_bytes(),
+        "the study record",
+    )?;
     let total = arms.len() as u64 * args.seeds;
     let mut k = 0;
     for seed in 0..args.seeds {
@@ -210,7 +228,7 @@ fn read_run(dir: &Path, window: usize) -> Result<Option<RunCurves>> {
     if cols[0].is_empty() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&path)?;
+    let text = crate::files::read_text(&path, crate::files::MAX_CSV_BYTES, "CSV")?;
     let term_col = text.lines().next().unwrap_or_default().split(',').position(|h| h == "termination").unwrap_or(4);
     let first_pass = text.lines().skip(1).find_map(|l| {
         let f: Vec<&str> = l.split(',').collect();
@@ -259,8 +277,8 @@ fn band(series: &[&Vec<f64>]) -> Vec<(f64, f64, f64)> {
 
 fn report(args: &StudyArgs) -> Result<()> {
     let file = study_file(args);
-    let text = std::fs::read_to_string(&file)
-        .map_err(|e| anyhow::anyhow!("{}: {e} (a study is reported from what its training wrote)", file.display()))?;
+    let text = crate::files::read_text(&file, 16 * 1024 * 1024, "study record")
+        .map_err(|e| anyhow::anyhow!("{e:#} (a study is reported from what its training wrote)"))?;
     #[derive(serde::Deserialize)]
     struct Record {
         arms: Vec<Arm>,
@@ -347,8 +365,8 @@ fn report(args: &StudyArgs) -> Result<()> {
             r.wall_time_s_mean
         );
     }
-    std::fs::write(out_dir.join(format!("{name}.csv")), csv)?;
-    std::fs::write(out_dir.join(format!("{name}.md")), &md)?;
+    crate::files::write_bytes(&out_dir.join(format!("{name}.csv")), csv.as_bytes(), "the study table")?;
+    crate::files::write_bytes(&out_dir.join(format!("{name}.md")), md.as_bytes(), "the study table")?;
     print!("{md}");
     println!("wrote {} and {}", png.display(), out_dir.join(format!("{name}.csv")).display());
     Ok(())
@@ -368,8 +386,17 @@ type Band = Vec<(f64, f64, f64)>;
 
 fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<()> {
     crate::plot::ensure_font();
+    crate::plot::write_png(out, (1000, 820), |root| draw_on(&root, out, args, bands))
+}
+
+/// The two panels on `root`, presented; errors name `out`.
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    out: &Path,
+    args: &StudyArgs,
+    bands: &[(String, Band, Band)],
+) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", out.display());
-    let root = crate::plot::bitmap(out, (1000, 820))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(410);
     let w = args.window;
@@ -379,9 +406,10 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
     for (panel, area) in [&top, &bottom].into_iter().enumerate() {
         let pick = |b: &(String, Band, Band)| if panel == 0 { b.1.clone() } else { b.2.clone() };
         let all: Vec<(f64, f64, f64)> = bands.iter().flat_map(pick).collect();
-        let lo = all.iter().map(|v| v.1).fold(f64::INFINITY, f64::min).min(0.0);
-        let hi = all.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
-        let pad = ((hi - lo) * 0.05).max(0.5);
+        let (lo, hi) =
+            crate::plot::finite_extent(all.iter().flat_map(|v| [v.1, v.2]).chain([0.0])).unwrap_or((0.0, 0.0));
+        let y_range = crate::plot::axis_range(lo, hi, 0.05, 0.5);
+        let y = |v: f64| crate::plot::clamp_to(v, y_range);
         let caption = if panel == 0 {
             format!(
                 "{} (a): average reward of the last {w} episodes ({} study, mean and min–max over {seeds} seeds)",
@@ -396,7 +424,7 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(55)
-            .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
+            .build_cartesian_2d(0.0..x_max, y_range.0..y_range.1)
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
@@ -408,12 +436,12 @@ fn draw(out: &Path, args: &StudyArgs, bands: &[(String, Band, Band)]) -> Result<
         for (i, b) in bands.iter().enumerate() {
             let c = colours[i % colours.len()];
             let ys = pick(b);
-            let mut poly: Vec<(f64, f64)> = ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.2)).collect();
-            poly.extend(ys.iter().enumerate().rev().map(|(k, v)| ((k + 1) as f64, v.1)));
+            let mut poly: Vec<(f64, f64)> = ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, y(v.2))).collect();
+            poly.extend(ys.iter().enumerate().rev().map(|(k, v)| ((k + 1) as f64, y(v.1))));
             chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.15).filled()))).map_err(|e| err(&e))?;
             chart
                 .draw_series(LineSeries::new(
-                    ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, v.0)),
+                    ys.iter().enumerate().map(|(k, v)| ((k + 1) as f64, y(v.0))),
                     c.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?

@@ -46,10 +46,14 @@ pub fn load_suite(dir: &Path) -> Result<Suite> {
         format!("--suite {}: a split directory holds {INDEX_FILE} (sttw suite build)", dir.display())
     })?;
     let text = std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", index_path.display()))?;
+    // A UTF-8 byte-order mark is not part of the JSON (terrain files take one too).
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let index = parse_index(text, &index_path.display().to_string())?;
+    let folder = std::fs::canonicalize(dir).with_context(|| format!("--suite {}", dir.display()))?;
     let mut terrains = Vec::with_capacity(index.runways.len());
     for (i, r) in index.runways.iter().enumerate() {
         let path = dir.join(&r.file);
+        inside(&folder, &path).with_context(|| format!("{}: runway {i}", index_path.display()))?;
         let bytes = read_bounded(&path, MAX_RUNWAY_BYTES, "runway file")
             .with_context(|| format!("{}: runway {i}", index_path.display()))?;
         let text = std::str::from_utf8(&bytes).with_context(|| format!("{}: not UTF-8 text", path.display()))?;
@@ -58,13 +62,29 @@ pub fn load_suite(dir: &Path) -> Result<Suite> {
     Ok(Suite { index, terrains })
 }
 
+/// Refuses a runway file that is not a regular file in the split's folder
+/// `folder` (canonical): a link out of it (to `/etc/…`, another suite, a
+/// device) is never followed.
+fn inside(folder: &Path, path: &Path) -> Result<()> {
+    let real = std::fs::canonicalize(path).with_context(|| format!("runway file {}", path.display()))?;
+    if real.parent() != Some(folder) {
+        bail!(
+            "runway file {}: a link to {}, outside the split's folder {}; a suite reads only its own files",
+            path.display(),
+            real.display(),
+            folder.display()
+        );
+    }
+    Ok(())
+}
+
 /// The terrains of `suite` with their file names and difficulties.
 pub fn entries(suite: &Suite) -> Vec<(String, Option<f64>, &Terrain)> {
     suite.index.runways.iter().zip(&suite.terrains).map(|(r, t)| (r.file.clone(), r.difficulty(), t)).collect()
 }
 
 /// Runs `driver` on every terrain of `terrains` under `scenario`, `runs`
-/// seeded runs each (seeds `seed` … `seed + runs − 1`; 0 runs is one), on
+/// seeded runs each (seeds `seed` … `seed + runs − 1`; at least one), on
 /// `threads` threads: [`sttw_core::eval::evaluate`] with the flags' names
 /// in its errors. Results come in runway order, whatever the thread count.
 pub fn evaluate(
@@ -80,9 +100,13 @@ pub fn evaluate(
     evaluate_runs(&list, &job, threads).map_err(|e| named(e, |i| terrains.get(i).map(|(f, _, _)| f.clone())))
 }
 
-/// `--seed S --runs N` as the core's seeds (`--runs 0` is one run).
+/// `--seed S --runs N` as the core's seeds (`--runs 0` is refused: the
+/// flag's parser already refuses it).
 pub fn seeds(seed: u64, runs: u64) -> Result<Seeds> {
-    Seeds::new(seed, runs.max(1)).map_err(|e| match e {
+    if runs == 0 {
+        bail!("--runs 0: at least one run per runway (1 to {MAX_RUNS})");
+    }
+    Seeds::new(seed, runs).map_err(|e| match e {
         sttw_core::eval::EvalError::SeedsOverflow { .. } => {
             anyhow::anyhow!("--seed {seed} with --runs {runs}: the seeds would pass {} (u64's largest)", u64::MAX)
         }
@@ -118,17 +142,45 @@ pub enum SuiteCommand {
 
 #[derive(Debug, clap::Args)]
 pub struct BuildArgs {
+    /// The suite's folder (a split per subfolder).
     #[arg(long, default_value = "suites")]
     pub out: PathBuf,
-    /// Generated runways in the validation split (an equal share per difficulty).
-    #[arg(long, default_value_t = 150)]
+    /// Generated runways in the validation split (an equal share per
+    /// difficulty), 1 to 10000: a split of none is one `eval --suite`
+    /// refuses, and each runway is four baseline episodes to build.
+    #[arg(long, default_value_t = 150, value_parser = split_size)]
     pub validation: usize,
-    /// Generated runways in the test split.
-    #[arg(long, default_value_t = 300)]
+    /// Generated runways in the test split, 1 to 10000 (as --validation).
+    #[arg(long, default_value_t = 300, value_parser = split_size)]
     pub test: usize,
-    /// Threads for the baselines' runs (default: every core).
-    #[arg(long)]
+    /// Threads for the baselines' runs, 1 to 256 (default: every core).
+    #[arg(long, value_parser = threads)]
     pub threads: Option<usize>,
+}
+
+/// Most runways of a generated split (`suite build --validation/--test`).
+pub const MAX_SPLIT_RUNWAYS: usize = 10_000;
+
+/// Most `--threads` (eval, select, suite build): past the cores it gains
+/// nothing, and each thread holds an environment.
+pub const MAX_THREADS: usize = 256;
+
+/// Most `--runs` of `sttw eval`.
+pub const MAX_RUNS: u64 = 10_000;
+
+/// `--validation`/`--test`: 1 to [`MAX_SPLIT_RUNWAYS`] runways.
+pub fn split_size(text: &str) -> Result<usize, String> {
+    crate::files::count_in(text, 1, MAX_SPLIT_RUNWAYS as u64, "runways").map(|n| n as usize)
+}
+
+/// `--runs`: 1 to [`MAX_RUNS`].
+pub fn runs(text: &str) -> Result<u64, String> {
+    crate::files::count_in(text, 1, MAX_RUNS, "runs per runway")
+}
+
+/// `--threads`: 1 to [`MAX_THREADS`].
+pub fn threads(text: &str) -> Result<usize, String> {
+    crate::files::count_in(text, 1, MAX_THREADS as u64, "threads").map(|n| n as usize)
 }
 
 pub fn run(c: &SuiteCommand) -> Result<()> {
@@ -172,7 +224,7 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
     }
     for (split, purpose, runways) in splits {
         let dir = a.out.join(split);
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        crate::files::create_output_dir(&dir, "--out")?;
         let list: Vec<&Terrain> = runways.iter().map(|(_, _, t)| t).collect();
         let mut passes: Vec<BTreeMap<String, bool>> = vec![BTreeMap::new(); runways.len()];
         for b in BASELINES {
@@ -195,12 +247,13 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
             runways: Vec::new(),
         };
         for ((file, source, terrain), baselines) in runways.into_iter().zip(passes) {
-            std::fs::write(dir.join(&file), terrain.to_json() + "\n")
-                .with_context(|| format!("writing {}", dir.join(&file).display()))?;
+            crate::files::write_bytes(&dir.join(&file), (terrain.to_json() + "\n").as_bytes(), "the runway")?;
             index.runways.push(SuiteRunway { file, source, baselines });
         }
         let any = index.runways.iter().filter(|r| r.planner_passes()).count();
-        std::fs::write(dir.join(INDEX_FILE), serde_json::to_string_pretty(&index)? + "\n")?;
+        // The index last: a split without one is no split (and is rebuilt).
+        let json = serde_json::to_string_pretty(&index)? + "\n";
+        crate::files::write_bytes(&dir.join(INDEX_FILE), json.as_bytes(), "the suite index")?;
         println!("{split}: {} runways in {} ({any} passed by some planner)", index.runways.len(), dir.display());
     }
     Ok(())
@@ -243,8 +296,9 @@ mod tests {
         let ryou = Driver { controller: "ryou", actor_onnx: None };
         let e = evaluate(&list, &ryou, Scenario::None, 2, u64::MAX, 1).unwrap_err().to_string();
         assert!(e.starts_with("--seed 18446744073709551615 with --runs 2: the seeds would pass"), "{e}");
-        // `--runs 0` is one run, as the flag's help has it.
-        assert_eq!(evaluate(&list, &ryou, Scenario::None, 0, 3, 1).unwrap().len(), 2);
+        // `--runs 0` is refused, not one run that reports "passed 1 of 1".
+        let e = evaluate(&list, &ryou, Scenario::None, 0, 3, 1).unwrap_err().to_string();
+        assert!(e.contains("--runs 0: at least one run"), "{e}");
     }
 
     #[test]

@@ -32,7 +32,8 @@ pub struct Table2Args {
     /// Print the rows as one JSON object (and write table2.json into --plot-dir).
     #[arg(long)]
     pub json: bool,
-    /// Write one Fig. 15-style map per terrain (plans and trajectories) here.
+    /// Write one Fig. 15-style map per terrain (plans and trajectories)
+    /// into this folder (created if missing).
     #[arg(long)]
     pub plot_dir: Option<PathBuf>,
     /// Also try a grid of K_rid per method and terrain and report the best.
@@ -41,11 +42,13 @@ pub struct Table2Args {
     /// The TD3 actor; its row is skipped if the file is missing.
     #[arg(long, default_value = "models/td3_actor.onnx")]
     pub policy: PathBuf,
-    /// RRT* seed.
+    /// RRT* seed (any u64).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Pure-pursuit look-ahead of the baselines, m.
-    #[arg(long, default_value_t = sttw_core::planning::BASELINE_LOOKAHEAD_M)]
+    /// Pure-pursuit look-ahead of the baselines, m: a finite number in
+    /// [0.1, 100] (the look-ahead point must lie ahead of the bike, and no
+    /// further than a runway's length; the default is 7 m).
+    #[arg(long, default_value_t = sttw_core::planning::BASELINE_LOOKAHEAD_M, value_parser = lookahead_m)]
     pub lookahead_m: f64,
     /// Comma-separated terrains (built-in names or files).
     #[arg(long, value_delimiter = ',', default_values_t = TABLE2_TERRAINS.map(String::from))]
@@ -97,6 +100,17 @@ fn env_for(terrain: &Terrain) -> Result<Env> {
     Env::new(terrain.clone(), params, Scenario::None).with_context(|| format!("environment on {}", terrain.name()))
 }
 
+/// `--lookahead-m`: [`MIN_LOOKAHEAD_M`] to [`MAX_LOOKAHEAD_M`].
+fn lookahead_m(text: &str) -> Result<f64, String> {
+    crate::files::finite_in(text, MIN_LOOKAHEAD_M, MAX_LOOKAHEAD_M, "m")
+}
+
+/// Shortest pure-pursuit look-ahead, m: a point ahead of the bike (0 or
+/// less would steer at the bike itself).
+pub const MIN_LOOKAHEAD_M: f64 = 0.1;
+/// Longest look-ahead, m: past a runway's length every target is its end.
+pub const MAX_LOOKAHEAD_M: f64 = 100.0;
+
 fn drive(env: &mut Env, plan: &BaselinePlan, k_rid: f64, lookahead_m: f64, keep: bool) -> Result<EpisodeOutcome> {
     let mut c = baseline_controller(plan, k_rid, PurePursuitParams { lookahead_m });
     Ok(run_episode(env, &mut c, 0, keep)?)
@@ -110,14 +124,14 @@ pub fn run(args: &Table2Args) -> Result<()> {
     };
     let mut notes = Vec::new();
     let mut actor = if args.policy.exists() {
-        let bytes = std::fs::read(&args.policy).with_context(|| format!("reading {}", args.policy.display()))?;
+        let bytes = crate::files::read_policy(&args.policy)?;
         Some(OnnxActor::from_bytes(&bytes).with_context(|| format!("loading {}", args.policy.display()))?)
     } else {
         notes.push(format!("TD3 rows skipped: {} does not exist", args.policy.display()));
         None
     };
     if let Some(d) = &args.plot_dir {
-        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        crate::files::create_output_dir(d, "--plot-dir")?;
     }
     let (mut rows, mut sweep) = (Vec::new(), Vec::new());
     for name in &args.terrain {
@@ -203,7 +217,7 @@ pub fn run(args: &Table2Args) -> Result<()> {
         }
         if let Some(d) = &args.plot_dir {
             let path = d.join(format!("{}.png", terrain.file_stem()));
-            draw_terrain_map(&terrain, &path, &overlay).with_context(|| format!("drawing {}", path.display()))?;
+            draw_terrain_map(&terrain, &path, &overlay)?;
         }
     }
     let report = Report { rows, sweep, notes };
@@ -211,7 +225,7 @@ pub fn run(args: &Table2Args) -> Result<()> {
         let text = serde_json::to_string_pretty(&report)?;
         if let Some(d) = &args.plot_dir {
             let path = d.join("table2.json");
-            std::fs::write(&path, format!("{text}\n")).with_context(|| format!("writing {}", path.display()))?;
+            crate::files::write_bytes(&path, format!("{text}\n").as_bytes(), "the table")?;
         }
         println!("{text}");
     } else {

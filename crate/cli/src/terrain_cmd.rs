@@ -1,9 +1,10 @@
 //! `sttw terrain show|gen|list`: look at terrains, make new ones.
 
 use super::terrain_arg::load_terrain;
+use crate::files::{check_distinct, write_bytes};
 use crate::plot::terrain_map::draw_terrain_map;
-use anyhow::{bail, Context, Result};
-use std::path::PathBuf;
+use anyhow::{bail, Result};
+use std::path::{Path, PathBuf};
 use sttw_core::terrain::{generate, BUILTIN_NAMES};
 
 #[derive(Debug, clap::Subcommand)]
@@ -12,8 +13,8 @@ pub enum TerrainCommand {
     Show {
         /// Built-in name or terrain JSON file.
         terrain: String,
-        /// Write the map to this PNG.
-        #[arg(long)]
+        /// Write the map to this PNG (a path ending in .png).
+        #[arg(long, value_parser = crate::files::png_path)]
         png: Option<PathBuf>,
         /// Print the terrain as JSON (the format `--terrain FILE` reads).
         #[arg(long)]
@@ -21,25 +22,35 @@ pub enum TerrainCommand {
     },
     /// Generate a random runway of the paper's kinds (deterministic per seed).
     Gen {
+        /// The generator's seed (any u64: each gives its own runway).
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// 0 (easy: wide roads, gentle offsets) … 1 (hard: narrow, gates, occluders).
-        #[arg(long, default_value_t = 0.5)]
+        /// 0 (easy: wide roads, gentle offsets) … 1 (hard: narrow, gates,
+        /// occluders): a finite number in [0, 1], the generator's scale.
+        #[arg(long, default_value_t = 0.5, value_parser = difficulty)]
         difficulty: f64,
         /// Write the JSON here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Also draw its map to this PNG.
-        #[arg(long)]
+        /// Also draw its map to this PNG (a path ending in .png).
+        #[arg(long, value_parser = crate::files::png_path)]
         png: Option<PathBuf>,
     },
     /// List the built-in terrains.
     List,
 }
 
+/// `--difficulty`: the generator's scale, [0, 1].
+fn difficulty(text: &str) -> Result<f64, String> {
+    crate::files::finite_in(text, 0.0, 1.0, "(0 easy, 1 hard)")
+}
+
 pub fn run(cmd: &TerrainCommand) -> Result<()> {
     match cmd {
         TerrainCommand::Show { terrain, png, json } => {
+            if let Some(p) = png {
+                check_distinct(&[("terrain file", Path::new(terrain))], &[("--png", p)])?;
+            }
             let t = load_terrain(terrain)?;
             if *json {
                 println!("{}", t.to_json());
@@ -70,10 +81,13 @@ pub fn run(cmd: &TerrainCommand) -> Result<()> {
             if !(0.0..=1.0).contains(difficulty) {
                 bail!("--difficulty must lie in [0, 1], got {difficulty}");
             }
+            if let (Some(o), Some(p)) = (out, png) {
+                check_distinct(&[], &[("--out", o), ("--png", p)])?;
+            }
             let t = generate(*seed, *difficulty);
             match out {
                 Some(p) => {
-                    std::fs::write(p, t.to_json()).with_context(|| format!("writing {}", p.display()))?;
+                    write_bytes(p, t.to_json().as_bytes(), "the terrain")?;
                     println!("terrain written to {}", p.display());
                 }
                 None => println!("{}", t.to_json()),

@@ -14,8 +14,18 @@ type Panel = (&'static str, &'static str, fn(&TraceRow) -> f64);
 /// Draws the episode `trace` on `terrain` to a PNG at `path`.
 pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &Path) -> Result<(), PlotError> {
     ensure_font();
+    super::write_png(path, (1200, 1100), |root| draw_on(&root, terrain, trace, title, path))
+}
+
+/// The panels on `root`, presented; errors name `path`.
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    terrain: &Terrain,
+    trace: &[TraceRow],
+    title: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
     let err = |e: &dyn std::fmt::Display| PlotError::draw(path, e);
-    let root = super::bitmap(path, (1200, 1100))?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (top, bottom) = root.split_vertically(380);
     let overlay =
@@ -29,12 +39,19 @@ pub fn draw_episode(terrain: &Terrain, trace: &[TraceRow], title: &str, path: &P
         ("(d) yaw angle", "yaw [deg]", |r| r.yaw_rad.to_degrees()),
         ("(e) steering torque", "torque [N m]", |r| r.steer_torque_nm),
     ];
-    let t_max = trace.last().map(|r| r.t_s).unwrap_or(1.0).max(0.04);
+    let t_max = trace.last().map(|r| r.t_s).filter(|t| t.is_finite()).unwrap_or(1.0).clamp(0.04, super::AXIS_LIMIT);
     for (area, (caption, unit, f)) in panels.iter().zip(series) {
-        let values: Vec<(f64, f64)> = trace.iter().map(|r| (r.t_s, f(r))).collect();
-        let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v.1), b.max(v.1)));
-        let pad = ((hi - lo) * 0.1).max(0.5);
-        let (lo, hi) = if lo.is_finite() { (lo - pad, hi + pad) } else { (-1.0, 1.0) };
+        // A value that is not finite (a diverged run) is left out; the
+        // axis holds any finite one.
+        let (lo, hi) = super::finite_extent(trace.iter().map(f)).unwrap_or((0.0, 0.0));
+        let range = super::axis_range(lo, hi, 0.1, 0.5);
+        let values: Vec<(f64, f64)> = trace
+            .iter()
+            .map(|r| (r.t_s, f(r)))
+            .filter(|(t, v)| t.is_finite() && v.is_finite())
+            .map(|(t, v)| (t, super::clamp_to(v, range)))
+            .collect();
+        let (lo, hi) = range;
         let mut chart = ChartBuilder::on(area)
             .caption(caption, ("sans-serif", 16))
             .margin(8)

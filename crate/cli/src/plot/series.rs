@@ -105,6 +105,7 @@ impl LegendCorner {
 /// Tick labels with as many decimals as the axis span needs (none for
 /// counts over tens, so "240" and not "240.0").
 fn tick_label(span: f64) -> impl Fn(&f64) -> String {
+    let scientific = !(1e-3..1e7).contains(&span);
     let decimals = if span >= 20.0 {
         0
     } else if span >= 2.0 {
@@ -112,7 +113,7 @@ fn tick_label(span: f64) -> impl Fn(&f64) -> String {
     } else {
         2
     };
-    move |v: &f64| format!("{v:.decimals$}")
+    move |v: &f64| if scientific { format!("{v:.2e}") } else { format!("{v:.decimals$}") }
 }
 
 /// Distinct colours for up to a dozen lines (then they repeat).
@@ -133,8 +134,7 @@ const PALETTE: [RGBColor; 12] = [
 
 /// Draws `series` as lines with markers to the PNG `path`.
 pub fn draw_series(series: &[Series], chart: &SeriesChart, path: &Path) -> Result<(), PlotError> {
-    let root = super::bitmap(path, size_of(chart))?.into_drawing_area();
-    draw_on(&root, series, chart).map_err(|e| PlotError::draw(path, e))
+    super::write_png(path, size_of(chart), |root| draw_on(&root, series, chart).map_err(|e| PlotError::draw(path, e)))
 }
 
 fn size_of(chart: &SeriesChart) -> (u32, u32) {
@@ -154,16 +154,17 @@ fn draw_on<DB: DrawingBackend>(
     super::ensure_font();
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let pts = || series.iter().flat_map(|s| s.points.iter().copied());
-    let (mut x0, mut x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| (a.min(x), b.max(x)));
-    let (mut y0, mut y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, y)| (a.min(y), b.max(y)));
-    for (y, _) in chart.hlines {
-        (y0, y1) = (y0.min(*y), y1.max(*y));
-    }
-    if !(x0.is_finite() && y0.is_finite()) {
+    let (Some((x0, x1)), Some((y0, y1))) = (
+        super::finite_extent(pts().map(|p| p.0)),
+        super::finite_extent(pts().map(|p| p.1).chain(chart.hlines.iter().map(|h| h.0))),
+    ) else {
         return Err("no points to draw".into());
-    }
-    let (px, py) = (((x1 - x0) * 0.03).max(0.5), ((y1 - y0) * 0.05).max(0.5));
-    (x0, x1, y0, y1) = (x0 - px, x1 + px, y0 - py, y1 + py);
+    };
+    // Any finite data gives a finite span (±1e308 included): see axis_range.
+    let xr = super::axis_range(x0, x1, 0.03, 0.5);
+    let yr = super::axis_range(y0, y1, 0.05, 0.5);
+    let ((x0, x1), (y0, y1)) = (xr, yr);
+    let at = |p: (f64, f64)| (super::clamp_to(p.0, xr), super::clamp_to(p.1, yr));
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut c = ChartBuilder::on(root)
         .caption(chart.title, ("sans-serif", 20))
@@ -182,6 +183,7 @@ fn draw_on<DB: DrawingBackend>(
         .draw()
         .map_err(|e| err(&e))?;
     for (y, label) in chart.hlines {
+        let y = &super::clamp_to(*y, yr);
         let ends: Vec<f64> = (0..=120).map(|k| x0 + (x1 - x0) * k as f64 / 120.0).collect();
         c.draw_series(
             ends.chunks(2)
@@ -194,11 +196,11 @@ fn draw_on<DB: DrawingBackend>(
     }
     for (k, s) in series.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
-        c.draw_series(LineSeries::new(s.points.iter().copied(), colour.stroke_width(2)))
+        c.draw_series(LineSeries::new(s.points.iter().map(|p| at(*p)), colour.stroke_width(2)))
             .map_err(|e| err(&e))?
             .label(s.name.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-        c.draw_series(s.points.iter().map(|p| Circle::new(*p, 3, colour.filled()))).map_err(|e| err(&e))?;
+        c.draw_series(s.points.iter().map(|p| Circle::new(at(*p), 3, colour.filled()))).map_err(|e| err(&e))?;
     }
     super::draw_legend(&mut c, Some(chart.legend.position()), 13).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;

@@ -56,7 +56,9 @@ pub const PALETTE: [RGBColor; 6] = [
 /// Writes a PNG top view of `terrain` with `overlay` lines (map frame, m).
 pub fn draw_terrain_map(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), PlotError> {
     ensure_font();
-    draw(terrain, path, overlay).map_err(|e| PlotError::draw(path, e))
+    super::write_png(path, (WIDTH_PX, height_px(terrain)), |root| {
+        draw(&root, terrain, overlay).map_err(|e| PlotError::draw(path, e))
+    })
 }
 
 /// The y stretch that brings the plot height into range, a whole number.
@@ -78,17 +80,24 @@ fn extent(terrain: &Terrain) -> (f64, f64, f64, f64) {
     (x0, x1, b.min.y - PAD_M, b.max.y + PAD_M)
 }
 
-fn draw(terrain: &Terrain, path: &Path, overlay: &[Trajectory]) -> Result<(), String> {
-    let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
+/// The picture's height for `terrain`'s map, px.
+fn height_px(terrain: &Terrain) -> u32 {
     let (x0, x1, y0, y1) = extent(terrain);
     let plot_width_px = f64::from(WIDTH_PX - FRAME_PX.0);
     let stretch = y_stretch(x1 - x0, y1 - y0, plot_width_px);
     let plot_height_px =
         ((y1 - y0) * stretch * plot_width_px / (x1 - x0)).clamp(MIN_PLOT_HEIGHT_PX, MAX_PLOT_HEIGHT_PX);
-    let height_px = plot_height_px as u32 + FRAME_PX.1;
-    let root = super::bitmap(path, (WIDTH_PX, height_px)).map_err(|e| e.to_string())?.into_drawing_area();
+    plot_height_px as u32 + FRAME_PX.1
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    terrain: &Terrain,
+    overlay: &[Trajectory],
+) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
     root.fill(&WHITE).map_err(|x| e(&x))?;
-    draw_map_on(&root, terrain, overlay, None)?;
+    draw_map_on(root, terrain, overlay, None)?;
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }
@@ -216,7 +225,10 @@ pub fn draw_map_on<DB: DrawingBackend>(
     for (i, t) in overlay.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         chart
-            .draw_series(LineSeries::new(t.points.iter().copied(), c.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                t.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()),
+                c.stroke_width(2),
+            ))
             .map_err(|x| e(&x))?
             .label(t.label.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c.stroke_width(2)));
