@@ -43,6 +43,11 @@ pub fn run(args: &PlotSeriesArgs) -> Result<()> {
     let text = crate::files::read_text(&args.csv, crate::files::MAX_CSV_BYTES, "CSV")?;
     let series = parse_series_csv(&text).with_context(|| format!("{}", args.csv.display()))?;
     let hlines = args.hline.iter().map(|h| parse_hline(h)).collect::<Result<Vec<_>>>()?;
+    let limit = crate::plot::AXIS_LIMIT;
+    let beyond = series.iter().flat_map(|s| &s.points).filter(|p| p.0.abs() > limit || p.1.abs() > limit).count();
+    if beyond > 0 {
+        eprintln!("warning: {}: {beyond} points beyond ±{limit:e} are drawn on the chart's edge", args.csv.display());
+    }
     let chart = SeriesChart {
         title: &args.title,
         x_label: &args.x_label,

@@ -124,8 +124,8 @@ pub fn run_warning_to(args: &RunArgs, warnings: &mut impl Write) -> Result<()> {
 /// Refuses, before anything runs, an output that is an input (the terrain
 /// file, the actor) or the other output.
 fn check_outputs(args: &RunArgs) -> Result<()> {
-    let terrain = Path::new(&args.terrain);
-    let mut inputs = vec![("terrain file", terrain)];
+    let mut inputs: Vec<(&str, &Path)> =
+        super::terrain_arg::terrain_file(&args.terrain).map(|t| ("terrain file", t)).into_iter().collect();
     inputs.extend(args.policy.as_deref().map(|p| ("actor", p)));
     let outputs: Vec<(&str, &Path)> = [("--trace", &args.trace), ("--plot", &args.plot)]
         .into_iter()

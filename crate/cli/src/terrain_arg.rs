@@ -9,6 +9,13 @@ use sttw_core::terrain::{builtin, Terrain, BUILTIN_NAMES};
 /// Largest terrain file read, bytes (the format's own limit is checked too).
 const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
 
+/// The file `--terrain` reads, `None` for a built-in name (what a
+/// command's outputs are checked against: an output named `training` is
+/// no input of `--terrain training`).
+pub fn terrain_file(name_or_path: &str) -> Option<&Path> {
+    (!BUILTIN_NAMES.contains(&name_or_path)).then(|| Path::new(name_or_path))
+}
+
 /// Loads a built-in terrain or a terrain file.
 pub fn load_terrain(name_or_path: &str) -> Result<Terrain> {
     if BUILTIN_NAMES.contains(&name_or_path) {

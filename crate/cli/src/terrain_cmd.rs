@@ -1,6 +1,6 @@
 //! `sttw terrain show|gen|list`: look at terrains, make new ones.
 
-use super::terrain_arg::load_terrain;
+use super::terrain_arg::{load_terrain, terrain_file};
 use crate::files::{check_distinct, write_bytes};
 use crate::plot::terrain_map::draw_terrain_map;
 use anyhow::{bail, Result};
@@ -49,7 +49,9 @@ pub fn run(cmd: &TerrainCommand) -> Result<()> {
     match cmd {
         TerrainCommand::Show { terrain, png, json } => {
             if let Some(p) = png {
-                check_distinct(&[("terrain file", Path::new(terrain))], &[("--png", p)])?;
+                let inputs: Vec<(&str, &Path)> =
+                    terrain_file(terrain).map(|t| ("terrain file", t)).into_iter().collect();
+                check_distinct(&inputs, &[("--png", p)])?;
             }
             let t = load_terrain(terrain)?;
             if *json {

@@ -105,7 +105,7 @@ fn plot_series_of_huge_finite_values_ends_and_non_finite_ones_are_refused_by_row
     let dir = scratch("plot-series");
     std::fs::write(dir.join("big.csv"), "series,x,y\na,0,1e308\na,1,-1e308\nb,-1e308,0\nb,1e308,5\n").unwrap();
     let o = sttw(&dir, &["plot-series", "big.csv"]);
-    assert!(o.ok, "{}", o.stderr);
+    assert!(o.ok && o.stderr.contains("4 points beyond ±1e300 are drawn on the chart's edge"), "{}", o.stderr);
     assert!(is_png(&dir.join("big.png")));
     std::fs::write(dir.join("flat.csv"), "series,x,y\na,1e300,1e300\na,1e300,1e300\n").unwrap();
     let o = sttw(&dir, &["plot-series", "flat.csv"]);

@@ -170,7 +170,8 @@ fn draw_on<DB: DrawingBackend>(
         .caption(chart.title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(55)
+        // Room for a signed exponent label (`-1.00e300`) where ticks need one.
+        .y_label_area_size(if (1e-3..1e7).contains(&(y1 - y0)) { 55 } else { 80 })
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| err(&e))?;
     let (fx, fy) = (tick_label(x1 - x0), tick_label(y1 - y0));
