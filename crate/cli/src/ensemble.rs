@@ -67,7 +67,7 @@ pub fn run(args: &EnsembleArgs) -> Result<()> {
         bail!("the ensemble differs from the mean of its members by {err} N m (> {ENSEMBLE_TOLERANCE_NM})");
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
+        crate::files::create_output_dir(dir, "--out's folder")?;
     }
     crate::files::write_bytes(&args.out, &onnx, "the ensemble")?;
     let meta = serde_json::json!({

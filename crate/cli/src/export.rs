@@ -125,7 +125,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         bail!("the exported graph differs from the learner by {err} N m (> {EXPORT_TOLERANCE_NM})");
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
+        crate::files::create_output_dir(dir, "--out's folder")?;
     }
     crate::files::write_bytes(&args.out, &bytes, "the actor")?;
     // The evaluation goes beside the model, not into its metadata.

@@ -162,7 +162,7 @@ fn train_grid(args: &StudyArgs) -> Result<()> {
         });
         configs.push((path, cfg));
     }
-    std::fs::create_dir_all(&args.out)?;
+    crate::files::create_output_dir(&args.out, "--out")?;
     let record = serde_json::json!({
         "name": args.name.as_str(), "episodes": args.episodes, "seeds": args.seeds, "arms": arms,
         "configs": configs.iter().map(|(p, c)| serde_json::json!({"file": p.display().to_string(), "config": c})).collect::<Vec<_>>(),
@@ -285,7 +285,7 @@ fn report(args: &StudyArgs) -> Result<()> {
     }
     let arms = serde_json::from_str::<Record>(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?.arms;
     let out_dir = args.report_dir.clone().unwrap_or_else(|| args.out.clone());
-    std::fs::create_dir_all(&out_dir)?;
+    crate::files::create_output_dir(&out_dir, if args.report_dir.is_some() { "--report-dir" } else { "--out" })?;
     let mut rows = Vec::new();
     let mut bands: Vec<(String, Band, Band)> = Vec::new();
     for arm in &arms {
