@@ -158,8 +158,10 @@ pub struct BuildArgs {
     pub threads: Option<usize>,
 }
 
-/// Most runways of a generated split (`suite build --validation/--test`).
-pub const MAX_SPLIT_RUNWAYS: usize = 10_000;
+/// Most runways of a generated split (`suite build --validation/--test`):
+/// as many as an index may list (`sttw_core::eval::MAX_RUNWAYS`), so what
+/// is written is read back.
+pub const MAX_SPLIT_RUNWAYS: usize = sttw_core::eval::MAX_RUNWAYS;
 
 /// Most `--threads` (eval, select, suite build): past the cores it gains
 /// nothing, and each thread holds an environment.
@@ -200,6 +202,11 @@ type NewRunway = (String, RunwaySource, Terrain);
 
 /// Writes the three splits (see [`BuildArgs`]).
 pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
+    // The flags' parsers refuse these too; a caller that skips them must not
+    // write a split that `eval --suite` would then refuse.
+    for (flag, n) in [("--validation", a.validation), ("--test", a.test)] {
+        split_size(&n.to_string()).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+    }
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let splits: [(&str, &str, Vec<NewRunway>); 3] = [
         (
@@ -299,6 +306,16 @@ mod tests {
         // `--runs 0` is refused, not one run that reports "passed 1 of 1".
         let e = evaluate(&list, &ryou, Scenario::None, 0, 3, 1).unwrap_err().to_string();
         assert!(e.contains("--runs 0: at least one run"), "{e}");
+    }
+
+    #[test]
+    fn a_split_of_no_runways_is_refused_where_it_is_written() {
+        let dir = crate::scratch("suite-empty");
+        let a = BuildArgs { out: dir.clone(), validation: 0, test: 0, threads: Some(1) };
+        let e = build(&a, &SuitePlan::default()).unwrap_err().to_string();
+        assert!(e.starts_with("--validation: ") && e.contains("from 1 to 10000"), "{e}");
+        assert!(!dir.exists(), "nothing is written");
+        assert!(split_size("10001").is_err() && split_size("1").is_ok());
     }
 
     #[test]
