@@ -164,9 +164,7 @@ fn make_controller(args: &RunArgs, env: &Env) -> Result<Box<dyn Controller>> {
         // The registry's one message, with the flag that gives the actor.
         ControllerError::NoActor => anyhow::Error::new(e)
             .context("--controller td3: give the actor with --policy FILE.onnx (e.g. models/td3_actor.onnx)"),
-        // The actor's error once: `ControllerError::Actor` both prints its
-        // source and returns it as the source, so a chain (`{:#}`) of it
-        // would say the message twice.
+        // The actor's error, named by the flag that gave the file.
         ControllerError::Actor(a) => {
             let p = args.policy.as_deref().unwrap_or(Path::new("")).display();
             anyhow::anyhow!("--policy {p}: not an actor: {a}")

@@ -57,7 +57,7 @@ pub struct StudyArgs {
     /// Episodes per run, 1 to 500000 (the paper trained ~3000; say so when
     /// fewer; at the top a run's episodes.csv is still under the 64 MiB the
     /// report reads).
-    #[arg(long, default_value_t = 400, value_parser = episodes)]
+    #[arg(long, default_value_t = 400, value_parser = crate::train::episodes)]
     pub episodes: u64,
     /// Seeds per arm (0, 1, …), 1 to 100 (a grid of arms × seeds runs, each
     /// trained one after another).
@@ -86,11 +86,6 @@ pub struct StudyArgs {
     /// paper's 30).
     #[arg(long, default_value_t = 30, value_parser = crate::plot_training::window)]
     pub window: usize,
-}
-
-/// `--episodes`: 1 to 500 000.
-fn episodes(text: &str) -> Result<u64, String> {
-    crate::files::count_in(text, 1, 500_000, "episodes")
 }
 
 /// `--seeds`: 1 to 100.

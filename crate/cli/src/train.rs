@@ -34,8 +34,9 @@ pub struct TrainArgs {
     /// The recipe's run.seed, replaced.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// The recipe's episodes (the budget, resumed episodes included), replaced.
-    #[arg(long)]
+    /// The recipe's episodes (the budget, resumed episodes included), replaced:
+    /// 1 to 500000.
+    #[arg(long, value_parser = episodes)]
     pub episodes: Option<u64>,
     /// Threads per update: 2 runs TD3's two critics side by side (the same
     /// result bit for bit; the other algorithms use 1).
@@ -80,6 +81,17 @@ impl TrainArgs {
             threads: self.threads as usize,
         }
     }
+}
+
+/// Most episodes a run may be given on the command line: a few times the
+/// paper's ~3000 per arm beyond the generalist recipe's 6000, and an
+/// `episodes.csv` (~100 bytes a row) well inside the 64 MiB the plot
+/// commands read.
+pub const MAX_EPISODES: u64 = 500_000;
+
+/// `--episodes`: 1 to [`MAX_EPISODES`].
+pub fn episodes(text: &str) -> Result<u64, String> {
+    crate::files::count_in(text, 1, MAX_EPISODES, "episodes")
 }
 
 pub fn run(args: &TrainArgs) -> Result<()> {

@@ -77,8 +77,16 @@ pub enum ControllerError {
     Unknown { name: String, known: String },
     #[error("the TD3 actor needs an exported actor (an ONNX file): none is loaded")]
     NoActor,
+    /// The actor's error is in the message and not also a `source()`, so
+    /// a caller that prints the chain (`{:#}`) prints it once.
     #[error("the TD3 actor: {0}")]
-    Actor(#[from] ActorError),
+    Actor(ActorError),
+}
+
+impl From<ActorError> for ControllerError {
+    fn from(e: ActorError) -> Self {
+        ControllerError::Actor(e)
+    }
 }
 
 /// Builds the controller `name` for `env`, whose episode starts at `start`
