@@ -39,6 +39,10 @@ pub enum ActorError {
     DeclaredShape { index: usize, input: &'static str, found: String, expected: String },
     #[error("the model could not be loaded: tract stopped with `{0}`")]
     Panicked(String),
+    #[error("node `{node}` uses the op `{op}`, which is not in the actor contract's list: {allowed}")]
+    OpNotAllowed { node: String, op: String, allowed: String },
+    #[error("the model's graph is not an actor's: {0}")]
+    Graph(String),
 }
 
 /// A loaded actor.
@@ -54,10 +58,12 @@ impl std::fmt::Debug for OnnxActor {
 }
 
 impl OnnxActor {
-    /// Loads and optimises an actor from ONNX bytes: first checked for what
-    /// it would allocate and for an actor's declared inputs
-    /// ([`super::onnx_guard`]), then given to tract, whose panics (where it
-    /// offers no fallible path) come back as [`ActorError::Panicked`].
+    /// Loads and optimises an actor from ONNX bytes: first held to the
+    /// contract ([`super::onnx_guard`]: allowed ops with bounded attributes,
+    /// every tensor's shape inferred from the fixed inputs and bounded, the
+    /// actor's inputs and one output), then given to tract, whose panics
+    /// (where it offers no fallible path) come back as
+    /// [`ActorError::Panicked`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, ActorError> {
         let proto = super::onnx_guard::check_actor_model(
             bytes,
