@@ -5,8 +5,8 @@
 //! attributes, shapes, wiring and initializers) checks the property "a clean
 //! error, or an actor whose every call returns within the bounds".
 //!
-//! `cargo test -p sttw-core --test onnx_fuzz` runs 512 random graphs (a
-//! second or two in a debug build); `STTW_ONNX_FUZZ_CASES=1000000 cargo test
+//! `cargo test -p sttw-core --test onnx_fuzz` runs 256 random graphs (14 s
+//! in a debug build on a loaded 2-core machine); `STTW_ONNX_FUZZ_CASES=1000000 cargo test
 //! -p sttw-core --release --test onnx_fuzz` is the long run (docs/limits.md).
 
 use proptest::prelude::*;
@@ -688,8 +688,142 @@ fn random_model(seed: u64) -> Vec<u8> {
     }
 }
 
+/// A random graph that is mostly well formed: a chain from `grid` or
+/// `state` through the contract's ops with attributes drawn inside (and now
+/// and then just outside) their bounds and weights of fitting shapes, so
+/// that most load and run in tract.
+fn random_valid_model(seed: u64) -> Vec<u8> {
+    let r = &mut ChaCha8Rng::seed_from_u64(seed);
+    let mut init = Vec::new();
+    let mut nodes = Vec::new();
+    let (mut cur, mut shape): (String, Vec<i64>) =
+        if r.random_bool(0.6) { ("grid".into(), vec![1, 1, 41, 41]) } else { ("state".into(), vec![1, 10]) };
+    fn weight(init: &mut Vec<pb::TensorProto>, r: &mut ChaCha8Rng, dims: &[i64]) -> String {
+        let name = format!("w{}", init.len());
+        let n = dims.iter().product::<i64>() as usize;
+        init.push(floats(&name, dims, (0..n).map(|_| r.random_range(-1.0f32..1.0)).collect()));
+        name
+    }
+    let off =
+        |r: &mut ChaCha8Rng, v: i64| if r.random_bool(0.05) { [0, -1, 65, 4_000_000][r.random_range(0..4)] } else { v };
+    for k in 0..r.random_range(1..6) {
+        let out = format!("v{k}");
+        let (op, ins, attrs, next): (&str, Vec<String>, Vec<pb::AttributeProto>, Vec<i64>) = if shape.len() == 4 {
+            let (c, h) = (shape[1], shape[2]);
+            match r.random_range(0..9) {
+                0..=2 => {
+                    let (kk, st, p, d) =
+                        (r.random_range(1..6), r.random_range(1..4), r.random_range(0..3), r.random_range(1..3));
+                    let m = r.random_range(1..5);
+                    let side = (h + 2 * p - ((kk - 1) * d + 1)) / st + 1;
+                    if side < 1 {
+                        continue;
+                    }
+                    let w = weight(&mut init, r, &[m, c, kk, kk]);
+                    let b = weight(&mut init, r, &[m]);
+                    let attrs = vec![
+                        attr_ints("kernel_shape", &[kk, kk]),
+                        attr_ints("strides", &[off(r, st), st]),
+                        attr_ints("pads", &[p, off(r, p), p, p]),
+                        attr_ints("dilations", &[d, d]),
+                    ];
+                    ("Conv", vec![cur.clone(), w, b], attrs, vec![1, m, side, side])
+                }
+                3 | 4 => {
+                    let (kk, st) = (r.random_range(1..4), r.random_range(1..3));
+                    let p = r.random_range(0..kk);
+                    let side = (h + 2 * p - kk) / st + 1;
+                    let op = if r.random_bool(0.5) { "MaxPool" } else { "AveragePool" };
+                    let attrs = vec![
+                        attr_ints("kernel_shape", &[off(r, kk), kk]),
+                        attr_ints("strides", &[st, st]),
+                        attr_ints("pads", &[p; 4]),
+                    ];
+                    (op, vec![cur.clone()], attrs, vec![1, c, side, side])
+                }
+                5 => {
+                    let size = r.random_range(1..6);
+                    ("LRN", vec![cur.clone()], vec![attr_int("size", off(r, size))], shape.clone())
+                }
+                6 => {
+                    let ws: Vec<String> = (0..4).map(|_| weight(&mut init, r, &[c])).collect();
+                    let mut ins = vec![cur.clone()];
+                    ins.extend(ws);
+                    ("BatchNormalization", ins, vec![], shape.clone())
+                }
+                7 => ("GlobalAveragePool", vec![cur.clone()], vec![], vec![1, c, 1, 1]),
+                _ => ("Flatten", vec![cur.clone()], vec![attr_int("axis", 1)], vec![1, c * h * shape[3]]),
+            }
+        } else {
+            let f = *shape.last().unwrap_or(&1);
+            let rows: i64 = shape[..shape.len().saturating_sub(1)].iter().product();
+            match r.random_range(0..10) {
+                0 | 1 => {
+                    let o = r.random_range(1..17);
+                    let o = off(r, o);
+                    if !(1..=64).contains(&o) || shape.len() != 2 {
+                        ("Relu", vec![cur.clone()], vec![], shape.clone())
+                    } else {
+                        let w = weight(&mut init, r, &[o, f]);
+                        let b = weight(&mut init, r, &[o]);
+                        ("Gemm", vec![cur.clone(), w, b], vec![attr_int("transB", 1)], vec![shape[0], o])
+                    }
+                }
+                2 => {
+                    let o = r.random_range(1..9);
+                    let w = weight(&mut init, r, &[f, o]);
+                    let mut next = shape.clone();
+                    *next.last_mut().unwrap() = o;
+                    ("MatMul", vec![cur.clone(), w], vec![], next)
+                }
+                3 => {
+                    let b = weight(&mut init, r, &[f]);
+                    let op = ["Add", "Sub", "Mul", "Div", "Pow", "PRelu", "Max"][r.random_range(0..7)];
+                    (op, vec![cur.clone(), b], vec![], shape.clone())
+                }
+                4 => {
+                    let op = ["Softmax", "LogSoftmax"][r.random_range(0..2)];
+                    (op, vec![cur.clone()], vec![attr_int("axis", off(r, -1))], shape.clone())
+                }
+                5 => {
+                    let next: Vec<i64> = shape.iter().rev().copied().collect();
+                    ("Transpose", vec![cur.clone()], vec![], next)
+                }
+                6 => {
+                    let name = format!("s{k}");
+                    init.push(int64s(&name, &[2], &[-1, off(r, 1)]));
+                    ("Reshape", vec![cur.clone(), name], vec![], vec![rows * f, 1])
+                }
+                7 => {
+                    let mut next = shape.clone();
+                    *next.last_mut().unwrap() = 2 * f;
+                    let a = shape.len() as i64 - 1;
+                    ("Concat", vec![cur.clone(), cur.clone()], vec![attr_int("axis", off(r, a))], next)
+                }
+                8 => {
+                    let name = format!("s{k}");
+                    init.push(int64s(&name, &[1], &[0]));
+                    let mut next = shape.clone();
+                    next.insert(0, 1);
+                    ("Unsqueeze", vec![cur.clone(), name], vec![], next)
+                }
+                _ => {
+                    let op = ["Tanh", "Sigmoid", "Elu", "Softplus", "Abs", "Sqrt", "Log", "Exp", "Erf"]
+                        [r.random_range(0..9)];
+                    (op, vec![cur.clone()], vec![], shape.clone())
+                }
+            }
+        };
+        let refs: Vec<&str> = ins.iter().map(String::as_str).collect();
+        nodes.push(node(op, &refs, &out, attrs));
+        cur = out;
+        shape = next;
+    }
+    model(nodes, init, &cur)
+}
+
 fn fuzz_cases() -> u32 {
-    std::env::var("STTW_ONNX_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(512)
+    std::env::var("STTW_ONNX_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
 }
 
 proptest! {
@@ -705,7 +839,7 @@ proptest! {
     /// (an answer or an error) quickly.
     #[test]
     fn any_random_graph_is_refused_cleanly_or_runs_within_the_bounds(seed in any::<u64>()) {
-        let bytes = random_model(seed);
+        let bytes = if seed % 2 == 0 { random_model(seed) } else { random_valid_model(seed) };
         let t = Instant::now();
         match OnnxActor::from_bytes(&bytes) {
             Err(e) => prop_assert!(!matches!(e, ActorError::Panicked(_)), "seed {seed}: {e}"),
@@ -729,7 +863,8 @@ proptest! {
 fn fuzz_outcomes() {
     let mut counts = std::collections::BTreeMap::<String, usize>::new();
     for seed in 0..fuzz_cases() as u64 {
-        let key = match OnnxActor::from_bytes(&random_model(seed)) {
+        let bytes = if seed % 2 == 0 { random_model(seed) } else { random_valid_model(seed) };
+        let key = match OnnxActor::from_bytes(&bytes) {
             Ok(_) => "loaded".to_string(),
             Err(e @ (ActorError::Parse(_) | ActorError::InputShape { .. } | ActorError::Run(_)))
                 if std::env::var("STTW_ONNX_FUZZ_TRACT").is_ok() =>
