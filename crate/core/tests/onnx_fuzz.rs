@@ -908,3 +908,12 @@ fn a_model_near_the_arithmetic_bound_loads_and_each_call_ends() {
     eprintln!("near the bound: load {load:?}, one call {:?} ({v})", t.elapsed());
     assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
 }
+
+#[test]
+fn an_attribute_given_twice_or_two_default_opsets_are_refused() {
+    let twice = conv_like("Conv", vec![attr_ints("pads", &[0; 4]), attr_ints("pads", &[BIG; 4])], true);
+    refused(&twice, &["pads", "twice"]);
+    let mut m = pb::ModelProto::decode(&conv_like("Conv", vec![], true)[..]).unwrap();
+    m.opset_import.push(pb::OperatorSetIdProto { domain: "ai.onnx".into(), version: 7 });
+    refused(&m.encode_to_vec(), &["versions of the default ONNX op set"]);
+}

@@ -203,7 +203,10 @@ pub fn check_actor_model(
                 max: lim.max_node_inputs as u64,
             });
         }
-        for a in &n.attribute {
+        for (i, a) in n.attribute.iter().enumerate() {
+            if n.attribute[..i].iter().any(|b| b.name == a.name) {
+                return Err(ActorError::Graph(format!("{}: the attribute `{}` is given twice", who(), a.name)));
+            }
             if !attrs.contains(&a.name.as_str()) {
                 return Err(ActorError::Graph(format!(
                     "{}: the attribute `{}` (the contract reads {} for this op)",
@@ -265,12 +268,14 @@ fn attribute_type(name: &str) -> i32 {
 
 /// The version of the default ONNX domain the model imports.
 fn default_opset(model: &pb::ModelProto) -> Result<i64, ActorError> {
-    let v = model
-        .opset_import
-        .iter()
-        .find(|o| o.domain.is_empty() || o.domain == "ai.onnx")
-        .map(|o| o.version)
-        .ok_or_else(|| ActorError::Graph("it imports no version of the default ONNX op set".into()))?;
+    let default: Vec<i64> =
+        model.opset_import.iter().filter(|o| o.domain.is_empty() || o.domain == "ai.onnx").map(|o| o.version).collect();
+    let &[v] = default.as_slice() else {
+        return Err(ActorError::Graph(format!(
+            "it imports {} versions of the default ONNX op set; an actor imports one",
+            default.len()
+        )));
+    };
     if !OPSETS.contains(&v) {
         return Err(ActorError::Graph(format!(
             "it is written for ONNX opset {v}; the contract reads opsets {} to {}",
