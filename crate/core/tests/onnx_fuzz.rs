@@ -913,6 +913,12 @@ fn a_model_near_the_arithmetic_bound_loads_and_each_call_ends() {
 fn an_attribute_given_twice_or_two_default_opsets_are_refused() {
     let twice = conv_like("Conv", vec![attr_ints("pads", &[0; 4]), attr_ints("pads", &[BIG; 4])], true);
     refused(&twice, &["pads", "twice"]);
+    // Many attributes: refused at once, not compared pairwise (the time
+    // is prost decoding them; pairwise would be ~10¹¹ comparisons).
+    let many = conv_like("Conv", vec![attr_ints("pads", &[0; 4]); 500_000], true);
+    let t = Instant::now();
+    refused(&many, &["attributes"]);
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
     let mut m = pb::ModelProto::decode(&conv_like("Conv", vec![], true)[..]).unwrap();
     m.opset_import.push(pb::OperatorSetIdProto { domain: "ai.onnx".into(), version: 7 });
     refused(&m.encode_to_vec(), &["versions of the default ONNX op set"]);

@@ -203,6 +203,14 @@ pub fn check_actor_model(
                 max: lim.max_node_inputs as u64,
             });
         }
+        if n.attribute.len() > attrs.len() {
+            return Err(ActorError::Graph(format!(
+                "{} has {} attributes; the contract reads at most {} for this op",
+                who(),
+                n.attribute.len(),
+                attrs.len()
+            )));
+        }
         for (i, a) in n.attribute.iter().enumerate() {
             if n.attribute[..i].iter().any(|b| b.name == a.name) {
                 return Err(ActorError::Graph(format!("{}: the attribute `{}` is given twice", who(), a.name)));
