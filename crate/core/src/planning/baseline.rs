@@ -1,6 +1,7 @@
 //! A classical baseline of §5.3 as a controller: plan once on the known
 //! map, then pure pursuit of the smoothed path with the lean PID.
 
+use super::budget::check_terrain;
 use super::error::PlanError;
 use super::free_space::FreeSpace;
 use super::planner::{plan, PlannedPath, Planner, PlannerParams};
@@ -66,7 +67,9 @@ impl BaselinePlan {
 
 /// Plans with `planner` on `terrain` (the whole map, no occlusion).
 pub fn plan_baseline(planner: Planner, terrain: &Terrain, params: &PlannerParams) -> BaselinePlan {
-    let result = FreeSpace::from_terrain(terrain, &params.free_space).and_then(|free| plan(planner, &free, params));
+    let result = check_terrain(planner, terrain)
+        .and_then(|()| FreeSpace::from_terrain(terrain, &params.free_space))
+        .and_then(|free| plan(planner, &free, params));
     let start = terrain.start();
     let start_p = DVec2::new(start.x_m, start.y_m);
     let mut followed = match &result {

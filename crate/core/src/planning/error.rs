@@ -29,9 +29,54 @@ pub enum PlanError {
     /// A parameter out of its range.
     #[error("bad planner parameter `{field}` = {value}: {rule}")]
     BadParam { field: &'static str, value: f64, rule: &'static str },
+    /// The map is beyond this planner's size bound ([`super::budget`]):
+    /// refused before any planning, so no planner runs unbounded. Not a
+    /// planner failure: the terrain is too large for this planner.
+    #[error(
+        "terrain too large for the `{planner}` planner: {}, over its bound of {} (docs/limits.md, \"Planners\")",
+        bound.describe(*value),
+        bound.describe_limit(*limit)
+    )]
+    TooLarge { planner: &'static str, bound: SizeBound, value: f64, limit: f64 },
+}
+
+/// Which size bound a [`PlanError::TooLarge`] names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SizeBound {
+    /// Vertices of the runway outlines and obstacle footprints.
+    TerrainVertices,
+    /// Vertices of the free space's boundary.
+    FreeSpaceVertices,
+    /// Longest side of the box around the runway, m.
+    ExtentM,
+}
+
+impl SizeBound {
+    /// `value` in words: "79560 runway and obstacle outline vertices".
+    pub fn describe(self, value: f64) -> String {
+        match self {
+            SizeBound::TerrainVertices => format!("{value} runway and obstacle outline vertices"),
+            SizeBound::FreeSpaceVertices => format!("{value} free-space boundary vertices"),
+            SizeBound::ExtentM => format!("{value:.1} m across (the longest side of its box)"),
+        }
+    }
+
+    /// The bound in words: "8000 vertices", "1000 m".
+    pub fn describe_limit(self, limit: f64) -> String {
+        match self {
+            SizeBound::TerrainVertices | SizeBound::FreeSpaceVertices => format!("{limit} vertices"),
+            SizeBound::ExtentM => format!("{limit} m"),
+        }
+    }
 }
 
 impl PlanError {
+    /// Whether the terrain was refused as too large for the planner (a size
+    /// bound, not a failure of the planner on it).
+    pub fn is_too_large(&self) -> bool {
+        matches!(self, PlanError::TooLarge { .. })
+    }
+
     /// The part of a path a failed planner got (APF's descent, RRT*'s
     /// branch toward the furthest node), empty when there is none.
     pub fn partial_path(&self) -> &[DVec2] {

@@ -185,6 +185,12 @@ impl FreeSpace {
         })
     }
 
+    /// Vertices of the free space's boundary (every ring of every polygon,
+    /// each ring's closing vertex counted once).
+    pub fn vertex_count(&self) -> usize {
+        self.boundary.size()
+    }
+
     /// Whether any free space lies past the finish line.
     pub fn reaches_finish(&self) -> bool {
         self.max.x >= self.finish_x_m

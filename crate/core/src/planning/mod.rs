@@ -7,9 +7,15 @@
 //! the wheel's margin, minus the obstacles grown by the body's) and one
 //! smoothing step ([`smooth_path`]). No I/O, no clocks: the same code runs
 //! natively, in tests and in the browser.
+//!
+//! [`plan`], [`plan_on_terrain`] and [`plan_baseline`] first check the map
+//! against the planner's size bound ([`budget`], [`PLAN_BUDGET`]) and refuse
+//! a larger one with [`PlanError::TooLarge`]; the planners' own functions
+//! (`plan_apf`, …) do not, and are for maps already checked.
 
 pub mod apf;
 pub mod baseline;
+pub mod budget;
 pub mod error;
 pub mod free_space;
 pub mod planner;
@@ -19,7 +25,8 @@ pub mod smoothing;
 
 pub use apf::{plan_apf, ApfParams};
 pub use baseline::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan, BASELINE_LOOKAHEAD_M, RUN_OUT_M};
-pub use error::PlanError;
+pub use budget::{check_free_space, check_terrain, PlanBudget, PLAN_BUDGET};
+pub use error::{PlanError, SizeBound};
 pub use free_space::{FreeSpace, FreeSpaceParams};
 pub use planner::{goal_point, plan, plan_on_terrain, PlannedPath, Planner, PlannerParams};
 pub use polygon_decomposition::{plan_polygon_decomposition, Decomposition};

@@ -1,6 +1,7 @@
 //! The three planners behind one call, with the shared goal and smoothing.
 
 use super::apf::{plan_apf, ApfParams};
+use super::budget::{check_free_space, check_terrain};
 use super::error::PlanError;
 use super::free_space::{FreeSpace, FreeSpaceParams};
 use super::polygon_decomposition::plan_polygon_decomposition;
@@ -99,8 +100,10 @@ pub fn goal_point(free: &FreeSpace, goal_past_finish_m: f64) -> Result<DVec2, Pl
     Err(PlanError::GoalNotFree { finish_x_m: free.finish_x_m() })
 }
 
-/// Plans on `free` with `planner` and smooths the result.
+/// Plans on `free` with `planner` and smooths the result; a free space
+/// beyond the planner's size bound ([`Planner::budget`]) is refused first.
 pub fn plan(planner: Planner, free: &FreeSpace, params: &PlannerParams) -> Result<PlannedPath, PlanError> {
+    check_free_space(planner, free)?;
     let goal = goal_point(free, params.goal_past_finish_m)?;
     let raw = match planner {
         Planner::Apf => plan_apf(free, goal, &params.apf)?,
@@ -111,12 +114,14 @@ pub fn plan(planner: Planner, free: &FreeSpace, params: &PlannerParams) -> Resul
     Ok(PlannedPath { raw, smoothed })
 }
 
-/// Builds the free space of `terrain` and plans on it.
+/// Builds the free space of `terrain` and plans on it; a terrain beyond the
+/// planner's size bound is refused before its free space is built.
 pub fn plan_on_terrain(
     planner: Planner,
     terrain: &crate::terrain::Terrain,
     params: &PlannerParams,
 ) -> Result<(FreeSpace, PlannedPath), PlanError> {
+    check_terrain(planner, terrain)?;
     let free = FreeSpace::from_terrain(terrain, &params.free_space)?;
     let path = plan(planner, &free, params)?;
     Ok((free, path))
