@@ -39,7 +39,7 @@ pub enum ActorError {
     DeclaredShape { index: usize, input: &'static str, found: String, expected: String },
     #[error("the model could not be loaded: tract stopped with `{0}`")]
     Panicked(String),
-    #[error("node `{node}` uses the op `{op}`, which is not in the actor contract's list: {allowed}")]
+    #[error("{node} uses the op `{op}`, which is not in the actor contract's list: {allowed}")]
     OpNotAllowed { node: String, op: String, allowed: String },
     #[error("the model's graph is not an actor's: {0}")]
     Graph(String),

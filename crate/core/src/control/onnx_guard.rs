@@ -145,6 +145,15 @@ const ONNX_INT64: i32 = 7;
 /// ONNX's integer element types (INT32, INT64, UINT32, UINT64, INT16, INT8, UINT8, UINT16).
 const ONNX_INTEGERS: [i32; 8] = [6, 7, 12, 13, 5, 3, 2, 4];
 
+/// A node as errors name it: by its name, or by its place when unnamed.
+fn node_label(n: &pb::NodeProto, index: usize) -> String {
+    if n.name.is_empty() {
+        format!("node {} of the graph", index + 1)
+    } else {
+        format!("node `{}`", n.name)
+    }
+}
+
 /// The allow-list as one line, for errors.
 fn allowed_list() -> String {
     ALLOWED_OPS.iter().map(|(o, _)| *o).collect::<Vec<_>>().join(", ")
@@ -184,11 +193,11 @@ pub fn check_actor_model(
     if !graph.sparse_initializer.is_empty() {
         return Err(ActorError::Unsupported("sparse initializers".into()));
     }
-    for n in &graph.node {
-        let who = || format!("node `{}` ({})", n.name, n.op_type);
+    for (index, n) in graph.node.iter().enumerate() {
+        let who = || format!("{} ({})", node_label(n, index), n.op_type);
         let Some((_, attrs)) = ALLOWED_OPS.iter().find(|(o, _)| *o == n.op_type) else {
             return Err(ActorError::OpNotAllowed {
-                node: n.name.clone(),
+                node: node_label(n, index),
                 op: n.op_type.clone(),
                 allowed: allowed_list(),
             });
@@ -538,8 +547,8 @@ fn infer_graph(
     for t in &graph.initializer {
         inf.define(&t.name, tensor_val(t), "an initializer")?;
     }
-    for n in &graph.node {
-        let who = format!("node `{}` ({})", n.name, n.op_type);
+    for (index, n) in graph.node.iter().enumerate() {
+        let who = format!("{} ({})", node_label(n, index), n.op_type);
         let mut ins = Vec::with_capacity(n.input.len());
         for i in &n.input {
             if i.is_empty() {
