@@ -118,7 +118,9 @@ pub fn seeds(seed: u64, runs: u64) -> Result<Seeds> {
 pub fn named(e: sttw_core::eval::EvalError, file_of: impl Fn(usize) -> Option<String>) -> anyhow::Error {
     use sttw_core::eval::EvalError;
     let runway = match &e {
-        EvalError::Controller { runway, .. } | EvalError::Env { runway, .. } => Some(*runway),
+        EvalError::Controller { runway, .. }
+        | EvalError::PlannerBudget { runway, .. }
+        | EvalError::Env { runway, .. } => Some(*runway),
         _ => None,
     };
     match runway.and_then(file_of) {

@@ -101,6 +101,23 @@ fn the_9_km_runway_is_refused_by_every_planner_at_once_naming_the_bound() {
     }
 }
 
+#[test]
+fn an_evaluation_of_a_planner_on_a_too_large_runway_is_an_error_not_a_pass() {
+    use sttw_core::env::Scenario;
+    use sttw_core::eval::{evaluate, Driver, EvalError, Evaluation, Seeds};
+    let t = long_runway(9000.0, 78, 256);
+    for p in Planner::ALL {
+        let job = Evaluation {
+            driver: Driver { controller: p.as_str(), actor_onnx: None },
+            scenario: Scenario::None,
+            seeds: Seeds::new(0, 1).unwrap(),
+        };
+        let e = evaluate(std::slice::from_ref(&t), &job, 1).unwrap_err();
+        assert!(matches!(e, EvalError::PlannerBudget { runway: 0, .. }), "{}: {e}", p.as_str());
+        assert!(e.to_string().contains("terrain too large"), "{e}");
+    }
+}
+
 /// Within the pre-geometry bounds but with a free space of more boundary
 /// vertices than a planner takes: refused after the free space is built,
 /// before the goal scan and the planner.

@@ -24,6 +24,8 @@ fn eval_error(e: EvalError) -> PyErr {
         EvalError::NoRuns | EvalError::SeedsOverflow { .. } => PyValueError::new_err(message),
         EvalError::Controller { error: ControllerError::Unknown { .. }, .. } => EnvConfigError::new_err(message),
         EvalError::Controller { .. } => PolicyError::new_err(message),
+        // The runway is too large for the planner: what was asked cannot run.
+        EvalError::PlannerBudget { .. } => EnvConfigError::new_err(message),
         EvalError::Env { error, .. } => env_error(error),
         EvalError::Panicked => PyRuntimeError::new_err(message),
     }

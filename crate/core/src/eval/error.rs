@@ -2,6 +2,7 @@
 
 use crate::controllers::ControllerError;
 use crate::env::EnvError;
+use crate::planning::PlanError;
 use crate::terrain::TerrainError;
 
 /// Why an evaluation could not run (an episode's own end is never an
@@ -19,6 +20,11 @@ pub enum EvalError {
     /// actor): the registry's message, the one every caller shows.
     #[error("{controller} on runway {runway}: {error}")]
     Controller { controller: String, runway: usize, error: ControllerError },
+    /// A planner refused the runway as larger than its budget
+    /// ([`PlanError::TooLarge`]): a run on it would only follow the line
+    /// ahead, and counting it as the planner's would say nothing of it.
+    #[error("{controller} on runway {runway}: {error}")]
+    PlannerBudget { controller: String, runway: usize, error: PlanError },
     /// The environment refused the runway or a step.
     #[error("runway {runway}: {error}")]
     Env { runway: usize, error: EnvError },

@@ -201,7 +201,19 @@ fn build(
     seed: u64,
 ) -> Result<Box<dyn Controller>, EvalError> {
     let options = ControllerOptions { k_rid_deg_per_m: None, rrt_seed: seed, actor_onnx: driver.actor_onnx };
-    build_controller(driver.controller, env, start, &options).map(|b| b.controller).map_err(|error| {
-        EvalError::Controller { controller: driver.controller.chars().take(64).collect(), runway, error }
-    })
+    let controller = || driver.controller.chars().take(64).collect::<String>();
+    let built = build_controller(driver.controller, env, start, &options).map_err(|error| EvalError::Controller {
+        controller: controller(),
+        runway,
+        error,
+    })?;
+    // A planner's failure is a result; its refusal of a runway too large
+    // for it is not (the bike would follow the line ahead, and might even
+    // finish a straight one).
+    if let Some(Err(error)) = built.plan.as_ref().map(|p| &p.result) {
+        if error.is_too_large() {
+            return Err(EvalError::PlannerBudget { controller: controller(), runway, error: error.clone() });
+        }
+    }
+    Ok(built.controller)
 }
