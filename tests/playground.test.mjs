@@ -176,6 +176,14 @@ test('bad files dropped on the page and a damaged link each give a readable erro
   await page.waitForFunction(() => /huge_shape\.onnx is not a usable actor/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
   assert.match(await page.textContent('#controller-error'), /ConstantOfShape|the shape \[100000, 100000, 1000\]/);
   assert.ok(Date.now() - t0 < 10000);
+  // Issue 38's models: an op outside the contract's allow-list (Pad with pads
+  // of 4e6) and a Concat of 9000 inputs (it used to hang), each refused by name.
+  await dropFile(page, 'hostile_pad.onnx', readFileSync('crate/wasm/tests/fixtures/hostile_pad.onnx'));
+  await page.waitForFunction(() => /hostile_pad\.onnx is not a usable actor/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
+  assert.match(await page.textContent('#controller-error'), /`Pad`, which is not in the actor contract's list/);
+  await dropFile(page, 'hostile_concat.onnx', readFileSync('crate/wasm/tests/fixtures/hostile_concat.onnx'));
+  await page.waitForFunction(() => /hostile_concat\.onnx is not a usable actor/.test(document.getElementById('controller-error').textContent), null, { timeout: 10000 });
+  assert.match(await page.textContent('#controller-error'), /9000; an actor's is at most 64/);
   // A malformed terrain JSON.
   await dropFile(page, 'broken.json', Buffer.from('{"version": 1, "name": "x", "pieces": [ '));
   await page.waitForFunction(() => /does not parse/.test(document.getElementById('terrain-error').textContent));
