@@ -38,7 +38,7 @@ python3 -m unittest tests/test_serve.py
 
 echo "== browser tests of the page (playwright-core driving Debian's Chromium)"
 ensure_node_modules
-node --test --test-concurrency=1 tests/playground.test.mjs
+node --test --test-concurrency=1 tests/*.test.mjs
 
 echo "== the Python package (crate/py): wheel into target/py-venv; pytest: check_env, vector env = SyncVectorEnv, Python episodes = sttw run traces, SB3 TD3 smoke run exported to ONNX driving sttw eval, the learner's four updates against PyTorch's"
 ensure_py_env
