@@ -585,6 +585,19 @@ impl PageSession {
         Ok(taken)
     }
 
+    /// A hand pushing the bike: `force_n` (N, positive to its right) is
+    /// added to the lateral force of every step from now on, as scenario
+    /// II's force enters the step (so the arrow, the readout and the plot
+    /// show it), until set to 0 or the episode is reset.
+    pub fn set_push_force_n(&mut self, force_n: f64) {
+        self.env.set_external_lateral_force_n(force_n);
+    }
+
+    /// The hand's push now, N.
+    pub fn push_force_n(&self) -> f64 {
+        self.env.external_lateral_force_n()
+    }
+
     /// Turbo: runs to the episode's end (at most [`RUN_MAX_STEPS`]);
     /// returns the steps taken.
     pub fn run(&mut self) -> Result<u32, EnvError> {

@@ -232,6 +232,18 @@ impl Playground {
         self.session.step(n).map_err(js_err)
     }
 
+    /// A hand pushing the bike: a lateral force (N, positive to its right)
+    /// added to every step from now on, as scenario II's force enters it,
+    /// until set to 0 or the episode is reset.
+    pub fn set_push_force_n(&mut self, force_n: f64) {
+        self.session.set_push_force_n(force_n);
+    }
+
+    /// The hand's push now, N.
+    pub fn push_force_n(&self) -> f64 {
+        self.session.push_force_n()
+    }
+
     /// Turbo: runs to the episode's end without drawing; returns the steps taken.
     pub fn run(&mut self) -> Result<u32, JsValue> {
         self.session.run().map_err(js_err)

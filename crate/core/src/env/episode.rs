@@ -126,6 +126,9 @@ pub struct Env {
     /// surface there: a jump in elevation since then, beyond what that
     /// surface's slope explains, is a step.
     contacts: [Option<(DVec2, Surface)>; 2],
+    /// A lateral force from outside (the playground's hand pushing the
+    /// bike), N, added to the scenario's each step; 0 unless set.
+    external_lateral_force_n: f64,
 }
 
 impl Env {
@@ -196,6 +199,7 @@ impl Env {
             prev_action_nm: 0.0,
             start,
             contacts: [None; 2],
+            external_lateral_force_n: 0.0,
         };
         env.reset(0);
         Ok(env)
@@ -233,6 +237,19 @@ impl Env {
         &self.body
     }
 
+    /// Adds `force_n` (N, positive to the bike's right: the model's +y) to
+    /// the lateral force on the rear frame from the next step on, as
+    /// scenario II's force enters it, until set again (a reset clears it).
+    /// A force that is not finite counts as none.
+    pub fn set_external_lateral_force_n(&mut self, force_n: f64) {
+        self.external_lateral_force_n = if force_n.is_finite() { force_n } else { 0.0 };
+    }
+
+    /// The lateral force from outside set now, N.
+    pub fn external_lateral_force_n(&self) -> f64 {
+        self.external_lateral_force_n
+    }
+
     /// Starts a new episode; `seed` seeds every random draw of the episode
     /// (the scenarios' noise), so equal seeds give bit-identical episodes.
     pub fn reset(&mut self, seed: u64) -> (Observation, StepInfo) {
@@ -245,6 +262,7 @@ impl Env {
     /// the bike can be in; the first step's events end it otherwise.
     pub fn reset_to(&mut self, seed: u64, state: BikeState) -> (Observation, StepInfo) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.external_lateral_force_n = 0.0;
         self.state = state;
         self.prev_action_nm = 0.0;
         self.contacts = self.contact_points().map(|p| self.terrain.surface_at(p.x, p.y).map(|s| (p, s)));
@@ -267,7 +285,9 @@ impl Env {
         let max = self.params.max_steer_torque_nm;
         let action = action_nm.clamp(-max, max);
         let applied = self.scenario.actuate(action, &mut self.rng);
-        let lateral = self.scenario.lateral_force_n(&mut self.rng);
+        // The scenario draws its force whatever is added, so a push does
+        // not change the noise of the steps after it.
+        let lateral = self.scenario.lateral_force_n(&mut self.rng) + self.external_lateral_force_n;
         self.loads.steer_torque_nm = applied;
         self.loads.lateral_force_n = lateral;
 
@@ -516,5 +536,33 @@ mod tests {
         let bank = gravity_in_surface_plane(9.81, 0.0, 5_f64.to_radians());
         assert!((bank.y - 9.81 * 5_f64.to_radians().sin()).abs() < 1e-12);
         assert!((bank.length() - 9.81).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_external_lateral_force_enters_the_step_as_scenario_ii_does_and_keeps_its_noise() {
+        let terrain = crate::terrain::builtin("straight").unwrap();
+        let run = |scenario, push_n: f64| {
+            let mut env = Env::new(terrain.clone(), EnvParams::default(), scenario).unwrap();
+            env.reset(3);
+            env.set_external_lateral_force_n(push_n);
+            let infos: Vec<StepInfo> = (0..10).map(|_| env.step(0.0).unwrap().info).collect();
+            (infos, env)
+        };
+        let (pushed, mut env) = run(Scenario::None, 20.0);
+        assert!(pushed.iter().all(|i| i.lateral_force_n == 20.0), "the info reports it, as scenario II's");
+        let (still, _) = run(Scenario::None, 0.0);
+        // Pushed to the right, the bike leans and drifts away from the unpushed run.
+        assert!((pushed[9].rear_contact_m.y - still[9].rear_contact_m.y).abs() > 1e-3);
+        // Under scenario II the push adds to the same draws.
+        let (noisy, _) = run(Scenario::Force, 0.0);
+        let (both, _) = run(Scenario::Force, 5.0);
+        for (a, b) in noisy.iter().zip(&both) {
+            assert!((b.lateral_force_n - a.lateral_force_n - 5.0).abs() < 1e-12);
+        }
+        // A reset clears it; a bad value counts as none.
+        env.reset(0);
+        assert_eq!(env.external_lateral_force_n(), 0.0);
+        env.set_external_lateral_force_n(f64::NAN);
+        assert_eq!(env.external_lateral_force_n(), 0.0);
     }
 }
