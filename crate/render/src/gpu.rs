@@ -3,7 +3,7 @@
 //! moving parts. A frame writes the dynamic buffer and the two view
 //! uniforms, then records one render pass with one viewport per view.
 
-use super::camera::{chase_view_proj, terrain_box, viewports, CameraMode, Layout, OrbitCamera, TopView};
+use super::camera::{terrain_box, viewports, CameraPose, Layout, TopPan, TopView, Viewport};
 use super::mesh::{
     colour, crosses, dynamic_mesh, failure_marks, ghost_mesh, terrain_mesh, MeshBuilder, Selection, VERTEX_BYTES,
 };
@@ -41,13 +41,11 @@ impl Backend {
 /// Per-frame choices of the page.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameOptions {
-    pub camera: CameraMode,
     pub layout: Layout,
     pub show_grid: bool,
-    pub top_zoom: f32,
+    /// Where the hand has put the top view (zoom, centre).
+    pub top: TopPan,
     pub selection: Selection,
-    /// The orbit camera (used when `camera` is `Orbit`).
-    pub orbit: OrbitCamera,
     /// The map box the top view fits, (min, max); `None`: the terrain's.
     /// The page holds the box across edits so the view does not jump.
     pub top_box: Option<(Vec2, Vec2)>,
@@ -56,22 +54,21 @@ pub struct FrameOptions {
 impl Default for FrameOptions {
     fn default() -> Self {
         Self {
-            camera: CameraMode::Chase,
             layout: Layout::Split,
             show_grid: true,
-            top_zoom: 1.0,
+            top: TopPan::default(),
             selection: Selection::None,
-            orbit: OrbitCamera::default(),
             top_box: None,
         }
     }
 }
 
 impl FrameOptions {
-    /// The top view of `terrain` in `viewport` for these options.
-    pub fn top_view(&self, terrain: &Terrain, viewport: super::camera::Viewport, focus: Option<Vec2>) -> TopView {
+    /// The top view of `terrain` in `viewport` for these options (`focus`:
+    /// the bike, which a zoom with no pan centres on).
+    pub fn top_view(&self, terrain: &Terrain, viewport: Viewport, focus: Option<Vec2>) -> TopView {
         let (min, max) = self.top_box.unwrap_or_else(|| terrain_box(terrain));
-        TopView::fit_box(min, max, terrain.max_surface_z_m() as f32, viewport, self.top_zoom, focus)
+        TopView::of_pan(min, max, terrain.max_surface_z_m() as f32, viewport, &self.top, focus)
     }
 }
 
@@ -300,8 +297,9 @@ impl Gpu {
         self.queue.write_buffer(&self.views[view].uniform, 0, bytemuck::cast_slice(&block[..]));
     }
 
-    /// Draws one frame. `terrain_generation` changes whenever the terrain
-    /// does; `ghost` is a second controller's scene and trail.
+    /// Draws one frame, the 3D view from `camera`. `terrain_generation`
+    /// changes whenever the terrain does; `ghost` is a second controller's
+    /// scene and trail.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
@@ -313,6 +311,7 @@ impl Gpu {
         ghost: Option<(&Snapshot, &[Vec3])>,
         marks: &[Vec3],
         step_marks: &[Vec3],
+        camera: &CameraPose,
         opts: &FrameOptions,
     ) -> Result<(), String> {
         let key = (terrain_generation, opts.selection);
@@ -339,7 +338,7 @@ impl Gpu {
         let (w, h) = (self.config.width as f32, self.config.height as f32);
         let (main, top) = viewports(opts.layout, w, h);
         if let Some(vp) = main {
-            self.write_view(0, chase_view_proj(opts.camera, &opts.orbit, snap, vp.w / vp.h.max(1.0)));
+            self.write_view(0, camera.view_proj(vp.aspect()));
         }
         let focus = Some(Vec2::new(snap.bike.rear_contact.x, snap.bike.rear_contact.y));
         if let Some(vp) = top {

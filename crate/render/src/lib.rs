@@ -10,7 +10,9 @@ pub mod camera;
 pub mod gpu;
 pub mod mesh;
 pub mod page_session;
+pub mod push;
 pub mod snapshot;
+pub mod top_view;
 
 pub use camera::{CameraMode, Layout, TopView, Viewport};
 pub use mesh::{MeshBuilder, Vertex};

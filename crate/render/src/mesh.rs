@@ -67,8 +67,10 @@ pub struct DrawParams {
     /// each contact, m (a wheel radius).
     pub shadow_half_width_m: f32,
     pub shadow_overhang_m: f32,
-    /// Arrow of the lateral force: length per newton, m/N (σ = 10 N reads as
-    /// 0.4 m), its longest, m, and the smallest force drawn, N.
+    /// Arrow of the lateral force: its shortest, m, plus its length per
+    /// newton, m/N (σ = 10 N reads as 1.1 m: some 50 px in the chase view
+    /// at 1280 × 800), its longest, m, and the smallest force drawn, N.
+    pub force_min_len_m: f32,
     pub force_m_per_n: f32,
     pub force_max_len_m: f32,
     pub force_min_n: f32,
@@ -95,12 +97,13 @@ pub const DRAW: DrawParams = DrawParams {
     floor_line_half_width_m: 0.06,
     shadow_half_width_m: 0.3,
     shadow_overhang_m: 0.35,
-    force_m_per_n: 0.04,
-    force_max_len_m: 2.0,
+    force_min_len_m: 0.5,
+    force_m_per_n: 0.06,
+    force_max_len_m: 3.0,
     force_min_n: 0.5,
-    force_shaft_half_m: 0.03,
-    force_head_m: 0.12,
-    force_head_half_m: 0.09,
+    force_shaft_half_m: 0.05,
+    force_head_m: 0.3,
+    force_head_half_m: 0.16,
     force_gap_m: 0.2,
     shadow_segments: 20,
     shadow_lift_m: 0.012,
@@ -520,7 +523,7 @@ fn force_arrow(m: &mut MeshBuilder, snap: &Snapshot) {
     let h = snap.heading_rad;
     // The model's +y is the bike's right: map (sin h, −cos h).
     let dir = Vec3::new(h.sin(), -h.cos(), 0.0) * f.signum();
-    let len = (f.abs() * DRAW.force_m_per_n).min(DRAW.force_max_len_m);
+    let len = (DRAW.force_min_len_m + f.abs() * DRAW.force_m_per_n).min(DRAW.force_max_len_m);
     let tip = snap.bike.rear_frame_com - dir * DRAW.force_gap_m;
     let tail = tip - dir * len;
     let head = DRAW.force_head_m.min(0.5 * len);
