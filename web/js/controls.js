@@ -53,6 +53,8 @@ export function bindControls(app) {
   $('evaluate').onclick = () => app.evaluation.run();
   $('camera').onchange = (e) => app.setCamera(e.target.value);
   $('layout').onchange = (e) => app.setLayout(e.target.value);
+  $('frame-all').onclick = () => app.frameAll();
+  $('reset-view').onclick = () => app.resetView();
   $('zoom').oninput = (e) => app.renderer && app.renderer.set_top_zoom(Number(e.target.value));
   $('show-grid').onchange = (e) => app.renderer && app.renderer.set_show_grid(e.target.checked);
   $('help-btn').onclick = () => toggleHelp();
@@ -76,6 +78,8 @@ export function bindControls(app) {
     else if (k === '-') app.setSpeed(s[Math.max(0, s.indexOf(episode.speed) - 1)]);
     else if (k === 'c') cycle('camera', (v) => app.setCamera(v));
     else if (k === 'l') cycle('layout', (v) => app.setLayout(v));
+    else if (k === 'f') app.frameAll();
+    else if (k === 'v') app.resetView();
     else if (k === 'g') { $('show-grid').checked = !$('show-grid').checked; $('show-grid').onchange({ target: $('show-grid') }); }
     else if (k === 'p') cycle('controller', (v) => controllers.set(v), controllers.enabledNames());
     else if (k === 'Delete' || k === 'Backspace') $('delete').click();

@@ -6,6 +6,22 @@ import { $, showError } from './dom.js';
 
 const deg = (r) => (r * 180 / Math.PI).toFixed(1) + '°';
 
+// The HUD's force gauge: full scale, N (the hand's strongest push; scenario
+// II's σ is 10 N).
+const GAUGE_FULL_N = 60;
+
+/** The HUD's gauge: a bar from the middle toward the side the force pushes
+ * (the bike's right to the right), and its size in a fixed-width slot. */
+function showForceGauge(f) {
+  const share = Math.min(1, Math.abs(f) / GAUGE_FULL_N) * 50;
+  const bar = $('ro-force-bar');
+  bar.style.left = `${f >= 0 ? 50 : 50 - share}%`;
+  bar.style.width = `${share}%`;
+  // Figure spaces pad the number to one width (the HUD's digits are tabular).
+  $('ro-force-n').textContent = `${f >= 0 ? '→' : '←'} ${Math.abs(f).toFixed(1).padStart(4, '\u2007')} N`;
+  $('ro-force').title = `the lateral force on the bike this step: ${Math.abs(f).toFixed(1)} N to the ${f >= 0 ? 'right' : 'left'} (the magenta arrow)`;
+}
+
 export class Episode {
   /** `app` gives the Playground (`app.pg`), the backend's name and the frame loop. */
   constructor(app) {
@@ -89,14 +105,14 @@ export class Episode {
     $('r-speed').textContent = `${state.speed_mps.toFixed(2)} m/s`;
     $('r-lean').textContent = deg(state.lean_rad);
     $('r-steer').textContent = deg(state.steer_rad);
-    // Scenario II's disturbance: its force this step, and which way it pushes.
-    const forced = state.scenario === 'force';
+    // The lateral force this step (scenario II's, a hand's push), and
+    // which way it pushes; the HUD's gauge keeps its place as it flips.
+    const f = state.lateral_force_n;
+    const forced = state.scenario === 'force' || f !== 0;
     $('r-force-label').hidden = $('r-force').hidden = $('ro-force').hidden = !forced;
     if (forced) {
-      const f = state.lateral_force_n;
-      const text = `${Math.abs(f).toFixed(1)} N ${f >= 0 ? 'to the right' : 'to the left'}`;
-      $('r-force').textContent = text;
-      $('ro-force').textContent = `force ${text}`;
+      $('r-force').textContent = `${Math.abs(f).toFixed(1)} N ${f >= 0 ? 'to the right' : 'to the left'}`;
+      showForceGauge(f);
     }
     const g = state.ghost;
     $('r-ghost-label').hidden = $('r-ghost').hidden = !g;

@@ -17,6 +17,7 @@ import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
 import { bindView } from './view-input.js';
+import { bindLayout } from './layout.js';
 import { bindControls } from './controls.js';
 import { bindDrop } from './files.js';
 import { installHook } from './test-hook.js';
@@ -46,6 +47,10 @@ class App {
 
   setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
   setCamera(v) { if (this.renderer) this.renderer.set_camera(v, this.pg); }
+  /** "Frame all" (f): the whole terrain in the 3D view and the top view. */
+  frameAll() { if (this.renderer) { this.renderer.frame_all(this.pg); $('camera').value = 'orbit'; $('zoom').value = '1'; } }
+  /** "Reset view" (v): the chase camera and the whole terrain in the top view. */
+  resetView() { if (this.renderer) { this.renderer.reset_view(); $('camera').value = 'chase'; $('zoom').value = '1'; } }
   setLayout(v) { if (this.renderer) this.renderer.set_layout(v); $('top-hint').hidden = v === '3d'; }
   shareUrl() { return shareUrl(this.pg.terrain_json()); }
 
@@ -73,6 +78,7 @@ class App {
     this.terrain.populate(Playground.builtin_names());
     this.populateScenarios();
     bindControls(this);
+    bindLayout();
     bindDrop(this);
     await this.loadLinkedTerrain();
     const hasActor = await this.actors.loadDefault();
