@@ -728,11 +728,17 @@ test('the terrain evaluation runs in a worker and gives the numbers of `sttw eva
   const near = (a, b) => Math.abs(a - b) < 1e-6;
   for (const scenario of SCENARIOS) {
     const cli = JSON.parse(sttw(['eval', '--policy', 'models/td3_actor.onnx', '--terrain', file, '--scenario', scenario, '--runs', String(RUNS), '--seed', String(SEED), '--json'])).runs;
-    const page_ = ev.results.find((r) => r.controller === 'td3' && r.scenario === scenario).runs;
-    assert.deepEqual(page_.map((r) => [r.seed, r.termination, r.completed]), cli.map((r) => [r.seed, r.termination, r.completed]), `td3 ${scenario}`);
+    const result = ev.results.find((r) => r.controller === 'td3' && r.scenario === scenario);
+    const page_ = result.runs;
+    // Without noise the actor drives one run whatever the seed: the page runs it once.
+    assert.equal(result.deterministic, scenario === 'none');
+    if (result.deterministic) for (const r of cli) assert.deepEqual([r.termination, r.distance_m], [cli[0].termination, cli[0].distance_m]);
+    const want = result.deterministic ? cli.slice(0, 1) : cli;
+    assert.deepEqual(page_.map((r) => [r.seed, r.termination, r.completed]), want.map((r) => [r.seed, r.termination, r.completed]), `td3 ${scenario}`);
     page_.forEach((r, i) => assert.ok(near(r.distance_m, cli[i].distance_m), `td3 ${scenario} seed ${r.seed}: page ${r.distance_m} m, sttw eval ${cli[i].distance_m} m`));
     const cell = await page.textContent(`#eval-table td[data-controller="td3"][data-scenario="${scenario}"]`);
-    assert.equal(cell, `${cli.filter((r) => r.completed).length}/${RUNS}`);
+    const passed = want.filter((r) => r.completed).length;
+    assert.equal(cell, result.deterministic ? `${passed}/1 1 run (deterministic)` : `${passed}/${RUNS}`);
   }
   // The planners as `sttw run` drives them, at the page's K_rid; RRT* seeded
   // with each run's seed, as `sttw run --seed S` seeds it.

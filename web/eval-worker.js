@@ -1,7 +1,8 @@
 // The terrain's question, asked off the page's thread: N seeded runs of
 // each controller under each scenario, as `sttw eval` runs them (one
-// environment, run_episode per seed: the core's Playground.evaluate). The
-// page stays responsive while it runs (js/evaluation.js posts the jobs).
+// environment, run_episode per seed: the core's Playground.evaluate; once
+// where no seed changes the run). The page stays responsive while it runs
+// (js/evaluation.js posts the jobs, and ends this worker to cancel).
 
 import init, { Playground } from './pkg/sttw.js';
 
@@ -20,7 +21,8 @@ self.onmessage = async ({ data }) => {
       const t = performance.now();
       let out;
       try {
-        out = { runs: pg.evaluate(controller, scenario, BigInt(runs), BigInt(seed)) };
+        // {deterministic, runs}: a cell no seed changes holds its one run.
+        out = pg.evaluate(controller, scenario, BigInt(runs), BigInt(seed));
       } catch (e) {
         out = { error: String(e) };
       }

@@ -1,9 +1,13 @@
-// "Evaluate this terrain": N seeded runs of the TD3 actor (when one is
-// loaded) and each planner under each scenario, in a Web Worker
-// (../eval-worker.js) so the page keeps drawing; a table of passes, and
-// the failures marked on the top view.
+// "Evaluate this terrain": N seeded runs of every controller that can
+// drive (the TD3 actor's when one is loaded) under each scenario, in a Web
+// Worker (../eval-worker.js) so the page keeps drawing; it can be
+// cancelled. A table of passes (a cell no seed changes ran once and says
+// so), the failures marked on the top view.
 
 import { $ } from './dom.js';
+
+/** Text for a page element's attribute or content. */
+const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 
 export class Evaluation {
   /** `scenarios` is `Playground.scenarios()`; `app` gives the Playground,
@@ -13,63 +17,107 @@ export class Evaluation {
     this.scenarios = scenarios;
     this.worker = null;
     this.seq = 0;
+    /** The evaluation shown in the table (with the terrain it ran on). */
     this.last = null;
+    /** The evaluation under way: {id, done, total, resolve}. */
+    this.pending = null;
+    $('eval-cancel').onclick = () => this.cancel();
+  }
+
+  /** Every controller of the core's registry that can drive now: the
+   * actor's only while one is loaded. */
+  defaultControllers() {
+    const { pg, controllers } = this.app;
+    return controllers.registry.filter((c) => !c.needs_actor || pg.has_actor()).map((c) => c.name);
   }
 
   /** Runs `runs` seeded episodes (seeds seed … seed + runs − 1) of each of
-   * `controllers` (by default the actor's, when loaded, and every planner)
-   * under each of `scenarios`; resolves to the results shown. */
+   * `controllers` (by default `defaultControllers()`) under each of
+   * `scenarios`; resolves to the results shown, or `{cancelled}`. */
   run({ runs = Number($('eval-runs').value) || 25, seed = Number($('eval-seed').value) || 0, scenarios = this.scenarios.map((s) => s.name), controllers = null } = {}) {
     const { pg, actors } = this.app;
-    const names = controllers || this.app.controllers.registry.filter((c) => c.plans || (c.needs_actor && pg.has_actor())).map((c) => c.name);
+    if (this.pending) this.cancel();
+    const names = controllers || this.defaultControllers();
     const jobs = names.flatMap((controller) => scenarios.map((scenario) => ({ controller, scenario })));
     if (!this.worker) this.worker = new Worker(new URL('../eval-worker.js', import.meta.url), { type: 'module' });
     const id = ++this.seq;
+    const terrainJson = pg.terrain_json();
     $('eval-status').textContent = `running 0 / ${jobs.length}…`;
     $('evaluate').disabled = true;
+    $('eval-cancel').hidden = false;
     return new Promise((resolve) => {
-      this.worker.onmessage = ({ data }) => {
-        if (data.id !== id) return;
-        if (data.progress) { $('eval-status').textContent = `running ${data.progress} / ${data.total}…`; return; }
+      this.pending = { id, done: 0, total: jobs.length, resolve };
+      const finish = (out) => {
+        this.pending = null;
         $('evaluate').disabled = false;
+        $('eval-cancel').hidden = true;
+        resolve(out);
+      };
+      this.worker.onmessage = ({ data }) => {
+        if (data.id !== id || !this.pending) return;
+        if (data.progress) { this.pending.done = data.progress; $('eval-status').textContent = `running ${data.progress} / ${data.total}…`; return; }
         if (data.error) {
           $('eval-status').textContent = `evaluation failed: ${data.error}`;
-          resolve({ error: data.error });
+          finish({ error: data.error });
           return;
         }
-        this.last = { runs, seed, scenarios, controllers: names, results: data.results, terrain: this.app.episode.state.terrain };
+        this.last = { runs, seed, scenarios, controllers: names, results: data.results, terrain: this.app.episode.state.terrain, terrainJson };
         this.show(this.last);
-        resolve(this.last);
+        finish(this.last);
       };
-      this.worker.postMessage({ id, terrainJson: pg.terrain_json(), actor: actors.bytes, jobs, runs, seed });
+      this.worker.postMessage({ id, terrainJson, actor: actors.bytes, jobs, runs, seed });
     });
   }
 
+  /** Stops the evaluation under way (the worker is ended mid-run; the
+   * next one starts a new worker); the table shown before stays. */
+  cancel() {
+    const p = this.pending;
+    if (!p) return;
+    this.worker.terminate();
+    this.worker = null;
+    this.pending = null;
+    $('evaluate').disabled = false;
+    $('eval-cancel').hidden = true;
+    $('eval-status').textContent = `evaluation cancelled after ${p.done} of ${p.total} cells`;
+    p.resolve({ cancelled: true, done: p.done, total: p.total });
+  }
+
+  result(controller, scenario) {
+    return this.last?.results.find((x) => x.controller === controller && x.scenario === scenario);
+  }
+
+  scenarioInfo(name) { return this.scenarios.find((s) => s.name === name) || { name, short: name, label: name, title: name }; }
+
+  /** The controller's short name, as the paper writes it (Ryou, RRT*). */
+  short(name) { return this.app.controllers.registry.find((c) => c.name === name)?.short || name; }
+
   /** The table (passes per cell; a cell's tooltip lists its failures) and
-   * the failures' marks on the top view. */
+   * every failure's mark on the top view. */
   show(ev) {
-    const t = $('eval-table');
     const { controllers, pg } = this.app;
-    const scenario = Object.fromEntries(this.scenarios.map((s) => [s.name, s]));
     // Short heads (the panel is narrow); the full names are their tooltips.
-    const head = `<tr><th></th>${ev.scenarios.map((s) => `<th title="${scenario[s]?.title || s}">${scenario[s]?.short || s}</th>`).join('')}</tr>`;
+    const head = `<tr><th></th>${ev.scenarios.map((s) => `<th title="${esc(this.scenarioInfo(s).title)}">${esc(this.scenarioInfo(s).short)}</th>`).join('')}</tr>`;
     const marks = [];
     const rows = ev.controllers.map((c) => {
       const cells = ev.scenarios.map((s) => {
-        const r = ev.results.find((x) => x.controller === c && x.scenario === s);
-        if (!r || r.error) return `<td class="bad" title="${r ? r.error : ''}">–</td>`;
+        const r = this.result(c, s);
+        if (!r || r.error) return `<td class="bad" title="${esc(r ? r.error : '')}">–</td>`;
         const pass = r.runs.filter((x) => x.completed).length;
         const fails = r.runs.filter((x) => !x.completed);
         for (const f of fails) marks.push(f.x_m, f.y_m);
-        const why = fails.map((f) => `seed ${f.seed}: ${f.termination} at ${f.distance_m.toFixed(1)} m`).join('\n');
+        const why = fails.map((f) => `seed ${f.seed}: ${f.termination} at ${f.distance_m.toFixed(1)} m`).join('\n') || 'all passed';
         const cls = pass === r.runs.length ? 'ok' : pass === 0 ? 'bad' : 'some';
-        return `<td class="${cls}" data-controller="${c}" data-scenario="${s}" title="${why || 'all passed'}">${pass}/${r.runs.length}</td>`;
+        // No seed changes this run (no noise; the controller draws nothing from the seed): it ran once.
+        const text = r.deterministic ? `${pass}/1 <small>1 run (deterministic)</small>` : `${pass}/${r.runs.length}`;
+        const title = r.deterministic ? `every seed drives this same run, so it ran once — ${why}` : why;
+        return `<td class="${cls}" data-controller="${esc(c)}" data-scenario="${esc(s)}" title="${esc(title)}">${text}</td>`;
       });
-      return `<tr><th title="${controllers.label(c)}">${c.toUpperCase()}</th>${cells.join('')}</tr>`;
+      return `<tr><th title="${esc(controllers.label(c))}">${esc(this.short(c))}</th>${cells.join('')}</tr>`;
     });
-    t.innerHTML = head + rows.join('');
-    t.hidden = false;
+    $('eval-table').innerHTML = head + rows.join('');
+    $('eval-table').hidden = false;
     pg.set_fail_marks(new Float32Array(marks));
-    $('eval-status').textContent = `${ev.runs} runs a cell, seeds ${ev.seed}–${ev.seed + ev.runs - 1}, on “${ev.terrain}”; × on the top view: where runs failed`;
+    $('eval-status').textContent = `${ev.runs} runs a cell (seeds ${ev.seed}–${ev.seed + ev.runs - 1}; a deterministic cell ran once), on “${ev.terrain}”; × on the top view: where runs failed.`;
   }
 }

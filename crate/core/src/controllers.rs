@@ -16,24 +16,59 @@ pub struct ControllerInfo {
     pub name: &'static str,
     /// What a person reads (menus, legends).
     pub label: &'static str,
+    /// Its short name, as the paper writes it (table heads: `Ryou`, `RRT*`).
+    pub short: &'static str,
     /// It drives with an exported actor (an ONNX file).
     pub needs_actor: bool,
     /// It plans once on the whole known map (the classical baselines).
     pub plans: bool,
+    /// It reads the sensor grid as it drives (scenario III's perception
+    /// errors reach only such a controller).
+    pub senses_grid: bool,
 }
 
 /// Every controller, in the order menus list them.
 pub const CONTROLLERS: [ControllerInfo; 5] = [
-    ControllerInfo { name: "pid", label: "PID (lean PID + lane keeping)", needs_actor: false, plans: false },
-    ControllerInfo { name: "td3", label: "TD3 actor (ONNX)", needs_actor: true, plans: false },
-    ControllerInfo { name: "apf", label: "APF: potential field + pure pursuit", needs_actor: false, plans: true },
+    ControllerInfo {
+        name: "pid",
+        label: "PID (lean PID + lane keeping)",
+        short: "PID",
+        needs_actor: false,
+        plans: false,
+        senses_grid: false,
+    },
+    ControllerInfo {
+        name: "td3",
+        label: "TD3 actor (ONNX)",
+        short: "TD3",
+        needs_actor: true,
+        plans: false,
+        senses_grid: true,
+    },
+    ControllerInfo {
+        name: "apf",
+        label: "APF: potential field + pure pursuit",
+        short: "APF",
+        needs_actor: false,
+        plans: true,
+        senses_grid: false,
+    },
     ControllerInfo {
         name: "ryou",
         label: "Ryou: polygon decomposition + pure pursuit",
+        short: "Ryou",
         needs_actor: false,
         plans: true,
+        senses_grid: false,
     },
-    ControllerInfo { name: "rrt", label: "RRT* + pure pursuit", needs_actor: false, plans: true },
+    ControllerInfo {
+        name: "rrt",
+        label: "RRT* + pure pursuit",
+        short: "RRT*",
+        needs_actor: false,
+        plans: true,
+        senses_grid: false,
+    },
 ];
 
 /// The registry entry called `name`.

@@ -5,11 +5,11 @@
 //! (`crate/wasm`) turns JavaScript values into these calls and their results
 //! back; the rules are here and in the core. Plain Rust, tested natively.
 
-use crate::snapshot::{self, FallPose, Snapshot};
+use crate::snapshot::{self, FallPose, Frame, Snapshot};
 use glam::Vec3;
 use serde::Serialize;
 use sttw_core::control::{Controller, OnnxActor};
-use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions};
+use sttw_core::controllers::{build_controller, controller_info, ControllerError, ControllerOptions};
 use sttw_core::env::{Env, EnvError, EnvParams, Episode, Scenario, StepInfo, Termination};
 use sttw_core::eval::{build_draws_from_seed, evaluate_runway, Driver, EvalError, Evaluation, NoObserver, Run, Seeds};
 use sttw_core::terrain::edit::{self, Edit, ItemKind};
@@ -24,6 +24,13 @@ pub const EVAL_MAX_RUNS: u64 = 1000;
 /// How near an obstacle a click may land and still pick it, in top-view
 /// pixels (the page converts them to metres at the view's scale).
 pub const PICK_REACH_PX: f64 = 8.0;
+/// Most steps an episode's replay record holds (an episode of 800 s at
+/// 25 Hz; past it the replay stops at its last recorded step).
+pub const REPLAY_MAX_FRAMES: usize = 20_000;
+/// What the replay record may take at most, the ghost's included: its two
+/// records of at most [`REPLAY_MAX_FRAMES`] [`Frame`]s each (a test holds
+/// the frame's size to it).
+pub const REPLAY_MAX_BYTES: usize = 32 << 20;
 /// Most failure and step marks drawn (an evaluation of 4 controllers × 4
 /// scenarios × 25 runs fails at most 400 times).
 pub const MAX_MARKS: usize = 2000;
@@ -175,6 +182,8 @@ impl TraceSample {
 /// drawn as a translucent ghost.
 struct Ghost {
     name: String,
+    /// One frame a step, for replays (at most [`REPLAY_MAX_FRAMES`]).
+    frames: Vec<Frame>,
     /// The seed its controller was built from (RRT* plans from it).
     planned_seed: u64,
     env: Env,
@@ -184,11 +193,48 @@ struct Ghost {
 }
 
 impl Ghost {
-    fn push_trail(&mut self) {
+    fn push_trail(&mut self, max_frames: usize) {
         if self.trail.len() < TRAIL_MAX {
             self.trail.push(trail_point(&self.ep.info));
         }
+        push_frame(&mut self.frames, Frame::of(&self.env, &self.ep.obs.grid), max_frames);
     }
+}
+
+/// Appends `frame` to a replay record holding at most `max` frames (past
+/// it, drops it). The record grows by doubling but never beyond `max`, so
+/// its memory is at most `max` frames.
+fn push_frame(frames: &mut Vec<Frame>, frame: Frame, max: usize) {
+    let len = frames.len();
+    if len >= max {
+        return;
+    }
+    if len == frames.capacity() {
+        frames.reserve_exact(len.max(1).min(max - len));
+    }
+    frames.push(frame);
+}
+
+/// Whether runs of `controller` under `scenario` differ from seed to seed:
+/// the scenario's noise is drawn from the seed and reaches the controller
+/// (the core's [`Scenario::noise_reaches`]: scenario III's only one that
+/// reads the grid), or its build draws from the seed (RRT*, the core's
+/// [`build_draws_from_seed`]). Without either every seed drives the same
+/// episode, and the page runs it once. An unknown name counts as reading
+/// the grid (its evaluation fails anyway).
+pub fn seed_matters(controller: &str, scenario: Scenario) -> bool {
+    let senses_grid = controller_info(controller).map_or(true, |c| c.senses_grid);
+    build_draws_from_seed(controller) || scenario.noise_reaches(senses_grid)
+}
+
+/// One cell of the page's evaluation table: a controller's runs under one
+/// scenario ([`PageSession::evaluate`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvalCell {
+    /// Every seed drives the same episode ([`seed_matters`] is false): the
+    /// one run in `runs` stands for them all.
+    pub deterministic: bool,
+    pub runs: Vec<EvalRun>,
 }
 
 /// One run of [`PageSession::evaluate`] as the page reads it: the core's
@@ -266,6 +312,30 @@ pub struct Readout {
     pub ghost: Option<GhostReadout>,
 }
 
+/// A recorded instant of the episode, shown while the page replays it
+/// ([`PageSession::set_replay`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplayReadout {
+    /// The step shown (0: the start).
+    #[serde(serialize_with = "as_number")]
+    pub step: u64,
+    /// Steps recorded (the last is `recorded - 1`).
+    #[serde(serialize_with = "as_number")]
+    pub recorded: u64,
+    pub t_s: f64,
+    pub distance_m: f64,
+    /// The rear contact, map frame, m.
+    pub x_m: f64,
+    pub y_m: f64,
+    /// The front contact, map frame, m (where an evaluation marks an end).
+    pub front_x_m: f64,
+    pub front_y_m: f64,
+    pub lean_rad: f64,
+    pub speed_mps: f64,
+    /// How the episode ended, when the step shown is its end.
+    pub termination: Option<&'static str>,
+}
+
 /// What the readout shows of the ghost.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GhostReadout {
@@ -312,6 +382,12 @@ pub struct PageSession {
     trail: Vec<Vec3>,
     /// One sample per step: the plots.
     trace: Vec<TraceSample>,
+    /// One frame per step (at most `replay_max_frames`): what a replay draws.
+    frames: Vec<Frame>,
+    /// [`REPLAY_MAX_FRAMES`] (lowered by tests to reach it).
+    replay_max_frames: usize,
+    /// The recorded step the views show instead of the present one.
+    replay_at: Option<usize>,
     /// The second controller, if one is set.
     ghost: Option<Ghost>,
     /// A terrain shown while an item is dragged (validated, not yet
@@ -353,6 +429,9 @@ impl PageSession {
             ep,
             trail: Vec::new(),
             trace: Vec::new(),
+            frames: Vec::new(),
+            replay_max_frames: REPLAY_MAX_FRAMES,
+            replay_at: None,
             ghost: None,
             preview: None,
             step_marks: Vec::new(),
@@ -374,6 +453,8 @@ impl PageSession {
         self.unoccluded = snapshot::unoccluded(&terrain);
         self.terrain = terrain;
         self.preview = None;
+        // An evaluation's failures were on the terrain it ran on.
+        self.fail_marks.clear();
         self.terrain_drawn_changed();
         if let Some(name) = self.ghost.as_ref().map(|g| g.name.clone()) {
             self.ghost = self.make_ghost(&name).ok();
@@ -464,6 +545,8 @@ impl PageSession {
         let picked = make_controller(name, &self.env, &self.start, self.actor_onnx.as_deref(), self.seed)?;
         self.use_controller(picked);
         self.controller_name = name.to_string();
+        // The marks were where the last evaluation's runs failed: not this controller's.
+        self.fail_marks.clear();
         self.reset(self.seed);
         Ok(())
     }
@@ -475,6 +558,7 @@ impl PageSession {
         self.actor_onnx = Some(onnx.to_vec());
         self.use_controller(Picked { controller: Box::new(actor), plan: None });
         self.controller_name = "td3".into();
+        self.fail_marks.clear();
         self.reset(self.seed);
         Ok(())
     }
@@ -488,7 +572,11 @@ impl PageSession {
     /// fresh episode).
     pub fn set_scenario(&mut self, scenario: Scenario) -> Result<(), String> {
         self.scenario = scenario;
-        self.install(self.terrain.clone())
+        // The same terrain: its failure marks stay.
+        let marks = std::mem::take(&mut self.fail_marks);
+        let out = self.install(self.terrain.clone());
+        self.fail_marks = marks;
+        out
     }
 
     fn make_ghost(&self, name: &str) -> Result<Ghost, String> {
@@ -498,8 +586,16 @@ impl PageSession {
         let Picked { mut controller, .. } =
             make_controller(name, &env, &self.start, self.actor_onnx.as_deref(), self.seed)?;
         let ep = Episode::start(&mut env, Some(controller.as_mut()), self.seed);
-        let mut g = Ghost { name: name.to_string(), planned_seed: self.seed, env, controller, ep, trail: Vec::new() };
-        g.push_trail();
+        let mut g = Ghost {
+            name: name.to_string(),
+            frames: Vec::new(),
+            planned_seed: self.seed,
+            env,
+            controller,
+            ep,
+            trail: Vec::new(),
+        };
+        g.push_trail(self.replay_max_frames);
         Ok(g)
     }
 
@@ -535,6 +631,8 @@ impl PageSession {
         self.ep = Episode::start(&mut self.env, Some(self.controller.as_mut()), seed);
         self.trail.clear();
         self.trace.clear();
+        self.frames.clear();
+        self.replay_at = None;
         self.record();
         if let Some(g) = self.ghost.as_mut() {
             if build_draws_from_seed(&g.name) && g.planned_seed != seed {
@@ -545,7 +643,8 @@ impl PageSession {
             }
             g.ep = Episode::start(&mut g.env, Some(g.controller.as_mut()), seed);
             g.trail.clear();
-            g.push_trail();
+            g.frames.clear();
+            g.push_trail(self.replay_max_frames);
         }
     }
 
@@ -554,6 +653,7 @@ impl PageSession {
         if self.trail.len() < TRAIL_MAX {
             self.trail.push(trail_point(&self.ep.info));
         }
+        push_frame(&mut self.frames, Frame::of(&self.env, &self.ep.obs.grid), self.replay_max_frames);
     }
 
     /// Advances up to `n` control steps (stops at the episode's end);
@@ -561,6 +661,8 @@ impl PageSession {
     /// the first run ends; a step counts when either moved. A non-finite
     /// torque ends the episode as `bad_action`, as natively.
     pub fn step(&mut self, n: u32) -> Result<u32, EnvError> {
+        // Stepping goes on from the present: a replay ends.
+        self.replay_at = None;
         let mut taken = 0;
         while taken < n {
             let main = self.ep.step(&mut self.env, self.controller.as_mut())?;
@@ -571,7 +673,7 @@ impl PageSession {
                 Some(g) => {
                     let moved = g.ep.step(&mut g.env, g.controller.as_mut())?;
                     if moved {
-                        g.push_trail();
+                        g.push_trail(self.replay_max_frames);
                     }
                     moved
                 }
@@ -595,23 +697,30 @@ impl PageSession {
     /// `name` on this terrain under `scenario`: the core's evaluation
     /// ([`sttw_core::eval::evaluate_runway`]), as `sttw eval` runs it
     /// (baselines at Table 2's K_rid, RRT* planned again from each seed).
-    pub fn evaluate(&self, name: &str, scenario: Scenario, runs: u64, seed: u64) -> Result<Vec<EvalRun>, String> {
+    /// When no seed changes the run ([`seed_matters`]) it runs once, with
+    /// the first seed, and says so.
+    pub fn evaluate(&self, name: &str, scenario: Scenario, runs: u64, seed: u64) -> Result<EvalCell, String> {
         if runs > EVAL_MAX_RUNS {
             return Err(format!("runs must be 1 to {EVAL_MAX_RUNS}, not {runs}"));
         }
-        let seeds = Seeds::new(seed, runs).map_err(|e| e.to_string())?;
+        // The seeds asked for are checked even when one run stands for them.
+        Seeds::new(seed, runs).map_err(|e| e.to_string())?;
+        let deterministic = !seed_matters(name, scenario);
+        let seeds = Seeds::new(seed, if deterministic { 1 } else { runs }).map_err(|e| e.to_string())?;
         let job =
             Evaluation { driver: Driver { controller: name, actor_onnx: self.actor_onnx.as_deref() }, scenario, seeds };
         let runs = evaluate_runway(&self.terrain, 0, &job, &mut NoObserver).map_err(|e| match e {
             EvalError::Controller { error: ControllerError::NoActor, .. } => NO_ACTOR.to_string(),
             e => e.to_string(),
         })?;
-        Ok(runs.iter().map(EvalRun::of).collect())
+        Ok(EvalCell { deterministic, runs: runs.iter().map(EvalRun::of).collect() })
     }
 
     /// Marks where runs failed: `xy` holds x, y pairs (map frame, m); each
     /// is drawn on the surface there (the floor off the runway). Pairs that
-    /// are not finite are skipped; at most [`MAX_MARKS`] are kept.
+    /// are not finite are skipped; at most [`MAX_MARKS`] are kept. They go
+    /// when the terrain or the controller changes (they were that
+    /// evaluation's), not with the scenario.
     pub fn set_fail_marks(&mut self, xy: &[f32]) {
         let t = &self.terrain;
         self.fail_marks = xy
@@ -660,8 +769,10 @@ impl PageSession {
         &self.ep.obs.grid[..]
     }
 
+    /// The trail driven; while a replay shows step k, up to step k.
     pub fn trail(&self) -> &[Vec3] {
-        &self.trail
+        let end = self.replay_at.map_or(self.trail.len(), |k| (k + 1).min(self.trail.len()));
+        &self.trail[..end]
     }
 
     /// The episode's trace from step `from` on.
@@ -674,22 +785,87 @@ impl PageSession {
         self.plan.as_ref().map_or(&[], |p| &p.path[..])
     }
 
-    /// The scene for the renderer.
+    /// The scene for the renderer: the present, or the step a replay shows.
     pub fn snapshot(&self) -> Snapshot {
-        Snapshot::capture(&self.env, &self.ep.obs.grid, &self.unoccluded)
+        match self.replay_frame() {
+            Some(f) => Snapshot::of_frame(&self.env, f, &self.unoccluded),
+            None => Snapshot::capture(&self.env, &self.ep.obs.grid, &self.unoccluded),
+        }
     }
 
-    /// The ghost's scene and trail, if a second controller drives.
+    /// The ghost's scene and trail, if a second controller drives (while a
+    /// replay shows step k, the ghost at its step k, or its end if sooner).
     pub fn ghost_scene(&self) -> Option<(Snapshot, &[Vec3])> {
         let g = self.ghost.as_ref()?;
-        Some((Snapshot::capture(&g.env, &g.ep.obs.grid, &self.unoccluded), &g.trail[..]))
+        match self.replay_at {
+            Some(k) if !g.frames.is_empty() => {
+                let k = k.min(g.frames.len() - 1);
+                let trail = &g.trail[..(k + 1).min(g.trail.len())];
+                Some((Snapshot::of_frame(&g.env, &g.frames[k], &self.unoccluded), trail))
+            }
+            _ => Some((Snapshot::capture(&g.env, &g.ep.obs.grid, &self.unoccluded), &g.trail[..])),
+        }
+    }
+
+    /// Steps of the episode recorded for replay (the start is step 0).
+    pub fn recorded_steps(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Shows recorded step `step` in the views instead of the present
+    /// (past the last recorded: the last); `None` shows the present again.
+    /// Returns the step shown. Stepping or a reset ends the replay.
+    pub fn set_replay(&mut self, step: Option<usize>) -> Option<usize> {
+        self.replay_at = step.and_then(|k| self.frames.len().checked_sub(1).map(|last| k.min(last)));
+        self.replay_at
+    }
+
+    /// The recorded step the views show, `None` while they show the present.
+    pub fn replay_step(&self) -> Option<usize> {
+        self.replay_at
+    }
+
+    /// The frame a replay shows.
+    pub fn replay_frame(&self) -> Option<&Frame> {
+        self.frames.get(self.replay_at?)
+    }
+
+    /// Whether the replay shows the episode's last step (the whole
+    /// episode recorded, and it over).
+    fn replay_at_end(&self) -> bool {
+        let whole = self.frames.len() as u64 > self.ep.info.steps;
+        self.ep.is_over() && whole && self.replay_at.is_some_and(|k| k + 1 == self.frames.len())
+    }
+
+    /// What the replay shows, `None` while the views show the present.
+    pub fn replay_readout(&self) -> Option<ReplayReadout> {
+        let k = self.replay_at?;
+        let i = &self.frames.get(k)?.info;
+        let termination = if self.replay_at_end() { self.ep.end } else { i.termination };
+        Some(ReplayReadout {
+            step: k as u64,
+            recorded: self.frames.len() as u64,
+            t_s: i.t_s,
+            distance_m: i.distance_m,
+            x_m: i.rear_contact_m.x,
+            y_m: i.rear_contact_m.y,
+            front_x_m: i.front_contact_m.x,
+            front_y_m: i.front_contact_m.y,
+            lean_rad: i.roll_from_vertical_rad,
+            speed_mps: i.bike.speed_mps,
+            termination: termination.map(|t| t.as_str()),
+        })
     }
 
     /// How far into its fall the bike is drawn `t_s` after the episode
     /// ended in one ([`ends_in_fall`]), with its lean at the end; `None`
     /// while it runs or after another end. Off the runway it drops to the
-    /// canyon floor.
+    /// canyon floor. A replay draws the fall only at the episode's last
+    /// step.
     pub fn fall_pose(&self, t_s: f64) -> Option<(f32, FallPose)> {
+        if self.replay_at.is_some() && !self.replay_at_end() {
+            return None;
+        }
         let end = self.ep.end?;
         if !ends_in_fall(end) {
             return None;
@@ -768,7 +944,9 @@ mod tests {
     #[test]
     fn evaluate_gives_what_run_episode_gives_seed_by_seed() {
         let s = PageSession::new().unwrap();
-        let runs = s.evaluate("pid", Scenario::Force, 3, 5).unwrap();
+        let cell = s.evaluate("pid", Scenario::Force, 3, 5).unwrap();
+        assert!(!cell.deterministic, "the force draws from the seed");
+        let runs = cell.runs;
         let mut env = Env::new(builtin("training").unwrap(), EnvParams::default(), Scenario::Force).unwrap();
         let mut pid = LaneKeeper::from_start(env.info(), LeanPid::new(LeanPidParams::default()));
         for (k, r) in runs.iter().enumerate() {
@@ -798,7 +976,7 @@ mod tests {
         let want = [cli(7), cli(8)];
         assert_ne!(want[0], want[1], "on test 4 the seed moves RRT*'s path, so this test can tell");
         let mut s = PageSession::with_terrain(terrain.clone()).unwrap();
-        let runs = s.evaluate("rrt", Scenario::None, 2, 7).unwrap();
+        let runs = s.evaluate("rrt", Scenario::None, 2, 7).unwrap().runs;
         assert_eq!(runs.iter().map(|r| r.distance_m).collect::<Vec<_>>(), want, "the evaluation");
         // The page's own runs: RRT* picked, then reset with each seed.
         assert!(s.set_controller("rrt").is_ok());
@@ -905,5 +1083,130 @@ mod tests {
     fn the_scenario_labels_cover_the_cores_scenarios_in_order() {
         let names: Vec<_> = Scenario::ALL.iter().map(|s| s.as_str()).collect();
         assert_eq!(SCENARIOS.map(|s| s.name).to_vec(), names);
+    }
+
+    /// Every run of `controller` under `scenario` on `terrain`, seeds
+    /// 0 … n − 1, as the core's evaluation makes them (no shortcut).
+    fn core_runs(terrain: &Terrain, controller: &str, scenario: Scenario, n: u64) -> Vec<Run> {
+        let job =
+            Evaluation { driver: Driver { controller, actor_onnx: None }, scenario, seeds: Seeds::new(0, n).unwrap() };
+        evaluate_runway(terrain, 0, &job, &mut NoObserver).unwrap()
+    }
+
+    #[test]
+    fn a_cell_no_seed_changes_runs_once_and_the_core_agrees_it_is_one_run() {
+        let terrain = builtin("test4").unwrap();
+        let s = PageSession::with_terrain(terrain.clone()).unwrap();
+        // What the page calls deterministic is: every seed drives the same run.
+        for controller in ["pid", "apf", "ryou"] {
+            assert!(!seed_matters(controller, Scenario::None));
+            let runs = core_runs(&terrain, controller, Scenario::None, 3);
+            let ends: Vec<_> = runs.iter().map(|r| (r.termination, r.distance_m, r.end_x_m, r.end_y_m)).collect();
+            assert!(ends.iter().all(|e| *e == ends[0]), "{controller}: {ends:?}");
+            let cell = s.evaluate(controller, Scenario::None, 25, 4).unwrap();
+            assert!(cell.deterministic);
+            assert_eq!(cell.runs.len(), 1, "{controller}: one run stands for the 25");
+            assert_eq!((cell.runs[0].seed, cell.runs[0].distance_m), (4, runs[0].distance_m));
+        }
+        // And what it runs 25 times differs from seed to seed.
+        for scenario in [Scenario::Actuator, Scenario::Force] {
+            assert!(seed_matters("pid", scenario));
+            let runs = core_runs(&terrain, "pid", scenario, 3);
+            assert!(runs.iter().any(|r| r.distance_m != runs[0].distance_m), "pid under {scenario:?}");
+            assert_eq!(s.evaluate("pid", scenario, 3, 0).unwrap().runs.len(), 3);
+        }
+        // Perception errors corrupt the grid, which only the actor reads:
+        // the PID and the planners drive one run whatever the seed.
+        for controller in ["pid", "apf"] {
+            assert!(!seed_matters(controller, Scenario::Perception));
+            let runs = core_runs(&terrain, controller, Scenario::Perception, 3);
+            assert!(runs.iter().all(|r| r.distance_m == runs[0].distance_m), "{controller} under III");
+        }
+        assert!(seed_matters("td3", Scenario::Perception), "the actor sees the corrupted grid");
+        assert!(seed_matters("rrt", Scenario::None), "RRT* plans from the seed");
+        assert!(s.evaluate("pid", Scenario::None, 2, u64::MAX).is_err(), "the seeds asked for are checked");
+    }
+
+    #[test]
+    fn failure_marks_go_when_the_controller_or_the_terrain_changes_not_the_scenario() {
+        let mut s = PageSession::new().unwrap();
+        let marked = |s: &mut PageSession| {
+            s.set_fail_marks(&[30.0, 0.0]);
+            assert_eq!(s.fail_marks().len(), 1);
+        };
+        marked(&mut s);
+        s.set_scenario(Scenario::Force).unwrap();
+        assert_eq!(s.fail_marks().len(), 1, "the same terrain and controller");
+        s.set_controller("apf").unwrap();
+        assert!(s.fail_marks().is_empty(), "another controller");
+        marked(&mut s);
+        s.edit(&Edit::AddObstacle { x_m: 40.0, y_m: 0.0, occludes: false }).unwrap();
+        assert!(s.fail_marks().is_empty(), "an edited terrain");
+        marked(&mut s);
+        s.install(builtin("straight").unwrap()).unwrap();
+        assert!(s.fail_marks().is_empty(), "another terrain");
+    }
+
+    #[test]
+    fn a_replayed_instant_is_the_live_episode_at_that_step() {
+        let mut s = PageSession::with_terrain(builtin("test4").unwrap()).unwrap();
+        s.set_scenario(Scenario::Force).unwrap();
+        s.set_ghost(Some("apf")).unwrap();
+        s.reset(2);
+        let live_at = |s: &PageSession| (s.snapshot(), *s.info(), s.ghost_scene().map(|(g, _)| g), s.trail().len());
+        let mut live = vec![live_at(&s)];
+        while s.step(1).unwrap() == 1 {
+            // Once the main run is over the ghost drives on alone.
+            if s.info().steps as usize == live.len() {
+                live.push(live_at(&s));
+            }
+        }
+        let steps = s.info().steps as usize;
+        assert!(steps > 50, "a run long enough to tell steps apart: {steps}");
+        assert_eq!(live.len(), steps + 1, "the main run's steps, the start included");
+        assert_eq!(s.recorded_steps(), steps + 1);
+        for (k, (snap, info, ghost, trail)) in live.iter().enumerate() {
+            assert_eq!(s.set_replay(Some(k)), Some(k));
+            assert_eq!(&s.snapshot(), snap, "the scene at step {k}");
+            assert_eq!(&s.replay_frame().unwrap().info, info, "the state at step {k}");
+            assert_eq!(s.ghost_scene().map(|(g, _)| g).as_ref(), ghost.as_ref(), "the ghost at step {k}");
+            assert_eq!(s.trail().len(), *trail, "the trail up to step {k}");
+            let r = s.replay_readout().unwrap();
+            assert_eq!(
+                (r.step, r.t_s, r.x_m, r.front_x_m),
+                (k as u64, info.t_s, info.rear_contact_m.x, info.front_contact_m.x)
+            );
+            assert_eq!(s.fall_pose(1.0).is_some(), k == steps && s.readout().ended_in_fall, "the fall only at the end");
+        }
+        let end = s.readout();
+        assert_eq!(s.set_replay(Some(usize::MAX)), Some(steps), "past the end: the end");
+        assert_eq!(s.replay_readout().unwrap().termination, end.termination, "the replay ends as the run did");
+        s.set_replay(None);
+        assert!(s.replay_readout().is_none() && s.trail().len() == steps + 1, "the present again");
+        s.set_replay(Some(3));
+        s.reset(2);
+        assert_eq!((s.replay_step(), s.recorded_steps()), (None, 1), "a new episode, a new record");
+        s.set_replay(Some(3));
+        s.step(1).unwrap();
+        assert_eq!(s.replay_step(), None, "stepping goes on from the present");
+    }
+
+    #[test]
+    fn the_replay_record_is_bounded_and_says_where_it_stops() {
+        let frame = std::mem::size_of::<Frame>();
+        assert!(2 * REPLAY_MAX_FRAMES * frame <= REPLAY_MAX_BYTES, "{frame} B a frame");
+        let mut s = PageSession::new().unwrap();
+        s.replay_max_frames = 10;
+        s.reset(0);
+        assert_eq!(s.step(30).unwrap(), 30);
+        assert_eq!(s.recorded_steps(), 10);
+        assert_eq!(s.frames.capacity(), 10, "no room kept past the bound");
+        assert_eq!(s.set_replay(Some(25)), Some(9), "the last step recorded");
+        assert_eq!(s.replay_readout().unwrap().step, 9);
+        assert!(s.fall_pose(1.0).is_none());
+        let mut fresh = PageSession::new().unwrap();
+        assert_eq!(fresh.set_replay(Some(0)), Some(0), "the start is recorded");
+        fresh.frames.clear();
+        assert_eq!(fresh.set_replay(Some(0)), None, "nothing recorded: the present");
     }
 }

@@ -8,7 +8,7 @@
 use glam::{DVec3, Vec3};
 use sttw_core::dynamics::Whipple;
 use sttw_core::env::observation::GRID_LEN;
-use sttw_core::env::{surface_plane_axes, Env};
+use sttw_core::env::{surface_plane_axes, Env, StepInfo};
 use sttw_core::terrain::{SensorPose, Terrain};
 
 /// How a sensor cell is drawn.
@@ -166,16 +166,72 @@ impl ModelToMap {
     }
 }
 
+/// 64-bit words that hold one bit per sensor cell.
+const GRID_WORDS: usize = GRID_LEN.div_ceil(64);
+
+/// The grid the agent saw, one bit a cell (set: +1, passable). The grid
+/// holds only ±1 (scenario III overwrites lines with ±1 too), so the bits
+/// keep all of it at a 32nd of its size: what lets a replay record every step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PackedGrid([u64; GRID_WORDS]);
+
+impl PackedGrid {
+    pub fn pack(grid: &[f32; GRID_LEN]) -> Self {
+        let mut words = [0u64; GRID_WORDS];
+        for (k, v) in grid.iter().enumerate() {
+            if *v > 0.0 {
+                words[k / 64] |= 1 << (k % 64);
+            }
+        }
+        Self(words)
+    }
+
+    /// Whether cell `k` (row-major) was seen passable (+1).
+    pub fn passable(&self, k: usize) -> bool {
+        self.0.get(k / 64).is_some_and(|w| w >> (k % 64) & 1 == 1)
+    }
+
+    /// The grid as the agent saw it (±1).
+    pub fn unpack(&self) -> [f32; GRID_LEN] {
+        std::array::from_fn(|k| if self.passable(k) { 1.0 } else { -1.0 })
+    }
+}
+
+/// What one control step leaves behind to draw it again later: the step's
+/// info, the bike's configuration and the grid seen. With the environment's
+/// parameters, bike and terrain (which an episode does not change) it gives
+/// the same [`Snapshot`] as capturing the environment at that step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub info: StepInfo,
+    /// The bike's generalised coordinates (`BikeState::q`).
+    pub q: [f64; 8],
+    pub grid: PackedGrid,
+}
+
+impl Frame {
+    /// The frame of `env` now, with the grid `grid` the agent saw.
+    pub fn of(env: &Env, grid: &[f32; GRID_LEN]) -> Self {
+        Self { info: *env.info(), q: env.state().q, grid: PackedGrid::pack(grid) }
+    }
+}
+
 impl Snapshot {
     /// The scene of `env` with the grid `grid` the agent saw; `unoccluded`
     /// is the same terrain with no obstacle blocking sight, to tell hidden
     /// cells from blocked ones.
     pub fn capture(env: &Env, grid: &[f32; GRID_LEN], unoccluded: &Terrain) -> Self {
-        let info = env.info();
+        Self::of_frame(env, &Frame::of(env, grid), unoccluded)
+    }
+
+    /// The scene of a recorded `frame` of an episode in `env` (whose
+    /// parameters, bike and terrain it reads; its present state it does not).
+    pub fn of_frame(env: &Env, frame: &Frame, unoccluded: &Terrain) -> Self {
+        let info = &frame.info;
         let terrain = env.terrain();
         let z = info.surface_z_m;
         let b = &info.bike;
-        let q = &env.state().q;
+        let q = &frame.q;
         let frames = Whipple::frames(q);
         let params = env.params();
         let origin = DVec3::new(q[0], q[1], 0.0);
@@ -222,7 +278,7 @@ impl Snapshot {
                 let x = front.x + c * off.x - s * off.y;
                 let y = front.y + s * off.x + c * off.y;
                 let cz = terrain.surface_at(x, y).map_or(ground_z, |su| su.z_m);
-                let class = if grid[k] > 0.0 {
+                let class = if frame.grid.passable(k) {
                     CellClass::Passable
                 } else if clear[k] > 0.0 {
                     CellClass::Hidden
@@ -317,5 +373,25 @@ mod tests {
         let b = Snapshot::capture(&env, &obs.grid, &clear).bike;
         let up = b.rear_wheel_centre - b.rear_contact;
         assert!(up.y.abs() < 1e-4 * up.z, "drawn leaning: {up:?}");
+    }
+
+    #[test]
+    fn a_packed_grid_keeps_every_cell_and_a_frame_draws_as_the_live_scene() {
+        let terrain = builtin("test4").unwrap();
+        let clear = unoccluded(&terrain);
+        let mut env = Env::new(terrain, EnvParams::default(), Scenario::Perception).unwrap();
+        let (mut obs, _) = env.reset(3);
+        for _ in 0..60 {
+            let packed = PackedGrid::pack(&obs.grid);
+            assert_eq!(packed.unpack(), *obs.grid, "±1 survives the bits");
+            let frame = Frame::of(&env, &obs.grid);
+            assert_eq!(Snapshot::of_frame(&env, &frame, &clear), Snapshot::capture(&env, &obs.grid, &clear));
+            let step = env.step(0.0).unwrap();
+            obs = step.obs;
+            if step.terminated || step.truncated {
+                break;
+            }
+        }
+        assert!(!PackedGrid::pack(&[-1.0; GRID_LEN]).passable(GRID_LEN + 64), "past the end: blocked, no panic");
     }
 }

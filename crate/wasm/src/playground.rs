@@ -11,7 +11,7 @@ use sttw_core::env::{Scenario, StepInfo};
 use sttw_core::terrain::edit::{self, Edit};
 use sttw_core::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
 use sttw_render::mesh::colour;
-use sttw_render::page_session::{PageSession, PICK_REACH_PX, SCENARIOS};
+use sttw_render::page_session::{seed_matters, PageSession, PICK_REACH_PX, SCENARIOS};
 use sttw_render::snapshot::CellClass;
 use wasm_bindgen::prelude::*;
 
@@ -182,8 +182,10 @@ impl Playground {
     }
 
     /// `runs` seeded runs (seeds `seed` …) of controller `name` under
-    /// `scenario` on this terrain, for the page's worker: `[{seed,
-    /// completed, termination, distance_m, sim_time_s, x_m, y_m}]`.
+    /// `scenario` on this terrain, for the page's worker: `{deterministic,
+    /// runs: [{seed, completed, termination, distance_m, sim_time_s, x_m,
+    /// y_m, feature}]}`; a deterministic cell (no seed changes its run)
+    /// holds one run, with the first seed.
     pub fn evaluate(&self, name: &str, scenario: &str, runs: u64, seed: u64) -> Result<JsValue, JsValue> {
         let scenario = scenario.parse::<Scenario>().map_err(js_err)?;
         to_js(&self.session.evaluate(name, scenario, runs, seed).map_err(js_err)?)
@@ -276,6 +278,45 @@ impl Playground {
     /// on the surface there (the floor off the runway).
     pub fn set_fail_marks(&mut self, xy: &[f32]) {
         self.session.set_fail_marks(xy);
+    }
+
+    /// How many failure marks the views draw (they go when the controller
+    /// or the terrain changes).
+    pub fn fail_mark_count(&self) -> usize {
+        self.session.fail_marks().len()
+    }
+
+    /// Whether runs of `controller` under `scenario` differ from seed to
+    /// seed (the scenario's noise, RRT*'s samples); an unknown scenario is
+    /// an error.
+    pub fn seed_matters(controller: &str, scenario: &str) -> Result<bool, JsValue> {
+        let scenario = scenario.parse::<Scenario>().map_err(js_err)?;
+        Ok(seed_matters(controller, scenario))
+    }
+
+    /// Steps of the episode recorded for replay (the start is step 0).
+    pub fn recorded_steps(&self) -> usize {
+        self.session.recorded_steps()
+    }
+
+    /// Shows recorded step `step` in the 3D and top views instead of the
+    /// present (past the last: the last); `undefined` shows the present.
+    /// Returns the step shown. Stepping or a reset ends the replay.
+    pub fn set_replay_step(&mut self, step: Option<u32>) -> Option<u32> {
+        let shown = self.session.set_replay(step.map(|k| k as usize));
+        shown.map(|k| u32::try_from(k).unwrap_or(u32::MAX))
+    }
+
+    /// The recorded step the views show; `undefined` while they show the present.
+    pub fn replay_step(&self) -> Option<u32> {
+        self.session.replay_step().map(|k| u32::try_from(k).unwrap_or(u32::MAX))
+    }
+
+    /// What the replay shows: `{step, recorded, t_s, distance_m, x_m, y_m,
+    /// front_x_m, front_y_m, lean_rad, speed_mps, termination}`, or `null`
+    /// while the views show the present.
+    pub fn replay_state(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.session.replay_readout())
     }
 
     /// Control period, s (25 Hz, §4.3).

@@ -24,7 +24,8 @@ fn the_pages_evaluation_gives_the_runs_of_sttw_core_eval() {
     pg.session_mut().load_actor(ACTOR).unwrap();
     for controller in ["pid", "apf", "rrt", "td3"] {
         for scenario in [Scenario::None, Scenario::Force] {
-            let page = pg.session().evaluate(controller, scenario, RUNS, FIRST_SEED).unwrap();
+            let cell = pg.session().evaluate(controller, scenario, RUNS, FIRST_SEED).unwrap();
+            let page = &cell.runs;
             let job = Evaluation {
                 driver: Driver { controller, actor_onnx: Some(ACTOR) },
                 scenario,
@@ -32,7 +33,13 @@ fn the_pages_evaluation_gives_the_runs_of_sttw_core_eval() {
             };
             let core = evaluate(&[&terrain], &job, 1).unwrap();
             let what = format!("{controller} {}", scenario.as_str());
-            assert_eq!(page.len(), core.len(), "{what}");
+            // A deterministic cell runs once: every seed of the core's drives that run.
+            assert_eq!(cell.deterministic, scenario == Scenario::None && controller != "rrt", "{what}");
+            assert_eq!(page.len(), if cell.deterministic { 1 } else { core.len() }, "{what}");
+            if cell.deterministic {
+                let end = |c: &sttw_core::eval::Run| (c.termination, c.distance_m, c.end_x_m, c.end_y_m);
+                assert!(core.iter().all(|c| end(c) == end(&core[0])), "{what}: the core's seeds drive one run");
+            }
             for (p, c) in page.iter().zip(&core) {
                 assert_eq!(
                     (p.seed, p.completed, p.termination, p.distance_m, p.sim_time_s, p.x_m, p.y_m, p.feature),
@@ -63,7 +70,7 @@ fn the_pages_runs_end_where_they_ended_before_with_the_end_point_at_the_front_wh
     let terrain = builtin("test4").unwrap();
     let pg = Playground::with_terrain(terrain.clone()).unwrap();
     for controller in ["ryou", "rrt"] {
-        let page = pg.session().evaluate(controller, Scenario::Actuator, RUNS, FIRST_SEED).unwrap();
+        let page = pg.session().evaluate(controller, Scenario::Actuator, RUNS, FIRST_SEED).unwrap().runs;
         let mut env = Env::new(terrain.clone(), EnvParams::default(), Scenario::Actuator).unwrap();
         let start = *env.info();
         for r in &page {

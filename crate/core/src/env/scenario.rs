@@ -44,6 +44,18 @@ impl Scenario {
         }
     }
 
+    /// Whether its noise, drawn from the episode's seed, reaches a
+    /// controller: I and II move the bike; III corrupts only the grid, so
+    /// reaches only one that reads it (`senses_grid`). Where it does not,
+    /// every seed runs the same episode.
+    pub fn noise_reaches(self, senses_grid: bool) -> bool {
+        match self {
+            Scenario::None => false,
+            Scenario::Actuator | Scenario::Force => true,
+            Scenario::Perception => senses_grid,
+        }
+    }
+
     /// Steering torque actually applied for `action_nm`.
     pub fn actuate(self, action_nm: f64, rng: &mut ChaCha8Rng) -> f64 {
         match self {
