@@ -40,6 +40,8 @@ export class Episode {
     this.state.backend = this.app.backend;
     for (const r of this.app.pg.trace_since(this.trace.length)) this.trace.push(r);
     this.updateReadout();
+    // A reset or a step ends a replay in the core; a replay still shown keeps the HUD.
+    this.app.replay?.sync();
     return this.state;
   }
 

@@ -96,6 +96,10 @@ export class FrameLoop {
     this.lastFrame = now;
     let over = false;
     const simBefore = log.simS;
+    // Replays: Play goes on from the present; a replay playing moves on.
+    const replay = this.app.replay;
+    if (replay?.active && episode.playing) replay.live();
+    replay?.advance(dt);
     if (episode.playing && episode.running()) {
       this.acc += dt * episode.speed;
       const dtc = pg.control_dt_s();

@@ -16,6 +16,7 @@ import { TerrainPanel } from './terrain.js';
 import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
+import { Replay } from './replay.js';
 import { bindView } from './view-input.js';
 import { bindControls } from './controls.js';
 import { bindDrop } from './files.js';
@@ -42,6 +43,9 @@ class App {
     this.controllers = new Controllers(this, Playground.controllers());
     this.actors = new Actors(this);
     this.evaluation = new Evaluation(this, Playground.scenarios());
+    this.replay = new Replay(this);
+    this.plots.onScrub = (t) => this.replay.at(t);
+    this.plots.pinned = () => this.replay.active;
   }
 
   setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
@@ -91,6 +95,7 @@ class App {
     }
     bindView(this); // after makeRenderer: it replaces the canvas element
     this.plots.bind();
+    this.replay.bind();
     this.editor.updateUndoButtons();
     this.terrain.showHeightSteps();
     this.episode.reset();

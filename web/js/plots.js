@@ -35,6 +35,13 @@ export class Plots {
     this.cursorT = null;
     /** Where each plot is drawn (CSS px), for the cursor and tests. */
     this.rects = [];
+    /** Called with the time (s) a press or drag on the plots puts the
+     * cursor at: the page replays that instant (js/replay.js). */
+    this.onScrub = null;
+    /** Whether the cursor is held where a replay shows (hovering leaves it there). */
+    this.pinned = () => false;
+    /** The plot a drag started on (its time axis is the drag's), null: no drag. */
+    this.dragRect = null;
   }
 
   timeLimitS() { return Math.max(this.episode.state.time_limit_s || 10, 1); }
@@ -111,18 +118,35 @@ export class Plots {
     return this.rects.map((r) => ({ ...r }));
   }
 
-  /** Hovering a plot moves the cursor to the time under the pointer. */
+  /** Hovering a plot moves the cursor to the time under the pointer;
+   * pressing or dragging on one scrubs: `onScrub` gets the time, kept
+   * within the recorded run, and the cursor stays there. */
   bind() {
     const c = this.canvas;
-    const at = (e) => {
-      const b = c.getBoundingClientRect();
-      const x = e.clientX - b.left, y = e.clientY - b.top;
-      const rect = this.rects.find((q) => x >= q.x0 - 40 && x <= q.x1 + 10 && y >= q.y0 - 18 && y <= q.y1 + 20);
-      if (!rect) return null;
+    const local = (e) => { const b = c.getBoundingClientRect(); return { x: e.clientX - b.left, y: e.clientY - b.top }; };
+    const rectAt = ({ x, y }) => this.rects.find((q) => x >= q.x0 - 40 && x <= q.x1 + 10 && y >= q.y0 - 18 && y <= q.y1 + 20);
+    const timeIn = (rect, { x }) => {
       const tMax = this.timeLimitS();
       return Math.max(0, Math.min(tMax, ((x - rect.x0) / (rect.x1 - rect.x0)) * tMax));
     };
-    c.addEventListener('pointermove', (e) => { this.cursorT = at(e); });
-    c.addEventListener('pointerleave', () => { this.cursorT = null; });
+    const recordedS = () => { const tr = this.episode.trace; return tr.length ? tr[tr.length - 1].t_s : 0; };
+    const scrub = (e) => this.onScrub?.(Math.min(timeIn(this.dragRect, local(e)), recordedS()));
+    c.addEventListener('pointerdown', (e) => {
+      const rect = rectAt(local(e));
+      if (!rect || !this.onScrub || e.button !== 0) return;
+      this.dragRect = rect;
+      c.setPointerCapture?.(e.pointerId);
+      scrub(e);
+    });
+    c.addEventListener('pointermove', (e) => {
+      if (this.dragRect) { scrub(e); return; }
+      if (this.pinned()) return;
+      const p = local(e), rect = rectAt(p);
+      this.cursorT = rect ? timeIn(rect, p) : null;
+    });
+    const release = () => { this.dragRect = null; };
+    c.addEventListener('pointerup', release);
+    c.addEventListener('pointercancel', release);
+    c.addEventListener('pointerleave', () => { if (!this.dragRect && !this.pinned()) this.cursorT = null; });
   }
 }

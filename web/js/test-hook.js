@@ -39,6 +39,8 @@ export function installHook(app) {
     lastEvaluation: () => app.evaluation.last,
     plotLayout: () => plots.layout(),
     plotCursor: (t) => plots.cursor(t),
+    replay: () => pg().replay_state(),
+    recordedSteps: () => pg().recorded_steps(),
     failMarks: () => pg().fail_mark_count(),
     topViewPoint: (px, py) => app.renderer.top_view_point(pg(), px, py),
     viewAt: (px, py) => app.renderer.view_at(px, py),
