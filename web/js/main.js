@@ -16,6 +16,7 @@ import { TerrainPanel } from './terrain.js';
 import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
+import { Replay } from './replay.js';
 import { bindView } from './view-input.js';
 import { bindLayout } from './layout.js';
 import { bindControls } from './controls.js';
@@ -43,6 +44,9 @@ class App {
     this.controllers = new Controllers(this, Playground.controllers());
     this.actors = new Actors(this);
     this.evaluation = new Evaluation(this, Playground.scenarios());
+    this.replay = new Replay(this);
+    this.plots.onScrub = (t) => this.replay.at(t);
+    this.plots.pinned = () => this.replay.active;
   }
 
   setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
@@ -97,6 +101,7 @@ class App {
     }
     bindView(this); // after makeRenderer: it replaces the canvas element
     this.plots.bind();
+    this.replay.bind();
     this.editor.updateUndoButtons();
     this.terrain.showHeightSteps();
     this.episode.reset();
