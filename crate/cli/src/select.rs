@@ -47,11 +47,23 @@ pub struct Candidate {
     pub snapshots: Vec<String>,
     /// The newest snapshot's episode.
     pub episode: u64,
+    /// Runways passed on every split ranked on (`select.suite` and
+    /// `select.also`), and how many they hold.
     pub validation_passed: u64,
     pub validation_total: u64,
+    /// The same, split by split.
+    pub by_split: Vec<SplitScore>,
     /// Gate terrains passed (no noise), where the gate was run on it.
     pub gate_passed: Option<u64>,
     pub gate_total: Option<u64>,
+}
+
+/// A candidate's passes on one split.
+#[derive(Debug, Clone, Serialize)]
+pub struct SplitScore {
+    pub suite: String,
+    pub passed: u64,
+    pub total: u64,
 }
 
 /// What `sttw select` decided.
@@ -123,6 +135,16 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     if args.curve {
         return write_curve(args, &validation);
     }
+    // The other validation splits the rule ranks on (`select.also`).
+    let mut also = Vec::new();
+    for (i, dir) in rule.also.iter().enumerate() {
+        let s = suite::load_suite(Path::new(dir)).with_context(|| format!("select.also[{i}]"))?;
+        if s.index.split == "test" {
+            bail!("select.also[{i}] {dir}: a test split only reports; it never chooses");
+        }
+        also.push((dir.clone(), s));
+    }
+    let total_runways = (validation.terrains.len() + also.iter().map(|(_, s)| s.terrains.len()).sum::<usize>()) as u64;
     let gate = if rule.gate.trim().is_empty() { None } else { Some(suite::load_suite(Path::new(&rule.gate))?) };
     let threads = args.threads.unwrap_or_else(suite::default_threads);
     let all = snapshots(&args.run)?;
@@ -146,7 +168,8 @@ pub fn run(args: &SelectArgs) -> Result<()> {
             snapshots: snaps,
             episode: *ep,
             validation_passed: 0,
-            validation_total: validation.terrains.len() as u64,
+            validation_total: total_runways,
+            by_split: Vec::new(),
             gate_passed: None,
             gate_total: None,
         };
@@ -160,14 +183,16 @@ pub fn run(args: &SelectArgs) -> Result<()> {
             candidates.push((c(format!("mean of {} … {}", names[0], names[names.len() - 1]), names), mean));
         }
     }
-    eprintln!(
-        "ranking {} candidates on {} ({} runways)",
-        candidates.len(),
-        suite_dir.display(),
-        validation.terrains.len()
-    );
+    let mut splits: Vec<(String, &Suite)> = vec![(suite_dir.display().to_string(), &validation)];
+    splits.extend(also.iter().map(|(d, s)| (d.clone(), s)));
+    let names: Vec<&str> = splits.iter().map(|(d, _)| d.as_str()).collect();
+    eprintln!("ranking {} candidates on {} ({total_runways} runways)", candidates.len(), names.join(" + "));
     for (c, bytes) in &mut candidates {
-        c.validation_passed = passes(&validation, bytes, threads).with_context(|| c.name.clone())?;
+        for (dir, s) in &splits {
+            let p = passes(s, bytes, threads).with_context(|| c.name.clone())?;
+            c.by_split.push(SplitScore { suite: dir.clone(), passed: p, total: s.terrains.len() as u64 });
+            c.validation_passed += p;
+        }
         eprintln!("  {:<40} {}/{}", c.name, c.validation_passed, c.validation_total);
     }
     // Rank: passes, then the later episode, then the single snapshot.
@@ -312,16 +337,23 @@ mod tests {
         let base = crate::scratch("select");
         let bench = base.join("suites");
         suite::build(
-            &suite::BuildArgs { out: bench.clone(), validation: 3, test: 1, threads: Some(2) },
+            &suite::BuildArgs {
+                out: bench.clone(),
+                validation: 3,
+                test: 1,
+                threads: Some(2),
+                generator_version: sttw_core::terrain::GENERATOR_VERSION,
+            },
             &suite::SuitePlan::default(),
         )
         .unwrap();
         std::fs::create_dir_all(&base).unwrap();
         let cfg = base.join("recipe.toml");
         let rule = format!(
-            "episodes = 3\n[run]\nterrain = \"straight\"\n[learner]\nwarmup_steps = 20\nbatch_size = 8\n[schedule]\nactor_snapshot_every_episodes = 1\n[select]\nsuite = {:?}\nlast_snapshots = 2\naverage_of = 2\ngate = {:?}\n",
+            "episodes = 3\n[run]\nterrain = \"straight\"\n[learner]\nwarmup_steps = 20\nbatch_size = 8\n[schedule]\nactor_snapshot_every_episodes = 1\n[select]\nsuite = {:?}\nlast_snapshots = 2\naverage_of = 2\ngate = {:?}\nalso = [{:?}]\n",
             bench.join("validation"),
-            bench.join("paper")
+            bench.join("paper"),
+            bench.join("paper"),
         );
         std::fs::write(&cfg, rule).unwrap();
         let run_dir = base.join("run");
@@ -338,6 +370,11 @@ mod tests {
         );
         assert!(names.contains(&"mean of actor-000002 … actor-000003"), "{names:?}");
         let ranked = s["ranked"].as_array().unwrap();
+        // Ranked on the validation split and, beside it, `select.also`'s.
+        assert_eq!(ranked[0]["validation_total"], 3 + 5);
+        let by: Vec<u64> =
+            ranked[0]["by_split"].as_array().unwrap().iter().map(|b| b["passed"].as_u64().unwrap()).collect();
+        assert_eq!((by.len() as u64, by.iter().sum::<u64>()), (2, ranked[0]["validation_passed"].as_u64().unwrap()));
         assert!(
             ranked.windows(2).all(|w| w[0]["validation_passed"].as_u64() >= w[1]["validation_passed"].as_u64()),
             "in rank order"
@@ -351,8 +388,16 @@ mod tests {
         let curve = std::fs::read_to_string(run_dir.join(CURVE_FILE)).unwrap();
         assert_eq!(curve.lines().count(), 4, "a header and the three snapshots: {curve}");
         assert!(curve.lines().nth(3).unwrap().starts_with("3,"), "{curve}");
-        let e = format!("{:#}", run(&SelectArgs { suite: Some(bench.join("test")), ..args }).unwrap_err());
+        let e = format!("{:#}", run(&SelectArgs { suite: Some(bench.join("test")), ..args.clone() }).unwrap_err());
         assert!(e.contains("never chooses"), "{e}");
+        // A test split in `select.also` is refused too (the run's own config names it).
+        let kept = run_dir.join(sttw_train::RUN_CONFIG_FILE);
+        let mut cfg = TrainConfig::load(&kept, &[]).unwrap();
+        assert_eq!(cfg.select.also, [bench.join("paper").display().to_string()]);
+        cfg.select.also = vec![bench.join("test").display().to_string()];
+        std::fs::write(&kept, cfg.to_toml()).unwrap();
+        let e = format!("{:#}", run(&args).unwrap_err());
+        assert!(e.contains("select.also[0]") && e.contains("never chooses"), "{e}");
         let _ = std::fs::remove_dir_all(base);
     }
 }

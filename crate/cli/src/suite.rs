@@ -12,11 +12,11 @@ use std::path::{Path, PathBuf};
 use sttw_core::env::Scenario;
 use sttw_core::eval::{
     evaluate as evaluate_runs, parse_index, parse_runway, Evaluation, Run, RunwaySource, Seeds, SuiteIndex,
-    SuiteReport, SuiteRunway, BASELINES, INDEX_FILE, MAX_INDEX_BYTES, MAX_RUNWAY_BYTES, SUITE_FORMAT_VERSION,
+    SuiteReport, SuiteRunway, BASELINES, INDEX_FILE, MAX_INDEX_BYTES, MAX_RUNWAY_BYTES, PLANNERS, SUITE_FORMAT_VERSION,
 };
 pub use sttw_core::eval::{Driver, Suite};
-use sttw_core::terrain::generator::GENERATOR_VERSION;
-use sttw_core::terrain::{builtin, generate, Terrain};
+use sttw_core::terrain::generator::{generate_with, GeneratorParams, GENERATOR_VERSION};
+use sttw_core::terrain::{builtin, families, Family, FamilyParams, Terrain};
 
 /// What `sttw suite build` generates: seeds reserved per split (far from
 /// training's 1 000 000 + i and from the earlier validation sets' N × 10⁶
@@ -140,6 +140,15 @@ pub enum SuiteCommand {
     /// Generate the splits (validation, test, paper) into --out, with each
     /// runway's baseline results. Refuses to overwrite a split.
     Build(BuildArgs),
+    /// Record the baselines of a hand-made split (suites/handmade): its
+    /// index lists hand-written runway files; each must have the families
+    /// the index claims and be passed by some planner.
+    Record(RecordArgs),
+    /// How often the generator builds each feature family, by difficulty.
+    Coverage(CoverageArgs),
+    /// A split's runways by feature family: the planners' recorded passes
+    /// and, with --policy, an actor's (no noise, one run each).
+    Families(FamiliesArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -158,6 +167,10 @@ pub struct BuildArgs {
     /// Threads for the baselines' runs, 1 to 256 (default: every core).
     #[arg(long, value_parser = threads)]
     pub threads: Option<usize>,
+    /// The generator's version, 1 to the newest (the default); 1 rebuilds
+    /// the committed splits byte for byte.
+    #[arg(long, default_value_t = GENERATOR_VERSION, value_parser = crate::terrain_cmd::generator_version)]
+    pub generator_version: u32,
 }
 
 /// Most runways of a generated split (`suite build --validation/--test`):
@@ -190,6 +203,9 @@ pub fn threads(text: &str) -> Result<usize, String> {
 pub fn run(c: &SuiteCommand) -> Result<()> {
     match c {
         SuiteCommand::Build(a) => build(a, &SuitePlan::default()),
+        SuiteCommand::Record(a) => record(a),
+        SuiteCommand::Coverage(a) => print_coverage(a),
+        SuiteCommand::Families(a) => print_families(a),
     }
 }
 
@@ -200,7 +216,7 @@ pub fn default_threads() -> usize {
 
 /// A runway `sttw suite build` writes: its file name, where it came from,
 /// the terrain.
-type NewRunway = (String, RunwaySource, Terrain);
+pub type NewRunway = (String, RunwaySource, Terrain);
 
 /// Writes the three splits (see [`BuildArgs`]).
 pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
@@ -214,12 +230,12 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
         (
             "validation",
             "choosing checkpoints and recipes (sttw select)",
-            generated(plan.validation_seed_base, a.validation, &plan.difficulties)?,
+            generated(a.generator_version, plan.validation_seed_base, a.validation, &plan.difficulties)?,
         ),
         (
             "test",
             "reporting only: never used to choose anything",
-            generated(plan.test_seed_base, a.test, &plan.difficulties)?,
+            generated(a.generator_version, plan.test_seed_base, a.test, &plan.difficulties)?,
         ),
         ("paper", "the paper's five terrains: a last no-noise pass/fail gate, and reports", paper()?),
     ];
@@ -268,16 +284,20 @@ pub fn build(a: &BuildArgs, plan: &SuitePlan) -> Result<()> {
     Ok(())
 }
 
-fn generated(seed_base: u64, count: usize, difficulties: &[f64]) -> Result<Vec<NewRunway>> {
+/// `count` runways of generator `version` from `seed_base` up, the
+/// difficulties in turn, as `sttw suite build` names and writes them.
+pub fn generated(version: u32, seed_base: u64, count: usize, difficulties: &[f64]) -> Result<Vec<NewRunway>> {
     if difficulties.is_empty() {
         bail!("no difficulties to generate at");
     }
+    let params = GeneratorParams::of_version(version)
+        .with_context(|| format!("--generator-version {version}: this build has 1 to {GENERATOR_VERSION}"))?;
     Ok((0..count)
         .map(|i| {
             let seed = seed_base + i as u64;
             let difficulty = difficulties[i % difficulties.len()];
-            let t = generate(seed, difficulty);
-            (format!("gen-{seed}.json"), RunwaySource::Generator { version: GENERATOR_VERSION, seed, difficulty }, t)
+            let t = generate_with(&params, seed, difficulty);
+            (format!("gen-{seed}.json"), RunwaySource::Generator { version, seed, difficulty }, t)
         })
         .collect())
 }
@@ -289,9 +309,315 @@ fn paper() -> Result<Vec<NewRunway>> {
         .collect()
 }
 
+/// `sttw suite record`: a hand-made split's baselines.
+#[derive(Debug, clap::Args)]
+pub struct RecordArgs {
+    /// The split's folder: its `suite.json` lists the hand-written runway
+    /// files, each with `"source": {"kind": "handmade", "families": […]}`.
+    pub dir: PathBuf,
+    /// Threads for the baselines' runs, 1 to 256 (default: every core).
+    #[arg(long, value_parser = threads)]
+    pub threads: Option<usize>,
+}
+
+/// `sttw suite coverage`: what the generator builds, by family.
+#[derive(Debug, clap::Args)]
+pub struct CoverageArgs {
+    /// Runways generated at each difficulty, 1 to 10000.
+    #[arg(long, default_value_t = 200, value_parser = split_size)]
+    pub count: usize,
+    /// The generator's version, 1 to the newest (the default).
+    #[arg(long, default_value_t = GENERATOR_VERSION, value_parser = crate::terrain_cmd::generator_version)]
+    pub generator_version: u32,
+    /// The first seed (seeds `seed` … `seed + count − 1` at every
+    /// difficulty); the default is far from training's and the splits'.
+    #[arg(long, default_value_t = COVERAGE_SEED_BASE)]
+    pub seed: u64,
+    /// Print the counts as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `sttw suite families`: a split's runways by family, and who passes them.
+#[derive(Debug, clap::Args)]
+pub struct FamiliesArgs {
+    /// The split's folder.
+    #[arg(long)]
+    pub suite: PathBuf,
+    /// An exported actor to drive (one run per runway, no noise, seed 0);
+    /// without it only the recorded planners' passes are counted.
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
+    /// Threads for the runs, 1 to 256 (default: every core).
+    #[arg(long, value_parser = threads)]
+    pub threads: Option<usize>,
+    /// Print the table as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `sttw suite coverage`'s first seed: far from training (10⁶ + i), the
+/// old validation sets (N × 10⁶, N ≤ 17) and the splits (40 and 50 × 10⁶).
+pub const COVERAGE_SEED_BASE: u64 = 70_000_000;
+
+/// The difficulties `sttw suite coverage` generates at.
+pub const COVERAGE_DIFFICULTIES: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+
+/// How many of `count` runways of generator `version` at each of
+/// `difficulties` (seeds `seed_base + i`) contain each family, in
+/// [`Family::ALL`]'s order; on `threads` threads.
+pub fn coverage(
+    version: u32,
+    seed_base: u64,
+    count: usize,
+    difficulties: &[f64],
+    threads: usize,
+) -> Result<Vec<(f64, [usize; Family::ALL.len()])>> {
+    let params = GeneratorParams::of_version(version)
+        .with_context(|| format!("--generator-version {version}: this build has 1 to {GENERATOR_VERSION}"))?;
+    let threads = threads.clamp(1, MAX_THREADS);
+    let mut out = Vec::new();
+    for &d in difficulties {
+        let chunk = count.div_ceil(threads).max(1);
+        let counts: Vec<[usize; Family::ALL.len()]> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..count)
+                .step_by(chunk)
+                .map(|from| {
+                    let params = &params;
+                    s.spawn(move || {
+                        let mut c = [0usize; Family::ALL.len()];
+                        for i in from..(from + chunk).min(count) {
+                            let t = generate_with(params, seed_base + i as u64, d);
+                            for f in families(t.spec(), &FamilyParams::default()) {
+                                c[family_index(f)] += 1;
+                            }
+                        }
+                        c
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap_or([0; Family::ALL.len()])).collect()
+        });
+        let mut total = [0usize; Family::ALL.len()];
+        for c in counts {
+            for (t, v) in total.iter_mut().zip(c) {
+                *t += v;
+            }
+        }
+        out.push((d, total));
+    }
+    Ok(out)
+}
+
+fn family_index(f: Family) -> usize {
+    Family::ALL.iter().position(|&g| g == f).unwrap_or(0)
+}
+
+fn print_coverage(a: &CoverageArgs) -> Result<()> {
+    let rows = coverage(a.generator_version, a.seed, a.count, &COVERAGE_DIFFICULTIES, default_threads())?;
+    if a.json {
+        let j: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(d, c)| {
+                let by: BTreeMap<&str, usize> = Family::ALL.iter().map(|f| (f.as_str(), c[family_index(*f)])).collect();
+                serde_json::json!({ "difficulty": d, "runways": a.count, "families": by })
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({ "generator_version": a.generator_version, "seed": a.seed, "by_difficulty": j })
+        );
+        return Ok(());
+    }
+    println!(
+        "generator version {}: runways (of {} per difficulty, seeds {} up) with each family",
+        a.generator_version, a.count, a.seed
+    );
+    print!("| family |");
+    for (d, _) in &rows {
+        print!(" {d} |");
+    }
+    println!();
+    println!("|---|{}", "---|".repeat(rows.len()));
+    for f in Family::ALL {
+        print!("| {} |", f.as_str());
+        for (_, c) in &rows {
+            let n = c[family_index(f)];
+            print!(" {n} ({:.0} %) |", 100.0 * n as f64 / a.count as f64);
+        }
+        println!();
+    }
+    Ok(())
+}
+
+/// One row of `sttw suite families`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FamilyRow {
+    /// A family's name, or `none` (runways with no family) or `all`.
+    pub family: String,
+    pub runways: usize,
+    /// Runways some planner passes.
+    pub planner_passable: usize,
+    /// The best single planner's passes among them (and its name).
+    pub best_planner: Option<String>,
+    pub best_planner_passed: usize,
+    /// The driven controller's passes among the planner-passable ones, and
+    /// overall (with `--policy`).
+    pub passed_of_planner_passable: Option<usize>,
+    pub passed: Option<usize>,
+}
+
+/// The split's runways by family: `passed[i]`, where given, says whether
+/// the controller passed runway `i`.
+pub fn family_rows(s: &Suite, passed: Option<&[bool]>) -> Vec<FamilyRow> {
+    let fams: Vec<Vec<Family>> = s.terrains.iter().map(|t| families(t.spec(), &FamilyParams::default())).collect();
+    let groups: Vec<(String, Box<dyn Fn(usize) -> bool>)> =
+        std::iter::once(("all".to_string(), Box::new(|_: usize| true) as Box<dyn Fn(usize) -> bool>))
+            .chain(Family::ALL.into_iter().map(|f| {
+                let fams = fams.clone();
+                (f.as_str().to_string(), Box::new(move |i: usize| fams[i].contains(&f)) as Box<dyn Fn(usize) -> bool>)
+            }))
+            .chain(std::iter::once({
+                let fams = fams.clone();
+                ("none".to_string(), Box::new(move |i: usize| fams[i].is_empty()) as Box<dyn Fn(usize) -> bool>)
+            }))
+            .collect();
+    groups
+        .into_iter()
+        .map(|(family, member)| {
+            let ids: Vec<usize> = (0..s.index.runways.len()).filter(|&i| member(i)).collect();
+            let passable: Vec<usize> = ids.iter().copied().filter(|&i| s.index.runways[i].planner_passes()).collect();
+            let best = PLANNERS
+                .iter()
+                .map(|p| {
+                    let n = passable
+                        .iter()
+                        .filter(|&&i| s.index.runways[i].baselines.get(*p).copied().unwrap_or(false))
+                        .count();
+                    (n, *p)
+                })
+                .max_by_key(|(n, _)| *n);
+            FamilyRow {
+                family,
+                runways: ids.len(),
+                planner_passable: passable.len(),
+                best_planner: best.filter(|(n, _)| *n > 0).map(|(_, p)| p.to_string()),
+                best_planner_passed: best.map(|(n, _)| n).unwrap_or(0),
+                passed_of_planner_passable: passed.map(|ok| passable.iter().filter(|&&i| ok[i]).count()),
+                passed: passed.map(|ok| ids.iter().filter(|&&i| ok[i]).count()),
+            }
+        })
+        .collect()
+}
+
+fn print_families(a: &FamiliesArgs) -> Result<()> {
+    let s = load_suite(&a.suite)?;
+    let threads = a.threads.unwrap_or_else(default_threads);
+    let passed: Option<Vec<bool>> = match &a.policy {
+        Some(p) => {
+            let bytes = crate::files::read_policy(p)?;
+            let runs = evaluate(
+                &entries(&s),
+                &Driver { controller: "td3", actor_onnx: Some(&bytes) },
+                Scenario::None,
+                1,
+                0,
+                threads,
+            )?;
+            let mut ok = vec![false; s.terrains.len()];
+            for r in runs {
+                ok[r.runway] = r.completed;
+            }
+            Some(ok)
+        }
+        None => None,
+    };
+    let rows = family_rows(&s, passed.as_deref());
+    if a.json {
+        println!("{}", serde_json::to_string(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "{} ({} runways){}",
+        a.suite.display(),
+        s.terrains.len(),
+        match &a.policy {
+            Some(p) => format!(", {} (no noise, seed 0)", p.display()),
+            None => String::new(),
+        }
+    );
+    println!("| family | runways | some planner passes | best planner | TD3 on those | TD3 all |");
+    println!("|---|---|---|---|---|---|");
+    for r in rows.iter().filter(|r| r.runways > 0) {
+        let opt = |v: Option<usize>| v.map(|v| v.to_string()).unwrap_or_else(|| "–".into());
+        println!(
+            "| {} | {} | {} | {} {} | {} | {} |",
+            r.family,
+            r.runways,
+            r.planner_passable,
+            r.best_planner.as_deref().unwrap_or("–"),
+            r.best_planner_passed,
+            opt(r.passed_of_planner_passable),
+            opt(r.passed)
+        );
+    }
+    Ok(())
+}
+
+/// Records the baselines of the hand-made split in `a.dir` (see
+/// [`RecordArgs`]), refusing by name a runway that is not hand-made, that
+/// lacks a family its index claims, or that no planner passes (a
+/// validation runway no planner passes measures nothing the goal asks).
+pub fn record(a: &RecordArgs) -> Result<()> {
+    let s = load_suite(&a.dir)?;
+    let index_path = a.dir.join(INDEX_FILE);
+    for (r, t) in s.index.runways.iter().zip(&s.terrains) {
+        let RunwaySource::Handmade { families: claimed } = &r.source else {
+            bail!(
+                "{}: {} is not hand-made; generated and paper splits are written by `sttw suite build`",
+                index_path.display(),
+                r.file
+            );
+        };
+        let found = families(t.spec(), &FamilyParams::default());
+        if let Some(f) = claimed.iter().find(|f| !Family::from_name(f).is_some_and(|f| found.contains(&f))) {
+            let found: Vec<&str> = found.iter().map(|f| f.as_str()).collect();
+            bail!("{}: the index says it has family {f}, the classifier finds {}", r.file, found.join(", "));
+        }
+    }
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let list: Vec<&Terrain> = s.terrains.iter().collect();
+    let mut index = s.index.clone();
+    for b in BASELINES {
+        let job = Evaluation {
+            driver: Driver { controller: b, actor_onnx: None },
+            scenario: Scenario::None,
+            seeds: seeds(0, 1)?,
+        };
+        let runs = evaluate_runs(&list, &job, threads)
+            .map_err(|e| named(e, |i| index.runways.get(i).map(|r| r.file.clone())))?;
+        for r in runs {
+            index.runways[r.runway].baselines.insert(b.to_string(), r.completed);
+        }
+    }
+    let unpassed: Vec<&str> = index.runways.iter().filter(|r| !r.planner_passes()).map(|r| r.file.as_str()).collect();
+    if !unpassed.is_empty() {
+        bail!("no planner passes {}: fix or drop them (nothing written)", unpassed.join(", "));
+    }
+    let json = serde_json::to_string_pretty(&index)? + "\n";
+    crate::files::write_bytes(&index_path, json.as_bytes(), "the suite index")?;
+    for r in &index.runways {
+        let passes: Vec<&str> = r.baselines.iter().filter(|(_, &p)| p).map(|(b, _)| b.as_str()).collect();
+        println!("{:<32} {}", r.file, passes.join(" "));
+    }
+    println!("{}: {} runways recorded", index_path.display(), index.runways.len());
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sttw_core::terrain::generate;
 
     #[test]
     fn an_evaluation_names_the_runway_file_and_the_flags_in_its_errors() {
@@ -313,7 +639,7 @@ mod tests {
     #[test]
     fn a_split_of_no_runways_is_refused_where_it_is_written() {
         let dir = crate::scratch("suite-empty");
-        let a = BuildArgs { out: dir.clone(), validation: 0, test: 0, threads: Some(1) };
+        let a = BuildArgs { out: dir.clone(), validation: 0, test: 0, threads: Some(1), generator_version: 1 };
         let e = build(&a, &SuitePlan::default()).unwrap_err().to_string();
         assert!(e.starts_with("--validation: ") && e.contains("from 1 to 10000"), "{e}");
         assert!(!dir.exists(), "nothing is written");
@@ -344,5 +670,123 @@ mod tests {
         let s = load_suite(&dir).unwrap();
         assert_eq!((s.terrains.len(), s.terrains[0].name()), (1, builtin("test1").unwrap().name()));
         let _ = std::fs::remove_dir_all(dir);
+    }
+    /// A scratch split of the given (file, terrain, claimed families) runways.
+    fn handmade_split(name: &str, runways: &[(&str, Terrain, &[&str])]) -> PathBuf {
+        let dir = crate::scratch(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut index = SuiteIndex {
+            format_version: SUITE_FORMAT_VERSION,
+            split: "handmade".into(),
+            purpose: String::new(),
+            runways: Vec::new(),
+        };
+        for (file, t, fams) in runways {
+            std::fs::write(dir.join(file), t.to_json()).unwrap();
+            index.runways.push(SuiteRunway {
+                file: file.to_string(),
+                source: RunwaySource::Handmade { families: fams.iter().map(|f| f.to_string()).collect() },
+                baselines: BTreeMap::new(),
+            });
+        }
+        std::fs::write(dir.join(INDEX_FILE), serde_json::to_string(&index).unwrap()).unwrap();
+        dir
+    }
+
+    #[test]
+    fn record_writes_a_handmade_splits_baselines_and_refuses_a_runway_no_planner_passes_or_a_claimed_family_it_lacks() {
+        let straight = builtin("straight").unwrap();
+        let dir = handmade_split("record-ok", &[("s.json", straight.clone(), &[])]);
+        record(&RecordArgs { dir: dir.clone(), threads: Some(1) }).unwrap();
+        let s = load_suite(&dir).unwrap();
+        assert_eq!(s.index.runways[0].baselines.len(), BASELINES.len());
+        assert!(s.index.runways[0].planner_passes());
+        // Test 3: no planner passes it (Table 2).
+        let dir = handmade_split(
+            "record-unpassed",
+            &[("s.json", straight.clone(), &[]), ("t3.json", builtin("test3").unwrap(), &[])],
+        );
+        let e = record(&RecordArgs { dir: dir.clone(), threads: Some(1) }).unwrap_err().to_string();
+        assert_eq!(e, "no planner passes t3.json: fix or drop them (nothing written)");
+        assert!(load_suite(&dir).unwrap().index.runways[0].baselines.is_empty(), "nothing written");
+        let dir = handmade_split("record-claim", &[("s.json", straight, &["slalom"])]);
+        let e = record(&RecordArgs { dir, threads: Some(1) }).unwrap_err().to_string();
+        assert!(e.starts_with("s.json: the index says it has family slalom"), "{e}");
+        let e = record(&RecordArgs { dir: PathBuf::from("suites/nowhere"), threads: Some(1) }).unwrap_err();
+        assert!(format!("{e:#}").contains("a split directory holds suite.json"), "{e:#}");
+    }
+
+    #[test]
+    fn the_handmade_split_is_hand_made_and_each_runway_has_its_families_and_a_planner_that_passes_it() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites/handmade");
+        let s = load_suite(&dir).unwrap();
+        assert_eq!(s.index.split, "handmade");
+        assert!(s.index.runways.len() >= 12, "{}", s.index.runways.len());
+        let mut covered = std::collections::BTreeSet::new();
+        for (r, t) in s.index.runways.iter().zip(&s.terrains) {
+            let RunwaySource::Handmade { families: claimed } = &r.source else { panic!("{}: not hand-made", r.file) };
+            assert!(r.planner_passes(), "{}: no planner passes it", r.file);
+            assert_eq!(r.baselines.len(), BASELINES.len(), "{}: every baseline recorded", r.file);
+            let found = families(t.spec(), &FamilyParams::default());
+            for f in claimed {
+                let f = Family::from_name(f).unwrap();
+                assert!(found.contains(&f), "{}: {f:?} not in {found:?}", r.file);
+                covered.insert(f);
+            }
+            assert!(!t.notes().contains("Procedural runway"), "{}: the generator's", r.file);
+        }
+        assert_eq!(covered.len(), Family::ALL.len(), "every family by some hand-made runway: {covered:?}");
+    }
+
+    #[test]
+    fn coverage_counts_families_by_difficulty_the_same_on_any_thread_count() {
+        let one = coverage(1, COVERAGE_SEED_BASE, 12, &[0.0, 1.0], 1).unwrap();
+        let three = coverage(1, COVERAGE_SEED_BASE, 12, &[0.0, 1.0], 3).unwrap();
+        assert_eq!(one, three);
+        let (slalom, curve) = (family_index(Family::Slalom), family_index(Family::Curve));
+        assert_eq!((one[1].1[slalom], one[1].1[curve]), (0, 0), "version 1 builds neither");
+        let two = coverage(2, COVERAGE_SEED_BASE, 12, &[1.0], 2).unwrap();
+        assert!(two[0].1[slalom] > 0 && two[0].1[curve] > 0, "{two:?}");
+        // Counted by hand: each runway's families, generated one by one.
+        let bank = family_index(Family::Bank);
+        let by_hand = (0..12u64)
+            .filter(|i| {
+                let t = sttw_core::terrain::generator::generate_version(1, COVERAGE_SEED_BASE + i, 1.0).unwrap();
+                families(t.spec(), &FamilyParams::default()).contains(&Family::Bank)
+            })
+            .count();
+        assert_eq!(one[1].1[bank], by_hand);
+        assert!(coverage(9, 0, 1, &[0.0], 1).is_err());
+    }
+
+    #[test]
+    fn family_rows_count_runways_planner_passes_and_the_controllers_passes_per_family() {
+        let mut banked = builtin("straight").unwrap().spec().clone();
+        if let sttw_core::terrain::PieceSpec::Road(r) = &mut banked.pieces[0] {
+            r.bank_deg = 5.0;
+        }
+        let runways = [
+            ("a.json", builtin("straight").unwrap(), &[][..]),
+            ("b.json", Terrain::from_spec(banked).unwrap(), &["bank"][..]),
+            ("c.json", builtin("test2").unwrap(), &["blind_exit"][..]),
+        ];
+        let dir = handmade_split("family-rows", &runways);
+        let mut s = load_suite(&dir).unwrap();
+        for (i, r) in s.index.runways.iter_mut().enumerate() {
+            r.baselines.insert("ryou".into(), i != 1);
+            r.baselines.insert("rrt".into(), i == 1);
+        }
+        let rows = family_rows(&s, Some(&[true, true, false]));
+        let row = |f: &str| rows.iter().find(|r| r.family == f).unwrap().clone();
+        assert_eq!((row("all").runways, row("all").planner_passable, row("all").passed), (3, 3, Some(2)));
+        assert_eq!((row("all").best_planner.as_deref(), row("all").best_planner_passed), (Some("ryou"), 2));
+        let bank = row("bank");
+        assert_eq!(
+            (bank.runways, bank.best_planner.as_deref(), bank.passed_of_planner_passable),
+            (1, Some("rrt"), Some(1))
+        );
+        assert_eq!((row("blind_exit").runways, row("blind_exit").passed), (1, Some(0)));
+        assert_eq!(row("none").runways, 1);
+        assert_eq!(family_rows(&s, None)[0].passed, None);
     }
 }

@@ -5,7 +5,8 @@ use crate::files::{check_distinct, write_bytes};
 use crate::plot::terrain_map::draw_terrain_map;
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
-use sttw_core::terrain::{generate, BUILTIN_NAMES};
+use sttw_core::terrain::generator::generate_version;
+use sttw_core::terrain::{BUILTIN_NAMES, GENERATOR_VERSION};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum TerrainCommand {
@@ -35,9 +36,18 @@ pub enum TerrainCommand {
         /// Also draw its map to this PNG (a path ending in .png).
         #[arg(long, value_parser = crate::files::png_path)]
         png: Option<PathBuf>,
+        /// The generator's version (1: the frozen splits' runways; the
+        /// default, the newest, adds the feature families).
+        #[arg(long, default_value_t = GENERATOR_VERSION, value_parser = generator_version)]
+        generator_version: u32,
     },
     /// List the built-in terrains.
     List,
+}
+
+/// `--generator-version`: 1 to [`GENERATOR_VERSION`].
+pub fn generator_version(text: &str) -> Result<u32, String> {
+    crate::files::count_in(text, 1, u64::from(GENERATOR_VERSION), "generator versions").map(|v| v as u32)
 }
 
 /// `--difficulty`: the generator's scale, [0, 1].
@@ -79,14 +89,16 @@ pub fn run(cmd: &TerrainCommand) -> Result<()> {
                 }
             }
         }
-        TerrainCommand::Gen { seed, difficulty, out, png } => {
+        TerrainCommand::Gen { seed, difficulty, out, png, generator_version } => {
             if !(0.0..=1.0).contains(difficulty) {
                 bail!("--difficulty must lie in [0, 1], got {difficulty}");
             }
             if let (Some(o), Some(p)) = (out, png) {
                 check_distinct(&[], &[("--out", o), ("--png", p)])?;
             }
-            let t = generate(*seed, *difficulty);
+            let Some(t) = generate_version(*generator_version, *seed, *difficulty) else {
+                bail!("--generator-version {generator_version}: this build has versions 1 to {GENERATOR_VERSION}");
+            };
             match out {
                 Some(p) => {
                     write_bytes(p, t.to_json().as_bytes(), "the terrain")?;

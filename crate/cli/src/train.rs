@@ -238,7 +238,11 @@ mod tests {
         // actor snapshots.
         let base = crate::scratch("determinism");
         let extra = "[learner]\nwarmup_steps = 40\nbatch_size = 16\n[tuning]\nnoise_ou_theta = 0.1\nnoise_std_nm = 1.0\n[schedule]\nactor_snapshot_every_episodes = 1\ncheckpoint_every_episodes = 1\nexplore_start_prob = 0.5\nexplore_start_offset_m = 0.3\ngenerated_terrains = 3\ngenerated_terrain_prob = 0.5\ngenerated_terrain_max_difficulty = 1.0\nmirror_prob = 0.5\ndemo_episode_prob = 0.3\n";
-        let cfg = recipe(&base.join("cfg"), extra);
+        // A run that keeps snapshots has its selection splits checked before it trains.
+        let suites = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites");
+        let extra =
+            format!("{extra}[select]\nsuite = {:?}\ngate = {:?}\n", suites.join("validation"), suites.join("paper"));
+        let cfg = recipe(&base.join("cfg"), &extra);
         let runs: Vec<_> = ["a", "b"]
             .iter()
             .map(|n| {

@@ -3,6 +3,7 @@
 use sttw_core::controllers::{build_controller, ControllerError, ControllerOptions, CONTROLLERS};
 use sttw_core::env::{run_episode, Env, EnvParams, Scenario, Termination, TraceRow};
 use sttw_core::eval::{evaluate, evaluate_runway, Driver, EvalError, Evaluation, Run, RunObserver, Seeds};
+use sttw_core::terrain::generator::generate_version;
 use sttw_core::terrain::{builtin, feature_at, generate, FeatureParams, Terrain};
 
 fn committed_actor() -> Vec<u8> {
@@ -52,7 +53,7 @@ fn fresh_run(
 fn a_controller_built_once_per_runway_and_reset_gives_the_runs_of_a_fresh_build_per_seed() {
     let actor = committed_actor();
     // A bend the PID falls off, noise that differs by seed.
-    let terrains = [builtin("test1").unwrap(), generate(40_000_003, 0.75)];
+    let terrains = [builtin("test1").unwrap(), generate_version(1, 40_000_003, 0.75).unwrap()];
     for c in CONTROLLERS {
         let onnx = c.needs_actor.then_some(&actor[..]);
         for (i, t) in terrains.iter().enumerate() {

@@ -24,6 +24,14 @@ pub enum TrainError {
     /// A terrain that `run.terrain` names and that cannot be read.
     #[error("run.terrain `{name}`: {message}")]
     Terrain { name: String, message: String },
+    /// A split the selection rule names that cannot be read: refused before
+    /// a run that keeps snapshots for `sttw select` trains (not hours later,
+    /// when it is chosen from).
+    #[error("{key} `{path}`: {message}")]
+    Split { key: String, path: String, message: String },
+    /// Demonstrations asked for on a terrain the teacher does not finish.
+    #[error("schedule.demo_episode_prob = {prob}: the teacher ({teacher}) does not finish the main terrain `{terrain}` ({end} at {distance_m:.1} m){plan}, so it has nothing to demonstrate there; set it to 0 or train on a terrain it passes")]
+    Teacher { prob: f64, teacher: String, terrain: String, end: String, distance_m: f64, plan: String },
     #[error("environment: {0}")]
     Env(#[from] sttw_core::env::EnvError),
     #[error("I/O: {0}")]

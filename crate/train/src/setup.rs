@@ -9,12 +9,14 @@
 
 use crate::checkpoint;
 use crate::start_states::{baseline_start_pool, StartPoolParams};
-use crate::train_config::{TrainConfig, GENERATED_DIFFICULTY, RUN_CONFIG_FILE};
+use crate::train_config::{SelectConfig, TrainConfig, GENERATED_DIFFICULTY, RUN_CONFIG_FILE};
 use crate::{build_learner, Learner, NetSpec, TrainError, TrainState, Trainer};
 use std::path::{Path, PathBuf};
 use sttw_core::control::LaneKeeper;
 use sttw_core::dynamics::BikeState;
 use sttw_core::env::{Env, EnvParams, RewardKind, Scenario, Termination};
+use sttw_core::eval::{parse_index, INDEX_FILE, MAX_INDEX_BYTES};
+use sttw_core::planning::{plan_baseline, Planner, PlannerParams};
 use sttw_core::terrain::generator::{generate_counting_gates, GeneratorParams};
 use sttw_core::terrain::Terrain;
 
@@ -109,9 +111,43 @@ pub fn open_run(
             (Trainer::new(learner, env, state, &req.dir)?, terrain)
         }
     };
+    if trainer.state.config.schedule.actor_snapshot_every_episodes > 0 {
+        check_select_splits(&trainer.state.config.select)?;
+    }
     write_run_config(&req.dir, &trainer.state.config)?;
     add_arenas(&mut trainer, terrain, note)?;
     Ok(trainer)
+}
+
+/// Refuses, by key and path, a split of the selection rule (`select.suite`,
+/// `select.also`, `select.gate`; paths as `sttw select` reads them, from
+/// where the command runs) whose index or runway files are missing or
+/// malformed, or a `test` split where one chooses.
+pub fn check_select_splits(rule: &SelectConfig) -> Result<(), TrainError> {
+    for (key, path) in rule.splits() {
+        let bad = |message: String| TrainError::Split { key: key.clone(), path: path.to_string(), message };
+        let dir = Path::new(path);
+        let index_path = dir.join(INDEX_FILE);
+        let text = read_small(&index_path, MAX_INDEX_BYTES)
+            .map_err(|e| bad(format!("{}: {e} (a split directory holds {INDEX_FILE})", index_path.display())))?;
+        let index = parse_index(&text, &index_path.display().to_string()).map_err(|e| bad(e.to_string()))?;
+        if index.split == "test" && key != "select.gate" {
+            return Err(bad("a test split only reports; it never chooses".into()));
+        }
+        if let Some(r) = index.runways.iter().find(|r| !dir.join(&r.file).is_file()) {
+            return Err(bad(format!("runway file {} is missing", dir.join(&r.file).display())));
+        }
+    }
+    Ok(())
+}
+
+/// A file's text, refusing one larger than `max_bytes`.
+fn read_small(path: &Path, max_bytes: u64) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if meta.len() > max_bytes {
+        return Err(format!("{} bytes; at most {max_bytes} are read", meta.len()));
+    }
+    std::fs::read_to_string(path).map_err(|e| e.to_string())
 }
 
 /// The config the run in `dir` goes on with (its [`RUN_CONFIG_FILE`]), if
@@ -186,6 +222,24 @@ fn add_arenas(
     };
     let mut main_env = env_for(main_terrain, reward)?;
     let (main_pool, main_demo) = pool_for(&mut main_env)?;
+    // Demonstrations asked for where the teacher cannot give one: refused
+    // before any training (on the generated runways, those it does not
+    // finish simply get none, and the note above names its end on each).
+    if sched.demo_episode_prob > 0.0 && main_demo.is_none() {
+        let pool = baseline_start_pool(&mut main_env, &pool_params)?;
+        let plan = plan_baseline(Planner::PolygonDecomposition, main_env.terrain(), &PlannerParams::default());
+        return Err(TrainError::Teacher {
+            prob: sched.demo_episode_prob,
+            teacher: Planner::PolygonDecomposition.as_str().to_string(),
+            terrain: main_env.terrain().name().to_string(),
+            end: pool.baseline_end.as_str().to_string(),
+            distance_m: pool.baseline_distance_m,
+            plan: match plan.result {
+                Ok(_) => String::new(),
+                Err(e) => format!("; its planner found no path: {e}"),
+            },
+        });
+    }
     trainer.set_main_starts(main_pool);
     if let Some(d) = main_demo {
         trainer.set_demonstrator(0, d);
@@ -194,7 +248,9 @@ fn add_arenas(
     for i in 0..sched.generated_terrains {
         let (seed, difficulty) =
             generated_terrain_seed(i, sched.generated_terrains, sched.generated_terrain_max_difficulty);
-        let (terrain, gates) = generate_counting_gates(&GeneratorParams::default(), seed, difficulty);
+        // The config's checks hold the version to one this build has.
+        let params = GeneratorParams::of_version(sched.generator_version).unwrap_or_default();
+        let (terrain, gates) = generate_counting_gates(&params, seed, difficulty);
         let mut env = env_for(terrain, reward)?;
         let (pool, demo) = pool_for(&mut env)?;
         trainer.add_arena(env, pool);
@@ -232,5 +288,74 @@ mod tests {
         let e = open_run(&req, &builtin, &mut |_| {}).err().map(|e| e.to_string()).unwrap_or_default();
         assert!(e.starts_with("run.terrain `nowhere`:"), "{e}");
         let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// `open_run`'s error for the recipe `text` in a fresh run directory.
+    fn refusal(name: &str, text: &str) -> (String, PathBuf) {
+        let base = crate::tests::scratch(name);
+        std::fs::create_dir_all(&base).unwrap();
+        let recipe = base.join("r.toml");
+        std::fs::write(&recipe, text).unwrap();
+        let dir = base.join("run");
+        let req = RunRequest { dir: dir.clone(), config: Some(recipe), sets: Vec::new(), resume: false, threads: 1 };
+        let builtin = |name: &str| sttw_core::terrain::builtin(name).map_err(|e| e.to_string());
+        let e = open_run(&req, &builtin, &mut |_| {}).err().map(|e| e.to_string()).unwrap_or_default();
+        (e, dir)
+    }
+
+    #[test]
+    fn a_recipe_key_the_trainer_does_not_know_is_refused_by_name_before_the_run_starts() {
+        let (e, dir) = refusal("setup-unknown-key", "episodes = 1\n[schedule]\nteacher = \"ryou\"\n");
+        assert!(e.contains("unknown key schedule.teacher"), "{e}");
+        assert!(!dir.exists(), "nothing written: {}", dir.display());
+        let (e, _) = refusal("setup-generator-version", "episodes = 1\n[schedule]\ngenerator_version = 9\n");
+        assert!(e.contains("schedule.generator_version = 9"), "{e}");
+    }
+
+    #[test]
+    fn demonstrations_on_a_terrain_the_teacher_does_not_finish_are_refused_before_training() {
+        // No planner passes test 3 (Table 2): Ryou's baseline has nothing to show there.
+        let text = "episodes = 1\n[run]\nterrain = \"test3\"\n[schedule]\ndemo_episode_prob = 0.5\n";
+        let (e, dir) = refusal("setup-teacher", text);
+        assert!(
+            e.starts_with(
+                "schedule.demo_episode_prob = 0.5: the teacher (ryou) does not finish the main terrain `test3`"
+            ),
+            "{e}"
+        );
+        assert!(!dir.join("checkpoint").exists(), "no training happened");
+        // Where the teacher finishes, the same asks are fine.
+        let text = "episodes = 1\n[run]\nterrain = \"straight\"\n[schedule]\ndemo_episode_prob = 0.5\n";
+        let (e, _) = refusal("setup-teacher-ok", text);
+        assert_eq!(e, "", "ryou finishes the straight");
+    }
+
+    #[test]
+    fn a_selection_split_that_is_missing_is_refused_by_key_before_a_run_that_keeps_snapshots() {
+        let snap = "episodes = 1\n[run]\nterrain = \"straight\"\n[schedule]\nactor_snapshot_every_episodes = 1\n";
+        let (e, dir) = refusal("setup-split-missing", &format!("{snap}[select]\nsuite = \"nowhere\"\ngate = \"\"\n"));
+        assert!(e.starts_with("select.suite `nowhere`: nowhere/suite.json: "), "{e}");
+        assert!(!dir.join("checkpoint").exists() && !dir.join(RUN_CONFIG_FILE).exists(), "refused before the run");
+        // A split whose index lists a runway file that is not there.
+        let split = crate::tests::scratch("setup-split-file");
+        std::fs::create_dir_all(&split).unwrap();
+        let index = r#"{"format_version": 1, "split": "handmade", "purpose": "", "runways": [{"file": "gone.json", "source": {"kind": "builtin", "name": "straight"}, "baselines": {}}]}"#;
+        std::fs::write(split.join("suite.json"), index).unwrap();
+        let text = format!("{snap}[select]\nsuite = {:?}\nalso = [{:?}]\ngate = \"\"\n", split, split);
+        let (e, _) = refusal("setup-split-also", &text);
+        assert!(e.starts_with("select.suite `") && e.contains("gone.json is missing"), "{e}");
+        // A test split never chooses.
+        let test_index = index.replace("\"handmade\"", "\"test\"");
+        std::fs::write(split.join("suite.json"), test_index).unwrap();
+        std::fs::write(split.join("gone.json"), "{}").unwrap();
+        let (e, _) = refusal("setup-split-test", &text);
+        assert!(e.contains("a test split only reports"), "{e}");
+        // Without snapshots there is nothing to select from: no split is read.
+        let (e, _) = refusal(
+            "setup-split-unused",
+            "episodes = 1\n[run]\nterrain = \"straight\"\n[select]\nsuite = \"nowhere\"\n",
+        );
+        assert_eq!(e, "");
+        let _ = std::fs::remove_dir_all(split);
     }
 }

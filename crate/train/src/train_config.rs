@@ -298,6 +298,12 @@ pub struct ScheduleConfig {
     /// `RUN/actors/actor-EEEEEE.onnx` (checkpoints are overwritten; these
     /// stay): what `sttw select` chooses among. 0, the default: none.
     pub actor_snapshot_every_episodes: u64,
+    /// The generator version the generated training runways come from
+    /// (`sttw_core::terrain::generator::GENERATOR_VERSION` is the newest;
+    /// 2 adds the feature families of `terrain::families`). 1, the default:
+    /// the runways every run so far trained on, so that a resumed run
+    /// rebuilds its set.
+    pub generator_version: u32,
 }
 
 impl Default for ScheduleConfig {
@@ -316,6 +322,7 @@ impl Default for ScheduleConfig {
             mirror_prob: 0.0,
             demo_episode_prob: 0.0,
             actor_snapshot_every_episodes: 0,
+            generator_version: 1,
         }
     }
 }
@@ -343,11 +350,35 @@ pub struct SelectConfig {
     pub average_of: usize,
     /// The last pass/fail gate ("" for none): the paper's five terrains.
     pub gate: String,
+    /// More validation splits ranked on beside `suite`, their passes added
+    /// to its (`["suites/handmade"]`: the hand-made runways of the kinds a
+    /// person builds in the editor). A `test` split is refused. None by
+    /// default.
+    pub also: Vec<String>,
 }
 
 impl Default for SelectConfig {
     fn default() -> Self {
-        Self { suite: "suites/validation".into(), last_snapshots: 10, average_of: 5, gate: "suites/paper".into() }
+        Self {
+            suite: "suites/validation".into(),
+            last_snapshots: 10,
+            average_of: 5,
+            gate: "suites/paper".into(),
+            also: Vec::new(),
+        }
+    }
+}
+
+impl SelectConfig {
+    /// Every split the rule reads, each with its key: `select.suite`,
+    /// `select.also[i]`, and `select.gate` where set.
+    pub fn splits(&self) -> Vec<(String, &str)> {
+        let mut out = vec![("select.suite".to_string(), self.suite.as_str())];
+        out.extend(self.also.iter().enumerate().map(|(i, s)| (format!("select.also[{i}]"), s.as_str())));
+        if !self.gate.trim().is_empty() {
+            out.push(("select.gate".to_string(), self.gate.as_str()));
+        }
+        out
     }
 }
 
@@ -473,6 +504,21 @@ impl TrainConfig {
         }
         if self.select.suite.trim().is_empty() {
             return Err(invalid("select.suite", "\"\"", "must name a validation split (suites/validation)"));
+        }
+        if let Some((i, _)) = self.select.also.iter().enumerate().find(|(_, s)| s.trim().is_empty()) {
+            return Err(invalid(
+                &format!("select.also[{i}]"),
+                "\"\"",
+                "must name a validation split (suites/handmade)",
+            ));
+        }
+        let newest = sttw_core::terrain::GENERATOR_VERSION;
+        if !(1..=newest).contains(&s.generator_version) {
+            return Err(invalid(
+                "schedule.generator_version",
+                s.generator_version,
+                &format!("must be a generator version this build has, 1 to {newest}"),
+            ));
         }
         Ok(())
     }

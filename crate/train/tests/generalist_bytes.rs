@@ -66,6 +66,13 @@ fn the_generalist_recipe_trains_the_bytes_the_last_build_with_libtorch_trained_n
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut sets: Vec<String> = SMALL.iter().map(|s| s.to_string()).collect();
     sets.extend(["run.seed=7".to_string(), "episodes=6".to_string()]);
+    // The recipe's selection splits, found from here (a run that keeps
+    // snapshots has them checked before it trains); they train nothing.
+    let suites = root.join("../../suites");
+    sets.extend([
+        format!("select.suite={:?}", suites.join("validation").display().to_string()),
+        format!("select.gate={:?}", suites.join("paper").display().to_string()),
+    ]);
     let req = RunRequest {
         dir: dir.clone(),
         config: Some(root.join("../../experiments/generalist.toml")),

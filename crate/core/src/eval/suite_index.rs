@@ -9,7 +9,7 @@
 //! anything malformed by name.
 
 use super::error::SuiteError;
-use crate::terrain::{Terrain, BUILTIN_NAMES};
+use crate::terrain::{Family, Terrain, BUILTIN_NAMES};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -35,7 +35,7 @@ pub const BASELINES: [&str; 4] = ["ryou", "rrt", "apf", "pid"];
 #[serde(deny_unknown_fields)]
 pub struct SuiteIndex {
     pub format_version: u32,
-    /// `validation`, `test` or `paper`.
+    /// `validation`, `test`, `paper` or `handmade`.
     pub split: String,
     /// What the split is for (read by people).
     pub purpose: String,
@@ -48,8 +48,8 @@ pub struct SuiteIndex {
 pub struct SuiteRunway {
     /// The terrain file, beside the index (a bare file name).
     pub file: String,
-    /// Where it came from: `generator` (with version, seed, difficulty) or
-    /// `builtin` (a paper terrain by name).
+    /// Where it came from: `generator` (with version, seed, difficulty),
+    /// `builtin` (a paper terrain by name) or `handmade`.
     pub source: RunwaySource,
     /// Baseline name → finishes it (no noise, scenario none, seed 0).
     pub baselines: BTreeMap<String, bool>,
@@ -58,8 +58,20 @@ pub struct SuiteRunway {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RunwaySource {
-    Generator { version: u32, seed: u64, difficulty: f64 },
-    Builtin { name: String },
+    Generator {
+        version: u32,
+        seed: u64,
+        difficulty: f64,
+    },
+    Builtin {
+        name: String,
+    },
+    /// Written by hand in the terrain format (`suites/handmade`), with the
+    /// feature families its author built it to test
+    /// ([`crate::terrain::Family`] names; the classifier must find them).
+    Handmade {
+        families: Vec<String>,
+    },
 }
 
 impl SuiteRunway {
@@ -67,7 +79,17 @@ impl SuiteRunway {
     pub fn difficulty(&self) -> Option<f64> {
         match self.source {
             RunwaySource::Generator { difficulty, .. } => Some(difficulty),
-            RunwaySource::Builtin { .. } => None,
+            RunwaySource::Builtin { .. } | RunwaySource::Handmade { .. } => None,
+        }
+    }
+
+    /// The group its results are summed up in: its difficulty
+    /// (`difficulty 0.25`), `paper` or `handmade`.
+    pub fn group(&self) -> String {
+        match self.source {
+            RunwaySource::Generator { difficulty, .. } => format!("difficulty {difficulty:.2}"),
+            RunwaySource::Builtin { .. } => "paper".into(),
+            RunwaySource::Handmade { .. } => "handmade".into(),
         }
     }
 
@@ -125,6 +147,15 @@ pub fn parse_index(text: &str, origin: &str) -> Result<SuiteIndex, SuiteError> {
             }
             RunwaySource::Builtin { name } if !BUILTIN_NAMES.contains(&name.as_str()) => {
                 return Err(rbad(format!("`{}` is not a built-in terrain", name.chars().take(64).collect::<String>())));
+            }
+            RunwaySource::Handmade { families } => {
+                if let Some(f) = families.iter().find(|f| Family::from_name(f).is_none()) {
+                    return Err(rbad(format!(
+                        "family `{}` is not one of {}",
+                        f.chars().take(64).collect::<String>(),
+                        Family::ALL.map(Family::as_str).join(", ")
+                    )));
+                }
             }
             _ => {}
         }

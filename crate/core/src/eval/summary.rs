@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 /// Pass rates on one group of runways.
 #[derive(Debug, Clone, Serialize)]
 pub struct GroupReport {
-    /// `all`, a difficulty (`difficulty 0.25`), or `paper`.
+    /// `all`, a difficulty (`difficulty 0.25`), `paper` or `handmade`.
     pub group: String,
     /// Every run.
     pub all: Rate,
@@ -29,12 +29,12 @@ pub struct GroupReport {
 }
 
 /// Groups `runs` (of [`super::evaluate`] on `index`'s runways, in its
-/// order) by difficulty: `all` first, then the groups in name order.
+/// order) by difficulty (or `paper`, `handmade`): `all` first, then the groups in name order.
 pub fn summarise(index: &SuiteIndex, runs: &[Run]) -> Vec<GroupReport> {
-    let difficulty = |r: &Run| index.runways.get(r.runway).and_then(SuiteRunway::difficulty);
+    let group_of = |r: &Run| index.runways.get(r.runway).map(SuiteRunway::group);
     let mut keys: Vec<String> = vec!["all".into()];
     for r in &index.runways {
-        let k = group_key(r.difficulty());
+        let k = r.group();
         if !keys.contains(&k) {
             keys.push(k);
         }
@@ -42,10 +42,10 @@ pub fn summarise(index: &SuiteIndex, runs: &[Run]) -> Vec<GroupReport> {
     keys[1..].sort();
     keys.into_iter()
         .map(|key| {
-            let in_group = |d: Option<f64>| key == "all" || group_key(d) == key;
+            let in_group = |g: Option<String>| key == "all" || g.as_deref() == Some(key.as_str());
             let runways: Vec<(usize, &SuiteRunway)> =
-                index.runways.iter().enumerate().filter(|(_, r)| in_group(r.difficulty())).collect();
-            let mine: Vec<&Run> = runs.iter().filter(|r| in_group(difficulty(r))).collect();
+                index.runways.iter().enumerate().filter(|(_, r)| in_group(Some(r.group()))).collect();
+            let mine: Vec<&Run> = runs.iter().filter(|r| in_group(group_of(r))).collect();
             let passable = |i: usize| index.runways.get(i).is_some_and(SuiteRunway::planner_passes);
             let all = Rate::of(mine.iter().filter(|r| r.completed).count() as u64, mine.len() as u64);
             let pp: Vec<&&Run> = mine.iter().filter(|r| passable(r.runway)).collect();
@@ -87,13 +87,6 @@ pub fn summarise(index: &SuiteIndex, runs: &[Run]) -> Vec<GroupReport> {
             }
         })
         .collect()
-}
-
-fn group_key(d: Option<f64>) -> String {
-    match d {
-        Some(d) => format!("difficulty {d:.2}"),
-        None => "paper".into(),
-    }
 }
 
 #[cfg(test)]

@@ -46,6 +46,13 @@ impl Span {
 /// Every number the generator uses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneratorParams {
+    /// Which generator: 1 builds the sections of the paper's kinds only
+    /// (the frozen splits' runways), 2 adds the feature families of
+    /// [`super::families`] that version 1 never or hardly builds (S-bends
+    /// through platforms, posts to weave between, arcs, gates in sequence,
+    /// passages narrower than the road, mirrored pairs, narrow climbs).
+    /// Default: [`GENERATOR_VERSION`], the newest.
+    pub version: u32,
     /// Driving speed the time limit is sized for (m/s): 25 km/h (§4.3).
     pub speed_mps: f64,
     /// Time limit over the time to drive the centre-line to the finish.
@@ -130,6 +137,55 @@ pub struct GeneratorParams {
     /// on a rectangle (less shift is left to cross inside the platform).
     pub skew_chance: (f64, f64),
     pub skew_share: Span,
+    /// Version 2's sections, weighted at difficulty 0 and 1 beside
+    /// `weights_easy`/`weights_hard`: platform alternation, slalom, curve,
+    /// gates in sequence, slit, mirrored offsets, narrow climb.
+    pub family_weights_easy: [f64; 7],
+    pub family_weights_hard: [f64; 7],
+    /// S-bends through platforms: platforms in a row (easy → hard), their
+    /// width (m), and the least share of the room each shifts across.
+    pub alternation_platforms: Span,
+    pub alternation_width_m: Span,
+    pub alternation_min_share: f64,
+    /// Posts to weave between on a platform: how many, their spacing along
+    /// x (m; the line moves `2 × slalom_line_offset_m` sideways per
+    /// spacing, so at most `max_offset_slope`), their side (m), the post
+    /// centres' and the line's distance from the platform's axis (m), the
+    /// run before the first post and after the last (m), the platform's
+    /// width (m) and the posts' height (m).
+    pub slalom_posts: Span,
+    pub slalom_spacing_m: Span,
+    pub slalom_post_side_m: f64,
+    pub slalom_post_offset_m: f64,
+    pub slalom_line_offset_m: f64,
+    pub slalom_lead_m: f64,
+    pub slalom_width_m: f64,
+    pub slalom_post_height_m: f64,
+    /// Arcs: radius (m), the heading turned to and back (deg), and the
+    /// chord of one centre-line segment (m).
+    pub curve_radius_m: Span,
+    pub curve_turn_deg: Span,
+    pub curve_segment_m: f64,
+    /// Gates in sequence on one platform: how many, the distance between
+    /// them along x (m), each next gate's sideways shift (m), the run before
+    /// the first (m), and the platform's width (m).
+    pub gate_run_gates: Span,
+    pub gate_run_spacing_m: Span,
+    pub gate_run_shift_m: Span,
+    pub gate_run_lead_m: f64,
+    pub gate_run_width_m: f64,
+    /// Slits: the road they stand on (m), how much narrower the passage
+    /// between the two kerbs is than that road (m), the kerbs' length
+    /// along x and height (m; test 3's are 0.2 m high), and how far they
+    /// reach past the road edge (m).
+    pub slit_road_width_m: Span,
+    pub slit_narrowing_m: Span,
+    pub slit_kerb_length_m: f64,
+    pub slit_kerb_height_m: f64,
+    pub slit_kerb_beyond_m: f64,
+    /// Narrow climbs: the road's width (m) and the grade (deg).
+    pub narrow_climb_width_m: Span,
+    pub narrow_climb_deg: Span,
 }
 
 impl Default for GeneratorParams {
@@ -179,19 +235,67 @@ impl Default for GeneratorParams {
             bank_length_m: Span::new((6.0, 10.0), (8.0, 14.0)),
             skew_chance: (0.0, 0.5),
             skew_share: Span::new((0.5, 1.0), (0.5, 1.0)),
+            version: GENERATOR_VERSION,
+            family_weights_easy: [0.15, 0.15, 0.2, 0.05, 0.1, 0.2, 0.05],
+            family_weights_hard: [0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4],
+            alternation_platforms: Span::new((2.0, 2.0), (2.0, 3.0)),
+            alternation_width_m: Span::new((2.5, 3.0), (2.5, 3.0)),
+            alternation_min_share: 0.5,
+            slalom_posts: Span::new((3.0, 3.0), (3.0, 5.0)),
+            slalom_spacing_m: Span::new((5.0, 6.0), (3.6, 4.5)),
+            slalom_post_side_m: 0.3,
+            slalom_post_offset_m: 0.35,
+            slalom_line_offset_m: 0.5,
+            slalom_lead_m: 3.0,
+            slalom_width_m: 3.5,
+            slalom_post_height_m: 1.0,
+            curve_radius_m: Span::new((40.0, 60.0), (20.0, 30.0)),
+            curve_turn_deg: Span::new((10.0, 14.0), (12.0, 20.0)),
+            curve_segment_m: 1.5,
+            gate_run_gates: Span::new((2.0, 2.0), (2.0, 3.0)),
+            gate_run_spacing_m: Span::new((5.0, 6.0), (4.0, 5.0)),
+            gate_run_shift_m: Span::new((0.2, 0.4), (0.3, 0.6)),
+            gate_run_lead_m: 3.0,
+            gate_run_width_m: 3.0,
+            slit_road_width_m: Span::new((1.0, 1.2), (0.9, 1.1)),
+            slit_narrowing_m: Span::new((0.15, 0.25), (0.25, 0.4)),
+            slit_kerb_length_m: 0.5,
+            slit_kerb_height_m: 0.2,
+            slit_kerb_beyond_m: 0.3,
+            narrow_climb_width_m: Span::new((0.75, 0.8), (0.6, 0.75)),
+            narrow_climb_deg: Span::new((4.5, 6.0), (6.0, 10.0)),
         }
+    }
+}
+
+impl GeneratorParams {
+    /// The default ranges of generator `version` (1 to
+    /// [`GENERATOR_VERSION`]), or `None` for a version this build does not
+    /// have.
+    pub fn of_version(version: u32) -> Option<Self> {
+        (1..=GENERATOR_VERSION).contains(&version).then(|| Self { version, ..Self::default() })
     }
 }
 
 /// The generator's version: what a frozen benchmark runway records beside
 /// its seed (`suites/`). Raise it with any change that alters the runway a
-/// seed and difficulty give, so that a suite says which generator made it.
-pub const GENERATOR_VERSION: u32 = 1;
+/// seed and difficulty give, so that a suite says which generator made it;
+/// keep the older versions buildable ([`GeneratorParams::of_version`]), so
+/// that a frozen split rebuilds byte for byte and a resumed training run
+/// gets its runways back. 2: the feature families (see
+/// [`GeneratorParams::version`]); version 1's runways are unchanged.
+pub const GENERATOR_VERSION: u32 = 2;
 
 /// A terrain for `seed` at `difficulty` (clamped to [0, 1]; NaN reads 0),
-/// with the default ranges.
+/// with the default ranges of the newest generator.
 pub fn generate(seed: u64, difficulty: f64) -> Terrain {
     generate_with(&GeneratorParams::default(), seed, difficulty)
+}
+
+/// [`generate`] with generator `version`'s default ranges; `None` for a
+/// version this build does not have.
+pub fn generate_version(version: u32, seed: u64, difficulty: f64) -> Option<Terrain> {
+    GeneratorParams::of_version(version).map(|p| generate_with(&p, seed, difficulty))
 }
 
 /// [`generate`] with explicit ranges.
@@ -225,8 +329,16 @@ enum Section {
     Width,
     Platform,
     Occluder,
+    Alternation,
+    Slalom,
+    Curve,
+    GateRun,
+    Slit,
+    Mirror,
+    NarrowClimb,
 }
 
+/// Version 1's sections, in the order of `weights_easy`.
 const SECTIONS: [Section; 7] = [
     Section::Straight,
     Section::Offset,
@@ -235,6 +347,17 @@ const SECTIONS: [Section; 7] = [
     Section::Width,
     Section::Platform,
     Section::Occluder,
+];
+
+/// Version 2's additions, in the order of `family_weights_easy`.
+const FAMILY_SECTIONS: [Section; 7] = [
+    Section::Alternation,
+    Section::Slalom,
+    Section::Curve,
+    Section::GateRun,
+    Section::Slit,
+    Section::Mirror,
+    Section::NarrowClimb,
 ];
 
 struct Builder<'a> {
@@ -346,7 +469,11 @@ impl Builder<'_> {
     }
 
     fn grade(&mut self) {
-        let slope = self.draw(self.p.grade_deg).to_radians().tan();
+        self.grade_with(self.p.grade_deg);
+    }
+
+    fn grade_with(&mut self, grade_deg: Span) {
+        let slope = self.draw(grade_deg).to_radians().tan();
         let length = self.draw(self.p.grade_length_m);
         let rise = slope * length;
         let base = self.p.runway_z_m;
@@ -472,6 +599,183 @@ impl Builder<'_> {
         let span = Span::new((0.8, 1.0), (1.0, 1.5));
         self.offset(s, span);
     }
+    /// Ends the open road `joint_overlap_m` into a platform starting at the
+    /// cursor and pushes `polygon` (level, at the cursor's height).
+    fn enter_platform(&mut self, polygon: Vec<DVec2>) {
+        self.close_road(self.p.joint_overlap_m);
+        self.pieces.push(PieceSpec::Platform(PlatformSpec {
+            polygon_m: polygon,
+            z_m: self.at.z,
+            grade_deg: 0.0,
+            bank_deg: 0.0,
+        }));
+    }
+
+    /// Leaves a platform ending at `x_end_m` on a new road of `width_m` at
+    /// `y_m`, the design line meeting it there.
+    fn leave_platform(&mut self, x_end_m: f64, y_m: f64, width_m: f64) {
+        let start = DVec3::new(x_end_m - self.p.joint_overlap_m, y_m, self.at.z);
+        self.advance(start);
+        self.open_road(start, width_m);
+        self.settle();
+    }
+
+    /// An S-bend through platforms: two or three in a row, each crossed
+    /// with a lateral shift of at least `alternation_min_share` of its room,
+    /// to alternate sides.
+    fn alternation(&mut self) {
+        let n = self.draw(self.p.alternation_platforms).round().max(2.0) as usize;
+        let mut sign = self.lateral_sign();
+        for _ in 0..n {
+            let (x0, y0) = (self.at.x, self.at.y);
+            let length = self.draw(self.p.platform_length_m);
+            let width = self.draw(self.p.alternation_width_m);
+            let next_width = self.draw(self.p.road_width_m);
+            let room = width - self.width_m.max(next_width) - 2.0 * self.p.platform_margin_m;
+            let max_shift = room.min(self.p.platform_shift_slope * length).max(0.0);
+            let share = self.rng.random_range(self.p.alternation_min_share..=1.0);
+            let shift = sign * share * max_shift;
+            let yc = y0 + 0.5 * shift;
+            self.enter_platform(rect(x0, x0 + length, yc - 0.5 * width, yc + 0.5 * width));
+            self.advance(DVec3::new(x0 + length, y0 + shift, self.at.z));
+            self.leave_platform(x0 + length, y0 + shift, next_width);
+            sign = -sign;
+        }
+    }
+
+    /// Posts to weave between: a wide platform with posts alternately left
+    /// and right of its axis, the line passing each on the other side.
+    fn slalom(&mut self) {
+        let p = self.p;
+        let (x0, y0) = (self.at.x, self.at.y);
+        let n = self.draw(p.slalom_posts).round().max(2.0) as usize;
+        let spacing = self.draw(p.slalom_spacing_m).max(2.0 * p.slalom_line_offset_m / p.max_offset_slope);
+        let length = 2.0 * p.slalom_lead_m + spacing * (n - 1) as f64;
+        let next_width = self.draw(p.road_width_m);
+        let first = self.sign();
+        self.enter_platform(rect(x0, x0 + length, y0 - 0.5 * p.slalom_width_m, y0 + 0.5 * p.slalom_width_m));
+        let half = 0.5 * p.slalom_post_side_m;
+        for k in 0..n {
+            let side = if k % 2 == 0 { first } else { -first };
+            let x = x0 + p.slalom_lead_m + spacing * k as f64;
+            let y = y0 + side * p.slalom_post_offset_m;
+            self.obstacles.push(ObstacleSpec {
+                polygon_m: rect(x - half, x + half, y - half, y + half),
+                height_m: p.slalom_post_height_m,
+                occludes: false,
+            });
+            self.advance(DVec3::new(x, y0 - side * p.slalom_line_offset_m, self.at.z));
+        }
+        self.leave_platform(x0 + length, y0, next_width);
+    }
+
+    /// An arc: the road turns on a circle to a heading and back to +x,
+    /// in short chords (a curved offset, not a kink).
+    fn curve(&mut self) {
+        // A centre-line holds at most 256 points: a long one is ended first.
+        const MAX_POINTS_BEFORE: usize = 200;
+        if self.road.len() > MAX_POINTS_BEFORE {
+            let w = self.width_m;
+            self.joint(w);
+        }
+        let radius = self.draw(self.p.curve_radius_m);
+        let turn = self.lateral_sign() * self.draw(self.p.curve_turn_deg).to_radians();
+        let n = ((radius * turn.abs()) / self.p.curve_segment_m).ceil().max(2.0) as usize;
+        let step = turn / n as f64;
+        let chord = 2.0 * radius * (0.5 * step.abs()).sin();
+        let mut heading = 0.0;
+        for (dir, count) in [(1.0, n), (-1.0, n)] {
+            for _ in 0..count {
+                let mid = heading + 0.5 * dir * step;
+                heading += dir * step;
+                self.go_to(self.at + DVec3::new(chord * mid.cos(), chord * mid.sin(), 0.0));
+            }
+        }
+        self.settle();
+    }
+
+    /// Gates in sequence: a platform with two or three gates, each next one
+    /// shifted sideways; the line runs straight through each gate.
+    fn gate_run(&mut self) {
+        let p = self.p;
+        let (x0, y0) = (self.at.x, self.at.y);
+        let n = self.draw(p.gate_run_gates).round().max(2.0) as usize;
+        let spacing = self.draw(p.gate_run_spacing_m);
+        let straight = p.gate_post_depth_m + 2.0 * p.platform_margin_m;
+        let mut ys = vec![y0];
+        for _ in 1..n {
+            let room = 0.5 * p.gate_run_width_m - 1.0;
+            let d = (self.sign() * self.draw(p.gate_run_shift_m)).clamp(-room, room);
+            let d = d.clamp(-p.max_offset_slope * (spacing - straight), p.max_offset_slope * (spacing - straight));
+            let last = *ys.last().unwrap_or(&y0);
+            // Keep within the platform: turn back where the shift would leave it.
+            ys.push(if (last + d - y0).abs() > room { last - d } else { last + d });
+        }
+        let length = 2.0 * p.gate_run_lead_m + spacing * (n - 1) as f64;
+        let (lo, hi) = ys.iter().fold((y0, y0), |(lo, hi), &y| (lo.min(y), hi.max(y)));
+        let yc = 0.5 * (lo + hi);
+        let (y_lo, y_hi) = (yc - 0.5 * p.gate_run_width_m, yc + 0.5 * p.gate_run_width_m);
+        let next_width = self.draw(p.road_width_m);
+        self.enter_platform(rect(x0, x0 + length, y_lo, y_hi));
+        let beyond = p.platform_margin_m + 0.5;
+        for (k, &yg) in ys.iter().enumerate() {
+            let gap = self.draw(p.gate_gap_m);
+            let xg = x0 + p.gate_run_lead_m + spacing * k as f64;
+            let (x_a, x_b) = (xg - 0.5 * p.gate_post_depth_m, xg + 0.5 * p.gate_post_depth_m);
+            for (a, b) in [(yg + 0.5 * gap, y_hi + beyond), (y_lo - beyond, yg - 0.5 * gap)] {
+                self.obstacles.push(ObstacleSpec {
+                    polygon_m: rect(x_a, x_b, a, b),
+                    height_m: p.gate_post_height_m,
+                    occludes: true,
+                });
+            }
+            self.log.push(GATE_SECTION);
+            self.advance(DVec3::new(x_a - p.platform_margin_m, yg, self.at.z));
+            self.advance(DVec3::new(x_b + p.platform_margin_m, yg, self.at.z));
+        }
+        let exit_y = *ys.last().unwrap_or(&y0);
+        self.advance(DVec3::new(x0 + length, exit_y, self.at.z));
+        self.leave_platform(x0 + length, exit_y, next_width);
+    }
+
+    /// A passage narrower than the road: two low kerbs across a new road,
+    /// test 3's slit pattern.
+    fn slit(&mut self) {
+        let p = self.p;
+        let w = self.draw(p.slit_road_width_m);
+        self.joint(w);
+        self.straight(p.slit_kerb_length_m + p.joint_overlap_m);
+        let gap = w - self.draw(p.slit_narrowing_m);
+        let (x, y) = (self.at.x, self.at.y);
+        let outer = 0.5 * w + p.slit_kerb_beyond_m;
+        for (a, b) in [(y + 0.5 * gap, y + outer), (y - outer, y - 0.5 * gap)] {
+            self.obstacles.push(ObstacleSpec {
+                polygon_m: rect(x, x + p.slit_kerb_length_m, a, b),
+                height_m: p.slit_kerb_height_m,
+                occludes: true,
+            });
+        }
+        self.straight(p.slit_kerb_length_m);
+        self.settle();
+    }
+
+    /// An offset and its mirror image: the same length and size, back to
+    /// the other side.
+    fn mirror(&mut self) {
+        let d = self.lateral_sign() * self.draw(self.p.offset_m);
+        let length = self.draw(self.p.offset_length_m).max(d.abs() / self.p.max_offset_slope);
+        self.go_to(self.at + DVec3::new(length, d, 0.0));
+        self.settle();
+        self.go_to(self.at + DVec3::new(length, -d, 0.0));
+        self.settle();
+    }
+
+    /// A narrow road that climbs or descends.
+    fn narrow_climb(&mut self) {
+        let w = self.draw(self.p.narrow_climb_width_m);
+        self.joint(w);
+        self.grade_with(self.p.narrow_climb_deg);
+    }
 }
 
 fn rect(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<DVec2> {
@@ -520,13 +824,20 @@ fn build(params: &GeneratorParams, seed: u64, difficulty: f64) -> Generated {
     b.road.push(b.at);
     b.line.push(b.at.truncate());
     b.straight(params.first_straight_m);
-    let weights: Vec<f64> =
-        params.weights_easy.iter().zip(params.weights_hard).map(|(e, h)| (e + (h - e) * d).max(0.0)).collect();
+    let mix = |easy: &[f64; 7], hard: &[f64; 7]| -> Vec<f64> {
+        easy.iter().zip(hard).map(|(e, h)| (e + (h - e) * d).max(0.0)).collect()
+    };
+    let mut weights = mix(&params.weights_easy, &params.weights_hard);
+    let mut sections = SECTIONS.to_vec();
+    if params.version >= 2 {
+        weights.extend(mix(&params.family_weights_easy, &params.family_weights_hard));
+        sections.extend(FAMILY_SECTIONS);
+    }
     let total: f64 = weights.iter().sum();
     while b.at.x < finish_x_m {
         let mut pick = b.rng.random_range(0.0..total.max(f64::MIN_POSITIVE));
         let mut section = Section::Straight;
-        for (s, w) in SECTIONS.iter().zip(&weights) {
+        for (s, w) in sections.iter().zip(&weights) {
             if pick < *w {
                 section = *s;
                 break;
@@ -536,7 +847,11 @@ fn build(params: &GeneratorParams, seed: u64, difficulty: f64) -> Generated {
         // Platforms and occluders sit on level runway.
         let level = b.road.len() < 2 || (b.road[b.road.len() - 1].z - b.road[b.road.len() - 2].z).abs() < 1e-12;
         match section {
-            Section::Platform | Section::Occluder if !level => section = Section::Straight,
+            Section::Platform | Section::Occluder | Section::Alternation | Section::Slalom | Section::GateRun
+                if !level =>
+            {
+                section = Section::Straight
+            }
             _ => {}
         }
         match section {
@@ -570,6 +885,34 @@ fn build(params: &GeneratorParams, seed: u64, difficulty: f64) -> Generated {
                 b.occluder();
                 b.log.push("occluder");
             }
+            Section::Alternation => {
+                b.alternation();
+                b.log.push("platform alternation");
+            }
+            Section::Slalom => {
+                b.slalom();
+                b.log.push("slalom");
+            }
+            Section::Curve => {
+                b.curve();
+                b.log.push("curve");
+            }
+            Section::GateRun => {
+                b.gate_run();
+                b.log.push("gates in sequence");
+            }
+            Section::Slit => {
+                b.slit();
+                b.log.push("slit");
+            }
+            Section::Mirror => {
+                b.mirror();
+                b.log.push("mirrored offsets");
+            }
+            Section::NarrowClimb => {
+                b.narrow_climb();
+                b.log.push("narrow climb");
+            }
         }
     }
     let end = finish_x_m + params.apron_m;
@@ -583,8 +926,10 @@ fn build(params: &GeneratorParams, seed: u64, difficulty: f64) -> Generated {
         version: FORMAT_VERSION,
         name: format!("generated-{seed}-{d:.2}"),
         notes: format!(
-            "Procedural runway: seed {seed}, difficulty {d:.2} (sttw terrain generator). Sections: {}. \
+            "Procedural runway: seed {seed}, difficulty {d:.2} (sttw terrain generator{}). Sections: {}. \
              Time limit {:.0} % of the centre-line's driving time at 25 km/h.",
+            // Version 1's notes stay as they were: its runways rebuild byte for byte.
+            if params.version >= 2 { format!(", version {}", params.version) } else { String::new() },
             b.log.join(", "),
             params.time_margin * 100.0
         ),
@@ -624,26 +969,64 @@ mod tests {
         assert!(with > 0 && without > 0, "both kinds at difficulty 0.8: {with} with a gate, {without} without");
     }
 
+    /// The default ranges of every version this build has.
+    fn every_version() -> Vec<GeneratorParams> {
+        (1..=GENERATOR_VERSION).map(|v| GeneratorParams::of_version(v).unwrap()).collect()
+    }
+
     #[test]
     fn every_seed_and_difficulty_validates() {
-        let params = GeneratorParams::default();
-        for seed in 0..200 {
-            for d in [0.0, 0.5, 1.0] {
-                let spec = generate_spec(&params, seed, d);
-                if let Err(e) = Terrain::from_spec(spec.clone()) {
-                    panic!("seed {seed} difficulty {d}: {e}\n{}", serde_json::to_string(&spec).unwrap());
+        for params in every_version() {
+            for seed in 0..200 {
+                for d in [0.0, 0.5, 1.0] {
+                    let spec = generate_spec(&params, seed, d);
+                    if let Err(e) = Terrain::from_spec(spec.clone()) {
+                        panic!(
+                            "version {} seed {seed} difficulty {d}: {e}\n{}",
+                            params.version,
+                            serde_json::to_string(&spec).unwrap()
+                        );
+                    }
                 }
             }
         }
     }
 
     #[test]
+    fn version_2_builds_the_families_version_1_never_or_hardly_does() {
+        use crate::terrain::families::{families, Family, FamilyParams};
+        let count = |version: u32, f: Family| {
+            (0..60u64)
+                .filter(|&seed| {
+                    let t = generate_version(version, seed, 1.0).unwrap();
+                    families(t.spec(), &FamilyParams::default()).contains(&f)
+                })
+                .count()
+        };
+        for f in Family::ALL {
+            assert!(count(2, f) >= 5, "{f:?}: {} of 60 hard version-2 runways", count(2, f));
+        }
+        for f in [Family::Slalom, Family::Curve] {
+            assert_eq!(count(1, f), 0, "{f:?} in version 1");
+        }
+        assert_eq!(generate_version(0, 1, 0.5).map(|t| t.name().to_string()), None);
+        assert_eq!(generate_version(GENERATOR_VERSION + 1, 1, 0.5).map(|t| t.name().to_string()), None);
+        assert_eq!(generate(5, 0.5).spec(), generate_version(GENERATOR_VERSION, 5, 0.5).unwrap().spec());
+    }
+
+    #[test]
     fn design_line_keeps_clear_of_every_edge_and_obstacle() {
         const CLEARANCE_M: f64 = 0.15;
-        let params = GeneratorParams::default();
+        for params in every_version() {
+            check_design_line(&params, CLEARANCE_M);
+        }
+    }
+
+    fn check_design_line(params: &GeneratorParams, clearance_m: f64) {
+        let v = params.version;
         for seed in 0..40 {
             for d in [0.0, 1.0] {
-                let Generated { spec, line, .. } = build(&params, seed, d);
+                let Generated { spec, line, .. } = build(params, seed, d);
                 let t = Terrain::from_spec(spec).unwrap();
                 for w in line.windows(2) {
                     let (a, b) = (w[0], w[1]);
@@ -651,8 +1034,11 @@ mod tests {
                     let steps = ((b - a).length() / 0.05).ceil() as usize;
                     for k in 0..=steps {
                         let p = a + (b - a) * (k as f64 / steps as f64);
-                        for q in [p, p + n * CLEARANCE_M, p - n * CLEARANCE_M] {
-                            assert!(t.is_passable(q.x, q.y), "seed {seed} d {d}: line leaves the runway at {q}");
+                        for q in [p, p + n * clearance_m, p - n * clearance_m] {
+                            assert!(
+                                t.is_passable(q.x, q.y),
+                                "version {v} seed {seed} d {d}: line leaves the runway at {q}"
+                            );
                         }
                     }
                 }

@@ -4,6 +4,7 @@ pub mod builtins;
 mod compile;
 pub mod edit;
 pub mod error;
+pub mod families;
 pub mod feature;
 pub mod generator;
 pub mod geometry;
@@ -23,6 +24,7 @@ mod validate;
 
 pub use builtins::{builtin, BUILTIN_NAMES};
 pub use error::TerrainError;
+pub use families::{families, Family, FamilyParams};
 pub use feature::{feature_at, FeatureKind, FeatureParams};
 pub use generator::{generate, GENERATOR_VERSION};
 pub use geometry::Aabb;
