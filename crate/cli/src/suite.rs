@@ -487,8 +487,10 @@ pub fn family_rows(s: &Suite, passed: Option<&[bool]>) -> Vec<FamilyRow> {
         .map(|(family, member)| {
             let ids: Vec<usize> = (0..s.index.runways.len()).filter(|&i| member(i)).collect();
             let passable: Vec<usize> = ids.iter().copied().filter(|&i| s.index.runways[i].planner_passes()).collect();
+            // Ties go to the first planner of PLANNERS (max_by_key keeps the last).
             let best = PLANNERS
                 .iter()
+                .rev()
                 .map(|p| {
                     let n = passable
                         .iter()
