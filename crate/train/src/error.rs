@@ -38,4 +38,12 @@ pub enum TrainError {
     NonFinite { episode: u64, update: u64, what: &'static str, value: f32 },
     #[error("{path}: {message}")]
     Json { path: String, message: String },
+    /// A checkpoint or snapshot asked of a trainer that has no run
+    /// directory ([`crate::Trainer::in_memory`]).
+    #[error("this trainer has no run directory: it keeps nothing on disk")]
+    NoRunDir,
+    /// A critics file ([`crate::critic_file`]) that is not one, or not for
+    /// this network.
+    #[error("critics file: {0}")]
+    Critics(String),
 }

@@ -3,7 +3,10 @@
 //! [`train_config`] (the one recipe schema), [`setup`] (a run from a
 //! recipe: learner, trainer, start pools, demonstrators, generated
 //! runways), [`net_spec`], [`replay_buffer`], [`trainer`] (the loop, logs,
-//! evaluation), [`checkpoint`], [`onnx_export`]. The networks are
+//! evaluation), [`checkpoint`], [`onnx_export`], [`fine_tune`] (an
+//! exported actor fine-tuned on one runway, with no files: the
+//! playground's, in WebAssembly) and [`critic_file`] (the critics it
+//! starts from). The networks are
 //! sttw-nn's (forward and backward by hand, no libtorch); the algorithms
 //! ([`td3`], [`ddpg`], [`sac`], [`ddqn`], with their files in
 //! [`net_files`]) sit on them behind the [`backend::Learner`] trait.
@@ -11,9 +14,12 @@
 pub mod algo;
 pub mod backend;
 pub mod checkpoint;
+pub mod clock;
+pub mod critic_file;
 pub mod ddpg;
 pub mod ddqn;
 pub mod error;
+pub mod fine_tune;
 pub mod learners;
 pub mod net_files;
 pub mod net_spec;
@@ -35,6 +41,7 @@ pub use backend::{ExploreDraw, Learner, UpdateStats};
 pub use ddpg::DdpgLearner;
 pub use ddqn::DdqnLearner;
 pub use error::TrainError;
+pub use fine_tune::{FineTune, FineTuneEpisode, FineTuneParams};
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
 pub use sac::SacLearner;
@@ -46,6 +53,8 @@ pub use train_config::{
 };
 pub use trainer::{snapshot_name, Arena, EpisodeRecord, EvalRecord, SnapshotMeta, TrainState, Trainer, ACTORS_DIR};
 
+#[cfg(test)]
+mod fine_tune_tests;
 #[cfg(test)]
 mod learner_tests;
 #[cfg(test)]

@@ -7,7 +7,7 @@ use crate::backend::{Learner, UpdateStats};
 use crate::learners::batch_ref;
 use crate::learners::{actor_weights_of, net_shape, to_stats};
 use crate::net_files::{adam_tensors, adam_values, net_tensors, Reader, Writer};
-use crate::net_spec::{ActorWeights, NetSpec, STATE_LEN};
+use crate::net_spec::{ActorWeights, Dense, NetSpec, STATE_LEN};
 use crate::replay_buffer::Batch;
 use crate::train_config::{LearnerConfig, TuningConfig};
 use crate::TrainError;
@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use sttw_core::env::observation::GRID_LEN;
 use sttw_nn::td3::{Td3, Td3Params};
-use sttw_nn::{AdamConfig, NetShape};
+use sttw_nn::{AdamConfig, NetShape, Tensor};
 
 /// The learner's name in its checkpoint header.
 const LEARNER: &str = "td3";
@@ -76,6 +76,68 @@ impl Td3Learner {
         &self.learner
     }
 
+    /// The net spec the networks were built for.
+    pub fn spec(&self) -> &NetSpec {
+        &self.spec
+    }
+
+    /// Takes an exported actor's weights (`w`, read by
+    /// [`crate::onnx_import::actor_from_onnx`]) as its actor and actor
+    /// target: where a fine-tune starts. The actor's optimiser starts
+    /// afresh (an `.onnx` keeps no moments). Weights of another net spec
+    /// are refused, and nothing changes.
+    pub fn set_actor(&mut self, w: &ActorWeights) -> Result<(), TrainError> {
+        if w.spec != self.spec {
+            return Err(TrainError::Backend(format!(
+                "the actor's net spec {:?} is not this learner's {:?}",
+                w.spec, self.spec
+            )));
+        }
+        let mut actor = self.td3.actor.clone();
+        for (t, d) in actor_tensors(w) {
+            actor.set_tensor(t, &d.values).map_err(|e| TrainError::Backend(format!("exported actor: {e}")))?;
+        }
+        self.td3.actor_target.params.copy_from_slice(&actor.params);
+        self.td3.actor = actor;
+        self.td3.actor_opt =
+            sttw_nn::Adam::new(self.td3.actor.params.len(), self.td3.params.actor_lr, self.td3.params.adam);
+        Ok(())
+    }
+
+    /// Both critics' parameters, in [`sttw_nn::TwoBranchNet::params`]'
+    /// order (what [`crate::critic_file`] stores).
+    pub fn critic_params(&self) -> [&[f32]; 2] {
+        [&self.td3.critics[0].params, &self.td3.critics[1].params]
+    }
+
+    /// Takes `values` (checked by [`crate::critic_file::read`]) as both
+    /// critics and their targets; their optimisers start afresh.
+    pub fn set_critics(&mut self, values: &[Vec<f32>; 2]) -> Result<(), TrainError> {
+        for (k, v) in values.iter().enumerate() {
+            let want = self.td3.critics[k].params.len();
+            if v.len() != want {
+                return Err(TrainError::Critics(format!(
+                    "critic {} holds {} values, this learner's {want}",
+                    k + 1,
+                    v.len()
+                )));
+            }
+        }
+        let t = &mut self.td3;
+        for k in 0..2 {
+            t.critics[k].params.copy_from_slice(&values[k]);
+            t.critic_targets[k].params.copy_from_slice(&values[k]);
+            t.critic_opts[k] = sttw_nn::Adam::new(values[k].len(), t.params.critic_lrs[k], t.params.adam);
+        }
+        Ok(())
+    }
+
+    /// Keeps the actor as it is while the critics and targets learn
+    /// (policy evaluation: a critic fit, or a fine-tune's critic warm-up).
+    pub fn set_actor_frozen(&mut self, frozen: bool) {
+        self.td3.actor_frozen = frozen;
+    }
+
     /// Rebuilds the update's buffers for mini-batches of `k` (the
     /// networks, targets and optimisers kept): only when a batch of
     /// another size than the last arrives.
@@ -97,6 +159,22 @@ impl Td3Learner {
         self.td3 = fresh;
         self.batch = k;
     }
+}
+
+/// An exported actor's tensors by the network's names.
+fn actor_tensors(w: &ActorWeights) -> [(Tensor, &Dense); 10] {
+    [
+        (Tensor::ConvW, &w.conv_w),
+        (Tensor::ConvB, &w.conv_b),
+        (Tensor::Fc1W, &w.fc1_w),
+        (Tensor::Fc1B, &w.fc1_b),
+        (Tensor::Fc2W, &w.fc2_w),
+        (Tensor::Fc2B, &w.fc2_b),
+        (Tensor::Fc3W, &w.fc3_w),
+        (Tensor::Fc3B, &w.fc3_b),
+        (Tensor::Fc4W, &w.fc4_w),
+        (Tensor::Fc4B, &w.fc4_b),
+    ]
 }
 
 /// The six networks' set names in the checkpoint, with each one's net.

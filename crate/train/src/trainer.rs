@@ -7,9 +7,16 @@
 //! exploration noise, mini-batch indices, target smoothing noise, episode
 //! seeds) comes from one ChaCha8 stream whose position is checkpointed, so
 //! a resumed run continues with exactly the numbers it would have drawn.
+//!
+//! A trainer has a run directory ([`Trainer::new`], [`Trainer::resume`]:
+//! `sttw train`, with its logs and checkpoints) or none
+//! ([`Trainer::in_memory`]: the playground's fine-tuning in WebAssembly,
+//! which has no file system); the episodes, updates and evaluations are
+//! the same code either way.
 
 use super::backend::{ExploreDraw, Learner, UpdateStats};
 use super::checkpoint::{self, REPLAY_BIN, STATE_FORMAT_VERSION};
+use super::clock::Stopwatch;
 use super::net_spec::NetSpec;
 use super::replay_buffer::{Batch, ReplayBuffer, Transition};
 use super::run_log::RunLog;
@@ -23,7 +30,6 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 use sttw_core::control::{Controller, LaneKeeper};
 use sttw_core::dynamics::{idx, BikeState};
 use sttw_core::env::{Env, Episode, Termination};
@@ -244,10 +250,16 @@ pub struct Trainer<L: Learner> {
     rng: ChaCha8Rng,
     batch: Batch,
     noise: Vec<f32>,
+    /// The run directory and its logs; none for [`Trainer::in_memory`].
+    files: Option<RunFiles>,
+    started: Stopwatch,
+    wall_at_start_s: f64,
+}
+
+/// Where a run with a directory keeps what it writes.
+struct RunFiles {
     dir: PathBuf,
     log: RunLog,
-    started: Instant,
-    wall_at_start_s: f64,
 }
 
 impl<L: Learner> Trainer<L> {
@@ -260,9 +272,35 @@ impl<L: Learner> Trainer<L> {
         let buffer = ReplayBuffer::new(state.config.tuning.replay_capacity);
         learner.retune(&state.config.tuning);
         let log = RunLog::open(dir, 0)?;
+        let files = Some(RunFiles { dir: dir.into(), log });
+        Ok(Self::assemble(learner, env, state, buffer, rng, files))
+    }
+
+    /// A fresh run with no directory: nothing is logged or written
+    /// ([`checkpoint`](Self::checkpoint) and
+    /// [`snapshot_actor`](Self::snapshot_actor) refuse), the caller keeps
+    /// what [`train_episode`](Self::train_episode) and
+    /// [`evaluate`](Self::evaluate) return. `learner` is set to the
+    /// state's tuning.
+    pub fn in_memory(mut learner: L, env: Env, state: TrainState) -> Result<Self, TrainError> {
+        state.config.validate()?;
+        let rng = state.rng.restore()?;
+        let buffer = ReplayBuffer::new(state.config.tuning.replay_capacity);
+        learner.retune(&state.config.tuning);
+        Ok(Self::assemble(learner, env, state, buffer, rng, None))
+    }
+
+    fn assemble(
+        learner: L,
+        env: Env,
+        state: TrainState,
+        buffer: ReplayBuffer,
+        rng: ChaCha8Rng,
+        files: Option<RunFiles>,
+    ) -> Self {
         let wall = state.wall_time_s;
         let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
-        Ok(Self {
+        Self {
             learner,
             state,
             arenas,
@@ -270,11 +308,10 @@ impl<L: Learner> Trainer<L> {
             rng,
             batch: Batch::default(),
             noise: Vec::new(),
-            dir: dir.into(),
-            log,
-            started: Instant::now(),
+            files,
+            started: Stopwatch::start(),
             wall_at_start_s: wall,
-        })
+        }
     }
 
     /// Continues the run in `dir` from its newest checkpoint; `learner` must
@@ -289,21 +326,8 @@ impl<L: Learner> Trainer<L> {
         let buffer = ReplayBuffer::read_from(&mut BufReader::new(std::fs::File::open(ck.join(REPLAY_BIN))?))?;
         let rng = state.rng.restore()?;
         let log = RunLog::open(dir, state.episodes)?;
-        let wall = state.wall_time_s;
-        let arenas = vec![Some(Arena { env, starts: Vec::new(), demonstrator: None, gates: 0 })];
-        Ok(Self {
-            learner,
-            state,
-            arenas,
-            buffer,
-            rng,
-            batch: Batch::default(),
-            noise: Vec::new(),
-            dir: dir.into(),
-            log,
-            started: Instant::now(),
-            wall_at_start_s: wall,
-        })
+        let files = Some(RunFiles { dir: dir.into(), log });
+        Ok(Self::assemble(learner, env, state, buffer, rng, files))
     }
 
     /// The states the main terrain's exploring starts are drawn from.
@@ -369,12 +393,12 @@ impl<L: Learner> Trainer<L> {
     }
 
     fn wall_time_s(&self) -> f64 {
-        self.wall_at_start_s + self.started.elapsed().as_secs_f64()
+        self.wall_at_start_s + self.started.elapsed_s()
     }
 
     /// One gradient update from a fresh mini-batch.
     fn update(&mut self) -> UpdateStats {
-        let t0 = Instant::now();
+        let t0 = Stopwatch::start();
         let learner = self.state.config.learner;
         let k = learner.batch_size;
         self.buffer.sample(k, &mut self.rng, &mut self.batch);
@@ -394,10 +418,10 @@ impl<L: Learner> Trainer<L> {
         let delay = self.state.config.run.algo.policy_delay(&learner).max(1);
         let update_actor = self.state.updates % delay == delay - 1;
         self.state.updates += 1;
-        let t1 = Instant::now();
+        let t1 = Stopwatch::start();
         let stats = self.learner.update(&self.batch, &self.noise, update_actor);
-        self.state.learner_update_wall_s += t1.elapsed().as_secs_f64();
-        self.state.update_wall_s += t0.elapsed().as_secs_f64();
+        self.state.learner_update_wall_s += t1.elapsed_s();
+        self.state.update_wall_s += t0.elapsed_s();
         stats
     }
 
@@ -605,7 +629,9 @@ impl<L: Learner> Trainer<L> {
                     from_start,
                     demo: is_demo,
                 };
-                self.log.episode(&rec)?;
+                if let Some(files) = self.files.as_mut() {
+                    files.log.episode(&rec)?;
+                }
                 return Ok(rec);
             }
         }
@@ -637,7 +663,9 @@ impl<L: Learner> Trainer<L> {
                     completed,
                     wall_time_s: self.wall_time_s(),
                 };
-                self.log.eval(&rec)?;
+                if let Some(files) = self.files.as_mut() {
+                    files.log.eval(&rec)?;
+                }
                 return Ok(rec);
             }
         }
@@ -648,8 +676,9 @@ impl<L: Learner> Trainer<L> {
     pub fn checkpoint(&mut self) -> Result<(), TrainError> {
         self.state.wall_time_s = self.wall_time_s();
         self.state.rng = RngState::of(&self.rng);
+        let dir = self.run_dir()?;
         let (learner, buffer) = (&self.learner, &self.buffer);
-        checkpoint::write_atomically(&self.dir, &self.state, |d| {
+        checkpoint::write_atomically(dir, &self.state, |d| {
             learner.save(d)?;
             let mut w = BufWriter::new(std::fs::File::create(d.join(REPLAY_BIN))?);
             buffer.write_to(&mut w)?;
@@ -662,7 +691,7 @@ impl<L: Learner> Trainer<L> {
     /// the episode, with a small JSON of the counters beside it (renamed
     /// into place, so a killed run never leaves half a file).
     pub fn snapshot_actor(&mut self) -> Result<PathBuf, TrainError> {
-        let dir = self.dir.join(ACTORS_DIR);
+        let dir = self.run_dir()?.join(ACTORS_DIR);
         std::fs::create_dir_all(&dir)?;
         let bytes = crate::onnx_export::actor_to_onnx(&self.learner.actor_weights()?);
         let path = dir.join(snapshot_name(self.state.episodes));
@@ -679,6 +708,11 @@ impl<L: Learner> Trainer<L> {
             std::fs::rename(&tmp, &target)?;
         }
         Ok(path)
+    }
+
+    /// The run directory, or why there is none.
+    fn run_dir(&self) -> Result<&Path, TrainError> {
+        self.files.as_ref().map(|f| f.dir.as_path()).ok_or(TrainError::NoRunDir)
     }
 
     /// Trains until `until_episode` episodes are done, evaluating and
