@@ -36,6 +36,8 @@ pub enum Command {
     Train(cli::train::TrainArgs),
     /// Export a run's actor as ONNX.
     Export(cli::export::ExportArgs),
+    /// Fit TD3's two critics to an exported actor, frozen (what the playground's fine-tuning starts from).
+    Critics(cli::critics::CriticsArgs),
     /// Several exported actors as one whose torque is their mean.
     Ensemble(cli::ensemble::EnsembleArgs),
     /// A run's model, chosen by its recipe's [select] rule on a validation split.
@@ -65,6 +67,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Terrain(c) => cli::terrain_cmd::run(c),
         Command::Train(a) => cli::train::run(a),
         Command::Export(a) => cli::export::run(a),
+        Command::Critics(a) => cli::critics::run(a),
         Command::Ensemble(a) => cli::ensemble::run(a),
         Command::Select(a) => cli::select::run(a),
         Command::Eval(a) => cli::eval::run(a),

@@ -5,6 +5,7 @@
 pub mod app;
 pub mod bench;
 pub mod bike;
+pub mod critics;
 pub mod eigen;
 pub mod ensemble;
 pub mod eval;
