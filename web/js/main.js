@@ -16,6 +16,7 @@ import { TerrainPanel } from './terrain.js';
 import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
+import { Teach } from './teach.js';
 import { bindView } from './view-input.js';
 import { bindControls } from './controls.js';
 import { bindDrop } from './files.js';
@@ -42,6 +43,7 @@ class App {
     this.controllers = new Controllers(this, Playground.controllers());
     this.actors = new Actors(this);
     this.evaluation = new Evaluation(this, Playground.scenarios());
+    this.teach = new Teach(this);
   }
 
   setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
@@ -74,6 +76,7 @@ class App {
     this.populateScenarios();
     bindControls(this);
     bindDrop(this);
+    this.teach.bind();
     await this.loadLinkedTerrain();
     const hasActor = await this.actors.loadDefault();
     this.controllers.populate();

@@ -46,5 +46,6 @@ export function installHook(app) {
     shareUrl: () => app.shareUrl(),
     timing: () => ({ firstFrameMs: loop.firstFrameMs, lastTurbo: episode.lastTurbo }),
     backend: () => app.backend,
+    teachRun: () => app.teach.run,
   };
 }
