@@ -17,6 +17,7 @@ import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
 import { Replay } from './replay.js';
+import { Teach } from './teach.js';
 import { bindView } from './view-input.js';
 import { bindLayout } from './layout.js';
 import { bindControls } from './controls.js';
@@ -47,6 +48,7 @@ class App {
     this.replay = new Replay(this);
     this.plots.onScrub = (t) => this.replay.at(t);
     this.plots.pinned = () => this.replay.active;
+    this.teach = new Teach(this);
   }
 
   setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
@@ -84,6 +86,7 @@ class App {
     bindControls(this);
     bindLayout();
     bindDrop(this);
+    this.teach.bind();
     await this.loadLinkedTerrain();
     const hasActor = await this.actors.loadDefault();
     this.controllers.populate();
