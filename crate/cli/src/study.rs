@@ -12,6 +12,7 @@ use anyhow::{bail, Result};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use sttw_train::study_plan::{self, record_path, run_dir, StudyArm, StudyPlan};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum StudyName {
@@ -39,15 +40,6 @@ impl StudyName {
             StudyName::Gamma => "Fig. 18",
         }
     }
-}
-
-/// One arm of a study, as its config file says (what the report needs).
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-struct Arm {
-    name: String,
-    algo: String,
-    reward: String,
-    gamma: f64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -93,13 +85,6 @@ fn seeds(text: &str) -> Result<u64, String> {
     crate::files::count_in(text, 1, 100, "seeds")
 }
 
-/// A run's directory, named by its configuration rather than its arm, so
-/// studies sharing an `--out` train a shared arm (TD3, r0, γ 0.998 is in
-/// all three) once.
-fn run_dir(out: &Path, arm: &Arm, seed: u64) -> PathBuf {
-    out.join(format!("{}-{}-g{}", arm.algo, arm.reward, arm.gamma)).join(format!("seed-{seed}"))
-}
-
 pub fn run(args: &StudyArgs) -> Result<()> {
     if args.seeds == 0 || args.episodes == 0 {
         bail!("--seeds and --episodes must be at least 1");
@@ -113,89 +98,47 @@ pub fn run(args: &StudyArgs) -> Result<()> {
 /// The study's record of its arms in `out` (written when it trains, read by
 /// the report).
 fn study_file(args: &StudyArgs) -> PathBuf {
-    args.out.join(format!("study-{}.json", args.name.as_str()))
+    record_path(&args.out, args.name.as_str())
 }
 
-/// The arm's name from its file name: `02-ddpg.toml` is `ddpg`.
-fn arm_name(path: &Path) -> String {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    match stem.split_once('-') {
-        Some((n, rest)) if n.chars().all(|c| c.is_ascii_digit()) => rest.to_string(),
-        _ => stem,
-    }
-}
-
-/// The arms' config files, in file-name order.
-fn arm_files(args: &StudyArgs) -> Result<Vec<PathBuf>> {
-    let dir = args.arms.clone().unwrap_or_else(|| PathBuf::from(format!("experiments/study-{}", args.name.as_str())));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| anyhow::anyhow!("--arms {}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        bail!("--arms {}: no .toml arm configs", dir.display());
-    }
-    Ok(files)
-}
-
+/// The grid, planned by sttw-train ([`StudyPlan`], what `python -m
+/// sttw.study` runs on Ray), trained one run after another.
 fn train_grid(args: &StudyArgs) -> Result<()> {
     use super::train::{train, TrainArgs};
     use anyhow::Context;
-    let mut sets = args.sets.clone();
-    sets.push(format!("episodes={}", args.episodes));
-    let mut arms = Vec::new();
-    let mut configs = Vec::new();
-    for path in arm_files(args)? {
-        let cfg = sttw_train::TrainConfig::load(&path, &sets).with_context(|| format!("arm {}", path.display()))?;
-        arms.push(Arm {
-            name: arm_name(&path),
-            algo: cfg.run.algo.as_str().into(),
-            reward: cfg.run.reward.as_str().into(),
-            gamma: cfg.learner.gamma,
-        });
-        configs.push((path, cfg));
-    }
+    let plan = StudyPlan::new(args.name.as_str(), args.arms.as_deref(), args.episodes, args.seeds, &args.sets, &args.out)?;
     crate::files::create_output_dir(&args.out, "--out")?;
-    let record = serde_json::json!({
-        "name": args.name.as_str(), "episodes": args.episodes, "seeds": args.seeds, "arms": arms,
-        "configs": configs.iter().map(|(p, c)| serde_json::json!({"file": p.display().to_string(), "config": c})).collect::<Vec<_>>(),
-    });
-    crate::files::write_bytes(
-        &study_file(args),
-        serde_json::to_string_pretty(&record)?.as_bytes(),
-        "the study record",
-    )?;
-    let total = arms.len() as u64 * args.seeds;
-    let mut k = 0;
-    for seed in 0..args.seeds {
-        for (arm, (path, _)) in arms.iter().zip(&configs) {
-            k += 1;
-            let dir = run_dir(&args.out, arm, seed);
-            let done = sttw_train::setup::episodes_done(&dir);
-            if done >= args.episodes {
-                eprintln!("[{k}/{total}] {} seed {seed}: done ({done} episodes)", arm.name);
-                continue;
-            }
-            eprintln!(
-                "[{k}/{total}] {} seed {seed}: training from episode {done} to {} in {}",
-                arm.name,
-                args.episodes,
-                dir.display()
-            );
-            let targs =
-                TrainArgs { sets: sets.clone(), seed: Some(seed), resume: done > 0, ..TrainArgs::of(path, &dir) };
-            let st = train(&targs, true).with_context(|| format!("{} seed {seed}", arm.name))?;
-            eprintln!(
-                "[{k}/{total}] {} seed {seed}: {} episodes, {:.0} s, avg30 max distance {:.1} m, first full pass {:?}",
-                arm.name,
-                st.episodes,
-                st.wall_time_s,
-                st.avg_max_distance_m(),
-                st.first_pass_episode
-            );
+    plan.write_record()?;
+    let trials = plan.trials();
+    let total = trials.len();
+    for (i, trial) in trials.iter().enumerate() {
+        let (k, seed, dir) = (i + 1, trial.seed, &trial.dir);
+        let done = sttw_train::setup::episodes_done(dir);
+        if done >= args.episodes {
+            eprintln!("[{k}/{total}] {} seed {seed}: done ({done} episodes)", trial.arm);
+            continue;
         }
+        eprintln!(
+            "[{k}/{total}] {} seed {seed}: training from episode {done} to {} in {}",
+            trial.arm,
+            args.episodes,
+            dir.display()
+        );
+        let targs = TrainArgs {
+            sets: plan.sets.clone(),
+            seed: Some(seed),
+            resume: done > 0,
+            ..TrainArgs::of(&trial.config, dir)
+        };
+        let st = train(&targs, true).with_context(|| format!("{} seed {seed}", trial.arm))?;
+        eprintln!(
+            "[{k}/{total}] {} seed {seed}: {} episodes, {:.0} s, avg30 max distance {:.1} m, first full pass {:?}",
+            trial.arm,
+            st.episodes,
+            st.wall_time_s,
+            st.avg_max_distance_m(),
+            st.first_pass_episode
+        );
     }
     eprintln!(
         "study {} done: `sttw study --name {} --out {} --report` draws it",
@@ -276,7 +219,7 @@ fn report(args: &StudyArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("{e:#} (a study is reported from what its training wrote)"))?;
     #[derive(serde::Deserialize)]
     struct Record {
-        arms: Vec<Arm>,
+        arms: Vec<StudyArm>,
     }
     let arms = serde_json::from_str::<Record>(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?.arms;
     let out_dir = args.report_dir.clone().unwrap_or_else(|| args.out.clone());
@@ -462,14 +405,8 @@ mod tests {
     #[test]
     fn every_study_has_the_papers_arms() {
         let arms = |name: StudyName| -> Vec<sttw_train::TrainConfig> {
-            let args = StudyArgs {
-                name,
-                arms: Some(
-                    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/study-{}", name.as_str())),
-                ),
-                ..report_args(PathBuf::new())
-            };
-            arm_files(&args).unwrap().iter().map(|p| sttw_train::TrainConfig::load(p, &[]).unwrap()).collect()
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/study-{}", name.as_str()));
+            study_plan::arm_files(&dir).unwrap().iter().map(|p| sttw_train::TrainConfig::load(p, &[]).unwrap()).collect()
         };
         assert_eq!(
             arms(StudyName::Algorithms).iter().map(|a| a.run.algo.as_str()).collect::<Vec<_>>(),
@@ -483,7 +420,7 @@ mod tests {
         // The arms differ only where their study does.
         let algos = arms(StudyName::Algorithms);
         assert!(algos.iter().all(|a| a.tuning == algos[0].tuning && a.learner.gamma == 0.998));
-        assert_eq!(arm_name(Path::new("x/02-ddpg.toml")), "ddpg");
+        assert_eq!(study_plan::arm_name(Path::new("x/02-ddpg.toml")), "ddpg");
     }
 
     fn report_args(out: PathBuf) -> StudyArgs {
@@ -519,7 +456,7 @@ mod tests {
         let args = report_args(dir.clone());
         let e = report(&args).unwrap_err().to_string();
         assert!(e.contains("study-rewards.json"), "{e}");
-        let arm = |name: &str, reward: &str| Arm {
+        let arm = |name: &str, reward: &str| StudyArm {
             name: name.into(),
             algo: "td3".into(),
             reward: reward.into(),

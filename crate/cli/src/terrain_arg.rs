@@ -1,37 +1,15 @@
 //! `--terrain NAME|FILE`: a built-in terrain by name, or a JSON file.
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use std::collections::HashSet;
 use std::io::Write;
 use std::path::Path;
-use sttw_core::terrain::{builtin, Terrain, BUILTIN_NAMES};
+use sttw_core::terrain::{Terrain, BUILTIN_NAMES};
 
-/// Largest terrain file read, bytes (the format's own limit is checked too).
-const MAX_FILE_BYTES: u64 = 4 * 1024 * 1024;
-
-/// The file `--terrain` reads, `None` for a built-in name (what a
-/// command's outputs are checked against: an output named `training` is
-/// no input of `--terrain training`).
-pub fn terrain_file(name_or_path: &str) -> Option<&Path> {
-    (!BUILTIN_NAMES.contains(&name_or_path)).then(|| Path::new(name_or_path))
-}
-
-/// Loads a built-in terrain or a terrain file.
+/// Loads a built-in terrain or a terrain file (sttw-train's reader, the
+/// one `run.terrain` goes through).
 pub fn load_terrain(name_or_path: &str) -> Result<Terrain> {
-    if BUILTIN_NAMES.contains(&name_or_path) {
-        return builtin(name_or_path).with_context(|| format!("built-in terrain `{name_or_path}`"));
-    }
-    let path = Path::new(name_or_path);
-    if !path.exists() {
-        bail!("`{name_or_path}` is neither a built-in terrain ({}) nor a file", BUILTIN_NAMES.join(", "));
-    }
-    // Regular files only, read with a bound (never /dev/zero or a FIFO).
-    let bytes = super::files::read_bounded(path, MAX_FILE_BYTES, "terrain file")?;
-    let text =
-        std::str::from_utf8(&bytes).with_context(|| format!("terrain file {}: not UTF-8 text", path.display()))?;
-    // A UTF-8 byte-order mark (what some editors write) is not part of the JSON.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    Terrain::from_json(text).with_context(|| format!("terrain file {}", path.display()))
+    Ok(sttw_train::terrain_source::load_terrain(name_or_path)?)
 }
 
 /// The terrain's height-step warnings ([`Terrain::height_steps`] at the
@@ -66,6 +44,7 @@ impl StepWarner {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use sttw_core::terrain::builtin;
 
     #[test]
     fn a_terrain_file_with_a_byte_order_mark_loads_and_a_device_is_refused() {

@@ -3,16 +3,17 @@
 //! progress bar, CSV logs, periodic deterministic evaluation and atomic
 //! checkpoints; `--resume` continues a killed run, refusing a change to a
 //! key the run cannot change ("key learner.gamma differs: was …, now …").
-//! The set-up is sttw-train's ([`sttw_train::setup`]); this module parses
-//! the command line and shows progress.
+//! The session is sttw-train's ([`sttw_train::session`], the one Python's
+//! `sttw.train` runs); this module parses the command line and shows
+//! progress.
 
-use super::terrain_arg::load_terrain;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
-use std::time::Instant;
-use sttw_train::{open_run, RunRequest, TrainState};
+use sttw_train::session::summary;
+use sttw_train::{RunRequest, Session, TrainState};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct TrainArgs {
@@ -40,7 +41,7 @@ pub struct TrainArgs {
     pub episodes: Option<u64>,
     /// Threads per update: 2 runs TD3's two critics side by side (the same
     /// result bit for bit; the other algorithms use 1).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=2))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=sttw_train::session::MAX_THREADS as i64))]
     pub threads: u32,
 }
 
@@ -83,11 +84,9 @@ impl TrainArgs {
     }
 }
 
-/// Most episodes a run may be given on the command line: a few times the
-/// paper's ~3000 per arm beyond the generalist recipe's 6000, and an
-/// `episodes.csv` (~100 bytes a row) well inside the 64 MiB the plot
-/// commands read.
-pub const MAX_EPISODES: u64 = 500_000;
+/// Most episodes a run may be given on the command line (sttw-train's
+/// limit, which `sttw.train` in Python checks too).
+pub const MAX_EPISODES: u64 = sttw_train::session::MAX_EPISODES;
 
 /// `--episodes`: 1 to [`MAX_EPISODES`].
 pub fn episodes(text: &str) -> Result<u64, String> {
@@ -99,11 +98,11 @@ pub fn run(args: &TrainArgs) -> Result<()> {
 }
 
 /// Trains as `args` say (fresh or resumed), with a progress bar when
-/// `show_progress` and stderr is a terminal; returns the final state.
+/// `show_progress` and stderr is a terminal; returns the final state. The
+/// session is sttw-train's ([`Session`]), the one `sttw.train` runs.
 pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
-    let loader = |name: &str| load_terrain(name).map_err(|e| format!("{e:#}"));
-    let mut trainer = open_run(&args.request(), &loader, &mut |line| eprintln!("{line}"))?;
-    let episodes = trainer.state.config.episodes;
+    let mut session = Session::open(&args.request(), &mut |line| eprintln!("{line}"))?;
+    let episodes = session.state().config.episodes;
 
     let interactive = show_progress && std::io::stderr().is_terminal();
     let bar = if interactive { ProgressBar::new(episodes) } else { ProgressBar::hidden() };
@@ -111,52 +110,18 @@ pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainState> {
         ProgressStyle::with_template("{bar:30} {pos}/{len} ep | {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    bar.set_position(trainer.state.episodes);
-    let t0 = Instant::now();
-    let steps0 = trainer.state.total_steps;
-    // The update shares are of this session (a resumed run's earlier
-    // sessions may have run on another machine).
-    let (wall0, update0, learner0) =
-        (trainer.state.wall_time_s, trainer.state.update_wall_s, trainer.state.learner_update_wall_s);
-    let mut last_eval = String::from("-");
-    trainer.run(episodes, &mut |rec, eval, st| {
-        let sps = (st.total_steps - steps0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
-        if let Some(e) = eval {
-            last_eval = format!("{:.1} m {}", e.max_distance_m, e.termination.as_str());
+    bar.set_position(session.state().episodes);
+    session.run(&mut |ev| {
+        bar.set_position(ev.state.episodes);
+        bar.set_message(ev.message.clone());
+        if let (true, false, Some(line)) = (show_progress, interactive, &ev.line) {
+            println!("{line}");
         }
-        let msg = format!(
-            "{sps:.0} steps/s | avg30 return {:.1} | avg30 max dist {:.1} m | eval {last_eval} | noise {:.3} N m",
-            st.avg_return(),
-            st.avg_max_distance_m(),
-            rec.noise_std_nm
-        );
-        bar.set_position(st.episodes);
-        bar.set_message(msg.clone());
-        if show_progress && !interactive && (st.episodes.is_multiple_of(10) || eval.is_some()) {
-            println!(
-                "ep {} | steps {} | updates {} | {:.0} s, {:.0}% in updates ({:.0}% in the learner's) | {msg} | first pass {:?}",
-                st.episodes,
-                st.total_steps,
-                st.updates,
-                st.wall_time_s,
-                100.0 * (st.update_wall_s - update0) / (st.wall_time_s - wall0).max(1e-9),
-                100.0 * (st.learner_update_wall_s - learner0) / (st.wall_time_s - wall0).max(1e-9),
-                st.first_pass_episode
-            );
-        }
+        ControlFlow::Continue(())
     })?;
     bar.finish();
-    let st = &trainer.state;
-    eprintln!(
-        "done: {} episodes, {} steps, {} updates, {:.0} s; avg30 max distance {:.1} m; first full pass: {}",
-        st.episodes,
-        st.total_steps,
-        st.updates,
-        st.wall_time_s,
-        st.avg_max_distance_m(),
-        st.first_pass_episode.map(|e| format!("episode {e}")).unwrap_or_else(|| "not yet".into())
-    );
-    Ok(trainer.state.clone())
+    eprintln!("{}", summary(session.state()));
+    Ok(session.state().clone())
 }
 
 #[cfg(test)]

@@ -33,6 +33,18 @@ create_exception!(
     PyValueError,
     "A benchmark split whose index or runway files are malformed; the message names the file and the field."
 );
+create_exception!(
+    sttw,
+    TrainConfigError,
+    PyValueError,
+    "A training recipe or request that cannot run: an unknown or invalid key (named `section.key`), a terrain that cannot be read, a resume that would change a key the run keeps."
+);
+create_exception!(
+    sttw,
+    RunError,
+    PyRuntimeError,
+    "A run folder that cannot be started or resumed (one already there, another checkpoint format), or training that cannot go on (a non-finite update)."
+);
 create_exception!(sttw, EpisodeOverError, PyRuntimeError, "A step after the episode ended: call reset first.");
 create_exception!(
     sttw,
@@ -49,6 +61,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("EpisodeOverError", py.get_type::<EpisodeOverError>())?;
     m.add("PolicyError", py.get_type::<PolicyError>())?;
     m.add("SuiteError", py.get_type::<SuiteError>())?;
+    m.add("TrainConfigError", py.get_type::<TrainConfigError>())?;
+    m.add("RunError", py.get_type::<RunError>())?;
     Ok(())
 }
 

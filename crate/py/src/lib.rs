@@ -10,7 +10,8 @@
 //! and `sttw.eval_suite` ([`eval`]), a software top-down view
 //! ([`top_view`]), a native stepping loop for the benchmark ([`bench`]) and
 //! sttw-nn's learners, for checking and timing them against PyTorch
-//! ([`learner`]).
+//! ([`learner`]), and sttw-train's trainer, the session `sttw train` runs
+//! ([`train`]).
 
 use pyo3::prelude::*;
 
@@ -23,6 +24,7 @@ mod learner;
 mod policy;
 mod terrain;
 mod top_view;
+mod train;
 mod vector;
 
 #[pymodule]
@@ -39,6 +41,12 @@ fn _sttw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learner::reference_updates, m)?)?;
     m.add_function(wrap_pyfunction!(learner::native_update_ms, m)?)?;
     m.add("LEARNERS", learner::ALGOS.to_vec())?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::episodes_done, m)?)?;
+    m.add_function(wrap_pyfunction!(train::plan_study, m)?)?;
+    m.add("STUDY_NAMES", sttw_train::study_plan::STUDY_NAMES.to_vec())?;
+    m.add("MAX_EPISODES", sttw_train::session::MAX_EPISODES)?;
+    m.add("MAX_THREADS", sttw_train::session::MAX_THREADS)?;
     m.add_function(wrap_pyfunction!(eval::evaluate_terrains, m)?)?;
     m.add_function(wrap_pyfunction!(eval::suite_runway_files, m)?)?;
     m.add_function(wrap_pyfunction!(eval::evaluate_suite_texts, m)?)?;

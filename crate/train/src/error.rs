@@ -12,7 +12,7 @@ pub enum TrainError {
     /// wrote: refused, never translated.
     #[error("{run} was written by format {found}; this build reads format {wanted}: start a new run")]
     Format { run: String, found: u64, wanted: u64 },
-    #[error("{dir} already holds a run; pass --resume to continue it")]
+    #[error("{dir} already holds a run; pass --resume (Python: resume=True) to continue it")]
     RunExists { dir: String },
     #[error("a new run needs its recipe (--config, e.g. experiments/paper.toml)")]
     NoRecipe,
@@ -30,6 +30,11 @@ pub enum TrainError {
     Io(#[from] std::io::Error),
     #[error("checkpoint: {0}")]
     Checkpoint(String),
+    #[error("threads is {threads}; it must be 1 to {max}")]
+    Threads { threads: usize, max: usize },
+    /// A study that cannot be planned (its name, its arms' directory).
+    #[error("{0}")]
+    Study(String),
     #[error("training backend: {0}")]
     Backend(String),
     /// An update whose loss or mean Q is NaN or infinite: the run stops

@@ -2,8 +2,10 @@
 //!
 //! [`train_config`] (the one recipe schema), [`setup`] (a run from a
 //! recipe: learner, trainer, start pools, demonstrators, generated
-//! runways), [`net_spec`], [`replay_buffer`], [`trainer`] (the loop, logs,
-//! evaluation), [`checkpoint`], [`onnx_export`]. The networks are
+//! runways), [`session`] (a run as `sttw train` and `sttw.train` run it),
+//! [`study_plan`] (a study's arms × seeds), [`terrain_source`] (what
+//! `run.terrain` names), [`net_spec`], [`replay_buffer`], [`trainer`] (the
+//! loop, logs, evaluation), [`checkpoint`], [`onnx_export`]. The networks are
 //! sttw-nn's (forward and backward by hand, no libtorch); the algorithms
 //! ([`td3`], [`ddpg`], [`sac`], [`ddqn`], with their files in
 //! [`net_files`]) sit on them behind the [`backend::Learner`] trait.
@@ -22,9 +24,12 @@ pub mod onnx_import;
 pub mod replay_buffer;
 pub mod run_log;
 pub mod sac;
+pub mod session;
 pub mod setup;
 pub mod start_states;
+pub mod study_plan;
 pub mod td3;
+pub mod terrain_source;
 pub mod train_config;
 pub mod trainer;
 pub mod update_timing;
@@ -38,6 +43,7 @@ pub use error::TrainError;
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
 pub use sac::SacLearner;
+pub use session::{EpisodeEvent, Session, SessionEnd};
 pub use setup::{open_run, RunRequest};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
 pub use td3::Td3Learner;

@@ -22,6 +22,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::io::{BufReader, BufWriter, Write};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use sttw_core::control::{Controller, LaneKeeper};
@@ -689,6 +690,23 @@ impl<L: Learner> Trainer<L> {
         until_episode: u64,
         on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState),
     ) -> Result<(), TrainError> {
+        self.run_while(until_episode, &mut |rec, eval, st| {
+            on_episode(rec, eval, st);
+            ControlFlow::Continue(())
+        })
+        .map(|_| ())
+    }
+
+    /// [`Trainer::run`], asking `on_episode` after every episode whether to
+    /// go on: on [`ControlFlow::Break`] (a Ctrl-C, a caller's stop) it
+    /// checkpoints there and returns, so only the episode in progress when
+    /// the stop was asked for is lost, and a resume continues exactly.
+    /// Returns whether `until_episode` was reached.
+    pub fn run_while(
+        &mut self,
+        until_episode: u64,
+        on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState) -> ControlFlow<()>,
+    ) -> Result<bool, TrainError> {
         let sched = self.state.config.schedule;
         while self.state.episodes < until_episode {
             let rec = self.train_episode()?;
@@ -704,9 +722,13 @@ impl<L: Learner> Trainer<L> {
             if sched.actor_snapshot_every_episodes > 0 && ep.is_multiple_of(sched.actor_snapshot_every_episodes) {
                 self.snapshot_actor()?;
             }
-            on_episode(&rec, eval.as_ref(), &self.state);
+            if on_episode(&rec, eval.as_ref(), &self.state).is_break() {
+                self.checkpoint()?;
+                return Ok(self.state.episodes >= until_episode);
+            }
         }
-        self.checkpoint()
+        self.checkpoint()?;
+        Ok(true)
     }
 }
 

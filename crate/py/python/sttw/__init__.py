@@ -10,6 +10,9 @@ registers ``sttw/NarrowTerrain-v0``:
 
     sttw.evaluate("models/td3_actor.onnx", ["test1"], runs=5, scenario="force")
     sttw.eval_suite("suites/validation", policy="models/td3_actor.onnx")
+    sttw.train("experiments/paper.toml", "runs/paper", seed=0)   # = sttw train
+
+``python -m sttw.study`` runs the paper's studies on Ray Tune (Ray optional).
 
 docs/python.md has the spaces, the ONNX contract, evaluation and the benchmark.
 """
@@ -29,8 +32,10 @@ from sttw._sttw import (
     EnvConfigError,
     EpisodeOverError,
     PolicyError,
+    RunError,
     SuiteError,
     Terrain,
+    TrainConfigError,
     TerrainError,
     __version__,
 )
@@ -38,6 +43,7 @@ from sttw.policy import OnnxPolicy
 from sttw.terrain import load_terrain, load_policy
 from sttw.env import NarrowTerrainEnv
 from sttw.evaluation import PAPER_TERRAINS, eval_suite, evaluate
+from sttw.training import episodes_done, train
 
 ENV_ID = "sttw/NarrowTerrain-v0"
 
@@ -60,6 +66,10 @@ __all__ = [
     "load_policy",
     "evaluate",
     "eval_suite",
+    "train",
+    "episodes_done",
+    "TrainConfigError",
+    "RunError",
     "PAPER_TERRAINS",
     "CONTROLLERS",
     "SuiteError",
