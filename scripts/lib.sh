@@ -134,7 +134,11 @@ optimise_wasm() {
 # twice; the rest is pinned here. Builds the abi3 wheel of crate/py with
 # maturin (release: the benchmark and the TD3 smoke run use it) and
 # installs it. Sets PY_VENV.
-PY_PACKAGES=(maturin==1.16.0 gymnasium==1.4.0 numpy==2.4.6 stable-baselines3==2.9.2 onnx==1.23.2 pytest==9.2.0)
+# ray[tune] for `python -m sttw.study`'s test (Ray Tune's local mode): 2.61.0
+# resolves with these gymnasium and numpy pins; on top of the rest it adds
+# ~150 MB of wheels (ray 78 MB, pyarrow 53 MB, pandas 12 MB) and took 48 s
+# to install into a fresh venv here (2026-12-22).
+PY_PACKAGES=(maturin==1.16.0 gymnasium==1.4.0 numpy==2.4.6 stable-baselines3==2.9.2 onnx==1.23.2 pytest==9.2.0 "ray[tune]==2.61.0")
 ensure_py_env() {
   ensure_torch
   PY_VENV="$PWD/target/py-venv"
@@ -142,9 +146,11 @@ ensure_py_env() {
     echo "== creating the Python virtual environment $PY_VENV"
     python3 -m venv --system-site-packages "$PY_VENV"
   fi
-  local want
+  local want name
   for want in "${PY_PACKAGES[@]}"; do
-    if ! "$PY_VENV/bin/python" -m pip show "${want%%==*}" 2>/dev/null | grep -qx "Version: ${want##*==}"; then
+    # `pip show` takes the name without its extras (ray, not ray[tune]).
+    name="${want%%==*}"
+    if ! "$PY_VENV/bin/python" -m pip show "${name%%\[*}" 2>/dev/null | grep -qx "Version: ${want##*==}"; then
       echo "== installing ${PY_PACKAGES[*]} into $PY_VENV"
       "$PY_VENV/bin/python" -m pip install --quiet "${PY_PACKAGES[@]}"
       break

@@ -12,7 +12,7 @@ use anyhow::{bail, Result};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use sttw_train::study_plan::{self, record_path, run_dir, StudyArm, StudyPlan};
+use sttw_train::study_plan::{record_path, run_dir, StudyArm, StudyPlan};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum StudyName {
@@ -106,7 +106,8 @@ fn study_file(args: &StudyArgs) -> PathBuf {
 fn train_grid(args: &StudyArgs) -> Result<()> {
     use super::train::{train, TrainArgs};
     use anyhow::Context;
-    let plan = StudyPlan::new(args.name.as_str(), args.arms.as_deref(), args.episodes, args.seeds, &args.sets, &args.out)?;
+    let plan =
+        StudyPlan::new(args.name.as_str(), args.arms.as_deref(), args.episodes, args.seeds, &args.sets, &args.out)?;
     crate::files::create_output_dir(&args.out, "--out")?;
     plan.write_record()?;
     let trials = plan.trials();
@@ -406,7 +407,11 @@ mod tests {
     fn every_study_has_the_papers_arms() {
         let arms = |name: StudyName| -> Vec<sttw_train::TrainConfig> {
             let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/study-{}", name.as_str()));
-            study_plan::arm_files(&dir).unwrap().iter().map(|p| sttw_train::TrainConfig::load(p, &[]).unwrap()).collect()
+            sttw_train::study_plan::arm_files(&dir)
+                .unwrap()
+                .iter()
+                .map(|p| sttw_train::TrainConfig::load(p, &[]).unwrap())
+                .collect()
         };
         assert_eq!(
             arms(StudyName::Algorithms).iter().map(|a| a.run.algo.as_str()).collect::<Vec<_>>(),
@@ -420,7 +425,7 @@ mod tests {
         // The arms differ only where their study does.
         let algos = arms(StudyName::Algorithms);
         assert!(algos.iter().all(|a| a.tuning == algos[0].tuning && a.learner.gamma == 0.998));
-        assert_eq!(study_plan::arm_name(Path::new("x/02-ddpg.toml")), "ddpg");
+        assert_eq!(sttw_train::study_plan::arm_name(Path::new("x/02-ddpg.toml")), "ddpg");
     }
 
     fn report_args(out: PathBuf) -> StudyArgs {

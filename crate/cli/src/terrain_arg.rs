@@ -6,6 +6,13 @@ use std::io::Write;
 use std::path::Path;
 use sttw_core::terrain::{Terrain, BUILTIN_NAMES};
 
+/// The file `--terrain` reads, `None` for a built-in name (what a
+/// command's outputs are checked against: an output named `training` is
+/// no input of `--terrain training`).
+pub fn terrain_file(name_or_path: &str) -> Option<&Path> {
+    (!BUILTIN_NAMES.contains(&name_or_path)).then(|| Path::new(name_or_path))
+}
+
 /// Loads a built-in terrain or a terrain file (sttw-train's reader, the
 /// one `run.terrain` goes through).
 pub fn load_terrain(name_or_path: &str) -> Result<Terrain> {

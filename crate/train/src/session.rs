@@ -167,7 +167,9 @@ mod tests {
         let recipe = dir.join("r.toml");
         std::fs::write(
             &recipe,
-            format!("episodes = {episodes}\n[run]\nterrain = \"straight\"\n[learner]\nwarmup_steps = 40\nbatch_size = 16\n"),
+            format!(
+                "episodes = {episodes}\n[run]\nterrain = \"straight\"\n[learner]\nwarmup_steps = 40\nbatch_size = 16\n"
+            ),
         )
         .unwrap();
         RunRequest { dir: dir.join("run"), config: Some(recipe), sets: Vec::new(), resume: false, threads: 1 }
@@ -183,7 +185,8 @@ mod tests {
 
         let stopped = one_episode_recipe(&base.join("stopped"), 3);
         let mut s = Session::open(&stopped, &mut |_| {}).unwrap();
-        let end = s.run(&mut |ev| if ev.state.episodes == 1 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) });
+        let end =
+            s.run(&mut |ev| if ev.state.episodes == 1 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) });
         assert_eq!(end.unwrap(), SessionEnd::Stopped);
         assert_eq!(crate::setup::episodes_done(&stopped.dir), 1, "the stop wrote a checkpoint at episode 1");
         let mut s = Session::open(&RunRequest { resume: true, ..stopped }, &mut |_| {}).unwrap();

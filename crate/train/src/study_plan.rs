@@ -100,10 +100,7 @@ impl StudyPlan {
         out: &Path,
     ) -> Result<Self, TrainError> {
         if !STUDY_NAMES.contains(&name) {
-            return Err(TrainError::Study(format!(
-                "study `{name}` is not one of {}",
-                STUDY_NAMES.join(", ")
-            )));
+            return Err(TrainError::Study(format!("study `{name}` is not one of {}", STUDY_NAMES.join(", "))));
         }
         if seeds == 0 || episodes == 0 {
             return Err(TrainError::Study("seeds and episodes must be at least 1".into()));
