@@ -58,6 +58,7 @@ def test_the_plan_is_sttw_studys(repo, tmp_path):
 
 
 def test_a_two_arm_study_runs_as_ray_trials_resumes_and_sttw_study_reports_it(sttw_bin, tmp_path):
+    # A local Ray cluster of two CPUs: Ray 2.61 removed local mode.
     pytest.importorskip("ray.tune", reason='Ray Tune is not installed (pip install "ray[tune]")')
     from sttw import study
 
@@ -66,7 +67,7 @@ def test_a_two_arm_study_runs_as_ray_trials_resumes_and_sttw_study_reports_it(st
     (arms / "01-td3.toml").write_text(ARM.format(algo="td3"))
     (arms / "02-ddpg.toml").write_text(ARM.format(algo="ddpg"))
     out = tmp_path / "study"
-    args = ["--name", "algorithms", "--arms", str(arms), "--seeds", "1", "--out", str(out), "--local-mode"]
+    args = ["--name", "algorithms", "--arms", str(arms), "--seeds", "1", "--out", str(out), "--cpus", "2"]
     assert study.main(args + ["--episodes", "2"]) == 0
     td3, ddpg = out / "td3-r0-g0.998" / "seed-0", out / "ddpg-r0-g0.998" / "seed-0"
     assert sttw.episodes_done(td3) == sttw.episodes_done(ddpg) == 2

@@ -61,10 +61,11 @@ def _first_pass(value: Optional[int]) -> int:
     return -1 if value is None else int(value)
 
 
-def run_trial(spec: dict) -> dict:
+def run_trial(spec: dict) -> None:
     """One arm × seed (a Ray Tune function trainable): trains ``spec["dir"]`` to
     ``spec["episodes"]``, resuming its checkpoint if it has one, and reports to Tune
-    every ``REPORT_EVERY_EPISODES`` episodes and at the end."""
+    every ``REPORT_EVERY_EPISODES`` episodes and at the end (a function trainable
+    reports; it returns nothing)."""
     from ray import tune
 
     # Tune starts a trial in its own folder; the recipes' relative names (a
@@ -73,9 +74,8 @@ def run_trial(spec: dict) -> dict:
         os.chdir(spec["cwd"])
     done = episodes_done(spec["dir"])
     if done >= spec["episodes"]:
-        final = {"episodes": done, "trained_episodes": 0, "done": True}
-        tune.report(final)
-        return final
+        tune.report({"episodes": done, "trained_episodes": 0, "done": True})
+        return
 
     def report(info: dict) -> None:
         if info["episode"] % REPORT_EVERY_EPISODES == 0 and info["episode"] < spec["episodes"]:
@@ -109,7 +109,6 @@ def run_trial(spec: dict) -> dict:
         "done": True,
     }
     tune.report(final)
-    return final
 
 
 def plan(name: str, out: str, *, episodes: int, seeds: int, sets: Sequence[str] = (), arms: Optional[str] = None,
@@ -133,14 +132,12 @@ def run_study(
     arms: Optional[str] = None,
     sets: Sequence[str] = (),
     cpus: Optional[int] = None,
-    local_mode: bool = False,
 ) -> list:
     """Runs every arm × seed of study ``name`` as a Ray Tune trial (one CPU each);
     returns each trial's last report (``arm``, ``seed``, ``dir`` added). ``address``:
     a running cluster (``ray://HEAD:10001`` or ``auto``); without it a local cluster
-    of ``cpus`` CPUs (default: all) is started, or with ``local_mode`` Ray's local
-    mode (every trial in this process, one after another: for tests). Raises
-    ``RayMissing`` without Ray."""
+    of ``cpus`` CPUs (default: all) is started (Ray 2.61 has no local mode any more:
+    ``ray.init(local_mode=True)`` raises). Raises ``RayMissing`` without Ray."""
     ray, tune = _import_tune()
     study = plan(name, out, episodes=episodes, seeds=seeds, sets=sets, arms=arms, write_record=True)
     cwd = os.getcwd()
@@ -150,8 +147,6 @@ def run_study(
         init["address"] = address
     elif cpus is not None:
         init["num_cpus"] = cpus
-    if local_mode:
-        init["local_mode"] = True
     started = not ray.is_initialized()
     if started:
         ray.init(**init)
@@ -200,7 +195,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--arms", help="a folder of arm recipes (default experiments/study-NAME)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="replace a key in every arm's recipe (repeatable)")
-    p.add_argument("--local-mode", action="store_true", help="Ray's local mode: trials one after another in this process")
     a = p.parse_args(argv)
     if not 1 <= a.seeds <= 100:
         p.error(f"--seeds is {a.seeds}; it must be 1 to 100")
@@ -210,7 +204,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error(f"--cpus is {a.cpus}; it must be at least 1")
     try:
         results = run_study(a.name, a.out, seeds=a.seeds, episodes=a.episodes, address=a.address, arms=a.arms,
-                            sets=a.sets, cpus=a.cpus, local_mode=a.local_mode)
+                            sets=a.sets, cpus=a.cpus)
     except RayMissing as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
