@@ -73,7 +73,9 @@ def test_ctrl_c_stops_at_an_episode_with_a_checkpoint_and_a_resume_equals_an_unb
                    on_episode=lambda info: (seen.append(info["episode"]), first.set()))
     killer.join()
     stopped = sttw.episodes_done(broken)
-    assert 1 <= stopped < 6 and seen[-1] == stopped, (stopped, seen)
+    # Stopped at the episode whose callback saw the signal (the interrupt may
+    # land inside the callback, before it recorded that episode).
+    assert 1 <= stopped < 6 and stopped - seen[-1] in (0, 1), (stopped, seen)
     rows = (broken / "episodes.csv").read_text().splitlines()
     assert len(rows) == 1 + stopped, "the log holds the episodes the checkpoint holds"
 
