@@ -61,13 +61,14 @@ def _first_pass(value: Optional[int]) -> int:
     return -1 if value is None else int(value)
 
 
-def run_trial(spec: dict) -> None:
+def run_trial(config: dict) -> None:
     """One arm × seed (a Ray Tune function trainable): trains ``spec["dir"]`` to
     ``spec["episodes"]``, resuming its checkpoint if it has one, and reports to Tune
     every ``REPORT_EVERY_EPISODES`` episodes and at the end (a function trainable
     reports; it returns nothing)."""
     from ray import tune
 
+    spec = config["trial"]  # the grid's point: param_space={"trial": grid_search(specs)}
     # Tune starts a trial in its own folder; the recipes' relative names (a
     # terrain file) are the study's.
     if os.path.isdir(spec["cwd"]):
