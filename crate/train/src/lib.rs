@@ -2,9 +2,11 @@
 //!
 //! [`train_config`] (the one recipe schema), [`setup`] (a run from a
 //! recipe: learner, trainer, start pools, demonstrators, generated
-//! runways), [`net_spec`], [`replay_buffer`], [`trainer`] (the loop, logs,
-//! evaluation), [`checkpoint`], [`onnx_export`], [`fine_tune`] (an
-//! exported actor fine-tuned on one runway, with no files: the
+//! runways), [`session`] (a run as `sttw train` and `sttw.train` run it),
+//! [`study_plan`] (a study's arms × seeds), [`terrain_source`] (what
+//! `run.terrain` names), [`net_spec`], [`replay_buffer`], [`trainer`] (the
+//! loop, logs, evaluation), [`checkpoint`], [`onnx_export`], [`fine_tune`]
+//! (an exported actor fine-tuned on one runway, with no files: the
 //! playground's, in WebAssembly) and [`critic_file`] (the critics it
 //! starts from). The networks are
 //! sttw-nn's (forward and backward by hand, no libtorch); the algorithms
@@ -28,9 +30,12 @@ pub mod onnx_import;
 pub mod replay_buffer;
 pub mod run_log;
 pub mod sac;
+pub mod session;
 pub mod setup;
 pub mod start_states;
+pub mod study_plan;
 pub mod td3;
+pub mod terrain_source;
 pub mod train_config;
 pub mod trainer;
 pub mod update_timing;
@@ -45,6 +50,7 @@ pub use fine_tune::{FineTune, FineTuneEpisode, FineTuneParams};
 pub use net_spec::{ActorWeights, NetSpec};
 pub use replay_buffer::{Batch, ReplayBuffer, Transition};
 pub use sac::SacLearner;
+pub use session::{EpisodeEvent, Session, SessionEnd};
 pub use setup::{open_run, RunRequest};
 pub use start_states::{baseline_start_pool, StartPool, StartPoolParams};
 pub use td3::Td3Learner;
