@@ -467,11 +467,14 @@ pub struct FamilyRow {
     pub passed: Option<usize>,
 }
 
+/// Which runways of a split a row of [`family_rows`] counts.
+type RunwayFilter = Box<dyn Fn(usize) -> bool>;
+
 /// The split's runways by family: `passed[i]`, where given, says whether
 /// the controller passed runway `i`.
 pub fn family_rows(s: &Suite, passed: Option<&[bool]>) -> Vec<FamilyRow> {
     let fams: Vec<Vec<Family>> = s.terrains.iter().map(|t| families(t.spec(), &FamilyParams::default())).collect();
-    let groups: Vec<(String, Box<dyn Fn(usize) -> bool>)> =
+    let groups: Vec<(String, RunwayFilter)> =
         std::iter::once(("all".to_string(), Box::new(|_: usize| true) as Box<dyn Fn(usize) -> bool>))
             .chain(Family::ALL.into_iter().map(|f| {
                 let fams = fams.clone();

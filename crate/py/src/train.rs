@@ -35,6 +35,9 @@ pub fn train_error(e: TrainError) -> PyErr {
         | TrainError::Terrain { .. }
         | TrainError::NoRecipe
         | TrainError::Threads { .. }
+        | TrainError::Split { .. }
+        | TrainError::Teacher { .. }
+        | TrainError::Critics(_)
         | TrainError::Study(_) => TrainConfigError::new_err(text),
         TrainError::Io(_) => PyOSError::new_err(text),
         TrainError::Format { .. }
@@ -43,6 +46,7 @@ pub fn train_error(e: TrainError) -> PyErr {
         | TrainError::Checkpoint(_)
         | TrainError::Backend(_)
         | TrainError::NonFinite { .. }
+        | TrainError::NoRunDir
         | TrainError::Json { .. } => RunError::new_err(text),
     }
 }
@@ -92,7 +96,12 @@ fn episode_dict<'py>(py: Python<'py>, ev: &EpisodeEvent) -> PyResult<Bound<'py, 
 }
 
 /// The run's state as `sttw.train` returns it.
-fn state_dict<'py>(py: Python<'py>, st: &TrainState, finished: bool, out: &PathBuf) -> PyResult<Bound<'py, PyDict>> {
+fn state_dict<'py>(
+    py: Python<'py>,
+    st: &TrainState,
+    finished: bool,
+    out: &std::path::Path,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("out", out.display().to_string())?;
     d.set_item("finished", finished)?;
@@ -205,6 +214,7 @@ pub fn episodes_done(out: PathBuf) -> u64 {
 /// into `out` when `write_record` (what `sttw study --report` reads).
 #[pyfunction]
 #[pyo3(signature = (name, out, *, episodes, seeds, sets=Vec::new(), arms=None, write_record=false))]
+#[allow(clippy::too_many_arguments)] // the Python keywords, one each
 pub fn plan_study<'py>(
     py: Python<'py>,
     name: &str,

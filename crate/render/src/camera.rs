@@ -515,7 +515,7 @@ impl CameraRig {
         let shown = self.shown(follow);
         let d = shown.eye - shown.target;
         let yaw = if d.truncate().length() > 1e-4 { d.y.atan2(d.x) } else { self.orbit.yaw_rad };
-        let pitch = (d.z / d.length().max(1e-6)).asin().max(ORBIT.frame_min_pitch_rad).min(ORBIT.max_pitch_rad);
+        let pitch = (d.z / d.length().max(1e-6)).asin().clamp(ORBIT.frame_min_pitch_rad, ORBIT.max_pitch_rad);
         let radius = ((max - min) * 0.5).length().max(1.0);
         let half_v = (ORBIT.fov_deg.to_radians() * 0.5).tan();
         let half = half_v.min(half_v * aspect.max(0.1)).atan() * ORBIT.frame_fill;

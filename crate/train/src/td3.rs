@@ -124,10 +124,10 @@ impl Td3Learner {
             }
         }
         let t = &mut self.td3;
-        for k in 0..2 {
-            t.critics[k].params.copy_from_slice(&values[k]);
-            t.critic_targets[k].params.copy_from_slice(&values[k]);
-            t.critic_opts[k] = sttw_nn::Adam::new(values[k].len(), t.params.critic_lrs[k], t.params.adam);
+        for (k, v) in values.iter().enumerate().take(2) {
+            t.critics[k].params.copy_from_slice(v);
+            t.critic_targets[k].params.copy_from_slice(v);
+            t.critic_opts[k] = sttw_nn::Adam::new(v.len(), t.params.critic_lrs[k], t.params.adam);
         }
         Ok(())
     }

@@ -240,6 +240,10 @@ pub struct Arena {
     pub gates: usize,
 }
 
+/// What [`Trainer::run_while`] calls after each episode: its record, the
+/// evaluation's when one ran, and the state; `Break` stops the run there.
+pub type EpisodeHook<'a> = dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState) -> ControlFlow<()> + 'a;
+
 /// The loop.
 pub struct Trainer<L: Learner> {
     pub learner: L,
@@ -736,11 +740,7 @@ impl<L: Learner> Trainer<L> {
     /// checkpoints there and returns, so only the episode in progress when
     /// the stop was asked for is lost, and a resume continues exactly.
     /// Returns whether `until_episode` was reached.
-    pub fn run_while(
-        &mut self,
-        until_episode: u64,
-        on_episode: &mut dyn FnMut(&EpisodeRecord, Option<&EvalRecord>, &TrainState) -> ControlFlow<()>,
-    ) -> Result<bool, TrainError> {
+    pub fn run_while(&mut self, until_episode: u64, on_episode: &mut EpisodeHook<'_>) -> Result<bool, TrainError> {
         let sched = self.state.config.schedule;
         while self.state.episodes < until_episode {
             let rec = self.train_episode()?;
