@@ -79,6 +79,10 @@ pub struct OrbitParams {
     /// Depth range of the projection, m.
     pub near_m: f32,
     pub far_m: f32,
+    /// The drop, m, over which a preset's aim turns from the road ahead to
+    /// the falling bike: a bike that falls off the runway would otherwise
+    /// leave the frame below its lower edge while the eye stays up.
+    pub fall_aim_drop_m: f32,
 }
 
 pub const ORBIT: OrbitParams = OrbitParams {
@@ -97,6 +101,7 @@ pub const ORBIT: OrbitParams = OrbitParams {
     transition_frame_s: 0.05,
     near_m: 0.05,
     far_m: 1000.0,
+    fall_aim_drop_m: 1.5,
 };
 
 /// What the camera follows this frame: the bike where it is on the runway
@@ -323,7 +328,10 @@ pub fn preset_pose(mode: CameraMode, follow: &Follow) -> CameraPose {
         CameraMode::Side => (base + fwd * 0.7 + left * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0),
         CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0, base + fwd * 7.0, 55.0),
     };
-    CameraPose { eye, target: target - down, fov_deg }
+    // In a fall the aim follows the drawn bike down: dropped 3 m or more,
+    // the road 5 m ahead lowered by the drop is above the bike's image.
+    let aim = (follow.drop_m / ORBIT.fall_aim_drop_m).clamp(0.0, 1.0);
+    CameraPose { eye, target: (target - down).lerp(follow.pivot(), aim), fov_deg }
 }
 
 /// A transition under way: the pose it started from (relative to the
@@ -801,11 +809,15 @@ mod tests {
     #[test]
     fn after_a_fall_the_camera_stays_above_the_runway_and_looks_down_at_the_bike() {
         let snap = snapshot();
-        let fall = FallPose { lean_rad: 1.45, drop_m: 3.0 };
-        let fallen = snap.fallen(0.0, fall);
-        let up = Follow::of(&snap, None);
-        let down = Follow::of(&snap, Some(fall));
-        for mode in [CameraMode::Chase, CameraMode::Side, CameraMode::Bird, CameraMode::Orbit] {
+        // A fall drops the drawn bike to the canyon floor: at 8 m the chase
+        // preset's old aim (the road ahead, lowered) left it below the frame.
+        for (fall, mode) in [3.0, 8.0].into_iter().flat_map(|drop_m| {
+            [CameraMode::Chase, CameraMode::Side, CameraMode::Bird, CameraMode::Orbit]
+                .map(|mode| (FallPose { lean_rad: 1.45, drop_m }, mode))
+        }) {
+            let fallen = snap.fallen(0.0, fall);
+            let up = Follow::of(&snap, None);
+            let down = Follow::of(&snap, Some(fall));
             let rig = CameraRig { mode, ..CameraRig::default() };
             let (before, after) = (rig.settled(&up), rig.settled(&down));
             assert!(
