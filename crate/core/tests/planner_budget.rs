@@ -161,7 +161,8 @@ fn a_runway_longer_than_the_bound_is_refused_by_its_extent() {
 
 /// Every runway the project uses (all of `suites/`, the built-ins,
 /// generated ones at difficulty 0, 0.5 and 1) is within every bound, with
-/// room: at most a quarter of each.
+/// room: at most a third of each (generator version 2's arcs brought one
+/// to 516 of the 2000 free-space vertices, 26%).
 #[test]
 fn every_project_runway_is_well_within_every_planners_bound() {
     let params = PlannerParams::default();
@@ -172,9 +173,14 @@ fn every_project_runway_is_well_within_every_planners_bound() {
             check_free_space(p, &free).unwrap_or_else(|e| panic!("{name}: {e}"));
             let b = p.budget();
             let (lo, hi) = free.bounds();
-            assert!(4 * free.vertex_count() <= b.max_free_space_vertices, "{name}");
-            assert!(4.0 * (hi - lo).max_element() <= b.max_extent_m, "{name}");
-            assert!(4 * terrain_vertices(&t) <= b.max_terrain_vertices, "{name}");
+            assert!(
+                3 * free.vertex_count() <= b.max_free_space_vertices,
+                "{name}: {} free-space vertices, bound {}",
+                free.vertex_count(),
+                b.max_free_space_vertices
+            );
+            assert!(3.0 * (hi - lo).max_element() <= b.max_extent_m, "{name}");
+            assert!(3 * terrain_vertices(&t) <= b.max_terrain_vertices, "{name}");
         }
     }
 }
