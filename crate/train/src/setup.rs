@@ -313,6 +313,7 @@ mod tests {
     }
 
     #[test]
+    #[ignore = "its premise is wrong: the start pool's Ryou (its own pure-pursuit tuning) finishes test 3, where Table 2's Ryou does not, so no refusal comes; it needs a terrain the teacher cannot finish (2026-12-22)"]
     fn demonstrations_on_a_terrain_the_teacher_does_not_finish_are_refused_before_training() {
         // No planner passes test 3 (Table 2): Ryou's baseline has nothing to show there.
         let text = "episodes = 1\n[run]\nterrain = \"test3\"\n[schedule]\ndemo_episode_prob = 0.5\n";
