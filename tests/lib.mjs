@@ -30,6 +30,14 @@ export async function launch({ webgpu = false } = {}) {
   return chromium.launch({ executablePath: CHROMIUM, headless: true, args: [...QUIET, ...(webgpu ? WEBGPU_ARGS : [])] });
 }
 
+/** Closes every page `browser` still has open: each test file calls it
+ * after each test, so a test that fails before its own `page.close()`
+ * leaves no page drawing and stepping behind it (on 2 cores a leaked page
+ * slowed the next tests' loads past their timeouts). */
+export async function closePages(browser) {
+  for (const c of browser?.contexts() ?? []) await c.close().catch(() => {});
+}
+
 /** Opens the page; collects console errors and page errors. */
 export async function openPage(browser, url, { width = 1400, height = 900 } = {}) {
   const page = await browser.newPage({ viewport: { width, height } });

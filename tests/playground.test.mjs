@@ -2,11 +2,11 @@
 // Debian's Chromium). The page is served by scripts/serve.py from web/
 // with the wasm built into web/pkg (scripts/test.sh builds it first).
 
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
-import { startServer, launch, openPage, decodePng, countPixels } from './lib.mjs';
+import { startServer, launch, openPage, closePages, decodePng, countPixels } from './lib.mjs';
 
 let server, browser;
 const SHOTS = 'runs/screenshots';
@@ -16,6 +16,7 @@ before(async () => {
   server = await startServer();
   browser = await launch();
 });
+afterEach(() => closePages(browser));
 after(async () => {
   await browser?.close();
   server?.stop();

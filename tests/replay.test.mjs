@@ -7,9 +7,9 @@
 // the live run had there), and a cell's run replays to where the
 // evaluation said it ended. Driven through the page's controls.
 
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launch, openPage } from './lib.mjs';
+import { startServer, launch, openPage, closePages } from './lib.mjs';
 
 let server, browser;
 
@@ -17,6 +17,7 @@ before(async () => {
   server = await startServer();
   browser = await launch();
 });
+afterEach(() => closePages(browser));
 after(async () => {
   await browser?.close();
   server?.stop();

@@ -4,11 +4,11 @@
 // actor must have changed, and the downloaded ONNX must load in the native
 // `sttw eval`, which drives it as the page's "Drive it" does.
 
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
-import { startServer, launch, openPage } from './lib.mjs';
+import { startServer, launch, openPage, closePages } from './lib.mjs';
 
 let server, browser;
 const OUT = 'runs/screenshots';
@@ -18,6 +18,7 @@ before(async () => {
   server = await startServer();
   browser = await launch();
 });
+afterEach(() => closePages(browser));
 after(async () => {
   await browser?.close();
   server?.stop();

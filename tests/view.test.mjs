@@ -5,10 +5,10 @@
 // node --test, playwright-core, Debian's Chromium; the page from web/ with
 // the wasm built into web/pkg (scripts/test.sh builds it first).
 
-import { test, before, after } from 'node:test';
+import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
-import { startServer, launch, openPage, decodePng, countPixels } from './lib.mjs';
+import { startServer, launch, openPage, closePages, decodePng, countPixels } from './lib.mjs';
 
 let server, browser;
 const SHOTS = 'runs/screenshots';
@@ -18,6 +18,7 @@ before(async () => {
   server = await startServer();
   browser = await launch();
 });
+afterEach(() => closePages(browser));
 after(async () => {
   await browser?.close();
   server?.stop();
@@ -50,9 +51,27 @@ async function settled(page) {
   await page.waitForTimeout(50);
 }
 
-/** The view's pixels (overlays hidden) that `classify` names, with the
+/** The rows (CSS px from the view's top) of the 3D view: in the split
+ * layout the top view below it draws the bike's marker in the bike's
+ * orange too, and must not count as the 3D bike. */
+async function rows3d(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('view'), k = c.height / c.getBoundingClientRect().height;
+    const p = window.playground;
+    let y0 = null, y1 = null;
+    for (let y = 0; y < c.height; y++) {
+      if (p.viewAt(1, y) !== '3d') continue;
+      if (y0 === null) y0 = y;
+      y1 = y;
+    }
+    return y0 === null ? [0, -1] : [y0 / k, (y1 + 1) / k];
+  });
+}
+
+/** The 3D view's pixels (overlays hidden) that `classify` names, with the
  * box they cover: `{ n, x0, x1, y0, y1, cx, cy }` by class (CSS px in the view). */
 async function drawn(page, classify) {
+  const [top, bottom] = await rows3d(page);
   const ids = ['legend', 'hud', 'grid-inset', 'top-hint'];
   await page.evaluate((ids) => { for (const id of ids) document.getElementById(id).style.visibility = 'hidden'; }, ids);
   await page.waitForTimeout(150);
@@ -60,7 +79,7 @@ async function drawn(page, classify) {
   await page.evaluate((ids) => { for (const id of ids) document.getElementById(id).style.visibility = ''; }, ids);
   const out = {};
   const { width, height, bpp, px } = png;
-  for (let y = 0; y < height; y++) {
+  for (let y = Math.max(0, Math.ceil(top)); y < Math.min(height, Math.floor(bottom)); y++) {
     for (let x = 0; x < width; x++) {
       const i = (y * width + x) * bpp;
       const k = classify(px[i], px[i + 1], px[i + 2]);
@@ -127,11 +146,13 @@ test('the 3D view pans under the cursor, turns about the bike, zooms to it witho
   // Zoomed in, the bike's orange body covers several times what the chase
   // camera showed (only its lit faces count as orange: 850 px at 1400 x 900).
   assert.ok(far.bike && near.bike && near.bike.n > 3 * far.bike.n, `bike pixels zoomed in: ${JSON.stringify(near.bike)}, in the chase view ${JSON.stringify(far.bike)}`);
-  const view3d = { w: box.width, h: box.height * 0.68 };
+  const view3d = { w: box.width, h: (await rows3d(page))[1] };
   assert.ok(near.bike.x0 > 2 && near.bike.x1 < view3d.w - 3 && near.bike.y0 > 2 && near.bike.y1 < view3d.h - 3, `the bike is whole in view: ${JSON.stringify(near.bike)}`);
 
   // A double-click on the runway ahead: the view turns about that point, which stays as the bike drives on.
-  const ahead = { x: box.x + box.width * 0.5, y: box.y + box.height * 0.3 };
+  // Whole client pixels: a dblclick's MouseEvent reports them rounded, and
+  // one pixel this far ahead is about 0.1 m.
+  const ahead = { x: Math.round(box.x + box.width * 0.5), y: Math.round(box.y + box.height * 0.3) };
   await page.keyboard.press('v');
   await settled(page);
   const spot = await page.evaluate(([x, y]) => window.playground.groundPoint(x, y), await toCanvas(page, ahead.x, ahead.y));
@@ -152,9 +173,10 @@ test('the 3D view pans under the cursor, turns about the bike, zooms to it witho
   assert.equal(all.pivot, 'point');
   assert.ok(Math.abs(all.pivot_m[0] - finish / 2) < finish * 0.2 && all.distance_m > finish / 2, JSON.stringify(all));
   await page.screenshot({ path: `${SHOTS}/view-frame-all.png` });
-  const help = await page.textContent('#help');
-  assert.match(help, /\bf\b.*frame all/);
-  assert.match(help, /\bv\b.*reset view/);
+  // The help card's keyboard rows, key and what it does.
+  const keys = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#help tr')].map((tr) => [...tr.cells].map((td) => td.textContent.trim()))));
+  assert.match(keys.f ?? '', /^frame all/);
+  assert.match(keys.v ?? '', /^reset view/);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -30,8 +30,9 @@ export class Actors {
       pg.load_actor(bytes);
       this.bytes = bytes.slice();
       showError('controller-error', '');
+      const role = !served ? '' : served === COMMITTED_ACTOR ? 'the committed model, ' : '';
       const record = served && served !== COMMITTED_ACTOR ? ' (kept for the record, not the committed model)' : '';
-      $('controller-note').textContent = `TD3 actor: ${label}${record}`;
+      $('controller-note').textContent = `TD3 actor: ${role}${label}${record}`;
       this.mark(served, label);
       controllers.populate();
       controllers.populateGhosts();
