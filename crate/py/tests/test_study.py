@@ -2,6 +2,7 @@
 run folders `sttw study` uses and `sttw study --report` reads, resumable; and the
 package without Ray."""
 
+import signal
 import subprocess
 import sys
 
@@ -68,7 +69,11 @@ def test_a_two_arm_study_runs_as_ray_trials_resumes_and_sttw_study_reports_it(st
     (arms / "02-ddpg.toml").write_text(ARM.format(algo="ddpg"))
     out = tmp_path / "study"
     args = ["--name", "algorithms", "--arms", str(arms), "--seeds", "1", "--out", str(out), "--cpus", "2"]
+    sigint = signal.getsignal(signal.SIGINT)
     assert study.main(args + ["--episodes", "2"]) == 0
+    # Tune's own SIGINT handler does not outlive the study (a later Ctrl-C
+    # in this process, e.g. in test_train, is a KeyboardInterrupt again).
+    assert signal.getsignal(signal.SIGINT) is sigint
     td3, ddpg = out / "td3-r0-g0.998" / "seed-0", out / "ddpg-r0-g0.998" / "seed-0"
     assert sttw.episodes_done(td3) == sttw.episodes_done(ddpg) == 2
 

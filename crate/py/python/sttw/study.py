@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import time
 from typing import Any, Optional, Sequence
 
@@ -149,6 +151,10 @@ def run_study(
     elif cpus is not None:
         init["num_cpus"] = cpus
     started = not ray.is_initialized()
+    # Tune installs a SIGINT handler of its own and leaves it behind: put back
+    # afterwards, so a Ctrl-C in the same process (a notebook, sttw.train after
+    # the study) is Python's KeyboardInterrupt again.
+    sigint = signal.getsignal(signal.SIGINT)
     if started:
         ray.init(**init)
     try:
@@ -166,6 +172,8 @@ def run_study(
     finally:
         if started:
             ray.shutdown()
+        if sigint is not None and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, sigint)
     results = []
     failed = []
     for r in grid:
