@@ -8,6 +8,7 @@ use crate::js::{js_err, to_js};
 use serde::Serialize;
 use sttw_core::controllers::CONTROLLERS;
 use sttw_core::env::{Scenario, StepInfo};
+use sttw_core::planning::{narrow_lane, FreeSpaceParams};
 use sttw_core::terrain::edit::{self, Edit};
 use sttw_core::terrain::{builtin, generate, Terrain, BUILTIN_NAMES};
 use sttw_render::mesh::colour;
@@ -25,6 +26,22 @@ struct HeightStepNote {
     y_m: f64,
     low_piece: usize,
     high_piece: usize,
+}
+
+/// A runway with no lane the bike fits from the start to the finish, as the
+/// editor warns of it: the core's sentence and where the lane ends.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+struct NarrowLaneNote {
+    message: String,
+    reached_x_m: f64,
+}
+
+/// What the views draw besides the runway and the bike, for the legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+struct MarkCounts {
+    fail: usize,
+    step: usize,
+    plan_points: usize,
 }
 
 /// The simulation side of the page.
@@ -172,6 +189,26 @@ impl Playground {
             })
             .collect();
         to_js(&steps)
+    }
+
+    /// Whether a lane the bike fits joins the start to the finish (the
+    /// planners' free space, `sttw_core::planning::narrow_lane`): `null`
+    /// when one does, else `{message, reached_x_m}`.
+    pub fn narrow_lane(&self) -> Result<JsValue, JsValue> {
+        let note = narrow_lane(self.session.terrain(), &FreeSpaceParams::default())
+            .map(|n| NarrowLaneNote { message: n.message(), reached_x_m: n.reached_x_m });
+        to_js(&note)
+    }
+
+    /// How many failure and step marks the views draw, and the points of a
+    /// baseline's plan (0: none is drawn): `{fail, step, plan_points}`.
+    pub fn mark_counts(&self) -> Result<JsValue, JsValue> {
+        let s = &self.session;
+        to_js(&MarkCounts {
+            fail: s.fail_marks().len(),
+            step: s.step_marks().len(),
+            plan_points: s.planned_path().len(),
+        })
     }
 
     /// A second controller (`pid`, `td3`, `apf`, …) drives the same terrain

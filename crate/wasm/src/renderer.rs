@@ -4,9 +4,9 @@
 
 use super::js::{js_err, to_js};
 use super::playground::Playground;
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use serde::Serialize;
-use sttw_render::camera::{terrain_box, viewports, CameraMode, Layout, OrbitCamera};
+use sttw_render::camera::{terrain_box, viewports, CameraMode, Layout, OrbitCamera, ORBIT};
 use sttw_render::gpu::{Backend, FrameOptions, Gpu};
 use sttw_render::mesh::Selection;
 use wasm_bindgen::prelude::*;
@@ -91,6 +91,33 @@ impl Renderer {
             distance_m: o.distance_m,
             pan_m: o.pan_m.to_array(),
         })
+    }
+
+    /// The orbit camera at the state `camera_state()` gave (a share link's
+    /// camera), within the orbit's limits; values that are not finite are
+    /// refused.
+    pub fn set_orbit_state(
+        &mut self,
+        yaw_rad: f32,
+        pitch_rad: f32,
+        distance_m: f32,
+        pan_x_m: f32,
+        pan_y_m: f32,
+        pan_z_m: f32,
+    ) -> Result<(), JsValue> {
+        let all = [yaw_rad, pitch_rad, distance_m, pan_x_m, pan_y_m, pan_z_m];
+        if !all.iter().all(|v| v.is_finite()) {
+            return Err(js_err(format!("camera: every value must be a finite number, not {all:?}")));
+        }
+        let pan_m = Vec3::new(pan_x_m, pan_y_m, pan_z_m);
+        self.opts.orbit = OrbitCamera {
+            yaw_rad: yaw_rad.rem_euclid(std::f32::consts::TAU),
+            pitch_rad: pitch_rad.clamp(ORBIT.min_pitch_rad, ORBIT.max_pitch_rad),
+            distance_m: distance_m.clamp(ORBIT.min_distance_m, ORBIT.max_distance_m),
+            pan_m: if pan_m.length() > ORBIT.max_pan_m { pan_m.normalize() * ORBIT.max_pan_m } else { pan_m },
+        };
+        self.opts.camera = CameraMode::Orbit;
+        Ok(())
     }
 
     /// Orbit by a drag of (dx, dy) pixels (switches to the orbit camera).

@@ -18,6 +18,7 @@ pub mod baseline;
 pub mod budget;
 pub mod error;
 pub mod free_space;
+pub mod lane;
 pub mod planner;
 pub mod polygon_decomposition;
 pub mod rrt_star;
@@ -28,6 +29,7 @@ pub use baseline::{baseline_controller, paper_k_rid, plan_baseline, BaselinePlan
 pub use budget::{check_free_space, check_terrain, PlanBudget, PLAN_BUDGET};
 pub use error::{PlanError, SizeBound};
 pub use free_space::{FreeSpace, FreeSpaceParams};
+pub use lane::{narrow_lane, NarrowLane};
 pub use planner::{goal_point, plan, plan_on_terrain, PlannedPath, Planner, PlannerParams};
 pub use polygon_decomposition::{plan_polygon_decomposition, Decomposition};
 pub use rrt_star::{plan_rrt_star, RrtStarParams};

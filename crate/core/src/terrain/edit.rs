@@ -64,8 +64,12 @@ pub struct EditField {
     pub unit: &'static str,
 }
 
-/// Every field [`describe`] shows and [`Edit::Set`] takes.
-pub const EDIT_FIELDS: [EditField; 13] = [
+/// Every field [`describe`] shows and [`Edit::Set`] takes. A field whose
+/// unit is empty is a yes/no ([`describe`] gives a boolean; [`Edit::Set`]
+/// takes 1 or 0).
+pub const EDIT_FIELDS: [EditField; 15] = [
+    EditField { name: "x_m", label: "x (centre)", unit: "m" },
+    EditField { name: "y_m", label: "y (centre)", unit: "m" },
     EditField { name: "width_m", label: "width", unit: "m" },
     EditField { name: "length_m", label: "length", unit: "m" },
     EditField { name: "z_m", label: "height z", unit: "m" },
@@ -73,7 +77,7 @@ pub const EDIT_FIELDS: [EditField; 13] = [
     EditField { name: "grade_deg", label: "slope along x", unit: "°" },
     EditField { name: "bank_deg", label: "bank", unit: "°" },
     EditField { name: "height_m", label: "obstacle height", unit: "m" },
-    EditField { name: "occludes", label: "blocks sight", unit: "1/0" },
+    EditField { name: "occludes", label: "blocks sight", unit: "" },
     EditField { name: "finish_x_m", label: "finish line x", unit: "m" },
     EditField { name: "time_limit_s", label: "time limit", unit: "s" },
     EditField { name: "start_x_m", label: "start x", unit: "m" },
@@ -145,10 +149,7 @@ pub fn apply(terrain: &Terrain, edit: &Edit) -> Result<Terrain, String> {
             check(*kind, *index)?;
             let d = DVec2::new(finite("dx_m", *dx_m)?, finite("dy_m", *dy_m)?);
             match kind {
-                ItemKind::Piece => match &mut spec.pieces[*index] {
-                    PieceSpec::Road(r) => r.centerline_m.iter_mut().for_each(|p| *p += d.extend(0.0)),
-                    PieceSpec::Platform(p) => p.polygon_m.iter_mut().for_each(|v| *v += d),
-                },
+                ItemKind::Piece => shift_piece(&mut spec.pieces[*index], d),
                 ItemKind::Obstacle => spec.obstacles[*index].polygon_m.iter_mut().for_each(|v| *v += d),
                 ItemKind::Terrain => {
                     spec.start.x_m += d.x;
@@ -233,8 +234,63 @@ pub fn apply(terrain: &Terrain, edit: &Edit) -> Result<Terrain, String> {
     Terrain::from_spec(spec).map_err(|e| e.to_string())
 }
 
+/// The centre of an item's box (what [`describe`] gives as `x_m`, `y_m`).
+fn piece_centre(p: &PieceSpec) -> DVec2 {
+    match p {
+        PieceSpec::Road(r) => {
+            let flat: Vec<DVec2> = r.centerline_m.iter().map(|p| p.truncate()).collect();
+            let (lo, hi) = extent(&flat);
+            (lo + hi) * 0.5
+        }
+        PieceSpec::Platform(p) => {
+            let (lo, hi) = extent(&p.polygon_m);
+            (lo + hi) * 0.5
+        }
+    }
+}
+
+fn box_centre(poly: &[DVec2]) -> DVec2 {
+    let (lo, hi) = extent(poly);
+    (lo + hi) * 0.5
+}
+
+/// Moves a piece by `d` (every point of its outline or centre line).
+fn shift_piece(p: &mut PieceSpec, d: DVec2) {
+    match p {
+        PieceSpec::Road(r) => r.centerline_m.iter_mut().for_each(|p| *p += d.extend(0.0)),
+        PieceSpec::Platform(p) => p.polygon_m.iter_mut().for_each(|v| *v += d),
+    }
+}
+
+/// The shift that puts a box centred at `centre` at `value` along `axis`.
+fn to_centre(centre: DVec2, axis: usize, value: f64) -> DVec2 {
+    let mut d = DVec2::ZERO;
+    d[axis] = value - centre[axis];
+    d
+}
+
 fn set_field(spec: &mut TerrainSpec, kind: ItemKind, index: usize, field: &str, value: f64) -> Result<(), String> {
     let unknown = |allowed: &str| Err(err(format!("unknown field `{field}`; this item has {allowed}")));
+    let axis = match field {
+        "x_m" => Some(0),
+        "y_m" => Some(1),
+        _ => None,
+    };
+    if let Some(axis) = axis {
+        match kind {
+            ItemKind::Piece => {
+                let d = to_centre(piece_centre(&spec.pieces[index]), axis, value);
+                shift_piece(&mut spec.pieces[index], d);
+            }
+            ItemKind::Obstacle => {
+                let o = &mut spec.obstacles[index];
+                let d = to_centre(box_centre(&o.polygon_m), axis, value);
+                o.polygon_m.iter_mut().for_each(|v| *v += d);
+            }
+            ItemKind::Terrain => return unknown("finish_x_m, time_limit_s, start_x_m, start_y_m, start_yaw_deg"),
+        }
+        return Ok(());
+    }
     match kind {
         ItemKind::Terrain => match field {
             "finish_x_m" => spec.finish_x_m = value,
@@ -251,7 +307,7 @@ fn set_field(spec: &mut TerrainSpec, kind: ItemKind, index: usize, field: &str, 
                 "occludes" => o.occludes = value != 0.0,
                 "length_m" => resize(&mut o.polygon_m, 0, value, field)?,
                 "width_m" => resize(&mut o.polygon_m, 1, value, field)?,
-                _ => return unknown("length_m, width_m, height_m, occludes"),
+                _ => return unknown("x_m, y_m, length_m, width_m, height_m, occludes"),
             }
         }
         ItemKind::Piece => match &mut spec.pieces[index] {
@@ -280,7 +336,7 @@ fn set_field(spec: &mut TerrainSpec, kind: ItemKind, index: usize, field: &str, 
                         p.z = z0 + value / 100.0 * s;
                     }
                 }
-                _ => return unknown("width_m, length_m, z_m, grade_pct, bank_deg"),
+                _ => return unknown("x_m, y_m, width_m, length_m, z_m, grade_pct, bank_deg"),
             },
             PieceSpec::Platform(p) => match field {
                 "z_m" => p.z_m = value,
@@ -288,7 +344,7 @@ fn set_field(spec: &mut TerrainSpec, kind: ItemKind, index: usize, field: &str, 
                 "bank_deg" => p.bank_deg = value,
                 "length_m" => resize(&mut p.polygon_m, 0, value, field)?,
                 "width_m" => resize(&mut p.polygon_m, 1, value, field)?,
-                _ => return unknown("length_m, width_m, z_m, grade_deg, bank_deg"),
+                _ => return unknown("x_m, y_m, length_m, width_m, z_m, grade_deg, bank_deg"),
             },
         },
     }
@@ -310,15 +366,18 @@ pub fn describe(terrain: &Terrain) -> Value {
             PieceSpec::Road(r) => {
                 let len = road_length(r);
                 let (a, b) = (r.centerline_m[0], r.centerline_m[r.centerline_m.len() - 1]);
+                let c = piece_centre(p);
                 json!({"kind": "road", "index": i,
-                    "fields": {"width_m": round3(r.width_m), "length_m": round3(len), "z_m": round3(a.z),
+                    "fields": {"x_m": round3(c.x), "y_m": round3(c.y),
+                               "width_m": round3(r.width_m), "length_m": round3(len), "z_m": round3(a.z),
                                "grade_pct": round3(if len > 0.0 { (b.z - a.z) / len * 100.0 } else { 0.0 }),
                                "bank_deg": round3(r.bank_deg)}})
             }
             PieceSpec::Platform(p) => {
                 let (lo, hi) = extent(&p.polygon_m);
+                let c = (lo + hi) * 0.5;
                 json!({"kind": "platform", "index": i,
-                    "fields": {"length_m": round3(hi.x - lo.x), "width_m": round3(hi.y - lo.y), "z_m": round3(p.z_m),
+                    "fields": {"x_m": round3(c.x), "y_m": round3(c.y), "length_m": round3(hi.x - lo.x), "width_m": round3(hi.y - lo.y), "z_m": round3(p.z_m),
                                "grade_deg": round3(p.grade_deg), "bank_deg": round3(p.bank_deg)}})
             }
         })
@@ -329,9 +388,11 @@ pub fn describe(terrain: &Terrain) -> Value {
         .enumerate()
         .map(|(i, o)| {
             let (lo, hi) = extent(&o.polygon_m);
+            let c = (lo + hi) * 0.5;
             json!({"kind": "obstacle", "index": i,
-                "fields": {"length_m": round3(hi.x - lo.x), "width_m": round3(hi.y - lo.y), "height_m": round3(o.height_m),
-                           "occludes": if o.occludes { 1.0 } else { 0.0 }}})
+                "fields": {"x_m": round3(c.x), "y_m": round3(c.y),
+                           "length_m": round3(hi.x - lo.x), "width_m": round3(hi.y - lo.y), "height_m": round3(o.height_m),
+                           "occludes": o.occludes}})
         })
         .collect();
     json!({
@@ -460,6 +521,31 @@ mod tests {
         assert!(apply(&t, &bad).unwrap_err().contains("width"));
         let nope = Edit::Set { kind: ItemKind::Piece, index: 99, field: "width_m".into(), value: 1.0 };
         assert!(apply(&t, &nope).unwrap_err().contains("no piece 99"));
+    }
+
+    #[test]
+    fn every_item_is_placed_by_its_centre_and_a_boolean_is_described_as_one() {
+        let t = builtin("straight").unwrap();
+        let s = t.start();
+        let t = apply(&t, &Edit::AddObstacle { x_m: s.x_m + 20.0, y_m: s.y_m, occludes: true }).unwrap();
+        let k = t.spec().obstacles.len() - 1;
+        let d = describe(&t);
+        let o = &d["obstacles"][k]["fields"];
+        assert_eq!((o["x_m"].as_f64(), o["y_m"].as_f64()), (Some(s.x_m + 20.0), Some(s.y_m)));
+        assert_eq!(o["occludes"], Value::Bool(true));
+        let set = |t: &Terrain, kind, index, field: &str, value| {
+            apply(t, &Edit::Set { kind, index, field: field.into(), value }).unwrap()
+        };
+        let moved = set(&t, ItemKind::Obstacle, k, "x_m", 30.0);
+        let moved = set(&moved, ItemKind::Obstacle, k, "y_m", 0.2);
+        let o = &describe(&moved)["obstacles"][k]["fields"];
+        assert_eq!((o["x_m"].as_f64(), o["y_m"].as_f64(), o["width_m"].as_f64()), (Some(30.0), Some(0.2), Some(0.4)));
+        let seen = set(&moved, ItemKind::Obstacle, k, "occludes", 0.0);
+        assert_eq!(describe(&seen)["obstacles"][k]["fields"]["occludes"], Value::Bool(false));
+        // A road moves as a whole by its box's centre.
+        let road = set(&t, ItemKind::Piece, 0, "y_m", 0.2);
+        assert_eq!(describe(&road)["pieces"][0]["fields"]["y_m"].as_f64(), Some(0.2));
+        assert!(apply(&t, &Edit::Set { kind: ItemKind::Terrain, index: 0, field: "x_m".into(), value: 1.0 }).is_err());
     }
 
     #[test]

@@ -26,8 +26,8 @@ pub enum TerrainError {
     #[error("the start ({x_m} m, {y_m} m) is off the runway or inside an obstacle")]
     StartNotPassable { x_m: f64, y_m: f64 },
     #[error(
-        "`finish_x_m` = {finish_x_m} m is unreachable: the passable runway connected to the start \
-         (0.1 m grid, obstacles removed) ends at x = {reached_x_m} m"
+        "`finish_x_m` = {finish_x_m} m is unreachable: the runway that can be driven from the start \
+         ends at x = {reached_x_m} m (a gap, an obstacle or the runway's end cuts it there)"
     )]
     FinishUnreachable { finish_x_m: f64, reached_x_m: f64 },
     #[error("`name` {name:?} is not a terrain name: {rule}")]
