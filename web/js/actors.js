@@ -19,6 +19,34 @@ export class Actors {
     this.bytes = null;
     /** The served actors' paths under models/. */
     this.served = [];
+    /** Where the actor driving came from: `{served: path}` or `{file: name}`. */
+    this.source = null;
+    /** The line that says which actor drives (shown while it drives). */
+    this.note = '';
+  }
+
+  /** The actor as a link names it: its path under models/, or `file:NAME`. */
+  linkName() {
+    if (!this.source) return undefined;
+    return this.source.served || `file:${this.source.file}`;
+  }
+
+  /** The actor a link names (`linkName`): a served one is loaded; a file
+   * cannot travel in a link, so the note asks for it to be dropped again.
+   * Resolves to `{ok, note}`. */
+  async openLinked(name) {
+    const file = name.match(/^file:(.+)$/);
+    if (file) {
+      if (this.source?.file === file[1]) return { ok: true };
+      return { ok: false, note: `the TD3 actor was the file “${file[1]}”, dropped on the page; a link cannot carry a file: drop ${file[1]} on the page again to drive with it` };
+    }
+    if (this.source?.served === name) return { ok: true };
+    if (!this.served.includes(name)) return { ok: false, note: `the TD3 actor models/${name} is not served here` };
+    try {
+      return { ok: await this.loadServed(name) };
+    } catch (e) {
+      return { ok: false, note: `models/${name} could not be fetched: ${e}` };
+    }
   }
 
   /** Loads `bytes` and drives with them. `served`: the path under models/
@@ -31,7 +59,8 @@ export class Actors {
       this.bytes = bytes.slice();
       showError('controller-error', '');
       const record = served && served !== COMMITTED_ACTOR ? ' (kept for the record, not the committed model)' : '';
-      $('controller-note').textContent = `TD3 actor: ${label}${record}`;
+      this.note = `TD3 actor: ${label}${record}`;
+      this.source = served ? { served } : { file: label };
       this.mark(served, label);
       controllers.populate();
       controllers.populateGhosts();
@@ -39,6 +68,7 @@ export class Actors {
       episode.clearTrace();
       episode.read();
       controllers.updateActorRow();
+      this.app.syncLink();
       return true;
     } catch (e) {
       showError('controller-error', `${label} is not a usable actor: ${e}`);

@@ -42,6 +42,7 @@ export class Controllers {
       episode.clearTrace();
       episode.read();
       this.updateActorRow();
+      this.app.syncLink();
       return { ok: true };
     } catch (e) {
       showError('controller-error', e);
@@ -53,10 +54,15 @@ export class Controllers {
   /** The next enabled controller in the menu (the `p` key). */
   enabledNames() { return [...$('controller').options].filter((o) => !o.disabled).map((o) => o.value); }
 
-  /** The actor menu shows only while the actor drives (and there is a choice). */
+  /** The actor menu shows only while the actor drives (and there is a
+   * choice); so does the line saying which actor it is. */
   updateActorRow() {
     const driving = this.registry.find((c) => c.name === this.app.episode.state?.controller);
     $('actor-row').hidden = $('actor').options.length < 2 || !driving?.needs_actor;
+    const note = this.app.actors.note;
+    const shown = $('controller-note').textContent;
+    if (driving?.needs_actor && note) $('controller-note').textContent = note;
+    else if (shown === note || (!driving?.needs_actor && /^TD3 actor: /.test(shown))) $('controller-note').textContent = '';
   }
 
   // ---------- the ghost: a second controller on the same terrain and seed ----------

@@ -2,7 +2,6 @@
 
 import { $, showError, cycle } from './dom.js';
 import { download } from './files.js';
-import { shareUrl } from './share.js';
 
 /** The speeds of the Speed menu, slowest first. */
 const speeds = () => [...$('speed').options].map((o) => Number(o.value));
@@ -24,17 +23,17 @@ export function bindControls(app) {
     e.target.value = '';
   };
   $('scenario').onchange = (e) => {
-    try { app.pg.set_scenario(e.target.value); app.pg.reset(episode.seed()); episode.clearTrace(); episode.read(); showError('controller-error', ''); }
+    try { app.pg.set_scenario(e.target.value); app.pg.reset(episode.seed()); episode.clearTrace(); episode.read(); showError('controller-error', ''); app.syncLink(); }
     catch (err) { showError('controller-error', err); }
   };
-  $('seed').onchange = () => episode.reset();
+  $('seed').onchange = () => { episode.reset(); app.syncLink(); };
   $('terrain').onchange = (e) => app.terrain.pick(e.target.value);
   $('generate').onclick = () => { $('terrain').value = 'generated'; app.terrain.pick('generated'); };
   $('import').onclick = () => $('import-file').click();
   $('import-file').onchange = async (e) => { const f = e.target.files[0]; if (f) app.terrain.loadText(await f.text()); e.target.value = ''; };
   $('export').onclick = () => download(`${app.pg.describe_terrain().name || 'terrain'}.json`, app.pg.terrain_json());
   $('share').onclick = async () => {
-    const url = await shareUrl(app.pg.terrain_json());
+    const url = await app.shareUrl();
     history.replaceState(null, '', url);
     try { await navigator.clipboard.writeText(url); $('share').textContent = 'Copied ✓'; }
     catch (_) { $('share').textContent = 'Link in address bar'; }
@@ -47,6 +46,8 @@ export function bindControls(app) {
   $('add-obstacle').onclick = () => { const p = editor.pointForAdd(); editor.apply({ op: 'add_obstacle', x_m: p.x_m, y_m: p.y_m, occludes: false }); };
   $('delete').onclick = () => editor.deleteSelected();
   $('undo').onclick = () => editor.undo();
+  $('view-notice-undo').onclick = () => editor.undo();
+  $('view-notice-close').onclick = () => editor.notice('');
   $('redo').onclick = () => editor.redo();
   $('ghost').onchange = (e) => controllers.setGhost(e.target.value);
   $('grid-beside').onchange = (e) => { app.gridInset.hidden = !e.target.checked; };
@@ -59,8 +60,19 @@ export function bindControls(app) {
   $('help-close').onclick = () => toggleHelp(false);
 
   window.addEventListener('keydown', (e) => {
-    if (e.target.matches('input, textarea, select')) return;
     const k = e.key;
+    // In a field that takes text the keys type; Escape (or Enter in a
+    // one-line field) hands them back to the page. On a menu, button or
+    // checkbox left focused after a click the shortcut wins, and the
+    // control does not also act on the key (a menu would jump to the
+    // entry of the letter, a button or checkbox would be pressed again).
+    if (takesText(e.target)) {
+      if (k === 'Escape' || (k === 'Enter' && e.target.tagName === 'INPUT')) e.target.blur();
+      return;
+    }
+    if (NAVIGATION_KEYS.has(k) && e.target.matches?.('select, input')) return; // arrows still work a menu or slider
+    if (k === 'Enter' || k === 'Tab' || e.altKey) return;
+    if (e.target !== document.body && e.target.matches?.('select, button, input') && isShortcut(k, e)) e.preventDefault();
     if ((e.ctrlKey || e.metaKey) && (k === 'z' || k === 'Z' || k === 'y')) {
       e.preventDefault();
       if (k === 'y' || e.shiftKey) editor.redo(); else editor.undo();
@@ -70,7 +82,7 @@ export function bindControls(app) {
     if (k === ' ') { e.preventDefault(); $('play').click(); }
     else if (k === '.') $('step').click();
     else if (k === 'r') episode.reset();
-    else if (k === 'n') { $('seed').value = Number($('seed').value) + 1; episode.reset(); }
+    else if (k === 'n') { $('seed').value = Number($('seed').value) + 1; episode.reset(); app.syncLink(); }
     else if (k === 't') episode.turbo();
     else if (k === '+' || k === '=') app.setSpeed(s[Math.min(s.length - 1, s.indexOf(episode.speed) + 1)]);
     else if (k === '-') app.setSpeed(s[Math.max(0, s.indexOf(episode.speed) - 1)]);
@@ -82,6 +94,23 @@ export function bindControls(app) {
     else if (k === 'Escape') { toggleHelp(false); editor.select(null); }
     else if (k === '?') toggleHelp();
   });
+}
+
+/** Keys that move within a menu or a slider: left to the control. */
+const NAVIGATION_KEYS = new Set(['ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight', 'Home', 'End', 'PageUp', 'PageDown']);
+
+/** The keys `bindControls` acts on (the help card's list). */
+const SHORTCUT_KEYS = new Set([' ', '.', 'r', 'n', 't', '+', '=', '-', 'c', 'l', 'g', 'p', 'Delete', 'Backspace', 'Escape', '?']);
+
+function isShortcut(k, e) {
+  return SHORTCUT_KEYS.has(k) || ((e.ctrlKey || e.metaKey) && (k === 'z' || k === 'Z' || k === 'y'));
+}
+
+/** Whether `el` is a field a person types text or numbers into. */
+function takesText(el) {
+  if (!el || !el.matches) return false;
+  if (el.matches('textarea, [contenteditable=""], [contenteditable="true"]')) return true;
+  return el.matches('input') && !['checkbox', 'radio', 'range', 'button', 'submit', 'reset', 'file', 'color'].includes(el.type);
 }
 
 /** Shows or hides the keyboard help (`show` undefined: toggles). */

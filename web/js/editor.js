@@ -4,6 +4,31 @@
 
 import { $, showError } from './dom.js';
 
+// Words for the terrain file's own names that are no editor field (the
+// editor's fields are named by the core's table, `EDIT_FIELDS`).
+const SPEC_WORDS = { centerline_m: 'centre line', polygon_m: 'outline', ground_z_m: 'canyon floor height', yaw_deg: 'heading', z: 'height' };
+
+/** A core message in a person's words: the terrain file's field paths
+ * (`pieces[3].width_m`, `` `finish_x_m` ``) become what the editor calls
+ * them ("the width of piece #3", "the finish line x"). `labels` maps a
+ * field's name to its label (`EDIT_FIELDS`). */
+export function plainWords(msg, labels) {
+  const word = (name) => labels[name] || SPEC_WORDS[name] || name.replace(/_(m|deg|s|pct)$/, '').replace(/_/g, ' ');
+  const path = (p) => {
+    const flat = p.replace(/^start\.(x_m|y_m|yaw_deg)$/, 'start_$1');
+    const m = flat.match(/^(pieces|obstacles)\[(\d+)\](?:\.([a-z_]+))?(?:\[(\d+)\])?(?:\.([a-z_]+))?$/);
+    if (!m) return `the ${word(flat)}`;
+    const item = `${m[1] === 'pieces' ? 'piece' : 'obstacle'} #${m[2]}`;
+    if (!m[3]) return item;
+    const point = m[4] !== undefined ? `${m[5] ? `the ${word(m[5])} of ` : ''}point ${m[4]} of ` : '';
+    return `${point}the ${word(m[3])} of ${item}`;
+  };
+  return String(msg).replace(/`([^`]+)`/g, (_, p) => path(p));
+}
+
+/** `s` with its first letter a capital (a sentence of its own). */
+export const capitalised = (s) => s.charAt(0).toUpperCase() + s.slice(1);
+
 // A drag moves the item in steps of SNAP_M (Alt held: free), and at most
 // UNDO_MAX edits are kept to undo.
 const SNAP_M = 0.1;
@@ -19,8 +44,13 @@ export class Editor {
    * `fields` is `Playground.edit_fields()`. */
   constructor(app, fields) {
     this.app = app;
-    this.labels = Object.fromEntries(fields.map((f) => [f.name, `${f.label} (${f.unit})`]));
-    this.undoStack = [];   // terrain JSON before each edit
+    /** A field's label as the core names it, and with its unit (a yes/no field has none). */
+    this.names = Object.fromEntries(fields.map((f) => [f.name, f.label]));
+    this.labels = Object.fromEntries(fields.map((f) => [f.name, f.unit ? `${f.label} (${f.unit})` : f.label]));
+    /** `{text, menu, switched}` before each edit or terrain switch: the
+     * terrain's JSON, the terrain menu's entry then, and whether it was a
+     * switch to another terrain (the top view refits). */
+    this.undoStack = [];
     this.redoStack = [];
     /** `{kind, index}` of the item selected, null: the terrain. */
     this.selection = null;
@@ -36,14 +66,16 @@ export class Editor {
 
   restore(from, to) {
     if (!from.length) return false;
-    const pg = this.app.pg;
-    const text = from.pop();
-    to.push(pg.terrain_json());
+    const { pg, renderer, terrain } = this.app;
+    const entry = from.pop();
+    to.push({ text: pg.terrain_json(), menu: terrain.shown, switched: entry.switched });
     try {
-      pg.load_terrain(text);
-      $('terrain').value = 'custom';
+      pg.load_terrain(entry.text);
+      $('terrain').value = entry.menu;
       showError('edit-error', '');
-      this.app.terrain.changed({ keepSelection: true });
+      this.notice('');
+      if (entry.switched && renderer) renderer.hold_top_view(false, pg);
+      terrain.changed({ keepSelection: !entry.switched });
     } catch (e) { showError('edit-error', `could not restore the terrain: ${e}`); }
     this.updateUndoButtons();
     return true;
@@ -52,9 +84,12 @@ export class Editor {
   undo() { return this.restore(this.undoStack, this.redoStack); }
   redo() { return this.restore(this.redoStack, this.undoStack); }
 
-  /** A terrain that is not an edit of this one: the undo history starts again. */
-  forgetHistory() {
-    this.undoStack = []; this.redoStack = [];
+  /** Keeps `entry` (`{text, menu, switched}`, the terrain before a change)
+   * to undo; a new change drops what could be redone. */
+  remember(entry) {
+    this.undoStack.push(entry);
+    if (this.undoStack.length > UNDO_MAX) this.undoStack.shift();
+    this.redoStack = [];
     this.updateUndoButtons();
   }
 
@@ -80,43 +115,96 @@ export class Editor {
     $('delete').disabled = kind === 'terrain';
     for (const [field, value] of Object.entries(item.fields)) {
       const row = document.createElement('label');
-      row.className = 'row';
+      row.className = typeof value === 'boolean' ? 'row check' : 'row';
       row.innerHTML = `<span>${this.labels[field] || field}</span>`;
       const input = document.createElement('input');
-      input.type = 'number'; input.step = 'any'; input.value = value; input.dataset.field = field;
-      input.addEventListener('change', () => this.apply({ op: 'set', kind, index: item.index, field, value: Number(input.value) }, true));
+      input.dataset.field = field;
+      if (typeof value === 'boolean') {
+        // A yes/no field is a checkbox; the core takes it as 1 or 0.
+        input.type = 'checkbox'; input.checked = value;
+        input.addEventListener('change', () => this.setField(input, { op: 'set', kind, index: item.index, field, value: input.checked ? 1 : 0 }, value));
+      } else {
+        input.type = 'number'; input.step = 'any'; input.value = value;
+        input.addEventListener('change', () => {
+          const v = input.value.trim() === '' ? NaN : Number(input.value);
+          this.setField(input, { op: 'set', kind, index: item.index, field, value: v }, value);
+        });
+      }
       row.appendChild(input);
       box.appendChild(row);
     }
   }
 
+  /** A field's edit: on refusal the field keeps what was typed, marked, with
+   * the reason under it (and beside the view) and what the runway still
+   * has; the next good edit clears it. */
+  setField(input, edit, was) {
+    const r = this.apply(edit, true, { refreshOnError: false });
+    if (r.ok) return r;
+    input.classList.add('invalid');
+    input.setAttribute('aria-invalid', 'true');
+    const kept = typeof was === 'boolean' ? (was ? 'ticked' : 'not ticked') : String(was);
+    const why = `${r.message} The runway keeps ${kept}.`;
+    input.title = why;
+    const row = input.closest('.row');
+    let note = row.nextElementSibling;
+    if (!note || !note.classList.contains('field-error')) {
+      note = document.createElement('div');
+      note.className = 'field-error';
+      note.setAttribute('role', 'alert');
+      row.after(note);
+    }
+    note.textContent = why;
+    return r;
+  }
+
+  /** A message beside the top view (`kind` 'error', 'warn' or 'note';
+   * empty: hides it), with an Undo button when `undo`. */
+  notice(msg, kind = 'error', { undo = false } = {}) {
+    const box = $('view-notice');
+    $('view-notice-text').textContent = msg || '';
+    $('view-notice-undo').hidden = !undo;
+    box.className = kind;
+    box.hidden = !msg;
+  }
+
   /** One edit, validated by the core. On success it can be undone, the top
    * view holds still, and an added item (the core says which) is selected;
    * on refusal the message says which rule refused it. */
-  apply(edit, keepSelection = false) {
+  apply(edit, keepSelection = false, { refreshOnError = true } = {}) {
     const { pg, renderer } = this.app;
-    const before = pg.terrain_json();
+    const before = { text: pg.terrain_json(), menu: this.app.terrain.shown, switched: false };
     if (renderer) renderer.hold_top_view(true, pg);
     try {
       const added = pg.edit_terrain(edit);
       showError('edit-error', '');
+      this.notice('');
       $('terrain').value = 'custom';
-      this.undoStack.push(before);
-      if (this.undoStack.length > UNDO_MAX) this.undoStack.shift();
-      this.redoStack = [];
-      this.updateUndoButtons();
+      this.remember(before);
       if (added) {
         this.selection = added;
         if (renderer) renderer.set_selection(added.kind, added.index);
         keepSelection = true;
       }
       this.app.terrain.changed({ keepSelection });
+      // The edit is made, but no lane the bike fits is left: said beside the view.
+      const lane = this.app.terrain.lane;
+      if (lane) this.notice(`Made, but ${plainWords(lane.message, this.names)}.`, 'warn');
       return { ok: true };
     } catch (e) {
-      showError('edit-error', `Edit rejected: ${e}`);
-      this.refresh();
-      return { ok: false, error: String(e) };
+      const message = this.refused(e);
+      if (refreshOnError) this.refresh();
+      return { ok: false, error: String(e), message };
     }
+  }
+
+  /** Says beside the view and in the editor why an edit was refused, in
+   * plain words; returns the sentence. */
+  refused(e) {
+    const message = `Not changed: ${plainWords(e, this.names)}.`.replace(/\.\.$/, '.');
+    showError('edit-error', message);
+    this.notice(message, 'error');
+    return message;
   }
 
   deleteSelected() {
@@ -172,8 +260,9 @@ export class Editor {
       tip.textContent = `move ${what} by Δx ${dx.toFixed(2)} m, Δy ${dy.toFixed(2)} m${free ? '' : ` (snap ${SNAP_M} m; Alt: free)`}`;
     } catch (err) {
       tip.className = 'refused';
-      tip.textContent = `${what} cannot go there: ${err}`;
+      tip.textContent = `${what} cannot go there: ${plainWords(err, this.names)}`;
       drag.refused = tip.textContent;
+      drag.refusedWhy = `${what} cannot go there: ${err}`;
     }
   }
 
@@ -185,7 +274,7 @@ export class Editor {
     this.drag = null;
     $('drag-tip').hidden = true;
     this.app.pg.end_preview();
-    if (d.moved && d.refused) showError('edit-error', `Edit rejected: ${d.refused}`);
+    if (d.moved && d.refused) this.refused(d.refusedWhy);
     else if (d.moved && d.good) this.apply({ op: 'move', kind: d.hit.kind, index: d.hit.index, dx_m: d.good.dx, dy_m: d.good.dy }, true);
   }
 }

@@ -16,12 +16,13 @@ import { TerrainPanel } from './terrain.js';
 import { Controllers } from './controllers.js';
 import { Actors } from './actors.js';
 import { Evaluation } from './evaluation.js';
+import { Legend } from './legend.js';
 import { bindView } from './view-input.js';
 import { bindControls } from './controls.js';
 import { bindDrop } from './files.js';
 import { installHook } from './test-hook.js';
 import { makeRenderer, showBackend } from './graphics.js';
-import { shareUrl, terrainInHash } from './share.js';
+import { encodeLink, linkUrl, readLink, replaceHash } from './share.js';
 
 const T0 = performance.now();
 
@@ -32,6 +33,9 @@ class App {
     this.pg = pg;
     this.renderer = null;
     this.backend = 'none';
+    /** The address bar follows the page only once the link it was opened with is read. */
+    this.linkReady = false;
+    this.openingLink = false;
     this.pickReachPx = Playground.pick_reach_px();
     this.episode = new Episode(this);
     this.loop = new FrameLoop(this, T0);
@@ -42,12 +46,102 @@ class App {
     this.controllers = new Controllers(this, Playground.controllers());
     this.actors = new Actors(this);
     this.evaluation = new Evaluation(this, Playground.scenarios());
+    this.legend = new Legend(this);
   }
 
-  setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); }
-  setCamera(v) { if (this.renderer) this.renderer.set_camera(v, this.pg); }
+  setSpeed(v) { this.episode.speed = v; $('speed').value = String(v); this.syncLink(); }
+  setCamera(v) { if (this.renderer) this.renderer.set_camera(v, this.pg); this.syncLink(); }
   setLayout(v) { if (this.renderer) this.renderer.set_layout(v); $('top-hint').hidden = v === '3d'; }
-  shareUrl() { return shareUrl(this.pg.terrain_json()); }
+
+  // ---------- links that carry everything (share.js) ----------
+
+  /** What a link carries now: the terrain, controller, actor, scenario,
+   * seed, speed and camera. */
+  linkState() {
+    const s = this.pg.state();
+    const camera = this.renderer ? this.renderer.camera_state() : { mode: $('camera').value };
+    return {
+      controller: s.controller,
+      actor: this.actors.linkName(),
+      scenario: s.scenario,
+      seed: this.episode.seed().toString(),
+      speed: this.episode.speed,
+      camera,
+      terrainJson: this.pg.terrain_json(),
+    };
+  }
+
+  async shareUrl() { return linkUrl(await encodeLink(this.linkState())); }
+
+  /** Keeps the address bar's link in step with the page (the last call wins). */
+  syncLink() {
+    if (!this.linkReady || this.openingLink) return;
+    const seq = (this.linkSeq = (this.linkSeq || 0) + 1);
+    encodeLink(this.linkState()).then((h) => { if (seq === this.linkSeq) { this.lastHash = h; replaceHash(h); } }, () => {});
+  }
+
+  /** Opens what the address bar's link carries (at start, and on
+   * `hashchange`: a link pasted into an open tab), then starts its episode. */
+  async openLink() {
+    const hash = location.hash.replace(/^#/, '');
+    if (hash === this.lastHash) return false; // the page's own link
+    const link = await readLink(hash);
+    if (!link) return false;
+    this.openingLink = true;
+    const notes = [...link.problems];
+    try { await this.applyLink(link, notes); } finally { this.openingLink = false; }
+    showError('controller-error', notes.length ? `From the link: ${notes.join('; ')}.` : '');
+    this.episode.reset();
+    this.syncLink();
+    return true;
+  }
+
+  /** Each part of `link` in turn; what cannot be used is said in `notes`. */
+  async applyLink(link, notes) {
+    const { pg, terrain, actors, controllers } = this;
+    if (link.terrain?.damaged) {
+      showError('terrain-error', 'The link is damaged (its terrain does not decode: cut short or mistyped?); the terrain shown is not the link\'s.');
+    } else if (link.terrain) {
+      const before = terrain.current();
+      try {
+        pg.load_terrain(link.terrain.text);
+        const name = pg.describe_terrain().name;
+        $('terrain').value = Playground.builtin_names().includes(name) ? name : 'custom';
+        showError('terrain-error', '');
+        terrain.newLoaded(before);
+        terrain.changed();
+      } catch (e) { showError('terrain-error', `The link's terrain was not loaded: ${e}`); }
+    }
+    if (link.actor) {
+      const r = await actors.openLinked(link.actor);
+      if (r.note) notes.push(r.note);
+      // Not another actor in its place: the PID drives until the actor is there.
+      if (!r.ok && link.controller === controllers.actorDriven) { link.controller = 'pid'; notes.push('the PID drives until then'); }
+    }
+    if (link.controller && link.controller !== pg.state().controller) {
+      const r = controllers.set(link.controller);
+      if (!r.ok) notes.push(`controller ${link.controller}: ${r.error}`);
+    }
+    if (link.scenario) {
+      try { pg.set_scenario(link.scenario); $('scenario').value = link.scenario; }
+      catch (e) { notes.push(`scenario ${link.scenario}: ${e}`); }
+    }
+    if (link.seed !== undefined) $('seed').value = link.seed;
+    if (link.speed !== undefined) {
+      if ([...$('speed').options].some((o) => Number(o.value) === link.speed)) this.setSpeed(link.speed);
+      else notes.push(`speed ${link.speed}× is not one of the Speed menu's`);
+    }
+    if (link.camera) this.openCamera(link.camera, notes);
+  }
+
+  openCamera(c, notes) {
+    if (!this.renderer) return;
+    try {
+      if (c.mode === 'orbit') this.renderer.set_orbit_state(c.yaw_rad, c.pitch_rad, c.distance_m, c.pan_m[0], c.pan_m[1], c.pan_m[2]);
+      else this.renderer.set_camera(c.mode, this.pg);
+      $('camera').value = c.mode;
+    } catch (e) { notes.push(`camera ${c.mode}: ${e}`); }
+  }
 
   /** The scenario menu: the core's scenarios, labelled. */
   populateScenarios() {
@@ -56,25 +150,11 @@ class App {
     for (const s of this.evaluation.scenarios) sel.add(new Option(s.label, s.name));
   }
 
-  /** A terrain the link carries: two ways it fails, said apart: its text
-   * is damaged (it does not decode), or the core refuses what it decodes to. */
-  async loadLinkedTerrain() {
-    const linked = await terrainInHash();
-    if (!linked) return;
-    if (linked.damaged) {
-      showError('terrain-error', 'The link is damaged (its terrain does not decode: cut short or mistyped?); the built-in terrain is shown instead.');
-      return;
-    }
-    try { this.pg.load_terrain(linked.text); $('terrain').value = 'custom'; }
-    catch (e) { showError('terrain-error', `The link's terrain was not loaded: ${e}`); }
-  }
-
   async start() {
     this.terrain.populate(Playground.builtin_names());
     this.populateScenarios();
     bindControls(this);
     bindDrop(this);
-    await this.loadLinkedTerrain();
     const hasActor = await this.actors.loadDefault();
     this.controllers.populate();
     this.controllers.populateGhosts();
@@ -90,11 +170,18 @@ class App {
       $('fatal').textContent = `The 3D view cannot start: ${e}. The simulation, plots and controls still work.`;
     }
     bindView(this); // after makeRenderer: it replaces the canvas element
+    // A camera moved by hand goes into the link when the hand lets go.
+    for (const ev of ['pointerup', 'wheel']) $('view').addEventListener(ev, () => this.syncLink(), { passive: true });
     this.plots.bind();
     this.editor.updateUndoButtons();
     this.terrain.showHeightSteps();
     this.episode.reset();
     this.editor.refresh();
+    await this.openLink();
+    this.linkReady = true;
+    this.syncLink();
+    window.addEventListener('hashchange', () => this.openLink());
+    this.legend.start();
     installHook(this);
     this.loop.start();
   }

@@ -1,5 +1,18 @@
-// Share links: the terrain travels in the URL's hash as `#t=` + its JSON
-// text, deflate-raw compressed and base64url encoded.
+// Share links: everything that decides what the page runs and shows travels
+// in the URL's hash, as `key=value` pairs (URLSearchParams):
+//
+//   controller=NAME       the controller driving (the core's registry)
+//   actor=PATH            the TD3 actor: a path under models/ (the committed
+//                         model or a record), or file:NAME for a file that was
+//                         dropped on the page (a link cannot carry the file)
+//   scenario=NAME, seed=N, speed=X
+//   camera=PRESET         chase, side or bird; or orbit:YAW,PITCH,DIST,PX,PY,PZ
+//                         (rad, rad, m, and the pan in m)
+//   t=…                   the terrain: its JSON text, deflate-raw compressed
+//                         and base64url encoded (last, so a link cut short
+//                         loses the terrain and says so, never a setting)
+//
+// A link of the old form (`#t=…` alone) reads as before.
 
 async function compress(text) {
   const stream = new Blob([text]).stream().pipeThrough(new CompressionStream('deflate-raw'));
@@ -16,20 +29,65 @@ async function decompress(b64) {
   return await new Response(stream).text();
 }
 
-/** The page's address with `terrainJson` in its hash. */
-export async function shareUrl(terrainJson) {
-  return `${location.origin}${location.pathname}#t=${await compress(terrainJson)}`;
+// Decimals an orbit camera's numbers keep in a link (0.1 mm, 0.0001 rad).
+const CAMERA_DECIMALS = 4;
+
+/** The hash (without `#`) for `s`: `{terrainJson, controller, actor,
+ * scenario, seed, speed, camera}`; fields left out are not written. */
+export async function encodeLink(s) {
+  const q = new URLSearchParams();
+  for (const k of ['controller', 'actor', 'scenario', 'seed', 'speed']) if (s[k] !== undefined && s[k] !== null) q.set(k, String(s[k]));
+  if (s.camera) {
+    const c = s.camera;
+    q.set('camera', c.mode === 'orbit'
+      ? `orbit:${[c.yaw_rad, c.pitch_rad, c.distance_m, ...c.pan_m].map((v) => Number(v.toFixed(CAMERA_DECIMALS))).join(',')}`
+      : c.mode);
+  }
+  if (s.terrainJson) q.set('t', await compress(s.terrainJson));
+  // URLSearchParams writes `:` and `,` as %3A and %2C; they are safe in a hash.
+  return q.toString().replace(/%3A/g, ':').replace(/%2C/g, ',');
 }
 
-/** Puts `terrainJson` in the address bar's hash (no history entry). */
-export async function syncHash(terrainJson) {
-  try { history.replaceState(null, '', `#t=${await compress(terrainJson)}`); } catch (_) { /* no hash: fine */ }
+/** The page's address with `hash` (from `encodeLink`). */
+export function linkUrl(hash) {
+  return `${location.origin}${location.pathname}#${hash}`;
 }
 
-/** The terrain a link carries: `null` without one, `{ text }` when it
- * decodes, `{ damaged: true }` when it does not (cut short, mistyped). */
-export async function terrainInHash() {
-  const m = location.hash.match(/^#t=(.+)$/);
-  if (!m) return null;
-  try { return { text: await decompress(m[1]) }; } catch (_) { return { damaged: true }; }
+/** Puts `hash` in the address bar (no history entry, no `hashchange`). */
+export function replaceHash(hash) {
+  try { history.replaceState(null, '', `#${hash}`); } catch (_) { /* no hash: fine */ }
+}
+
+/** What a link's hash says (`null` without one): `{terrain, controller,
+ * actor, scenario, seed, speed, camera, problems}`. `terrain` is `{text}`
+ * or `{damaged: true}` (the text does not decode: cut short, mistyped);
+ * `camera` is `{mode}` or an orbit's state; `problems` lists what could
+ * not be read, in words. */
+export async function readLink(hash = location.hash) {
+  const h = hash.replace(/^#/, '');
+  if (!h) return null;
+  const q = new URLSearchParams(h);
+  const out = { problems: [] };
+  if (q.has('t')) {
+    try { out.terrain = { text: await decompress(q.get('t')) }; } catch (_) { out.terrain = { damaged: true }; }
+  }
+  for (const k of ['controller', 'actor', 'scenario']) if (q.has(k)) out[k] = q.get(k);
+  if (q.has('seed')) {
+    const v = q.get('seed');
+    if (/^\d+$/.test(v)) out.seed = v; else out.problems.push(`seed “${v}” is not a whole number ≥ 0`);
+  }
+  if (q.has('speed')) {
+    const v = Number(q.get('speed'));
+    if (Number.isFinite(v) && v > 0) out.speed = v; else out.problems.push(`speed “${q.get('speed')}” is not a positive number`);
+  }
+  if (q.has('camera')) {
+    const v = q.get('camera');
+    const m = v.match(/^orbit:(.+)$/);
+    if (m) {
+      const n = m[1].split(',').map(Number);
+      if (n.length === 6 && n.every(Number.isFinite)) out.camera = { mode: 'orbit', yaw_rad: n[0], pitch_rad: n[1], distance_m: n[2], pan_m: n.slice(3) };
+      else out.problems.push(`camera “${v}” is not six numbers`);
+    } else out.camera = { mode: v };
+  }
+  return out;
 }
