@@ -135,6 +135,15 @@ test('a refused edit is said beside the top view in plain words, and the field k
   await page.close();
 });
 
+/** Whether two terrain JSON texts hold the same terrain (numbers within
+ * 1e-12: the core's JSON reprints some floats in their last digit). */
+function sameTerrain(a, b) {
+  const eq = (x, y) => (typeof x === 'number' && typeof y === 'number' ? Math.abs(x - y) <= 1e-12 * Math.max(1, Math.abs(x))
+    : x && y && typeof x === 'object' ? Object.keys(x).length === Object.keys(y).length && Object.keys(x).every((k) => eq(x[k], y[k]))
+      : x === y);
+  return eq(JSON.parse(a), JSON.parse(b));
+}
+
 test('switching the terrain menu keeps the edits: Undo brings them back, and so does “custom / edited”', async () => {
   const { page, errors } = await fresh();
   await page.evaluate(() => window.playground.play(false));
@@ -151,23 +160,24 @@ test('switching the terrain menu keeps the edits: Undo brings them back, and so 
   assert.equal(await page.isVisible('#view-notice-undo'), true);
   // Undo survives the switch: Ctrl+Z (the menu still has the focus) is the edited runway again.
   await page.keyboard.press('Control+z');
-  assert.equal(await page.evaluate(() => window.playground.terrainJson()), edited);
+  assert.ok(sameTerrain(await page.evaluate(() => window.playground.terrainJson()), edited));
   assert.equal(await page.inputValue('#terrain'), 'custom');
   // Undo once more: the edit itself goes, the built-in is back under its name; redo brings the edit.
   await page.click('#undo');
   assert.equal(await page.evaluate(() => window.playground.state().terrain), 'training');
   assert.equal(await page.inputValue('#terrain'), 'training');
   await page.click('#redo');
-  assert.equal(await page.evaluate(() => window.playground.terrainJson()), edited);
+  assert.ok(sameTerrain(await page.evaluate(() => window.playground.terrainJson()), edited));
   // Another built-in: the Undo beside the view goes back to the edited runway.
   await loadBuiltin(page, 'straight');
   await page.click('#view-notice-undo');
-  assert.equal(await page.evaluate(() => window.playground.terrainJson()), edited);
+  assert.ok(sameTerrain(await page.evaluate(() => window.playground.terrainJson()), edited));
   assert.equal(await page.inputValue('#terrain'), 'custom');
   // And once more, with “custom / edited” in the menu.
   await loadBuiltin(page, 'straight');
   await page.selectOption('#terrain', 'custom');
-  await page.waitForFunction((t) => window.playground.terrainJson() === t, edited);
+  await page.waitForFunction(() => window.playground.describe().name === 'training-edited');
+  assert.ok(sameTerrain(await page.evaluate(() => window.playground.terrainJson()), edited));
   assert.match(await page.textContent('#terrain option[value="custom"]'), /training-edited/);
   assert.deepEqual(errors, []);
   await page.close();
@@ -277,7 +287,7 @@ test('a link carries terrain, controller, actor, scenario, seed, speed and camer
   const want = { controller: 'td3', scenario: 'force', seed: '3' };
   const check = async (p, where) => {
     await settled(p, want);
-    assert.equal(await p.evaluate(() => window.playground.terrainJson()), terrainJson, `${where}: the terrain`);
+    assert.ok(sameTerrain(await p.evaluate(() => window.playground.terrainJson()), terrainJson), `${where}: the terrain`);
     assert.equal(await p.inputValue('#actor'), record, `${where}: the actor`);
     assert.equal(await p.inputValue('#speed'), '2', `${where}: the speed`);
     const c = await p.evaluate(() => window.playground.camera());
