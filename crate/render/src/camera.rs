@@ -60,6 +60,9 @@ pub struct OrbitParams {
     /// Farthest the pivot may be panned from the bike, m.
     pub max_pan_m: f32,
     pub fov_deg: f32,
+    /// Fields of view an orbit may have (a share link's is held within), deg.
+    pub min_fov_deg: f32,
+    pub max_fov_deg: f32,
     /// The bike's pivot above the middle of its contacts, m: about its
     /// frame's middle, so the bike stays centred as the view turns and zooms.
     pub pivot_height_m: f32,
@@ -93,6 +96,8 @@ pub const ORBIT: OrbitParams = OrbitParams {
     max_distance_m: 250.0,
     max_pan_m: 500.0,
     fov_deg: 50.0,
+    min_fov_deg: 10.0,
+    max_fov_deg: 100.0,
     pivot_height_m: 0.5,
     min_eye_above_runway_m: 0.5,
     frame_fill: 0.9,
@@ -538,6 +543,33 @@ impl CameraRig {
         };
     }
 
+    /// The orbit `o` as a share link gave it (eased from the pose shown),
+    /// held within [`ORBIT`]'s bounds: distance, pitch, field of view and,
+    /// for a pivot on the bike, its offset. `false`, and nothing changes,
+    /// when a value is not finite.
+    pub fn set_orbit(&mut self, o: OrbitCamera, now_s: f64) -> bool {
+        let pivot_ok = match o.pivot {
+            Pivot::Bike { offset_m } => offset_m.is_finite(),
+            Pivot::Point(p) => p.is_finite(),
+        };
+        if !(pivot_ok && o.yaw_rad.is_finite() && o.pitch_rad.is_finite() && o.distance_m.is_finite() && o.fov_deg.is_finite()) {
+            return false;
+        }
+        self.ease_from_shown(now_s);
+        self.mode = CameraMode::Orbit;
+        self.orbit = OrbitCamera {
+            yaw_rad: o.yaw_rad.rem_euclid(std::f32::consts::TAU),
+            pitch_rad: o.pitch_rad.clamp(ORBIT.min_pitch_rad, ORBIT.max_pitch_rad),
+            distance_m: o.distance_m.clamp(ORBIT.min_distance_m, ORBIT.max_distance_m),
+            pivot: match o.pivot {
+                Pivot::Bike { offset_m } => Pivot::Bike { offset_m: offset_m.clamp_length_max(ORBIT.max_pan_m) },
+                point => point,
+            },
+            fov_deg: o.fov_deg.clamp(ORBIT.min_fov_deg, ORBIT.max_fov_deg),
+        };
+        true
+    }
+
     /// "Reset view": back to the chase camera and a fresh orbit; eased.
     pub fn reset(&mut self, now_s: f64) {
         self.ease_from_shown(now_s);
@@ -730,6 +762,45 @@ mod tests {
         rig.zoom(f32::INFINITY, &f, 2.0);
         rig.zoom(-1.0, &f, 2.0);
         assert_eq!(rig.orbit, o);
+    }
+
+    #[test]
+    fn a_linked_orbit_comes_back_as_it_was_read_and_is_held_in_bounds() {
+        let snap = snapshot();
+        let f = Follow::of(&snap, None);
+        let mut rig = CameraRig::default();
+        rig.pose(&f, 0.0);
+        rig.rotate(80.0, -30.0, &f, 0.0);
+        rig.pan(VP, Vec2::new(700.0, 380.0), Vec2::new(640.0, 360.0), &f);
+        let read = rig.orbit;
+        // What a link carries, set on a fresh rig: the same orbit, the same pose once eased.
+        let mut other = CameraRig::default();
+        other.pose(&f, 0.0);
+        assert!(other.set_orbit(read, 0.0));
+        assert_eq!(other.mode, CameraMode::Orbit);
+        assert_eq!(other.orbit, read);
+        let settled = other.pose(&f, 10.0);
+        assert!((settled.eye - read.pose(&f).eye).length() < 1e-4);
+        // Out of bounds: held within them; not finite: refused, nothing changes.
+        let wild = OrbitCamera {
+            yaw_rad: -1.0,
+            pitch_rad: 9.0,
+            distance_m: 1e9,
+            pivot: Pivot::Bike { offset_m: Vec3::X * 1e6 },
+            fov_deg: 500.0,
+        };
+        assert!(other.set_orbit(wild, 11.0));
+        let held = other.orbit;
+        assert!((0.0..std::f32::consts::TAU).contains(&held.yaw_rad));
+        assert_eq!((held.pitch_rad, held.distance_m, held.fov_deg), (ORBIT.max_pitch_rad, ORBIT.max_distance_m, ORBIT.max_fov_deg));
+        assert!(matches!(held.pivot, Pivot::Bike { offset_m } if (offset_m.length() - ORBIT.max_pan_m).abs() < 1e-2));
+        for bad in [
+            OrbitCamera { distance_m: f32::NAN, ..read },
+            OrbitCamera { pivot: Pivot::Point(Vec3::new(0.0, f32::INFINITY, 0.0)), ..read },
+        ] {
+            assert!(!other.set_orbit(bad, 12.0));
+            assert_eq!(other.orbit, held);
+        }
     }
 
     #[test]

@@ -8,7 +8,9 @@ use super::playground::Playground;
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 use sttw_core::terrain::Terrain;
-use sttw_render::camera::{terrain_box, viewports, CameraMode, CameraPose, CameraRig, Follow, Layout, Pivot, Viewport};
+use sttw_render::camera::{
+    terrain_box, viewports, CameraMode, CameraPose, CameraRig, Follow, Layout, OrbitCamera, Pivot, Viewport,
+};
 use sttw_render::gpu::{Backend, FrameOptions, Gpu};
 use sttw_render::mesh::Selection;
 use sttw_render::push;
@@ -166,6 +168,37 @@ impl Renderer {
             fov_deg: shown.fov_deg,
             moving: self.rig.moving(),
         })
+    }
+
+    /// The orbit camera at the state `camera_state()` gave (a share link's
+    /// camera): about the bike (`pivot` = `bike`, (x, y, z) its `pan_m`,
+    /// the offset from the bike, m) or a map point (`point`, (x, y, z) its
+    /// `pivot_m`), eased there and held within the orbit's limits. Values
+    /// that are not finite, or another pivot, are refused.
+    #[allow(clippy::too_many_arguments)]
+    pub fn set_orbit_state(
+        &mut self,
+        yaw_rad: f32,
+        pitch_rad: f32,
+        distance_m: f32,
+        fov_deg: f32,
+        pivot: &str,
+        x_m: f32,
+        y_m: f32,
+        z_m: f32,
+    ) -> Result<(), JsValue> {
+        let at = Vec3::new(x_m, y_m, z_m);
+        let pivot = match pivot {
+            "bike" => Pivot::Bike { offset_m: at },
+            "point" => Pivot::Point(at),
+            other => return Err(js_err(format!("camera: the pivot is bike or point, not {other:?}"))),
+        };
+        let orbit = OrbitCamera { yaw_rad, pitch_rad, distance_m, pivot, fov_deg };
+        if !self.rig.set_orbit(orbit, now_s()) {
+            let all = [yaw_rad, pitch_rad, distance_m, fov_deg, x_m, y_m, z_m];
+            return Err(js_err(format!("camera: every value must be a finite number, not {all:?}")));
+        }
+        Ok(())
     }
 
     /// Orbit by a drag of (dx, dy) pixels (switches to the orbit camera).
