@@ -223,11 +223,9 @@ test('a change of camera preset, and leaving a preset by hand, ease over frames 
   await page.close();
 });
 
-// Known defect, 2026-12-22: the eye no longer dives, but after a fall off the
-// runway the fallen bike is out of the chase frame (runs/screenshots/
-// view-after-fall.png), still so at 11:08 UTC after the presets were made to
-// aim at the falling bike (the native test of that passes): a todo until fixed.
-test('after a fall the chase camera stays above the runway and shows the fallen bike', { todo: 'the fallen bike is out of the chase frame' }, async () => {
+// The runway hid a bike lying at its foot from an eye above the road: in a
+// fall the presets' eye moves, at its height, to the side the bike falls to.
+test('after a fall the chase camera stays above the runway and shows the fallen bike', async () => {
   const { page, errors } = await fresh();
   const end = await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.run(); return p.state(); });
   assert.equal(end.termination, 'fell_off');
@@ -272,9 +270,7 @@ async function mapAt(page, pt) {
   return page.evaluate(([x, y]) => window.playground.topViewPoint(x, y), await toCanvas(page, pt.x, pt.y));
 }
 
-// Known defect, 2026-12-22 11:08 UTC run: after ten wheel notches about x = 78 m the
-// point under the pointer moved 0.09 m (the test allows 0.05): a todo until fixed.
-test('the top view zooms about the pointer far from the bike, pans by a drag on empty space, pinches, and a drag on an item still moves it', { todo: 'the point under the wheel slips 0.09 m' }, async () => {
+test('the top view zooms about the pointer far from the bike, pans by a drag on empty space, pinches, and a drag on an item still moves it', async () => {
   const { page, errors } = await fresh();
   await loadBuiltin(page, 'straight');
   const t = JSON.parse(await page.evaluate(() => window.playground.terrainJson()));
@@ -283,7 +279,10 @@ test('the top view zooms about the pointer far from the bike, pans by a drag on 
   await pidPaused(page, 5, 'straight');
 
   // The wheel over x = 78 m (the bike is at x ≈ 3 m): ten notches in, about that point.
-  const at = await clientOf(page, 78, 1.0);
+  // On whole client pixels: a WheelEvent reports its pointer on them, and
+  // the page zooms about the point it reports.
+  const near78 = await clientOf(page, 78, 1.0);
+  const at = { x: Math.round(near78.x), y: Math.round(near78.y) };
   const p0 = await mapAt(page, at);
   await page.mouse.move(at.x, at.y);
   for (let k = 0; k < 10; k++) await page.mouse.wheel(0, -100);

@@ -1,13 +1,17 @@
 //! Python exceptions for every way the core refuses input, each naming
-//! the problem (the core's messages name the field and the rule).
+//! the problem (the core's messages name the field and the rule), and the
+//! one mapping from each error type of the core and the trainer to them.
 //!
 //! They subclass `ValueError` (bad input) or `RuntimeError` (misuse of an
 //! episode), so code that catches the builtin kinds keeps working.
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use sttw_core::controllers::ControllerError;
 use sttw_core::env::EnvError;
+use sttw_core::eval::EvalError;
+use sttw_train::TrainError;
 
 create_exception!(
     sttw,
@@ -73,5 +77,47 @@ pub fn env_error(e: EnvError) -> PyErr {
         EnvError::EpisodeOver(_) => EpisodeOverError::new_err(e.to_string()),
         EnvError::StartOffRunway { .. } => TerrainError::new_err(e.to_string()),
         EnvError::BadParam { .. } | EnvError::Model(_) => EnvConfigError::new_err(e.to_string()),
+    }
+}
+
+/// The Python exception for an evaluation error.
+pub fn eval_error(e: EvalError) -> PyErr {
+    let message = e.to_string();
+    match e {
+        EvalError::NoRuns | EvalError::SeedsOverflow { .. } => PyValueError::new_err(message),
+        EvalError::Controller { error: ControllerError::Unknown { .. }, .. } => EnvConfigError::new_err(message),
+        EvalError::Controller { .. } => PolicyError::new_err(message),
+        // The runway is too large for the planner: what was asked cannot run.
+        EvalError::PlannerBudget { .. } => EnvConfigError::new_err(message),
+        EvalError::Env { error, .. } => env_error(error),
+        EvalError::Panicked => PyRuntimeError::new_err(message),
+    }
+}
+
+/// The Python exception for a training error: bad input is a
+/// `TrainConfigError` (a `ValueError`), a run folder or training that
+/// cannot go on a `RunError` (a `RuntimeError`), I/O an `OSError`.
+pub fn train_error(e: TrainError) -> PyErr {
+    let text = e.to_string();
+    match e {
+        TrainError::Config(_)
+        | TrainError::Resume { .. }
+        | TrainError::TerrainChanged { .. }
+        | TrainError::Terrain { .. }
+        | TrainError::NoRecipe
+        | TrainError::Threads { .. }
+        | TrainError::Split { .. }
+        | TrainError::Teacher { .. }
+        | TrainError::Critics(_)
+        | TrainError::Study(_) => TrainConfigError::new_err(text),
+        TrainError::Io(_) => PyOSError::new_err(text),
+        TrainError::Format { .. }
+        | TrainError::RunExists { .. }
+        | TrainError::Env(_)
+        | TrainError::Checkpoint(_)
+        | TrainError::Backend(_)
+        | TrainError::NonFinite { .. }
+        | TrainError::NoRunDir
+        | TrainError::Json { .. } => RunError::new_err(text),
     }
 }

@@ -4,32 +4,17 @@
 //! prints (the Python half parses it into dicts). Files are read by the
 //! Python half, bounded; here only text comes in.
 
-use crate::errors::{env_error, EnvConfigError, PolicyError, SuiteError};
+use crate::errors::{eval_error, EnvConfigError, SuiteError};
 use crate::policy::PyPolicy;
 use crate::terrain::PyTerrain;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use std::time::Instant;
-use sttw_core::controllers::ControllerError;
 use sttw_core::env::{Scenario, TraceRow};
 use sttw_core::eval::{
     evaluate_runway, evaluate_suite, parse_index, parse_runway, Driver, EvalError, Evaluation, Run, RunObserver, Seeds,
     Suite, TerrainReport, TerrainRun,
 };
-
-/// The Python exception for an evaluation error.
-fn eval_error(e: EvalError) -> PyErr {
-    let message = e.to_string();
-    match e {
-        EvalError::NoRuns | EvalError::SeedsOverflow { .. } => PyValueError::new_err(message),
-        EvalError::Controller { error: ControllerError::Unknown { .. }, .. } => EnvConfigError::new_err(message),
-        EvalError::Controller { .. } => PolicyError::new_err(message),
-        // The runway is too large for the planner: what was asked cannot run.
-        EvalError::PlannerBudget { .. } => EnvConfigError::new_err(message),
-        EvalError::Env { error, .. } => env_error(error),
-        EvalError::Panicked => PyRuntimeError::new_err(message),
-    }
-}
 
 fn scenario_of(name: &str) -> PyResult<Scenario> {
     name.parse::<Scenario>().map_err(|e| EnvConfigError::new_err(e.to_string()))

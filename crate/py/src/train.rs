@@ -13,43 +13,15 @@
 //! [`plan_study`] is sttw-train's study plan ([`StudyPlan`]): the arms ×
 //! seeds and their run folders that `sttw study` trains and `--report` reads.
 
-use crate::errors::{RunError, TrainConfigError};
-use pyo3::exceptions::{PyOSError, PyValueError};
+use crate::errors::train_error;
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use sttw_train::session::{summary, MAX_EPISODES};
 use sttw_train::study_plan::StudyPlan;
-use sttw_train::{EpisodeEvent, RunRequest, Session, SessionEnd, TrainError, TrainState};
-
-/// The Python exception for a training error: bad input is a
-/// `TrainConfigError` (a `ValueError`), a run folder or training that
-/// cannot go on a `RunError` (a `RuntimeError`), I/O an `OSError`.
-pub fn train_error(e: TrainError) -> PyErr {
-    let text = e.to_string();
-    match e {
-        TrainError::Config(_)
-        | TrainError::Resume { .. }
-        | TrainError::TerrainChanged { .. }
-        | TrainError::Terrain { .. }
-        | TrainError::NoRecipe
-        | TrainError::Threads { .. }
-        | TrainError::Split { .. }
-        | TrainError::Teacher { .. }
-        | TrainError::Critics(_)
-        | TrainError::Study(_) => TrainConfigError::new_err(text),
-        TrainError::Io(_) => PyOSError::new_err(text),
-        TrainError::Format { .. }
-        | TrainError::RunExists { .. }
-        | TrainError::Env(_)
-        | TrainError::Checkpoint(_)
-        | TrainError::Backend(_)
-        | TrainError::NonFinite { .. }
-        | TrainError::NoRunDir
-        | TrainError::Json { .. } => RunError::new_err(text),
-    }
-}
+use sttw_train::{EpisodeEvent, RunRequest, Session, SessionEnd, TrainState};
 
 /// Writes a line to Python's `sys.stderr` (what a notebook shows; a write
 /// that fails is no reason to stop training).

@@ -86,6 +86,10 @@ pub struct OrbitParams {
     /// the falling bike: a bike that falls off the runway would otherwise
     /// leave the frame below its lower edge while the eye stays up.
     pub fall_aim_drop_m: f32,
+    /// In a fall off the runway a preset's eye moves this far toward the
+    /// side the bike falls to, m (the Side preset crosses to that side):
+    /// from above the road the runway itself hid a bike lying at its foot.
+    pub fall_eye_side_m: f32,
 }
 
 pub const ORBIT: OrbitParams = OrbitParams {
@@ -107,6 +111,7 @@ pub const ORBIT: OrbitParams = OrbitParams {
     near_m: 0.05,
     far_m: 1000.0,
     fall_aim_drop_m: 1.5,
+    fall_eye_side_m: 3.0,
 };
 
 /// What the camera follows this frame: the bike where it is on the runway
@@ -121,6 +126,8 @@ pub struct Follow {
     pub heading_rad: f32,
     /// How far the drawn bike has dropped, m (0 unless it fell off).
     pub drop_m: f32,
+    /// The side the drawn bike falls to: 1 right, −1 left, 0 no fall.
+    pub fall_side: f32,
 }
 
 impl Follow {
@@ -129,11 +136,14 @@ impl Follow {
     pub fn of(snap: &Snapshot, fall: Option<FallPose>) -> Self {
         let b = &snap.bike;
         let drop_m = fall.map_or(0.0, |f| f.drop_m.max(0.0));
+        // FallPose's rule: an upright bike falls to the right.
+        let fall_side = fall.map_or(0.0, |f| if f.lean_rad < 0.0 { -1.0 } else { 1.0 });
         Self {
             base: b.rear_contact,
             centre: (b.rear_contact + b.front_contact) * 0.5,
             heading_rad: snap.heading_rad,
             drop_m,
+            fall_side,
         }
     }
 
@@ -326,16 +336,22 @@ pub fn preset_pose(mode: CameraMode, follow: &Follow) -> CameraPose {
     let left = -follow.right();
     let base = follow.base;
     let down = Vec3::Z * follow.drop_m;
+    // In a fall the aim follows the drawn bike down (dropped 3 m or more,
+    // the road 5 m ahead lowered by the drop is above the bike's image),
+    // and the eye moves, at its height, to the side the bike falls to.
+    let aim = (follow.drop_m / ORBIT.fall_aim_drop_m).clamp(0.0, 1.0);
+    let fall_dir = follow.right() * follow.fall_side;
+    let aside = fall_dir * ORBIT.fall_eye_side_m * aim;
     let (eye, target, fov_deg) = match mode {
         CameraMode::Chase | CameraMode::Orbit => {
-            (base - fwd * 5.5 + Vec3::Z * 2.4, base + fwd * 5.0 + Vec3::Z * 0.4, 55.0)
+            (base - fwd * 5.5 + Vec3::Z * 2.4 + aside, base + fwd * 5.0 + Vec3::Z * 0.4, 55.0)
         }
-        CameraMode::Side => (base + fwd * 0.7 + left * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0),
-        CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0, base + fwd * 7.0, 55.0),
+        CameraMode::Side => {
+            let from = if follow.fall_side == 0.0 { left } else { left.lerp(fall_dir, aim) };
+            (base + fwd * 0.7 + from * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0)
+        }
+        CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0 + aside, base + fwd * 7.0, 55.0),
     };
-    // In a fall the aim follows the drawn bike down: dropped 3 m or more,
-    // the road 5 m ahead lowered by the drop is above the bike's image.
-    let aim = (follow.drop_m / ORBIT.fall_aim_drop_m).clamp(0.0, 1.0);
     CameraPose { eye, target: (target - down).lerp(follow.pivot(), aim), fov_deg }
 }
 
@@ -552,7 +568,12 @@ impl CameraRig {
             Pivot::Bike { offset_m } => offset_m.is_finite(),
             Pivot::Point(p) => p.is_finite(),
         };
-        if !(pivot_ok && o.yaw_rad.is_finite() && o.pitch_rad.is_finite() && o.distance_m.is_finite() && o.fov_deg.is_finite()) {
+        if !(pivot_ok
+            && o.yaw_rad.is_finite()
+            && o.pitch_rad.is_finite()
+            && o.distance_m.is_finite()
+            && o.fov_deg.is_finite())
+        {
             return false;
         }
         self.ease_from_shown(now_s);
@@ -792,7 +813,10 @@ mod tests {
         assert!(other.set_orbit(wild, 11.0));
         let held = other.orbit;
         assert!((0.0..std::f32::consts::TAU).contains(&held.yaw_rad));
-        assert_eq!((held.pitch_rad, held.distance_m, held.fov_deg), (ORBIT.max_pitch_rad, ORBIT.max_distance_m, ORBIT.max_fov_deg));
+        assert_eq!(
+            (held.pitch_rad, held.distance_m, held.fov_deg),
+            (ORBIT.max_pitch_rad, ORBIT.max_distance_m, ORBIT.max_fov_deg)
+        );
         assert!(matches!(held.pivot, Pivot::Bike { offset_m } if (offset_m.length() - ORBIT.max_pan_m).abs() < 1e-2));
         for bad in [
             OrbitCamera { distance_m: f32::NAN, ..read },
@@ -886,9 +910,17 @@ mod tests {
             [CameraMode::Chase, CameraMode::Side, CameraMode::Bird, CameraMode::Orbit]
                 .map(|mode| (FallPose { lean_rad: 1.45, drop_m }, mode))
         }) {
+            // The bike left the 1 m road over its right edge: its contacts
+            // 0.6 m right of the road's middle, where it lies 3 or 8 m down.
+            let over = Follow::of(&snap, None).right() * 0.6;
             let fallen = snap.fallen(0.0, fall);
             let up = Follow::of(&snap, None);
             let down = Follow::of(&snap, Some(fall));
+            let (up, down) = (
+                Follow { base: up.base + over, centre: up.centre + over, ..up },
+                Follow { base: down.base + over, centre: down.centre + over, ..down },
+            );
+            let com = fallen.bike.rear_frame_com + over;
             let rig = CameraRig { mode, ..CameraRig::default() };
             let (before, after) = (rig.settled(&up), rig.settled(&down));
             assert!(
@@ -897,9 +929,18 @@ mod tests {
                 after.eye.z
             );
             if mode != CameraMode::Orbit {
-                assert_eq!(after.eye, before.eye, "{mode:?}: the preset's eye stays where it was");
+                assert!((after.eye.z - before.eye.z).abs() < 1e-4, "{mode:?}: the preset's eye keeps its height");
+                let moved = (after.eye - before.eye).dot(up.right());
+                assert!(moved >= 0.0, "{mode:?}: the eye moves toward the fall's side, not away ({moved} m)");
             }
-            assert!(inside(&after, fallen.bike.rear_frame_com), "{mode:?}: the fallen bike is in view");
+            assert!(inside(&after, com), "{mode:?}: the fallen bike is in view");
+            // The runway (1 m wide, its top at the road's height, solid to the
+            // floor) does not hide it: no point of the sight line is inside it.
+            if mode != CameraMode::Orbit {
+                let road = |p: Vec3| (p - (up.base - over)).dot(up.right()).abs() < 0.5 && p.z < up.base.z;
+                let hidden = (1..100).map(|k| after.eye.lerp(com, k as f32 / 100.0)).find(|&p| road(p));
+                assert!(hidden.is_none(), "{mode:?}: the runway hides the bike from the eye at {hidden:?}");
+            }
         }
     }
 

@@ -313,22 +313,49 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "its premise is wrong: the start pool's Ryou (its own pure-pursuit tuning) finishes test 3, where Table 2's Ryou does not, so no refusal comes; it needs a terrain the teacher cannot finish (2026-12-22)"]
     fn demonstrations_on_a_terrain_the_teacher_does_not_finish_are_refused_before_training() {
-        // No planner passes test 3 (Table 2): Ryou's baseline has nothing to show there.
-        let text = "episodes = 1\n[run]\nterrain = \"test3\"\n[schedule]\ndemo_episode_prob = 0.5\n";
-        let (e, dir) = refusal("setup-teacher", text);
+        // The straight road walled off at 40 m: no planner has a path to
+        // show (test 3 was tried first, but the start pool's Ryou, with its
+        // own pure-pursuit tuning, finishes it where Table 2's does not).
+        let walled = |name: &str| -> Result<Terrain, String> {
+            let text = sttw_core::terrain::builtin("straight").map_err(|e| e.to_string())?.to_json();
+            let mut v: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+            v["name"] = name.into();
+            v["obstacles"] = serde_json::json!([
+                {"polygon_m": [[40.0, -1.0], [40.4, -1.0], [40.4, 1.0], [40.0, 1.0]], "height_m": 1.0, "occludes": false}
+            ]);
+            Terrain::from_json(&v.to_string()).map_err(|e| e.to_string())
+        };
+        let base = crate::tests::scratch("setup-teacher");
+        std::fs::create_dir_all(&base).unwrap();
+        let ask = |terrain: &str, tag: &str| {
+            let recipe = base.join(format!("{tag}.toml"));
+            let text = format!("episodes = 1\n[run]\nterrain = \"{terrain}\"\n[schedule]\ndemo_episode_prob = 0.5\n");
+            std::fs::write(&recipe, text).unwrap();
+            let dir = base.join(tag);
+            let req =
+                RunRequest { dir: dir.clone(), config: Some(recipe), sets: Vec::new(), resume: false, threads: 1 };
+            let load = |name: &str| {
+                if name == "walled" {
+                    walled(name)
+                } else {
+                    sttw_core::terrain::builtin(name).map_err(|e| e.to_string())
+                }
+            };
+            (open_run(&req, &load, &mut |_| {}).err().map(|e| e.to_string()).unwrap_or_default(), dir)
+        };
+        let (e, dir) = ask("walled", "walled");
         assert!(
             e.starts_with(
-                "schedule.demo_episode_prob = 0.5: the teacher (ryou) does not finish the main terrain `test3`"
+                "schedule.demo_episode_prob = 0.5: the teacher (ryou) does not finish the main terrain `walled`"
             ),
             "{e}"
         );
         assert!(!dir.join("checkpoint").exists(), "no training happened");
-        // Where the teacher finishes, the same asks are fine.
-        let text = "episodes = 1\n[run]\nterrain = \"straight\"\n[schedule]\ndemo_episode_prob = 0.5\n";
-        let (e, _) = refusal("setup-teacher-ok", text);
+        // Where the teacher finishes, the same ask is fine.
+        let (e, _) = ask("straight", "straight");
         assert_eq!(e, "", "ryou finishes the straight");
+        let _ = std::fs::remove_dir_all(base);
     }
 
     #[test]
