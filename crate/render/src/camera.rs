@@ -60,6 +60,9 @@ pub struct OrbitParams {
     /// Farthest the pivot may be panned from the bike, m.
     pub max_pan_m: f32,
     pub fov_deg: f32,
+    /// Fields of view an orbit may have (a share link's is held within), deg.
+    pub min_fov_deg: f32,
+    pub max_fov_deg: f32,
     /// The bike's pivot above the middle of its contacts, m: about its
     /// frame's middle, so the bike stays centred as the view turns and zooms.
     pub pivot_height_m: f32,
@@ -83,6 +86,10 @@ pub struct OrbitParams {
     /// the falling bike: a bike that falls off the runway would otherwise
     /// leave the frame below its lower edge while the eye stays up.
     pub fall_aim_drop_m: f32,
+    /// In a fall off the runway a preset's eye moves this far toward the
+    /// side the bike falls to, m (the Side preset crosses to that side):
+    /// from above the road the runway itself hid a bike lying at its foot.
+    pub fall_eye_side_m: f32,
 }
 
 pub const ORBIT: OrbitParams = OrbitParams {
@@ -93,6 +100,8 @@ pub const ORBIT: OrbitParams = OrbitParams {
     max_distance_m: 250.0,
     max_pan_m: 500.0,
     fov_deg: 50.0,
+    min_fov_deg: 10.0,
+    max_fov_deg: 100.0,
     pivot_height_m: 0.5,
     min_eye_above_runway_m: 0.5,
     frame_fill: 0.9,
@@ -102,6 +111,7 @@ pub const ORBIT: OrbitParams = OrbitParams {
     near_m: 0.05,
     far_m: 1000.0,
     fall_aim_drop_m: 1.5,
+    fall_eye_side_m: 3.0,
 };
 
 /// What the camera follows this frame: the bike where it is on the runway
@@ -116,6 +126,8 @@ pub struct Follow {
     pub heading_rad: f32,
     /// How far the drawn bike has dropped, m (0 unless it fell off).
     pub drop_m: f32,
+    /// The side the drawn bike falls to: 1 right, −1 left, 0 no fall.
+    pub fall_side: f32,
 }
 
 impl Follow {
@@ -124,11 +136,14 @@ impl Follow {
     pub fn of(snap: &Snapshot, fall: Option<FallPose>) -> Self {
         let b = &snap.bike;
         let drop_m = fall.map_or(0.0, |f| f.drop_m.max(0.0));
+        // FallPose's rule: an upright bike falls to the right.
+        let fall_side = fall.map_or(0.0, |f| if f.lean_rad < 0.0 { -1.0 } else { 1.0 });
         Self {
             base: b.rear_contact,
             centre: (b.rear_contact + b.front_contact) * 0.5,
             heading_rad: snap.heading_rad,
             drop_m,
+            fall_side,
         }
     }
 
@@ -321,16 +336,22 @@ pub fn preset_pose(mode: CameraMode, follow: &Follow) -> CameraPose {
     let left = -follow.right();
     let base = follow.base;
     let down = Vec3::Z * follow.drop_m;
+    // In a fall the aim follows the drawn bike down (dropped 3 m or more,
+    // the road 5 m ahead lowered by the drop is above the bike's image),
+    // and the eye moves, at its height, to the side the bike falls to.
+    let aim = (follow.drop_m / ORBIT.fall_aim_drop_m).clamp(0.0, 1.0);
+    let fall_dir = follow.right() * follow.fall_side;
+    let aside = fall_dir * ORBIT.fall_eye_side_m * aim;
     let (eye, target, fov_deg) = match mode {
         CameraMode::Chase | CameraMode::Orbit => {
-            (base - fwd * 5.5 + Vec3::Z * 2.4, base + fwd * 5.0 + Vec3::Z * 0.4, 55.0)
+            (base - fwd * 5.5 + Vec3::Z * 2.4 + aside, base + fwd * 5.0 + Vec3::Z * 0.4, 55.0)
         }
-        CameraMode::Side => (base + fwd * 0.7 + left * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0),
-        CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0, base + fwd * 7.0, 55.0),
+        CameraMode::Side => {
+            let from = if follow.fall_side == 0.0 { left } else { left.lerp(fall_dir, aim) };
+            (base + fwd * 0.7 + from * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0)
+        }
+        CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0 + aside, base + fwd * 7.0, 55.0),
     };
-    // In a fall the aim follows the drawn bike down: dropped 3 m or more,
-    // the road 5 m ahead lowered by the drop is above the bike's image.
-    let aim = (follow.drop_m / ORBIT.fall_aim_drop_m).clamp(0.0, 1.0);
     CameraPose { eye, target: (target - down).lerp(follow.pivot(), aim), fov_deg }
 }
 
@@ -538,6 +559,38 @@ impl CameraRig {
         };
     }
 
+    /// The orbit `o` as a share link gave it (eased from the pose shown),
+    /// held within [`ORBIT`]'s bounds: distance, pitch, field of view and,
+    /// for a pivot on the bike, its offset. `false`, and nothing changes,
+    /// when a value is not finite.
+    pub fn set_orbit(&mut self, o: OrbitCamera, now_s: f64) -> bool {
+        let pivot_ok = match o.pivot {
+            Pivot::Bike { offset_m } => offset_m.is_finite(),
+            Pivot::Point(p) => p.is_finite(),
+        };
+        if !(pivot_ok
+            && o.yaw_rad.is_finite()
+            && o.pitch_rad.is_finite()
+            && o.distance_m.is_finite()
+            && o.fov_deg.is_finite())
+        {
+            return false;
+        }
+        self.ease_from_shown(now_s);
+        self.mode = CameraMode::Orbit;
+        self.orbit = OrbitCamera {
+            yaw_rad: o.yaw_rad.rem_euclid(std::f32::consts::TAU),
+            pitch_rad: o.pitch_rad.clamp(ORBIT.min_pitch_rad, ORBIT.max_pitch_rad),
+            distance_m: o.distance_m.clamp(ORBIT.min_distance_m, ORBIT.max_distance_m),
+            pivot: match o.pivot {
+                Pivot::Bike { offset_m } => Pivot::Bike { offset_m: offset_m.clamp_length_max(ORBIT.max_pan_m) },
+                point => point,
+            },
+            fov_deg: o.fov_deg.clamp(ORBIT.min_fov_deg, ORBIT.max_fov_deg),
+        };
+        true
+    }
+
     /// "Reset view": back to the chase camera and a fresh orbit; eased.
     pub fn reset(&mut self, now_s: f64) {
         self.ease_from_shown(now_s);
@@ -733,6 +786,48 @@ mod tests {
     }
 
     #[test]
+    fn a_linked_orbit_comes_back_as_it_was_read_and_is_held_in_bounds() {
+        let snap = snapshot();
+        let f = Follow::of(&snap, None);
+        let mut rig = CameraRig::default();
+        rig.pose(&f, 0.0);
+        rig.rotate(80.0, -30.0, &f, 0.0);
+        rig.pan(VP, Vec2::new(700.0, 380.0), Vec2::new(640.0, 360.0), &f);
+        let read = rig.orbit;
+        // What a link carries, set on a fresh rig: the same orbit, the same pose once eased.
+        let mut other = CameraRig::default();
+        other.pose(&f, 0.0);
+        assert!(other.set_orbit(read, 0.0));
+        assert_eq!(other.mode, CameraMode::Orbit);
+        assert_eq!(other.orbit, read);
+        let settled = other.pose(&f, 10.0);
+        assert!((settled.eye - read.pose(&f).eye).length() < 1e-4);
+        // Out of bounds: held within them; not finite: refused, nothing changes.
+        let wild = OrbitCamera {
+            yaw_rad: -1.0,
+            pitch_rad: 9.0,
+            distance_m: 1e9,
+            pivot: Pivot::Bike { offset_m: Vec3::X * 1e6 },
+            fov_deg: 500.0,
+        };
+        assert!(other.set_orbit(wild, 11.0));
+        let held = other.orbit;
+        assert!((0.0..std::f32::consts::TAU).contains(&held.yaw_rad));
+        assert_eq!(
+            (held.pitch_rad, held.distance_m, held.fov_deg),
+            (ORBIT.max_pitch_rad, ORBIT.max_distance_m, ORBIT.max_fov_deg)
+        );
+        assert!(matches!(held.pivot, Pivot::Bike { offset_m } if (offset_m.length() - ORBIT.max_pan_m).abs() < 1e-2));
+        for bad in [
+            OrbitCamera { distance_m: f32::NAN, ..read },
+            OrbitCamera { pivot: Pivot::Point(Vec3::new(0.0, f32::INFINITY, 0.0)), ..read },
+        ] {
+            assert!(!other.set_orbit(bad, 12.0));
+            assert_eq!(other.orbit, held);
+        }
+    }
+
+    #[test]
     fn zoomed_all_the_way_in_the_whole_bike_is_in_view_from_every_side() {
         let snap = snapshot();
         let f = Follow::of(&snap, None);
@@ -815,9 +910,17 @@ mod tests {
             [CameraMode::Chase, CameraMode::Side, CameraMode::Bird, CameraMode::Orbit]
                 .map(|mode| (FallPose { lean_rad: 1.45, drop_m }, mode))
         }) {
+            // The bike left the 1 m road over its right edge: its contacts
+            // 0.6 m right of the road's middle, where it lies 3 or 8 m down.
+            let over = Follow::of(&snap, None).right() * 0.6;
             let fallen = snap.fallen(0.0, fall);
             let up = Follow::of(&snap, None);
             let down = Follow::of(&snap, Some(fall));
+            let (up, down) = (
+                Follow { base: up.base + over, centre: up.centre + over, ..up },
+                Follow { base: down.base + over, centre: down.centre + over, ..down },
+            );
+            let com = fallen.bike.rear_frame_com + over;
             let rig = CameraRig { mode, ..CameraRig::default() };
             let (before, after) = (rig.settled(&up), rig.settled(&down));
             assert!(
@@ -826,9 +929,18 @@ mod tests {
                 after.eye.z
             );
             if mode != CameraMode::Orbit {
-                assert_eq!(after.eye, before.eye, "{mode:?}: the preset's eye stays where it was");
+                assert!((after.eye.z - before.eye.z).abs() < 1e-4, "{mode:?}: the preset's eye keeps its height");
+                let moved = (after.eye - before.eye).dot(up.right());
+                assert!(moved >= 0.0, "{mode:?}: the eye moves toward the fall's side, not away ({moved} m)");
             }
-            assert!(inside(&after, fallen.bike.rear_frame_com), "{mode:?}: the fallen bike is in view");
+            assert!(inside(&after, com), "{mode:?}: the fallen bike is in view");
+            // The runway (1 m wide, its top at the road's height, solid to the
+            // floor) does not hide it: no point of the sight line is inside it.
+            if mode != CameraMode::Orbit {
+                let road = |p: Vec3| (p - (up.base - over)).dot(up.right()).abs() < 0.5 && p.z < up.base.z;
+                let hidden = (1..100).map(|k| after.eye.lerp(com, k as f32 / 100.0)).find(|&p| road(p));
+                assert!(hidden.is_none(), "{mode:?}: the runway hides the bike from the eye at {hidden:?}");
+            }
         }
     }
 
