@@ -800,7 +800,7 @@ mod tests {
         assert!(other.set_orbit(read, 0.0));
         assert_eq!(other.mode, CameraMode::Orbit);
         assert_eq!(other.orbit, read);
-        let settled = other.pose(&f, 10.0);
+        let settled = settle(&mut other, &f, 0.0);
         assert!((settled.eye - read.pose(&f).eye).length() < 1e-4);
         // Out of bounds: held within them; not finite: refused, nothing changes.
         let wild = OrbitCamera {
@@ -810,7 +810,7 @@ mod tests {
             pivot: Pivot::Bike { offset_m: Vec3::X * 1e6 },
             fov_deg: 500.0,
         };
-        assert!(other.set_orbit(wild, 11.0));
+        assert!(other.set_orbit(wild, 20.0));
         let held = other.orbit;
         assert!((0.0..std::f32::consts::TAU).contains(&held.yaw_rad));
         assert_eq!(
@@ -822,7 +822,7 @@ mod tests {
             OrbitCamera { distance_m: f32::NAN, ..read },
             OrbitCamera { pivot: Pivot::Point(Vec3::new(0.0, f32::INFINITY, 0.0)), ..read },
         ] {
-            assert!(!other.set_orbit(bad, 12.0));
+            assert!(!other.set_orbit(bad, 21.0));
             assert_eq!(other.orbit, held);
         }
     }

@@ -314,15 +314,18 @@ mod tests {
 
     #[test]
     fn demonstrations_on_a_terrain_the_teacher_does_not_finish_are_refused_before_training() {
-        // The straight road walled off at 40 m: no planner has a path to
-        // show (test 3 was tried first, but the start pool's Ryou, with its
-        // own pure-pursuit tuning, finishes it where Table 2's does not).
-        let walled = |name: &str| -> Result<Terrain, String> {
+        // The straight road with a 0.4 m post in its middle at 40 m: the
+        // gaps beside it (0.3 m) are narrower than any bike passes, so the
+        // teacher cannot finish (test 3 was tried first, but the start
+        // pool's Ryou, with its own pure-pursuit tuning, finishes it where
+        // Table 2's does not; a wall across the road is refused by the
+        // terrain's own check that the finish can be reached).
+        let posted = |name: &str| -> Result<Terrain, String> {
             let text = sttw_core::terrain::builtin("straight").map_err(|e| e.to_string())?.to_json();
             let mut v: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
             v["name"] = name.into();
             v["obstacles"] = serde_json::json!([
-                {"polygon_m": [[40.0, -1.0], [40.4, -1.0], [40.4, 1.0], [40.0, 1.0]], "height_m": 1.0, "occludes": false}
+                {"polygon_m": [[40.0, -0.2], [40.4, -0.2], [40.4, 0.2], [40.0, 0.2]], "height_m": 1.0, "occludes": false}
             ]);
             Terrain::from_json(&v.to_string()).map_err(|e| e.to_string())
         };
@@ -344,10 +347,10 @@ mod tests {
             };
             (open_run(&req, &load, &mut |_| {}).err().map(|e| e.to_string()).unwrap_or_default(), dir)
         };
-        let (e, dir) = ask("walled", "walled");
+        let (e, dir) = ask("posted", "posted");
         assert!(
             e.starts_with(
-                "schedule.demo_episode_prob = 0.5: the teacher (ryou) does not finish the main terrain `walled`"
+                "schedule.demo_episode_prob = 0.5: the teacher (ryou) does not finish the main terrain `posted`"
             ),
             "{e}"
         );
