@@ -339,8 +339,8 @@ mod tests {
             let req =
                 RunRequest { dir: dir.clone(), config: Some(recipe), sets: Vec::new(), resume: false, threads: 1 };
             let load = |name: &str| {
-                if name == "walled" {
-                    walled(name)
+                if name == "posted" {
+                    posted(name)
                 } else {
                     sttw_core::terrain::builtin(name).map_err(|e| e.to_string())
                 }
