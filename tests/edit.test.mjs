@@ -293,7 +293,7 @@ test('a link carries terrain, controller, actor, scenario, seed, speed and camer
     assert.equal(await p.inputValue('#speed'), '2', `${where}: the speed`);
     const c = await p.evaluate(() => window.playground.camera());
     assert.equal(c.mode, 'orbit', where);
-    for (const k of ['yaw_rad', 'pitch_rad', 'distance_m', 'fov_deg']) assert.ok(Math.abs(c[k] - camera[k]) < 1e-3, `${where}: camera ${k} ${c[k]} vs ${camera[k]}`);
+    for (const k of ['yaw_rad', 'pitch_rad', 'distance_m', 'orbit_fov_deg']) assert.ok(Math.abs(c[k] - camera[k]) < 1e-3, `${where}: camera ${k} ${c[k]} vs ${camera[k]}`);
     assert.equal(c.pivot, 'bike', `${where}: the orbit turns about the bike`);
     for (let k = 0; k < 3; k++) assert.ok(Math.abs(c.pan_m[k] - camera.pan_m[k]) < 1e-3, `${where}: the pivot's offset ${c.pan_m} vs ${camera.pan_m}`);
     const end = await p.evaluate(() => { window.playground.run(); return window.playground.state(); });

@@ -31,9 +31,11 @@ async function loadBuiltin(page, name) {
   await page.waitForFunction((n) => window.playground.state().terrain === n, name);
 }
 
-/** The PID on `terrain`, `steps` steps into seed 0, paused. */
-async function pidPaused(page, steps, terrain = 'training') {
-  if (terrain !== 'training') await loadBuiltin(page, terrain);
+/** The PID `steps` steps into seed 0, paused: on the built-in `terrain`
+ * when one is named, else on the terrain the page holds (it opens on
+ * training). */
+async function pidPaused(page, steps, terrain = null) {
+  if (terrain) await loadBuiltin(page, terrain);
   await page.evaluate((n) => { const p = window.playground; p.setController('pid'); p.reset(0); p.step(n); }, steps);
 }
 
@@ -276,7 +278,7 @@ test('the top view zooms about the pointer far from the bike, pans by a drag on 
   const t = JSON.parse(await page.evaluate(() => window.playground.terrainJson()));
   t.obstacles = [{ polygon_m: [[80, 0.1], [80.4, 0.1], [80.4, 0.4], [80, 0.4]], height_m: 0.5, occludes: false }];
   assert.equal((await page.evaluate((j) => window.playground.loadTerrain(j), JSON.stringify(t))).ok, true);
-  await pidPaused(page, 5, 'straight');
+  await pidPaused(page, 5);
 
   // The wheel over x = 78 m (the bike is at x ≈ 3 m): ten notches in, about that point.
   // On whole client pixels: a WheelEvent reports its pointer on them, and

@@ -44,7 +44,7 @@ export async function encodeLink(s) {
     const c = s.camera;
     if (c.mode === 'orbit') {
       const point = c.pivot === 'point';
-      const n = [c.yaw_rad, c.pitch_rad, c.distance_m, c.fov_deg, ...(point ? c.pivot_m : c.pan_m)];
+      const n = [c.yaw_rad, c.pitch_rad, c.distance_m, c.orbit_fov_deg, ...(point ? c.pivot_m : c.pan_m)];
       q.set('camera', `${point ? 'orbit-point' : 'orbit'}:${n.map((v) => Number(v.toFixed(CAMERA_DECIMALS))).join(',')}`);
     } else q.set('camera', c.mode);
   }

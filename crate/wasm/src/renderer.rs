@@ -46,6 +46,9 @@ struct CameraState {
     eye_m: [f32; 3],
     target_m: [f32; 3],
     fov_deg: f32,
+    /// The orbit's own field of view, deg (what a link carries; `fov_deg`
+    /// is the pose drawn, which eases).
+    orbit_fov_deg: f32,
     /// A transition is still easing.
     moving: bool,
 }
@@ -146,7 +149,8 @@ impl Renderer {
 
     /// The camera in use, the orbit's state and the pose shown: `{mode,
     /// yaw_rad, pitch_rad, distance_m, pan_m, pivot, pivot_m, eye_m,
-    /// target_m, fov_deg, moving}` (points as `[x, y, z]`, map frame).
+    /// target_m, fov_deg, orbit_fov_deg, moving}` (points as `[x, y, z]`,
+    /// map frame).
     pub fn camera_state(&self, pg: &Playground) -> Result<JsValue, JsValue> {
         let (_, f) = follow(pg, self.fall_s);
         let o = &self.rig.orbit;
@@ -166,6 +170,7 @@ impl Renderer {
             eye_m: arr(shown.eye),
             target_m: arr(shown.target),
             fov_deg: shown.fov_deg,
+            orbit_fov_deg: o.fov_deg,
             moving: self.rig.moving(),
         })
     }
