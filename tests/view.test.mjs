@@ -483,3 +483,34 @@ test('the help card fits an 800 px window, the drop overlay keeps its spaces, sc
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the plot cursor\'s label sits beside its line, at the end of the run too', async () => {
+  const { page, errors } = await fresh();
+  // The PID on the straight: it finishes at about 14.4 s of the 15 s limit,
+  // so the cursor at the end is near the plots' right edges.
+  await loadBuiltin(page, 'straight');
+  const end = await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.run(); return p.state(); });
+  assert.equal(end.termination, 'finished');
+  if (!(await page.isVisible('#plots'))) await page.click('#plots-btn');
+  for (const t of [0.2, end.t_s]) {
+    const at = await page.evaluate((t) => window.playground.plotCursor(t), t);
+    const rects = await page.evaluate(() => window.playground.plotLayout());
+    assert.equal(rects.length, 7);
+    // The plots' pixels: in each plot's label band (the 13 px under its
+    // top edge) the columns 2 to 4 px either side of the cursor's line are
+    // dark unless the label's glyphs run across the line.
+    const png = decodePng(await page.locator('#plots').screenshot());
+    const k = png.width / (await page.locator('#plots').boundingBox()).width;
+    const lit = (x, y) => { const i = (Math.round(y * k) * png.width + Math.round(x * k)) * png.bpp; return png.px[i] > 200 && png.px[i + 1] > 200 && png.px[i + 2] > 200; };
+    for (const r of rects) {
+      const x = r.x0 + (at.t_s / end.time_limit_s) * (r.x1 - r.x0);
+      let across = 0;
+      for (let y = r.y0 + 1; y <= r.y0 + 13; y++) for (const dx of [-4, -3, -2, 2, 3, 4]) across += lit(x + dx, y);
+      assert.equal(across, 0, `${r.key} at ${at.t_s.toFixed(2)} s: the label runs across the cursor's line at ${x.toFixed(1)} px (${across} lit pixels beside it)`);
+      if (r.cursor) assert.ok(r.cursor.label_x0 >= r.x0 - 40 && r.cursor.label_x1 <= r.x1 + 0.5, `${r.key}: the label leaves its plot`);
+    }
+  }
+  await page.screenshot({ path: `${SHOTS}/view-plot-cursor-end.png` });
+  assert.deepEqual(errors, []);
+  await page.close();
+});

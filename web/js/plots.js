@@ -24,6 +24,9 @@ function plotGrid(W) {
   return { cols, rows: Math.ceil(PLOTS.length / cols) };
 }
 
+// Space between the time cursor's line and its label, CSS px.
+const CURSOR_LABEL_GAP_PX = 6;
+
 export class Plots {
   /** Draws `episode`'s trace (its `trace` and `state.time_limit_s`) into
    * `canvas`; `dtS()` is the control period. */
@@ -96,8 +99,13 @@ export class Plots {
         g.strokeStyle = '#ffffff'; g.lineWidth = 1; g.setLineDash([3, 3]);
         g.beginPath(); g.moveTo(px, y0); g.lineTo(px, y1); g.stroke(); g.setLineDash([]);
         const label = `${(cursor[p.key] * p.scale).toPrecision(3)} @ ${cursor.t_s.toFixed(2)} s`;
+        // Beside the line, never across it: to its right where the label
+        // fits, else to its left (near the end of the run).
+        const lw = g.measureText(label).width;
+        const lx = px + CURSOR_LABEL_GAP_PX + lw <= x1 ? px + CURSOR_LABEL_GAP_PX : px - CURSOR_LABEL_GAP_PX - lw;
         g.fillStyle = '#ffffff';
-        g.fillText(label, Math.min(px + 4, x1 - g.measureText(label).width), y0 + 11);
+        g.fillText(label, lx, y0 + 11);
+        this.rects[k].cursor = { x: px, label_x0: lx, label_x1: lx + lw };
       }
     });
   }
