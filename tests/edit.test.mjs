@@ -5,38 +5,16 @@
 // everything, and the smaller notes. Each drives the page's controls as a
 // person would; web/pkg must hold the wasm build (scripts/test.sh).
 
-import { test, before, after, afterEach } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { startServer, launch, openPage, closePages } from './lib.mjs';
+import { openPage, useBrowser, loadBuiltin, sttw } from './lib.mjs';
 
-let server, browser;
+const ctx = useBrowser();
 
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-afterEach(() => closePages(browser));
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-const fresh = (opts) => openPage(browser, server.url, opts);
-
-async function loadBuiltin(page, name) {
-  await page.selectOption('#terrain', name);
-  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
-}
-
-/** The native CLI (`STTW_BIN`, else `cargo run`), as tests/playground.test.mjs runs it. */
-function sttw(args) {
-  const [cmd, pre] = process.env.STTW_BIN ? [process.env.STTW_BIN, []] : ['cargo', ['run', '-q', '-p', 'sttw-cli', '--']];
-  return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
-}
+const fresh = (opts) => openPage(ctx.browser, ctx.url, opts);
 
 test('keyboard shortcuts work after a menu, a button or a checkbox was used; a text field still types', async () => {
   const { page, errors } = await fresh();
@@ -89,7 +67,6 @@ test('keyboard shortcuts work after a menu, a button or a checkbox was used; a t
   assert.deepEqual(errors, []);
   await page.close();
 });
-
 
 test('a refused edit is said beside the top view in plain words, and the field keeps what was typed, marked', async () => {
   const { page, errors } = await fresh({ width: 1280, height: 800 });
@@ -301,7 +278,7 @@ test('a link carries terrain, controller, actor, scenario, seed, speed and camer
     assert.ok(Math.abs(end.distance_m - cli.distance_m) < 1e-6, `${where}: page ${end.distance_m} m, sttw run ${cli.distance_m} m`);
   };
   // A fresh page opened on the link.
-  const p2 = await openPage(browser, url);
+  const p2 = await openPage(ctx.browser, url);
   await check(p2.page, 'fresh page');
   assert.deepEqual(p2.errors, []);
   await p2.page.close();
@@ -319,7 +296,7 @@ test('a link carries terrain, controller, actor, scenario, seed, speed and camer
   assert.match(decodeURIComponent(fileUrl), /actor=file:actor_fixture\.onnx/);
   assert.deepEqual(p3.errors, []);
   await p3.page.close();
-  const p4 = await openPage(browser, fileUrl);
+  const p4 = await openPage(ctx.browser, fileUrl);
   await p4.page.waitForFunction(() => /actor_fixture\.onnx/.test(document.getElementById('controller-error').textContent));
   assert.match(await p4.page.textContent('#controller-error'), /drop actor_fixture\.onnx on the page again/);
   assert.notEqual(await p4.page.evaluate(() => window.playground.state().controller), 'td3', 'not the committed model in its place');
@@ -336,7 +313,7 @@ test('a link carries terrain, controller, actor, scenario, seed, speed and camer
   const pointUrl = await p5.page.evaluate(() => window.playground.shareUrl());
   assert.match(pointUrl, /camera=orbit-point:/);
   await p5.page.close();
-  const p6 = await openPage(browser, pointUrl);
+  const p6 = await openPage(ctx.browser, pointUrl);
   await p6.page.waitForFunction(() => window.playground.camera().pivot === 'point');
   const c6 = await p6.page.evaluate(() => window.playground.camera());
   for (let k = 0; k < 3; k++) assert.ok(Math.abs(c6.pivot_m[k] - framed.pivot_m[k]) < 1e-3, `the linked pivot ${c6.pivot_m} vs ${framed.pivot_m}`);

@@ -1,7 +1,9 @@
 // Shared helpers for the browser tests and benchmarks: the static server,
 // Debian's Chromium through playwright-core, and a small PNG decoder.
 
-import { spawn } from 'node:child_process';
+import { execFileSync, spawn } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
+import { after, afterEach, before } from 'node:test';
 import { inflateSync } from 'node:zlib';
 import { chromium } from 'playwright-core';
 
@@ -28,6 +30,42 @@ export function startServer() {
 
 export async function launch({ webgpu = false } = {}) {
   return chromium.launch({ executablePath: CHROMIUM, headless: true, args: [...QUIET, ...(webgpu ? WEBGPU_ARGS : [])] });
+}
+
+/** Where the browser tests write their screenshots (ignored by git). */
+export const SHOTS = 'runs/screenshots';
+
+/** The server and browser of one test file: started before its first
+ * test, every page closed after each test ([`closePages`]), both stopped
+ * after the last. `ctx.browser` and `ctx.url` are set once it started. */
+export function useBrowser() {
+  const ctx = { server: null, browser: null, url: null };
+  before(async () => {
+    mkdirSync(SHOTS, { recursive: true });
+    ctx.server = await startServer();
+    ctx.url = ctx.server.url;
+    ctx.browser = await launch();
+  });
+  afterEach(() => closePages(ctx.browser));
+  after(async () => {
+    await ctx.browser?.close();
+    ctx.server?.stop();
+  });
+  return ctx;
+}
+
+/** Picks the built-in terrain `name` in the Terrain menu, as a person
+ * does, and waits until the page runs on it. */
+export async function loadBuiltin(page, name) {
+  await page.selectOption('#terrain', name);
+  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
+}
+
+/** The native CLI with `args`, its stdout: `STTW_BIN` when set (a release
+ * build), else `cargo run`. */
+export function sttw(args) {
+  const [cmd, pre] = process.env.STTW_BIN ? [process.env.STTW_BIN, []] : ['cargo', ['run', '-q', '-p', 'sttw-cli', '--']];
+  return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
 }
 
 /** Closes every page `browser` still has open: each test file calls it

@@ -2,33 +2,15 @@
 // Debian's Chromium). The page is served by scripts/serve.py from web/
 // with the wasm built into web/pkg (scripts/test.sh builds it first).
 
-import { test, before, after, afterEach } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
-import { execFileSync } from 'node:child_process';
-import { startServer, launch, openPage, closePages, decodePng, countPixels } from './lib.mjs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { launch, openPage, decodePng, countPixels, useBrowser, loadBuiltin, sttw, SHOTS } from './lib.mjs';
 
-let server, browser;
-const SHOTS = 'runs/screenshots';
-
-before(async () => {
-  mkdirSync(SHOTS, { recursive: true });
-  server = await startServer();
-  browser = await launch();
-});
-afterEach(() => closePages(browser));
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
+const ctx = useBrowser();
 
 async function fresh() {
-  return openPage(browser, server.url);
-}
-
-async function loadBuiltin(page, name) {
-  await page.selectOption('#terrain', name);
-  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
+  return openPage(ctx.browser, ctx.url);
 }
 
 test('the page loads with no console error and says which backend draws', async () => {
@@ -197,7 +179,7 @@ test('bad files dropped on the page and a damaged link each give a readable erro
   // A damaged share link says so (it used to say "TypeError: Failed to fetch").
   const url = await page.evaluate(() => window.playground.shareUrl());
   await page.close();
-  const p2 = await browser.newPage();
+  const p2 = await ctx.browser.newPage();
   const errs2 = [];
   p2.on('pageerror', (e) => errs2.push(e.message));
   await p2.goto(url.slice(0, url.length - 25) + '~~~');
@@ -254,13 +236,13 @@ test('an edited built-in exports under its own name, and Generate says what it u
 test('the simulation keeps to wall time when frames are slow, or says it cannot', async () => {
   // Frames at 8 per second (the issue measured 7.8 fps on a busy machine):
   // every animation frame is delivered 125 ms after it is asked for.
-  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const page = await ctx.browser.newPage({ viewport: { width: 1400, height: 900 } });
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   await page.addInitScript(() => {
     window.requestAnimationFrame = (cb) => setTimeout(() => cb(performance.now()), 125);
   });
-  await page.goto(server.url);
+  await page.goto(ctx.url);
   await page.waitForFunction(() => document.body.dataset.ready === '1' && window.playground, null, { timeout: 60000 });
   await loadBuiltin(page, 'straight');
   await page.evaluate(() => { const p = window.playground; p.setController('pid'); p.reset(0); p.frameStats(true); p.play(true); });
@@ -290,7 +272,7 @@ test('the terrain travels in the URL', async () => {
   const url = await page.evaluate(() => window.playground.shareUrl());
   const n = await page.evaluate(() => window.playground.describe().obstacles.length);
   await page.close();
-  const p2 = await browser.newPage();
+  const p2 = await ctx.browser.newPage();
   await p2.goto(url);
   await p2.waitForFunction(() => document.body.dataset.ready === '1');
   assert.equal(await p2.evaluate(() => window.playground.describe().obstacles.length), n);
@@ -415,7 +397,7 @@ test('an actor kept for the record is picked in the page and falls on test 3, wh
 test('WebGPU draws when Chromium offers it (SwiftShader Vulkan)', async () => {
   const gpuBrowser = await launch({ webgpu: true });
   try {
-    const { page, errors } = await openPage(gpuBrowser, server.url);
+    const { page, errors } = await openPage(gpuBrowser, ctx.url);
     const s = await page.evaluate(() => { const p = window.playground; p.reset(0); p.step(40); return p.state(); });
     await page.waitForTimeout(500);
     await page.screenshot({ path: `${SHOTS}/playground-${s.backend}.png` });
@@ -687,7 +669,7 @@ test('a legend, a time cursor across seven plots (speed, reward and the force to
   await page.close();
 
   // 600 px wide: the plots wrap so none is narrower than its labels, nothing scrolls sideways.
-  const narrow = await openPage(browser, server.url, { width: 600, height: 900 });
+  const narrow = await openPage(ctx.browser, ctx.url, { width: 600, height: 900 });
   const layout = await narrow.page.evaluate(() => window.playground.plotLayout());
   assert.equal(layout.length, 7);
   for (const r of layout) assert.ok(r.x1 - r.x0 >= 140, `plot ${r.key} is ${r.x1 - r.x0} px wide`);
@@ -707,10 +689,6 @@ test('a legend, a time cursor across seven plots (speed, reward and the force to
 
 /** The CLI: `STTW_BIN` when set (a release build), else `cargo run` (the
  * debug build `npm test` makes for `sttw validate` anyway). */
-function sttw(args) {
-  const [cmd, pre] = process.env.STTW_BIN ? [process.env.STTW_BIN, []] : ['cargo', ['run', '-q', '-p', 'sttw-cli', '--']];
-  return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
-}
 
 test('the terrain evaluation runs in a worker and gives the numbers of `sttw eval` and `sttw run`; a ghost drives beside', async () => {
   assert.ok(existsSync('models/td3_actor.onnx'), 'models/td3_actor.onnx is missing');

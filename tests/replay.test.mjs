@@ -7,30 +7,15 @@
 // the live run had there), and a cell's run replays to where the
 // evaluation said it ended. Driven through the page's controls.
 
-import { test, before, after, afterEach } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launch, openPage, closePages } from './lib.mjs';
+import { openPage, useBrowser, loadBuiltin } from './lib.mjs';
 
-let server, browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-afterEach(() => closePages(browser));
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
+const ctx = useBrowser();
 
 const state = (page) => page.evaluate(() => window.playground.state());
 const replay = (page) => page.evaluate(() => window.playground.replay());
 const failMarks = (page) => page.evaluate(() => window.playground.failMarks());
-
-async function loadBuiltin(page, name) {
-  await page.selectOption('#terrain', name);
-  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
-}
 
 /** Fills the evaluation's boxes and clicks Evaluate; waits for the table. */
 async function evaluate(page, runs, seed) {
@@ -57,7 +42,7 @@ async function dragPlot(page, t0, t1) {
 }
 
 test('the evaluation table: a deterministic cell ran once, Ryou and RRT* by name, the PID in it, Cancel, and marks that go with the controller or terrain', async () => {
-  const { page, errors } = await openPage(browser, server.url);
+  const { page, errors } = await openPage(ctx.browser, ctx.url);
   await loadBuiltin(page, 'test4');
   const ev = await evaluate(page, 3, 7);
   const heads = await page.$$eval('#eval-table tr th:first-child', (ths) => ths.map((t) => t.textContent));
@@ -110,7 +95,7 @@ test('the evaluation table: a deterministic cell ran once, Ryou and RRT* by name
 });
 
 test('a run of the page is scrubbed: dragging the plots moves the bike to the state the live run had there', async () => {
-  const { page, errors } = await openPage(browser, server.url);
+  const { page, errors } = await openPage(ctx.browser, ctx.url);
   await page.selectOption('#controller', 'pid');
   await page.selectOption('#scenario', 'force');
   await page.fill('#seed', '3');
@@ -161,7 +146,7 @@ test('a run of the page is scrubbed: dragging the plots moves the bike to the st
 });
 
 test('a cell opens to one row per seed, and a row replays to where the evaluation said the run ended', async () => {
-  const { page, errors } = await openPage(browser, server.url);
+  const { page, errors } = await openPage(ctx.browser, ctx.url);
   await loadBuiltin(page, 'test4');
   const ev = await evaluate(page, 3, 7);
   // A deterministic cell lists one run.

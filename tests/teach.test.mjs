@@ -4,38 +4,19 @@
 // actor must have changed, and the downloaded ONNX must load in the native
 // `sttw eval`, which drives it as the page's "Drive it" does.
 
-import { test, before, after, afterEach } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
-import { execFileSync } from 'node:child_process';
-import { startServer, launch, openPage, closePages } from './lib.mjs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { openPage, useBrowser, sttw, SHOTS } from './lib.mjs';
 
-let server, browser;
-const OUT = 'runs/screenshots';
-
-before(async () => {
-  mkdirSync(OUT, { recursive: true });
-  server = await startServer();
-  browser = await launch();
-});
-afterEach(() => closePages(browser));
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-/** The CLI: `STTW_BIN` when set (a release build), else `cargo run`. */
-function sttw(args) {
-  const [cmd, pre] = process.env.STTW_BIN ? [process.env.STTW_BIN, []] : ['cargo', ['run', '-q', '-p', 'sttw-cli', '--']];
-  return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
-}
+const ctx = useBrowser();
 
 /** The teach panel's record of the current fine-tune. */
 const run = (page) => page.evaluate(() => window.playground.teachRun());
 
 test('teaching the committed actor an edited runway for two episodes changes it, and `sttw eval` loads the download', { timeout: 900_000 }, async () => {
   for (const f of ['models/td3_actor.onnx', 'models/td3_critics.bin']) assert.ok(existsSync(f), `${f} is missing`);
-  const { page, errors } = await openPage(browser, server.url);
+  const { page, errors } = await openPage(ctx.browser, ctx.url);
   assert.match(await page.textContent('#controller-note'), /committed model/);
 
   // The runway: the built-in straight road, edited in the editor (narrowed).
@@ -89,7 +70,7 @@ test('teaching the committed actor an edited runway for two episodes changes it,
   // export is the committed file byte for byte: crate/train's
   // an_untaught_actor_exports_as_the_committed_file_byte_for_byte).
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#teach-download')]);
-  const file = `${OUT}/teach-actor.onnx`;
+  const file = `${SHOTS}/teach-actor.onnx`;
   await download.saveAs(file);
   const bytes = readFileSync(file);
   assert.ok(bytes.length > 100_000, `${bytes.length} bytes`);
@@ -97,7 +78,7 @@ test('teaching the committed actor an edited runway for two episodes changes it,
 
   // Natively: `sttw eval` loads it and drives the edited runway as the
   // worker's noise-free run after episode 2 did, and as "Drive it" does.
-  const terrainFile = `${OUT}/teach-terrain.json`;
+  const terrainFile = `${SHOTS}/teach-terrain.json`;
   writeFileSync(terrainFile, terrainJson);
   const native = JSON.parse(sttw(['eval', '--policy', file, '--terrain', terrainFile, '--json'])).runs[0];
   await page.click('#teach-drive');
@@ -112,7 +93,7 @@ test('teaching the committed actor an edited runway for two episodes changes it,
 
   const updatesPerS = last.updates / last.update_wall_s;
   console.log(`teach: first episode ${firstS.toFixed(1)} s wall (${first.updates} updates, ${first.total_steps} steps); two episodes: ${last.updates} updates, ${last.total_steps} steps, ${last.wall_time_s.toFixed(1)} s in the worker, ${updatesPerS.toFixed(1)} updates/s in updates alone; actor change ${last.actor_change.toExponential(2)}; noise-free ${r.before.distance_m.toFixed(2)} m before, ${last.eval_distance_m.toFixed(2)} m after (native ${native.distance_m.toFixed(2)} m)`);
-  await page.screenshot({ path: `${OUT}/teach.png` });
+  await page.screenshot({ path: `${SHOTS}/teach.png` });
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -5,31 +5,13 @@
 // node --test, playwright-core, Debian's Chromium; the page from web/ with
 // the wasm built into web/pkg (scripts/test.sh builds it first).
 
-import { test, before, after, afterEach } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync } from 'node:fs';
-import { startServer, launch, openPage, closePages, decodePng, countPixels } from './lib.mjs';
+import { openPage, decodePng, useBrowser, loadBuiltin, SHOTS } from './lib.mjs';
 
-let server, browser;
-const SHOTS = 'runs/screenshots';
+const ctx = useBrowser();
 
-before(async () => {
-  mkdirSync(SHOTS, { recursive: true });
-  server = await startServer();
-  browser = await launch();
-});
-afterEach(() => closePages(browser));
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-const fresh = (size = { width: 1280, height: 800 }) => openPage(browser, server.url, size);
-
-async function loadBuiltin(page, name) {
-  await page.selectOption('#terrain', name);
-  await page.waitForFunction((n) => window.playground.state().terrain === n, name);
-}
+const fresh = (size = { width: 1280, height: 800 }) => openPage(ctx.browser, ctx.url, size);
 
 /** The PID `steps` steps into seed 0, paused: on the built-in `terrain`
  * when one is named, else on the terrain the page holds (it opens on
@@ -425,7 +407,7 @@ test('at 1000 × 650 the view keeps half the window, with the plots and panel fo
   await page.close();
 
   for (const size of [{ width: 600, height: 900 }, { width: 390, height: 844 }]) {
-    const o = await openPage(browser, server.url, size);
+    const o = await openPage(ctx.browser, ctx.url, size);
     const play = await o.page.locator('#play').boundingBox();
     assert.ok(play.y >= 0 && play.y + play.height <= size.height, `${size.width} px: Play at ${play.y}–${play.y + play.height} px of ${size.height}`);
     const view = await o.page.locator('#view').boundingBox();
