@@ -10,7 +10,7 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { openPage, useBrowser, loadBuiltin, sttw } from './lib.mjs';
+import { openPage, useBrowser, loadBuiltin, sttw, dropFile } from './lib.mjs';
 
 const ctx = useBrowser();
 
@@ -219,16 +219,6 @@ test('every item has x, y, width and height fields, yes/no is a checkbox, and th
   assert.deepEqual(phone.errors, []);
   await phone.page.close();
 });
-
-/** Drops a file on the page as a person would (a drop event carrying it). */
-async function dropFile(page, name, bytes) {
-  await page.evaluate(async ({ name, b64 }) => {
-    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-    const dt = new DataTransfer();
-    dt.items.add(new File([data], name));
-    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
-  }, { name, b64: Buffer.from(bytes).toString('base64') });
-}
 
 /** Waits until the page drives `controller` under `scenario` with seed box `seed`. */
 async function settled(page, { controller, scenario, seed }) {

@@ -68,6 +68,16 @@ export function sttw(args) {
   return execFileSync(cmd, [...pre, ...args], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'pipe'] });
 }
 
+/** Drops a file on the page as a person would (a drop event carrying it). */
+export async function dropFile(page, name, bytes) {
+  await page.evaluate(async ({ name, b64 }) => {
+    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    const dt = new DataTransfer();
+    dt.items.add(new File([data], name));
+    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, { name, b64: Buffer.from(bytes).toString('base64') });
+}
+
 /** Closes every page `browser` still has open: each test file calls it
  * after each test, so a test that fails before its own `page.close()`
  * leaves no page drawing and stepping behind it (on 2 cores a leaked page

@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
-import { launch, openPage, decodePng, countPixels, useBrowser, loadBuiltin, sttw, SHOTS } from './lib.mjs';
+import { launch, openPage, decodePng, countPixels, useBrowser, loadBuiltin, sttw, SHOTS, dropFile } from './lib.mjs';
 
 const ctx = useBrowser();
 
@@ -133,16 +133,6 @@ test('an invalid terrain import shows the error and the page keeps working', asy
   assert.deepEqual(errors, []);
   await page.close();
 });
-
-/** Drops a file on the page as a person would (a drop event carrying it). */
-async function dropFile(page, name, bytes) {
-  await page.evaluate(async ({ name, b64 }) => {
-    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-    const dt = new DataTransfer();
-    dt.items.add(new File([data], name));
-    window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
-  }, { name, b64: Buffer.from(bytes).toString('base64') });
-}
 
 test('bad files dropped on the page and a damaged link each give a readable error, and the controller keeps driving', async () => {
   const { page, errors } = await fresh();
