@@ -347,7 +347,8 @@ pub fn preset_pose(mode: CameraMode, follow: &Follow) -> CameraPose {
             (base - fwd * 5.5 + Vec3::Z * 2.4 + aside, base + fwd * 5.0 + Vec3::Z * 0.4, 55.0)
         }
         CameraMode::Side => {
-            let from = if follow.fall_side == 0.0 { left } else { left.lerp(fall_dir, aim) };
+            // No fall: no drop, so `aim` is 0 and the eye stays on the left.
+            let from = left.lerp(fall_dir, aim);
             (base + fwd * 0.7 + from * 5.0 + Vec3::Z * 1.2, base + fwd * 0.7 + Vec3::Z * 0.6, 45.0)
         }
         CameraMode::Bird => (base - fwd * 3.0 + Vec3::Z * 11.0 + aside, base + fwd * 7.0, 55.0),
